@@ -1,0 +1,475 @@
+//! Path costs over a robot's own map: distance fields (wavefronts), A* for a
+//! single path, the naive per-pair reference, and the cost oracle that
+//! strategies query.
+//!
+//! Owns search buffers, reused across calls so that the hot loop allocates
+//! nothing per cell. Reads a [`LocalMap`] only; never the true world.
+//!
+//! Why fields: a decision needs the cost from every robot to every frontier.
+//! One wavefront per robot gives a robot's cost to all cells in one pass,
+//! where the study's algorithm 5 pays one A* per (robot, frontier) pair.
+//! [`naive_cost_matrix`] keeps that method as the reference the tests and the
+//! `costs` benchmark compare against.
+
+use crate::geom::{Cell, Dims, Heading};
+use crate::map::LocalMap;
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// A cost in integer units; [`UNREACHABLE`] when there is no path.
+pub type Cost = u32;
+pub const UNREACHABLE: Cost = Cost::MAX;
+const AVOIDED: Cost = Cost::MAX - 1;
+
+/// The price of one 4-connected step, by the cell stepped onto.
+///
+/// The default is unit steps everywhere, so costs are path lengths in cells.
+/// The study (7.3) makes steps over frontier cells cheaper so that paths sweep
+/// through them: e.g. `step: 2, frontier_step: 1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CostModel {
+    pub step: Cost,
+    pub frontier_step: Cost,
+}
+
+impl Default for CostModel {
+    fn default() -> Self {
+        CostModel { step: 1, frontier_step: 1 }
+    }
+}
+
+impl CostModel {
+    #[inline]
+    fn weight(&self, map: &LocalMap, c: Cell) -> Cost {
+        if self.frontier_step != self.step && map.is_frontier(c) {
+            self.frontier_step
+        } else {
+            self.step
+        }
+    }
+    fn min_weight(&self) -> Cost {
+        self.step.min(self.frontier_step)
+    }
+}
+
+/// One robot's cost to every cell of its map, by a wavefront from its cell
+/// through known free cells (Dial's bucket queue, which is a plain BFS when
+/// all steps cost the same).
+#[derive(Clone, Debug)]
+pub struct DistanceField {
+    dims: Dims,
+    source: Cell,
+    dist: Vec<Cost>,
+    buckets: Vec<Vec<u32>>,
+}
+
+impl DistanceField {
+    /// An empty field for maps of `dims`; fill it with [`compute`](Self::compute).
+    pub fn new(dims: Dims) -> Self {
+        DistanceField { dims, source: Cell::new(0, 0), dist: vec![UNREACHABLE; dims.len()], buckets: Vec::new() }
+    }
+
+    /// Recomputes the field from `source`, never entering the cells in
+    /// `avoid` (e.g. a cell where another robot was found standing).
+    pub fn compute(&mut self, map: &LocalMap, model: CostModel, source: Cell, avoid: &[Cell]) {
+        let dims = map.dims();
+        if dims != self.dims {
+            *self = DistanceField::new(dims);
+        }
+        self.source = source;
+        self.dist.fill(UNREACHABLE);
+        for &a in avoid {
+            if dims.contains(a) && a != source {
+                self.dist[dims.index(a)] = AVOIDED;
+            }
+        }
+        let nb = (model.step.max(model.frontier_step) as usize + 1).max(2);
+        self.buckets.resize_with(nb, Vec::new);
+        for b in &mut self.buckets {
+            b.clear();
+        }
+        let s = dims.index(source);
+        self.dist[s] = 0;
+        self.buckets[0].push(s as u32);
+        let mut pending = 1usize;
+        let mut d: Cost = 0;
+        while pending > 0 {
+            let slot = d as usize % nb;
+            // Entries are taken from the front of the bucket in insertion
+            // order, so equal-cost cells expand deterministically.
+            let mut k = 0;
+            while k < self.buckets[slot].len() {
+                let i = self.buckets[slot][k] as usize;
+                k += 1;
+                if self.dist[i] != d {
+                    continue; // stale entry: reached cheaper later
+                }
+                let c = dims.cell(i);
+                for (_, n) in dims.neighbours4(c) {
+                    let j = dims.index(n);
+                    if !map.is_passable_index(j) {
+                        continue;
+                    }
+                    let nd = d + model.weight(map, n);
+                    if nd < self.dist[j] && self.dist[j] != AVOIDED {
+                        self.dist[j] = nd;
+                        self.buckets[nd as usize % nb].push(j as u32);
+                        pending += 1;
+                    }
+                }
+            }
+            pending -= k;
+            self.buckets[slot].clear();
+            d += 1;
+        }
+        for &a in avoid {
+            if dims.contains(a) && self.dist[dims.index(a)] == AVOIDED {
+                self.dist[dims.index(a)] = UNREACHABLE;
+            }
+        }
+    }
+
+    pub fn source(&self) -> Cell {
+        self.source
+    }
+
+    /// Cost from the source to `c`, [`UNREACHABLE`] if there is no path.
+    #[inline]
+    pub fn cost(&self, c: Cell) -> Cost {
+        self.dist[self.dims.index(c)]
+    }
+
+    /// The cheapest path from the source to `target`, both included, by
+    /// walking the field downhill from the target. Among equal choices the
+    /// first neighbour in N, E, S, W order wins.
+    pub fn path_to(&self, map: &LocalMap, model: CostModel, target: Cell) -> Option<Vec<Cell>> {
+        let mut d = self.cost(target);
+        if d == UNREACHABLE {
+            return None;
+        }
+        let mut path = vec![target];
+        let mut c = target;
+        while c != self.source {
+            let w = model.weight(map, c);
+            let prev = self
+                .dims
+                .neighbours4(c)
+                .map(|(_, n)| n)
+                .find(|&n| self.cost(n) != UNREACHABLE && self.cost(n) + w == d)?;
+            d -= w;
+            c = prev;
+            path.push(c);
+        }
+        path.reverse();
+        Some(path)
+    }
+}
+
+/// A* over a robot's map, with buffers reused across calls (a generation
+/// stamp spares clearing them).
+#[derive(Clone, Debug)]
+pub struct AStar {
+    dims: Dims,
+    g: Vec<Cost>,
+    parent: Vec<u32>,
+    stamp: Vec<u32>,
+    generation: u32,
+    heap: BinaryHeap<Reverse<(Cost, Cost, u32)>>,
+}
+
+impl AStar {
+    pub fn new(dims: Dims) -> Self {
+        AStar {
+            dims,
+            g: vec![0; dims.len()],
+            parent: vec![0; dims.len()],
+            stamp: vec![0; dims.len()],
+            generation: 0,
+            heap: BinaryHeap::new(),
+        }
+    }
+
+    /// Cost of the cheapest path from `from` to `to` through known free
+    /// cells, or `None`.
+    pub fn cost(&mut self, map: &LocalMap, model: CostModel, from: Cell, to: Cell) -> Option<Cost> {
+        self.search(map, model, from, to)
+    }
+
+    /// The cheapest path, both ends included, with its cost.
+    pub fn path(&mut self, map: &LocalMap, model: CostModel, from: Cell, to: Cell) -> Option<(Cost, Vec<Cell>)> {
+        let cost = self.search(map, model, from, to)?;
+        let mut path = vec![to];
+        let mut i = self.dims.index(to);
+        let s = self.dims.index(from);
+        while i != s {
+            i = self.parent[i] as usize;
+            path.push(self.dims.cell(i));
+        }
+        path.reverse();
+        Some((cost, path))
+    }
+
+    fn search(&mut self, map: &LocalMap, model: CostModel, from: Cell, to: Cell) -> Option<Cost> {
+        let dims = map.dims();
+        if dims != self.dims {
+            *self = AStar::new(dims);
+        }
+        if !dims.contains(from) || !dims.contains(to) {
+            return None;
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.fill(0);
+            self.generation = 1;
+        }
+        let generation = self.generation;
+        let hw = model.min_weight();
+        let h = |c: Cell| c.manhattan(to) * hw;
+        let (s, t) = (dims.index(from), dims.index(to));
+        self.heap.clear();
+        self.g[s] = 0;
+        self.stamp[s] = generation;
+        self.heap.push(Reverse((h(from), 0, s as u32)));
+        while let Some(Reverse((_, g, i))) = self.heap.pop() {
+            let i = i as usize;
+            if g > self.g[i] {
+                continue;
+            }
+            if i == t {
+                return Some(g);
+            }
+            for (_, n) in dims.neighbours4(dims.cell(i)) {
+                let j = dims.index(n);
+                if !map.is_passable_index(j) {
+                    continue;
+                }
+                let ng = g + model.weight(map, n);
+                if self.stamp[j] != generation || ng < self.g[j] {
+                    self.stamp[j] = generation;
+                    self.g[j] = ng;
+                    self.parent[j] = i as u32;
+                    self.heap.push(Reverse((ng + h(n), ng, j as u32)));
+                }
+            }
+        }
+        None
+    }
+}
+
+/// The study's method (algorithm 5): one A* per (robot, frontier) pair.
+/// Kept as the reference that [`field_cost_matrix`] must equal.
+pub fn naive_cost_matrix(map: &LocalMap, model: CostModel, robots: &[Cell], frontiers: &[Cell]) -> DMatrix<Cost> {
+    let mut astar = AStar::new(map.dims());
+    DMatrix::from_fn(robots.len(), frontiers.len(), |i, j| {
+        astar.cost(map, model, robots[i], frontiers[j]).unwrap_or(UNREACHABLE)
+    })
+}
+
+/// Robot-by-frontier costs from one distance field per robot.
+pub fn field_cost_matrix(map: &LocalMap, model: CostModel, robots: &[Cell], frontiers: &[Cell]) -> DMatrix<Cost> {
+    let mut field = DistanceField::new(map.dims());
+    let mut m = DMatrix::from_element(robots.len(), frontiers.len(), UNREACHABLE);
+    for (i, &r) in robots.iter().enumerate() {
+        field.compute(map, model, r, &[]);
+        for (j, &f) in frontiers.iter().enumerate() {
+            m[(i, j)] = field.cost(f);
+        }
+    }
+    m
+}
+
+/// Cost queries a strategy makes during one decision, over the deciding
+/// robot's own map.
+///
+/// Fields are cached by source cell and dropped when the map changes, so a
+/// coordinated strategy asking for every known robot's costs pays one
+/// wavefront per robot position per map version, and a robot re-deciding
+/// without having learnt anything pays nothing. Cleverer upkeep (bounded
+/// wavefronts from frontier segments, incremental repair) belongs behind this
+/// same interface.
+#[derive(Debug)]
+pub struct CostOracle {
+    model: CostModel,
+    version: Option<usize>,
+    avoid: Vec<Cell>,
+    fields: Vec<DistanceField>,
+    spare: Vec<DistanceField>,
+    astar: Option<AStar>,
+    /// Wavefronts computed so far (for the trace and benchmarks).
+    pub wavefronts: u64,
+}
+
+const MAX_CACHED_FIELDS: usize = 64;
+
+impl CostOracle {
+    pub fn new(model: CostModel) -> Self {
+        CostOracle { model, version: None, avoid: Vec::new(), fields: Vec::new(), spare: Vec::new(), astar: None, wavefronts: 0 }
+    }
+
+    pub fn model(&self) -> CostModel {
+        self.model
+    }
+
+    /// Cells no path may enter until the next call (robots found in the
+    /// way). Changing the set drops the cached fields.
+    pub fn set_avoid(&mut self, mut avoid: Vec<Cell>) {
+        avoid.sort();
+        avoid.dedup();
+        if avoid != self.avoid {
+            self.avoid = avoid;
+            self.invalidate();
+        }
+    }
+
+    pub fn avoided(&self) -> &[Cell] {
+        &self.avoid
+    }
+
+    fn invalidate(&mut self) {
+        self.spare.append(&mut self.fields);
+    }
+
+    fn sync(&mut self, map: &LocalMap) {
+        let v = map.version();
+        if self.version != Some(v) {
+            self.version = Some(v);
+            self.invalidate();
+        }
+    }
+
+    /// The distance field from `from` over `map`.
+    pub fn field(&mut self, map: &LocalMap, from: Cell) -> &DistanceField {
+        self.sync(map);
+        if let Some(k) = self.fields.iter().position(|f| f.source() == from) {
+            return &self.fields[k];
+        }
+        if self.fields.len() >= MAX_CACHED_FIELDS {
+            let old = self.fields.remove(0);
+            self.spare.push(old);
+        }
+        let mut f = self.spare.pop().unwrap_or_else(|| DistanceField::new(map.dims()));
+        f.compute(map, self.model, from, &self.avoid);
+        self.wavefronts += 1;
+        self.fields.push(f);
+        self.fields.last().expect("just pushed")
+    }
+
+    /// Cost from `from` to `to`, [`UNREACHABLE`] if none.
+    pub fn cost(&mut self, map: &LocalMap, from: Cell, to: Cell) -> Cost {
+        self.field(map, from).cost(to)
+    }
+
+    /// The robots-by-targets cost matrix, one field per robot.
+    pub fn matrix(&mut self, map: &LocalMap, robots: &[Cell], targets: &[Cell]) -> DMatrix<Cost> {
+        let mut m = DMatrix::from_element(robots.len(), targets.len(), UNREACHABLE);
+        for (i, &r) in robots.iter().enumerate() {
+            let f = self.field(map, r);
+            for (j, &t) in targets.iter().enumerate() {
+                m[(i, j)] = f.cost(t);
+            }
+        }
+        m
+    }
+
+    /// The cheapest path from `from` to `to`, both included.
+    pub fn path(&mut self, map: &LocalMap, from: Cell, to: Cell) -> Option<Vec<Cell>> {
+        let model = self.model;
+        self.field(map, from).path_to(map, model, to)
+    }
+
+    /// A single path by A*, for a target no field has been computed for.
+    pub fn astar_path(&mut self, map: &LocalMap, from: Cell, to: Cell) -> Option<(Cost, Vec<Cell>)> {
+        let model = self.model;
+        let a = self.astar.get_or_insert_with(|| AStar::new(map.dims()));
+        a.path(map, model, from, to)
+    }
+}
+
+/// One straight leg of a condensed path: face `heading`, go `cells` forward.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Leg {
+    pub heading: Heading,
+    pub cells: u32,
+}
+
+/// Condenses a 4-connected path into straight legs (the study's `move n`).
+pub fn condense(path: &[Cell]) -> Vec<Leg> {
+    let mut legs: Vec<Leg> = Vec::new();
+    for w in path.windows(2) {
+        let h = Heading::between(w[0], w[1]).expect("path steps are 4-neighbours");
+        match legs.last_mut() {
+            Some(l) if l.heading == h => l.cells += 1,
+            _ => legs.push(Leg { heading: h, cells: 1 }),
+        }
+    }
+    legs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::CellState;
+
+    fn map_from(rows: &[&str]) -> LocalMap {
+        let dims = Dims::new(rows[0].len() as u32, rows.len() as u32);
+        let mut m = LocalMap::new(dims);
+        for (y, r) in rows.iter().enumerate() {
+            for (x, ch) in r.chars().enumerate() {
+                let s = match ch {
+                    '.' => CellState::Free,
+                    '#' => CellState::Obstacle,
+                    _ => continue,
+                };
+                m.observe(Cell::new(x as u32, y as u32), s);
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn field_goes_around_walls() {
+        let m = map_from(&[".#...", ".#.#.", "...#."]);
+        let mut f = DistanceField::new(m.dims());
+        f.compute(&m, CostModel::default(), Cell::new(0, 0), &[]);
+        assert_eq!(f.cost(Cell::new(4, 0)), 8);
+        assert_eq!(f.cost(Cell::new(1, 0)), UNREACHABLE);
+        let p = f.path_to(&m, CostModel::default(), Cell::new(4, 2)).unwrap();
+        assert_eq!(p.len(), 11);
+        assert_eq!(
+            condense(&p),
+            vec![
+                Leg { heading: Heading::S, cells: 2 },
+                Leg { heading: Heading::E, cells: 2 },
+                Leg { heading: Heading::N, cells: 2 },
+                Leg { heading: Heading::E, cells: 2 },
+                Leg { heading: Heading::S, cells: 2 },
+            ]
+        );
+    }
+
+    #[test]
+    fn avoided_cells_are_not_entered() {
+        let m = map_from(&["....."]);
+        let mut f = DistanceField::new(m.dims());
+        f.compute(&m, CostModel::default(), Cell::new(0, 0), &[Cell::new(2, 0)]);
+        assert_eq!(f.cost(Cell::new(1, 0)), 1);
+        assert_eq!(f.cost(Cell::new(2, 0)), UNREACHABLE);
+        assert_eq!(f.cost(Cell::new(4, 0)), UNREACHABLE);
+    }
+
+    #[test]
+    fn frontier_discount_matches_astar() {
+        let m = map_from(&["....?", ".##.?", "....?"]);
+        let model = CostModel { step: 3, frontier_step: 1 };
+        let robots = [Cell::new(0, 0), Cell::new(0, 2)];
+        let fr = m.frontier_cells();
+        assert_eq!(field_cost_matrix(&m, model, &robots, &fr), naive_cost_matrix(&m, model, &robots, &fr));
+        let mut a = AStar::new(m.dims());
+        let (c, p) = a.path(&m, model, Cell::new(0, 0), Cell::new(3, 2)).unwrap();
+        assert_eq!(c, 3 + 3 + 1 + 1 + 1);
+        assert_eq!(p.len(), 6);
+    }
+}

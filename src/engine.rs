@@ -1,0 +1,399 @@
+//! The discrete-event engine: virtual time, the event queue, the RNG
+//! streams, and the only code that mutates the true world.
+//!
+//! Owns the run loop. It pops the next event, hands it to the body, the
+//! channel or the pilot it is for, and schedules what comes back. It decides
+//! nothing for a robot.
+//!
+//! ```text
+//!   pilot ──Order──▶ body (world) ──Ack, Observation──▶ pilot
+//!     │                                                  ▲
+//!     └──Message──▶ channel ──Delivery (after latency)───┘ (other pilots)
+//! ```
+//!
+//! Determinism: the queue is ordered by (tick, insertion number), so events
+//! of one tick run first-in first-out; every random draw comes from a
+//! `ChaCha8Rng` stream derived from the scenario seed (one per robot, one
+//! for the channel: [`robot_stream`], [`channel_stream`]), so adding a robot
+//! or a metric shifts no other robot's draws.
+
+use crate::body::{Ack, Observation};
+use crate::metrics::{Coverage, EndReason, Outcome, RobotOutcome};
+use crate::net::{Channel, Message, Reception, RobotId, Transmission};
+use crate::pilot::{Controller, Input, Outbox, Tick};
+use crate::trace::{StableHasher, TraceEvent, TraceSink, hash_event};
+use crate::world::World;
+use crate::geom::Pose;
+use crate::map::LocalMap;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use std::hash::Hasher;
+use std::sync::Arc;
+
+const STREAM_ROBOT: u64 = 1 << 32;
+const STREAM_CHANNEL: u64 = 2 << 32;
+
+/// Robot `r`'s random stream for a run seeded with `seed`.
+pub fn robot_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(STREAM_ROBOT | r as u64);
+    rng
+}
+
+/// The channel's random stream for a run seeded with `seed`.
+pub fn channel_stream(seed: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(STREAM_CHANNEL);
+    rng
+}
+
+#[derive(Debug)]
+enum Event {
+    Start(usize),
+    /// A body's step or turn in progress is over.
+    Wake(usize),
+    Observe(usize, Observation),
+    Ack(usize, Ack),
+    Deliver(usize, Arc<Message>),
+    Timer(usize, u64),
+}
+
+struct Entry {
+    tick: Tick,
+    seq: u64,
+    event: Event,
+}
+
+impl PartialEq for Entry {
+    fn eq(&self, o: &Self) -> bool {
+        (self.tick, self.seq) == (o.tick, o.seq)
+    }
+}
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Entry {
+    /// Reversed, so that `BinaryHeap` (a max-heap) pops the earliest tick
+    /// first and, within a tick, the earliest inserted.
+    fn cmp(&self, o: &Self) -> Ordering {
+        (o.tick, o.seq).cmp(&(self.tick, self.seq))
+    }
+}
+
+/// Labels copied into the outcome.
+#[derive(Clone, Debug)]
+pub struct RunLabels {
+    pub scenario: String,
+    pub strategy: String,
+    pub seed: u64,
+}
+
+/// A run's end state, for reports and pictures.
+pub struct Finished {
+    pub outcome: Outcome,
+    /// Each robot's final local map.
+    pub maps: Vec<LocalMap>,
+    /// Where the robots really stand at the end.
+    pub poses: Vec<Pose>,
+}
+
+impl Finished {
+    /// The join of every robot's map: what the swarm knows together.
+    pub fn union_map(&self) -> LocalMap {
+        let mut u = self.maps[0].clone();
+        for m in &self.maps[1..] {
+            u.merge(m);
+        }
+        u
+    }
+}
+
+/// A run in progress: the world, one controller per robot, the channel.
+pub struct Engine<'a> {
+    world: World,
+    pilots: Vec<Box<dyn Controller>>,
+    channel: Box<dyn Channel>,
+    channel_rng: ChaCha8Rng,
+    queue: BinaryHeap<Entry>,
+    next_seq: u64,
+    now: Tick,
+    max_ticks: Tick,
+    coverage: Coverage,
+    hasher: StableHasher,
+    events: u64,
+    sink: Option<Box<dyn TraceSink + 'a>>,
+    labels: RunLabels,
+    messages_sent: u64,
+    messages_delivered: u64,
+    bytes_sent: u64,
+    last_activity: Vec<Tick>,
+    outbox: Outbox,
+    scratch_rx: Vec<Reception>,
+    scratch_others: Vec<(RobotId, crate::geom::Cell)>,
+}
+
+/// A single tick may hold at most this many events per robot: beyond, the
+/// controllers are looping without time passing and the run is stalled.
+const MAX_EVENTS_PER_TICK_PER_ROBOT: u64 = 100_000;
+
+impl<'a> Engine<'a> {
+    /// An engine over `world` with `pilots[r]` driving robot `r`.
+    pub fn new(
+        world: World,
+        pilots: Vec<Box<dyn Controller>>,
+        channel: Box<dyn Channel>,
+        seed: u64,
+        max_ticks: Tick,
+        labels: RunLabels,
+    ) -> Self {
+        assert_eq!(world.robot_count(), pilots.len(), "one controller per robot");
+        let starts: Vec<_> = (0..world.robot_count()).map(|r| world.pose(r).cell).collect();
+        let (reachable, total) = world.grid().reachable_from(&starts);
+        let coverage = Coverage::new(world.grid().dims(), reachable, total, pilots.len());
+        let n = pilots.len();
+        Engine {
+            world,
+            pilots,
+            channel,
+            channel_rng: channel_stream(seed),
+            queue: BinaryHeap::new(),
+            next_seq: 0,
+            now: 0,
+            max_ticks,
+            coverage,
+            hasher: StableHasher::default(),
+            events: 0,
+            sink: None,
+            labels,
+            messages_sent: 0,
+            messages_delivered: 0,
+            bytes_sent: 0,
+            last_activity: vec![0; n],
+            outbox: Outbox::default(),
+            scratch_rx: Vec::new(),
+            scratch_others: Vec::new(),
+        }
+    }
+
+    /// Sends every trace event to `sink` as well as into the hash.
+    pub fn with_trace(mut self, sink: Box<dyn TraceSink + 'a>) -> Self {
+        self.sink = Some(sink);
+        self
+    }
+
+    fn schedule(&mut self, delay: Tick, event: Event) {
+        let e = Entry { tick: self.now.saturating_add(delay), seq: self.next_seq, event };
+        self.next_seq += 1;
+        self.queue.push(e);
+    }
+
+    fn trace(&mut self, e: TraceEvent) {
+        hash_event(&mut self.hasher, &e);
+        self.events += 1;
+        if let Some(s) = &mut self.sink {
+            s.record(&e);
+        }
+    }
+
+    /// Runs to the end and reports.
+    pub fn run(mut self) -> Finished {
+        for r in 0..self.pilots.len() {
+            self.schedule(0, Event::Start(r));
+        }
+        let mut events_this_tick = 0u64;
+        let cap = MAX_EVENTS_PER_TICK_PER_ROBOT * self.pilots.len().max(1) as u64;
+        let reason = loop {
+            let Some(entry) = self.queue.pop() else {
+                break if self.pilots.iter().all(|p| p.is_done()) { EndReason::Complete } else { EndReason::Stalled };
+            };
+            if entry.tick > self.max_ticks {
+                self.now = self.max_ticks;
+                break EndReason::MaxTicks;
+            }
+            if entry.tick != self.now {
+                events_this_tick = 0;
+            }
+            events_this_tick += 1;
+            if events_this_tick > cap {
+                break EndReason::Stalled;
+            }
+            self.now = entry.tick;
+            self.dispatch(entry.event);
+        };
+        let end = self.now;
+        self.trace(TraceEvent::End { tick: end, reason });
+        self.finish(reason)
+    }
+
+    fn dispatch(&mut self, event: Event) {
+        let now = self.now;
+        match event {
+            Event::Start(r) => self.to_pilot(r, Input::Start),
+            Event::Wake(r) => {
+                let out = self.world.wake(r);
+                self.body_output(r, out);
+            }
+            Event::Observe(r, obs) => {
+                let dims = self.world.grid().dims();
+                let mut fresh = 0u32;
+                for &(c, _) in &obs.cells {
+                    fresh += self.coverage.observe(r, dims.index(c), now) as u32;
+                }
+                self.trace(TraceEvent::Observe { tick: now, robot: r as RobotId, cells: obs.cells.len() as u32, new_to_swarm: fresh });
+                self.to_pilot(r, Input::Observation(&obs));
+            }
+            Event::Ack(r, ack) => {
+                self.last_activity[r] = now;
+                self.trace(TraceEvent::Ack { tick: now, robot: r as RobotId, ack: ack.clone() });
+                self.to_pilot(r, Input::Ack(&ack));
+            }
+            Event::Deliver(r, msg) => {
+                self.messages_delivered += 1;
+                self.trace(TraceEvent::Receive {
+                    tick: now,
+                    robot: r as RobotId,
+                    from: msg.from,
+                    seq: msg.seq,
+                    bytes: msg.wire_size() as u32,
+                });
+                self.to_pilot(r, Input::Message(&msg));
+            }
+            Event::Timer(r, token) => self.to_pilot(r, Input::Timer(token)),
+        }
+    }
+
+    /// Queues what a body produced: the observation first, so that a pilot
+    /// has updated its map when it reads the acknowledgement.
+    fn body_output(&mut self, r: usize, out: crate::world::BodyOutput) {
+        if let Some(obs) = out.observation {
+            self.schedule(0, Event::Observe(r, obs));
+        }
+        for ack in out.acks {
+            self.schedule(0, Event::Ack(r, ack));
+        }
+        if let Some(d) = out.wake_in {
+            self.schedule(d, Event::Wake(r));
+        }
+    }
+
+    fn to_pilot(&mut self, r: usize, input: Input<'_>) {
+        let mut out = std::mem::take(&mut self.outbox);
+        out.clear();
+        self.pilots[r].handle(self.now, input, &mut out);
+        self.apply(r, &mut out);
+        self.outbox = out;
+    }
+
+    fn apply(&mut self, r: usize, out: &mut Outbox) {
+        let now = self.now;
+        for note in out.notes.drain(..) {
+            self.trace(TraceEvent::Note { tick: now, robot: r as RobotId, note });
+        }
+        for order in out.orders.drain(..) {
+            self.trace(TraceEvent::Order { tick: now, robot: r as RobotId, order: order.clone() });
+            let body = self.world.order(r, order);
+            self.body_output(r, body);
+        }
+        for msg in out.broadcasts.drain(..) {
+            self.broadcast(r, msg);
+        }
+        for (delay, token) in out.timers.drain(..) {
+            self.schedule(delay, Event::Timer(r, token));
+        }
+    }
+
+    fn broadcast(&mut self, r: usize, msg: Message) {
+        let now = self.now;
+        let bytes = msg.wire_size();
+        let cells = match &msg.payload {
+            crate::net::Payload::Delta(d) => d.len() as u32,
+        };
+        self.scratch_others.clear();
+        for k in 0..self.world.robot_count() {
+            if k != r {
+                self.scratch_others.push((k as RobotId, self.world.pose(k).cell));
+            }
+        }
+        self.scratch_rx.clear();
+        let tx = Transmission { tick: now, from: r as RobotId, at: self.world.pose(r).cell, bytes };
+        let lost = self.channel.transmit(
+            &tx,
+            &self.scratch_others,
+            self.world.grid(),
+            &mut self.channel_rng,
+            &mut self.scratch_rx,
+        );
+        self.messages_sent += 1;
+        self.bytes_sent += bytes as u64;
+        self.trace(TraceEvent::Send {
+            tick: now,
+            robot: r as RobotId,
+            seq: msg.seq,
+            bytes: bytes as u32,
+            cells,
+            receivers: self.scratch_rx.len() as u32,
+            lost: lost as u32,
+        });
+        let msg = Arc::new(msg);
+        let rx = std::mem::take(&mut self.scratch_rx);
+        for rec in &rx {
+            self.schedule(rec.delay, Event::Deliver(rec.to as usize, Arc::clone(&msg)));
+        }
+        self.scratch_rx = rx;
+    }
+
+    fn finish(self, reason: EndReason) -> Finished {
+        let finished = match reason {
+            EndReason::Complete => self.last_activity.iter().copied().max().unwrap_or(0),
+            _ => self.now,
+        };
+        let per_robot: Vec<RobotOutcome> = (0..self.pilots.len())
+            .map(|r| {
+                let c = self.pilots[r].counters();
+                RobotOutcome {
+                    id: r as u32,
+                    distance: self.world.distance(r),
+                    idle_ticks: finished.saturating_sub(self.world.busy_ticks(r)),
+                    decisions: c.decisions,
+                    target_changes: c.target_changes,
+                    messages_received: c.messages_received,
+                    yields: c.yields,
+                }
+            })
+            .collect();
+        let sum = |f: fn(&RobotOutcome) -> u64| per_robot.iter().map(f).sum::<u64>();
+        let outcome = Outcome {
+            scenario: self.labels.scenario.clone(),
+            strategy: self.labels.strategy.clone(),
+            seed: self.labels.seed,
+            robots: self.pilots.len(),
+            completed: reason == EndReason::Complete,
+            reason,
+            makespan_ticks: self.coverage.makespan,
+            finished_ticks: finished,
+            explored_fraction: self.coverage.explored_fraction(),
+            reachable_cells: self.coverage.reachable_total(),
+            total_distance: sum(|r| r.distance),
+            idle_ticks: sum(|r| r.idle_ticks),
+            decisions: sum(|r| r.decisions),
+            target_changes: sum(|r| r.target_changes),
+            messages_sent: self.messages_sent,
+            messages_delivered: self.messages_delivered,
+            bytes_sent: self.bytes_sent,
+            overlap_cells: self.coverage.overlap_cells,
+            events: self.events,
+            trace_hash: format!("{:016x}", self.hasher.finish()),
+            per_robot,
+        };
+        Finished {
+            outcome,
+            maps: self.pilots.iter().map(|p| p.map().clone()).collect(),
+            poses: (0..self.world.robot_count()).map(|r| self.world.pose(r)).collect(),
+        }
+    }
+}

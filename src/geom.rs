@@ -1,0 +1,233 @@
+//! Grid geometry shared by every layer: cells, headings, poses and the
+//! line-of-sight walk.
+//!
+//! Owns nothing stateful. Coordinates follow the scenario files: `x` is the
+//! column and `y` the row counted from the top, both from 0. Everything here
+//! is integer arithmetic, so results never depend on the platform's floats.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// One grid cell, `x` = column, `y` = row from the top.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct Cell {
+    pub x: u32,
+    pub y: u32,
+}
+
+impl Cell {
+    pub const fn new(x: u32, y: u32) -> Self {
+        Cell { x, y }
+    }
+
+    /// Squared Euclidean distance between cell centres (exact, integer).
+    pub fn dist2(self, other: Cell) -> u64 {
+        let dx = self.x.abs_diff(other.x) as u64;
+        let dy = self.y.abs_diff(other.y) as u64;
+        dx * dx + dy * dy
+    }
+
+    /// Manhattan distance.
+    pub fn manhattan(self, other: Cell) -> u32 {
+        self.x.abs_diff(other.x) + self.y.abs_diff(other.y)
+    }
+
+    /// The neighbour one step along `h`, if it stays inside `dims`.
+    pub fn step(self, h: Heading, dims: Dims) -> Option<Cell> {
+        let (dx, dy) = h.delta();
+        let x = self.x as i64 + dx as i64;
+        let y = self.y as i64 + dy as i64;
+        if x < 0 || y < 0 || x >= dims.width as i64 || y >= dims.height as i64 {
+            None
+        } else {
+            Some(Cell::new(x as u32, y as u32))
+        }
+    }
+}
+
+impl fmt::Display for Cell {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "({}, {})", self.x, self.y)
+    }
+}
+
+/// Width and height of a grid, with the flat `y * width + x` index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Dims {
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Dims {
+    pub const fn new(width: u32, height: u32) -> Self {
+        Dims { width, height }
+    }
+    pub fn len(self) -> usize {
+        self.width as usize * self.height as usize
+    }
+    pub fn is_empty(self) -> bool {
+        self.len() == 0
+    }
+    pub fn contains(self, c: Cell) -> bool {
+        c.x < self.width && c.y < self.height
+    }
+    #[inline]
+    pub fn index(self, c: Cell) -> usize {
+        c.y as usize * self.width as usize + c.x as usize
+    }
+    #[inline]
+    pub fn cell(self, i: usize) -> Cell {
+        Cell::new((i % self.width as usize) as u32, (i / self.width as usize) as u32)
+    }
+    /// The 4-neighbours of `c` inside the grid, in heading order N, E, S, W.
+    /// The fixed order matters: every search that breaks ties by visiting
+    /// order is deterministic because of it.
+    pub fn neighbours4(self, c: Cell) -> impl Iterator<Item = (Heading, Cell)> {
+        Heading::ALL
+            .into_iter()
+            .filter_map(move |h| c.step(h, self).map(|n| (h, n)))
+    }
+}
+
+/// A compass heading. North is towards row 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum Heading {
+    N,
+    E,
+    S,
+    W,
+}
+
+impl Heading {
+    pub const ALL: [Heading; 4] = [Heading::N, Heading::E, Heading::S, Heading::W];
+
+    /// (dx, dy) of one step; y grows downwards.
+    pub const fn delta(self) -> (i32, i32) {
+        match self {
+            Heading::N => (0, -1),
+            Heading::E => (1, 0),
+            Heading::S => (0, 1),
+            Heading::W => (-1, 0),
+        }
+    }
+
+    /// Number of quarter turns from `self` to `to`, 0..=2 (a U-turn is 2).
+    pub fn quarter_turns(self, to: Heading) -> u32 {
+        let d = (to as i32 - self as i32).rem_euclid(4) as u32;
+        d.min(4 - d)
+    }
+
+    /// The heading of a unit step from `a` to its 4-neighbour `b`.
+    pub fn between(a: Cell, b: Cell) -> Option<Heading> {
+        match (b.x as i64 - a.x as i64, b.y as i64 - a.y as i64) {
+            (0, -1) => Some(Heading::N),
+            (1, 0) => Some(Heading::E),
+            (0, 1) => Some(Heading::S),
+            (-1, 0) => Some(Heading::W),
+            _ => None,
+        }
+    }
+
+    pub fn as_char(self) -> char {
+        match self {
+            Heading::N => 'N',
+            Heading::E => 'E',
+            Heading::S => 'S',
+            Heading::W => 'W',
+        }
+    }
+}
+
+/// Where a robot stands and which way it faces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Pose {
+    pub cell: Cell,
+    pub heading: Heading,
+}
+
+/// Walks the cells that the segment between the centres of `a` and `b`
+/// crosses, from `a` (excluded) to `b` (excluded), and returns `false` as
+/// soon as `blocked` says one of them stops the line.
+///
+/// A cell stops the line when the segment passes through its interior. Where
+/// the segment goes exactly through a lattice corner, it squeezes between the
+/// two cells beside the corner: it is stopped only if both of them block
+/// (two obstacles touching diagonally form a wall). The walk is exact integer
+/// arithmetic, and the set of cells it tests is the same from either end, so
+/// `line_of_sight(a, b, f) == line_of_sight(b, a, f)`.
+pub fn line_of_sight(a: Cell, b: Cell, mut blocked: impl FnMut(Cell) -> bool) -> bool {
+    let nx = a.x.abs_diff(b.x) as i64;
+    let ny = a.y.abs_diff(b.y) as i64;
+    let sx: i64 = if b.x >= a.x { 1 } else { -1 };
+    let sy: i64 = if b.y >= a.y { 1 } else { -1 };
+    let (mut x, mut y) = (a.x as i64, a.y as i64);
+    let (mut ix, mut iy) = (0i64, 0i64);
+    let at = |x: i64, y: i64| Cell::new(x as u32, y as u32);
+    while ix < nx || iy < ny {
+        // Sign of where the segment leaves the current cell: through the
+        // vertical side (<0), the horizontal side (>0) or the corner (==0).
+        let decision = (1 + 2 * ix) * ny - (1 + 2 * iy) * nx;
+        if decision == 0 {
+            if blocked(at(x + sx, y)) && blocked(at(x, y + sy)) {
+                return false;
+            }
+            x += sx;
+            y += sy;
+            ix += 1;
+            iy += 1;
+        } else if decision < 0 {
+            x += sx;
+            ix += 1;
+        } else {
+            y += sy;
+            iy += 1;
+        }
+        if (ix < nx || iy < ny) && blocked(at(x, y)) {
+            return false;
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walls(list: &[(u32, u32)]) -> impl Fn(Cell) -> bool + '_ {
+        move |c| list.contains(&(c.x, c.y))
+    }
+
+    #[test]
+    fn straight_lines_stop_at_walls() {
+        let w = [(2, 0)];
+        assert!(!line_of_sight(Cell::new(0, 0), Cell::new(4, 0), walls(&w)));
+        assert!(line_of_sight(Cell::new(0, 0), Cell::new(2, 0), walls(&w)), "an obstacle itself is seen");
+        assert!(line_of_sight(Cell::new(0, 1), Cell::new(4, 1), walls(&w)));
+    }
+
+    #[test]
+    fn diagonal_squeeze_needs_both_corner_cells() {
+        // Segment (0,0)-(1,1) passes exactly through the shared corner.
+        let one = [(1, 0)];
+        assert!(line_of_sight(Cell::new(0, 0), Cell::new(1, 1), walls(&one)));
+        let both = [(1, 0), (0, 1)];
+        assert!(!line_of_sight(Cell::new(0, 0), Cell::new(1, 1), walls(&both)));
+        assert!(!line_of_sight(Cell::new(1, 1), Cell::new(0, 0), walls(&both)));
+    }
+
+    #[test]
+    fn knight_move_crosses_two_cells() {
+        // (0,0)->(2,1): the segment passes through (1,0) and (1,1)'s interiors.
+        assert!(!line_of_sight(Cell::new(0, 0), Cell::new(2, 1), walls(&[(1, 0)])));
+        assert!(!line_of_sight(Cell::new(0, 0), Cell::new(2, 1), walls(&[(1, 1)])));
+        assert!(line_of_sight(Cell::new(0, 0), Cell::new(2, 1), walls(&[(0, 1)])));
+        assert!(line_of_sight(Cell::new(0, 0), Cell::new(2, 1), walls(&[(2, 0)])));
+    }
+
+    #[test]
+    fn quarter_turns() {
+        assert_eq!(Heading::N.quarter_turns(Heading::S), 2);
+        assert_eq!(Heading::W.quarter_turns(Heading::N), 1);
+        assert_eq!(Heading::E.quarter_turns(Heading::E), 0);
+    }
+}

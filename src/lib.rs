@@ -1,0 +1,159 @@
+//! # essaim: reproducible multi-robot exploration
+//!
+//! A swarm of robots maps an unknown grid with no central computer. Each
+//! robot runs its own controller (a *pilot*, the study's PIL), keeps its own
+//! map (a state-based CRDT) and talks to the others over a short-range radio
+//! (NET). Its body (ROB) takes `move`, `turn` and `join` orders and answers
+//! with what really happened. The whole swarm runs in one thread, stepped by
+//! a seeded discrete-event queue, so a run is a pure function of its
+//! scenario and seed, and its `trace_hash` proves it.
+//!
+//! ## Run a scenario
+//!
+//! ```
+//! use essaim::{Scenario, Simulation};
+//!
+//! let text = r#"Scenario(
+//!     map: Inline([
+//!         "#########",
+//!         "#.......#",
+//!         "#.##.##.#",
+//!         "#.......#",
+//!         "#########",
+//!     ]),
+//!     robots: Around(count: 2, start: (1, 1)),
+//! )"#;
+//! let scenario = Scenario::from_ron(text, "doc", std::path::Path::new(".")).unwrap();
+//! let run = Simulation::new(&scenario).unwrap().run();
+//! assert!(run.outcome.completed);
+//! assert_eq!(run.outcome.explored_fraction, 1.0);
+//! // Same scenario, same seed: the same run, event for event.
+//! let again = Simulation::new(&scenario).unwrap().run();
+//! assert_eq!(run.outcome.trace_hash, again.outcome.trace_hash);
+//! ```
+//!
+//! ## Where things live
+//!
+//! | module | owns |
+//! |---|---|
+//! | [`engine`] | event queue, run loop, RNG streams, the true world's mutation |
+//! | [`world`] | ground-truth grid, robot bodies, sensor models |
+//! | [`body`] | orders, acknowledgements, observations (the PIL ↔ ROB vocabulary) |
+//! | [`map`] | the cell lattice, bit-packed local map (CRDT), deltas, frontiers |
+//! | [`pilot`] | per-robot controllers: beliefs, re-decision, plans → orders |
+//! | [`cost`] | distance fields, A*, the naive per-pair reference, the cost oracle |
+//! | [`strategy`] | the [`Strategy`](strategy::Strategy) trait and the name registry |
+//! | [`net`] | messages, channel models, dissemination protocols |
+//! | [`scenario`] | RON schema, map importers, validation errors |
+//! | [`metrics`], [`trace`] | outcome, coverage bookkeeping, event log and hash |
+//! | [`report`] | tables and ASCII pictures for people |
+//!
+//! A pilot is handed only its own acknowledgements, observations, received
+//! messages and timers (see [`pilot::Input`]), so a strategy cannot read the
+//! true world or another robot's state: the types do not reach them.
+
+pub mod body;
+pub mod cost;
+pub mod engine;
+pub mod geom;
+pub mod map;
+pub mod metrics;
+pub mod net;
+pub mod pilot;
+pub mod report;
+pub mod scenario;
+pub mod strategy;
+pub mod trace;
+pub mod world;
+
+pub use engine::Finished;
+pub use metrics::Outcome;
+pub use scenario::{Scenario, ScenarioError};
+
+use engine::{Engine, RunLabels, robot_stream};
+use map::LocalMap;
+use net::{DeltaBroadcast, RobotId, UnitDisk};
+use pilot::{Controller, Explorer, PilotConfig};
+use scenario::SensorModel;
+use strategy::Strategy;
+use trace::TraceSink;
+use world::{BumpSensor, LineOfSightSensor, Sensor, World};
+
+type Factory = Box<dyn Fn(RobotId) -> Box<dyn Strategy>>;
+
+/// One run of a scenario, configured before it starts.
+///
+/// ```
+/// # use essaim::{Scenario, Simulation};
+/// # let scenario = Scenario::from_ron(r#"Scenario(map: Inline(["....", "...."]), robots: At([(0, 0)]))"#, "doc", ".".as_ref()).unwrap();
+/// let mut trace = Vec::new();
+/// let run = Simulation::new(&scenario)?.with_trace(&mut trace).run();
+/// assert_eq!(trace.len() as u64, run.outcome.events);
+/// # Ok::<(), essaim::strategy::UnknownStrategy>(())
+/// ```
+pub struct Simulation<'a> {
+    scenario: &'a Scenario,
+    strategy_name: String,
+    factory: Factory,
+    sink: Option<Box<dyn TraceSink + 'a>>,
+}
+
+impl<'a> Simulation<'a> {
+    /// A run of `scenario` with the strategy it names.
+    pub fn new(scenario: &'a Scenario) -> Result<Self, strategy::UnknownStrategy> {
+        let f = strategy::by_name(&scenario.strategy)?;
+        Ok(Simulation { scenario, strategy_name: scenario.strategy.clone(), factory: Box::new(move |_| f()), sink: None })
+    }
+
+    /// Uses a strategy of your own: `make` builds one for each robot.
+    pub fn with_strategy(mut self, name: impl Into<String>, make: impl Fn(RobotId) -> Box<dyn Strategy> + 'static) -> Self {
+        self.strategy_name = name.into();
+        self.factory = Box::new(make);
+        self
+    }
+
+    /// Sends every event of the run to `sink` (a `Vec<TraceEvent>`, or a
+    /// [`trace::JsonLines`] writer).
+    pub fn with_trace(mut self, sink: impl TraceSink + 'a) -> Self {
+        self.sink = Some(Box::new(sink));
+        self
+    }
+
+    /// Runs to the end.
+    pub fn run(self) -> Finished {
+        let s = self.scenario;
+        let sensor: Box<dyn Sensor> = match s.sensor.model {
+            SensorModel::LineOfSight => Box::new(LineOfSightSensor::new(s.sensor.radius)),
+            SensorModel::Bump => Box::new(BumpSensor),
+        };
+        let world = World::new(s.grid.clone(), &s.starts, sensor, s.body);
+        let cfg = PilotConfig {
+            redecide: s.redecide,
+            broadcast_period: s.comm.period,
+            blocked_wait: s.traffic.blocked_wait,
+            blocked_retries: s.traffic.blocked_retries,
+            avoid_ticks: s.traffic.avoid_ticks,
+            peer_fresh_ticks: s.traffic.peer_fresh_ticks,
+        };
+        let pilots: Vec<Box<dyn Controller>> = (0..s.starts.len() as RobotId)
+            .map(|r| {
+                Box::new(Explorer::new(
+                    r,
+                    LocalMap::new(s.grid.dims()),
+                    (self.factory)(r),
+                    Box::new(DeltaBroadcast::default()),
+                    s.costs,
+                    robot_stream(s.seed, r),
+                    cfg,
+                )) as Box<dyn Controller>
+            })
+            .collect();
+        let channel = Box::new(UnitDisk { range: s.comm.range, latency: s.comm.latency });
+        let labels = RunLabels { scenario: s.name.clone(), strategy: self.strategy_name.clone(), seed: s.seed };
+        let mut engine = Engine::new(world, pilots, channel, s.seed, s.max_ticks, labels);
+        if let Some(sink) = self.sink {
+            engine = engine.with_trace(sink);
+        }
+        engine.run()
+    }
+}

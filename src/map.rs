@@ -1,0 +1,477 @@
+//! A robot's local map: the cell lattice, the bit-packed map that is a
+//! state-based CRDT, deltas, and frontiers.
+//!
+//! Owns the knowledge one robot has of the grid. It knows nothing of robots,
+//! bodies or the radio: the pilot feeds it observations and received deltas,
+//! and reads frontiers back.
+//!
+//! # The lattice
+//!
+//! ```text
+//!            Conflict (11)
+//!            /         \
+//!     Free (01)     Obstacle (10)
+//!            \         /
+//!            Unknown (00)
+//! ```
+//!
+//! The two bits of a cell are chosen so that the join is a bitwise OR. Merging
+//! two whole maps is then a word-wise OR of their packed words, which is
+//! commutative, associative and idempotent by construction, and a delta is
+//! applied by the same OR, one cell at a time.
+
+use crate::geom::{Cell, Dims};
+use serde::{Deserialize, Serialize};
+
+/// What a robot knows of one cell. Ordered as the lattice: the join of two
+/// states is their bitwise OR.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[repr(u8)]
+pub enum CellState {
+    Unknown = 0b00,
+    Free = 0b01,
+    Obstacle = 0b10,
+    /// Seen free by one observation and obstacle by another. Treated as
+    /// impassable by the planners.
+    Conflict = 0b11,
+}
+
+impl CellState {
+    #[inline]
+    pub fn from_bits(b: u64) -> CellState {
+        match b & 0b11 {
+            0 => CellState::Unknown,
+            1 => CellState::Free,
+            2 => CellState::Obstacle,
+            _ => CellState::Conflict,
+        }
+    }
+
+    /// The lattice join (least upper bound).
+    #[inline]
+    pub fn join(self, other: CellState) -> CellState {
+        CellState::from_bits(self as u64 | other as u64)
+    }
+
+    pub fn is_known(self) -> bool {
+        self != CellState::Unknown
+    }
+}
+
+const CELLS_PER_WORD: usize = 32;
+
+/// Flag in a change-log entry: the change came from a merge, not from the
+/// robot's own sensing.
+const FROM_PEER: u32 = 1 << 31;
+
+/// A position in a map's change log. Deltas are taken "since a mark".
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Mark(usize);
+
+/// Cells learnt since a mark, each with its state at the time the delta was
+/// taken. Applied to any map by the lattice join.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Delta {
+    /// (flat cell index, state), in the order the cells were learnt.
+    pub cells: Vec<(u32, CellState)>,
+}
+
+impl Delta {
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+}
+
+/// The bit-packed local map (2 bits a cell), with its change log and an
+/// incrementally maintained frontier set.
+///
+/// ```
+/// use essaim::geom::{Cell, Dims};
+/// use essaim::map::{CellState, LocalMap};
+///
+/// let mut a = LocalMap::new(Dims::new(4, 1));
+/// let mut b = LocalMap::new(Dims::new(4, 1));
+/// a.observe(Cell::new(0, 0), CellState::Free);
+/// b.observe(Cell::new(0, 0), CellState::Obstacle);
+/// b.observe(Cell::new(1, 0), CellState::Free);
+/// a.merge(&b);
+/// assert_eq!(a.get(Cell::new(0, 0)), CellState::Conflict);
+/// assert_eq!(a.get(Cell::new(1, 0)), CellState::Free);
+/// // (1, 0) is free next to the unknown (2, 0): a frontier.
+/// assert_eq!(a.frontier_cells(), vec![Cell::new(1, 0)]);
+/// ```
+#[derive(Clone, Debug)]
+pub struct LocalMap {
+    dims: Dims,
+    words: Vec<u64>,
+    /// One entry per state change: the cell index, with `FROM_PEER` set when
+    /// a merge caused it.
+    log: Vec<u32>,
+    frontier: Vec<u64>,
+    frontier_count: usize,
+    known_count: usize,
+}
+
+impl PartialEq for LocalMap {
+    /// Two maps are equal when they hold the same knowledge, whatever the
+    /// order it arrived in.
+    fn eq(&self, other: &Self) -> bool {
+        self.dims == other.dims && self.words == other.words
+    }
+}
+impl Eq for LocalMap {}
+
+impl LocalMap {
+    /// An all-unknown map.
+    pub fn new(dims: Dims) -> Self {
+        assert!(dims.len() < FROM_PEER as usize, "map too large for 31-bit cell indices");
+        let n = dims.len();
+        LocalMap {
+            dims,
+            words: vec![0; n.div_ceil(CELLS_PER_WORD)],
+            log: Vec::new(),
+            frontier: vec![0; n.div_ceil(64)],
+            frontier_count: 0,
+            known_count: 0,
+        }
+    }
+
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    /// Bytes held by the packed cells (the CRDT state itself).
+    pub fn packed_bytes(&self) -> usize {
+        self.words.len() * 8
+    }
+
+    #[inline]
+    pub fn get_index(&self, i: usize) -> CellState {
+        CellState::from_bits(self.words[i / CELLS_PER_WORD] >> (2 * (i % CELLS_PER_WORD)))
+    }
+
+    #[inline]
+    pub fn get(&self, c: Cell) -> CellState {
+        self.get_index(self.dims.index(c))
+    }
+
+    /// True for cells a planner may drive through: known free, no conflict.
+    #[inline]
+    pub fn is_passable_index(&self, i: usize) -> bool {
+        self.get_index(i) == CellState::Free
+    }
+
+    /// Number of known cells (any state but Unknown).
+    pub fn known_count(&self) -> usize {
+        self.known_count
+    }
+
+    /// Joins `s` into cell `i`; returns true if the cell changed.
+    fn join_index(&mut self, i: usize, s: CellState, from_peer: bool) -> bool {
+        let w = i / CELLS_PER_WORD;
+        let shift = 2 * (i % CELLS_PER_WORD);
+        let old = (self.words[w] >> shift) & 0b11;
+        let new = old | s as u64;
+        if new == old {
+            return false;
+        }
+        self.words[w] |= new << shift;
+        if old == 0 {
+            self.known_count += 1;
+        }
+        self.log.push(i as u32 | if from_peer { FROM_PEER } else { 0 });
+        self.refresh_frontier_around(i);
+        true
+    }
+
+    /// Records the robot's own observation of `c`. Returns true if it taught
+    /// the map something.
+    pub fn observe(&mut self, c: Cell, s: CellState) -> bool {
+        let i = self.dims.index(c);
+        self.join_index(i, s, false)
+    }
+
+    /// A number that grows whenever the map learns something (the length of
+    /// its change log): caches keyed on it are valid while it stands still.
+    pub fn version(&self) -> usize {
+        self.log.len()
+    }
+
+    /// The current end of the change log.
+    pub fn mark(&self) -> Mark {
+        Mark(self.log.len())
+    }
+
+    /// Cells that changed since `mark`, with their current state; with
+    /// `own_only`, only the changes the robot's own sensing made (so that a
+    /// robot does not echo back what it has just been told).
+    pub fn delta_since(&self, mark: Mark, own_only: bool) -> Delta {
+        let mut cells: Vec<(u32, CellState)> = Vec::new();
+        let entries = &self.log[mark.0.min(self.log.len())..];
+        for &e in entries {
+            if own_only && e & FROM_PEER != 0 {
+                continue;
+            }
+            let i = e & !FROM_PEER;
+            cells.push((i, self.get_index(i as usize)));
+        }
+        // A cell can change twice (Free, then Conflict): keep only its last
+        // log entry, so the delta lists cells in the order of their latest
+        // change. Small deltas dominate, so a sort is cheaper than a per-map
+        // scratch bitset.
+        if cells.len() > 1 {
+            let mut order: Vec<usize> = (0..cells.len()).collect();
+            order.sort_by_key(|&k| (cells[k].0, std::cmp::Reverse(k)));
+            let mut keep = vec![false; cells.len()];
+            let mut last = u32::MAX;
+            for &k in &order {
+                if cells[k].0 != last {
+                    keep[k] = true;
+                    last = cells[k].0;
+                }
+            }
+            let mut k = 0;
+            cells.retain(|_| {
+                k += 1;
+                keep[k - 1]
+            });
+        }
+        Delta { cells }
+    }
+
+    /// Has the robot's own sensing changed anything since `mark`?
+    pub fn has_own_changes_since(&self, mark: Mark) -> bool {
+        self.log[mark.0.min(self.log.len())..].iter().any(|&e| e & FROM_PEER == 0)
+    }
+
+    /// The whole known map as one delta (what a full-state broadcast sends).
+    pub fn full_delta(&self) -> Delta {
+        let mut cells = Vec::with_capacity(self.known_count);
+        for i in 0..self.dims.len() {
+            let s = self.get_index(i);
+            if s.is_known() {
+                cells.push((i as u32, s));
+            }
+        }
+        Delta { cells }
+    }
+
+    /// Applies a delta by the lattice join. Returns the number of cells that
+    /// changed. Indices outside the map are ignored (a malformed message must
+    /// not crash a robot).
+    pub fn apply(&mut self, d: &Delta) -> usize {
+        let n = self.dims.len();
+        d.cells
+            .iter()
+            .filter(|&&(i, s)| (i as usize) < n && self.join_index(i as usize, s, true))
+            .count()
+    }
+
+    /// Joins a whole map into this one (state-based CRDT merge).
+    ///
+    /// # Panics
+    /// If the two maps have different sizes: every robot of a run shares the
+    /// grid's dimensions, so that is a programming error.
+    pub fn merge(&mut self, other: &LocalMap) {
+        assert_eq!(self.dims, other.dims, "merging maps of different sizes");
+        for w in 0..self.words.len() {
+            let add = other.words[w] & !self.words[w];
+            if add == 0 {
+                continue;
+            }
+            for k in 0..CELLS_PER_WORD {
+                let bits = (add >> (2 * k)) & 0b11;
+                if bits != 0 {
+                    let i = w * CELLS_PER_WORD + k;
+                    self.join_index(i, CellState::from_bits(bits), true);
+                }
+            }
+        }
+    }
+
+    fn is_frontier_now(&self, i: usize) -> bool {
+        if self.get_index(i) != CellState::Free {
+            return false;
+        }
+        let c = self.dims.cell(i);
+        self.dims
+            .neighbours4(c)
+            .any(|(_, n)| self.get(n) == CellState::Unknown)
+    }
+
+    fn refresh_frontier_around(&mut self, i: usize) {
+        let c = self.dims.cell(i);
+        self.refresh_frontier(i);
+        for (_, n) in self.dims.neighbours4(c) {
+            self.refresh_frontier(self.dims.index(n));
+        }
+    }
+
+    fn refresh_frontier(&mut self, i: usize) {
+        let now = self.is_frontier_now(i);
+        let (w, b) = (i / 64, 1u64 << (i % 64));
+        let was = self.frontier[w] & b != 0;
+        if now != was {
+            self.frontier[w] ^= b;
+            if now {
+                self.frontier_count += 1;
+            } else {
+                self.frontier_count -= 1;
+            }
+        }
+    }
+
+    /// Is `c` a frontier cell: known free, 4-adjacent to an unknown cell?
+    pub fn is_frontier(&self, c: Cell) -> bool {
+        let i = self.dims.index(c);
+        self.frontier[i / 64] & (1 << (i % 64)) != 0
+    }
+
+    pub fn frontier_count(&self) -> usize {
+        self.frontier_count
+    }
+
+    /// Frontier cells in reading order (row by row). The frontier set is kept
+    /// up to date on every change, so this is a scan of one bit per cell.
+    pub fn frontier_cells(&self) -> Vec<Cell> {
+        let mut out = Vec::with_capacity(self.frontier_count);
+        self.frontier_cells_into(&mut out);
+        out
+    }
+
+    /// As [`frontier_cells`](Self::frontier_cells), into a reused buffer.
+    pub fn frontier_cells_into(&self, out: &mut Vec<Cell>) {
+        out.clear();
+        for (w, &word) in self.frontier.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let b = bits.trailing_zeros() as usize;
+                out.push(self.dims.cell(w * 64 + b));
+                bits &= bits - 1;
+            }
+        }
+    }
+
+    /// Frontier segments: 8-connected components of frontier cells, each
+    /// listed in reading order; segments ordered by their first cell.
+    pub fn frontier_segments(&self) -> Vec<Segment> {
+        let cells = self.frontier_cells();
+        let mut seen = vec![false; cells.len()];
+        let pos = |c: Cell| cells.binary_search_by_key(&(c.y, c.x), |f| (f.y, f.x)).ok();
+        let mut segments = Vec::new();
+        let mut stack = Vec::new();
+        for start in 0..cells.len() {
+            if seen[start] {
+                continue;
+            }
+            seen[start] = true;
+            stack.push(start);
+            let mut members = Vec::new();
+            while let Some(k) = stack.pop() {
+                let c = cells[k];
+                members.push(c);
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        let (x, y) = (c.x as i64 + dx, c.y as i64 + dy);
+                        if (dx, dy) == (0, 0) || x < 0 || y < 0 {
+                            continue;
+                        }
+                        if let Some(j) = pos(Cell::new(x as u32, y as u32))
+                            && !seen[j]
+                        {
+                            seen[j] = true;
+                            stack.push(j);
+                        }
+                    }
+                }
+            }
+            members.sort_by_key(|c| (c.y, c.x));
+            segments.push(Segment { cells: members });
+        }
+        segments
+    }
+
+    /// The map as text: `#` obstacle, `.` free, `?` unknown, `!` conflict.
+    pub fn to_ascii(&self) -> Vec<String> {
+        (0..self.dims.height)
+            .map(|y| {
+                (0..self.dims.width)
+                    .map(|x| match self.get(Cell::new(x, y)) {
+                        CellState::Unknown => '?',
+                        CellState::Free => '.',
+                        CellState::Obstacle => '#',
+                        CellState::Conflict => '!',
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// An 8-connected run of frontier cells.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Segment {
+    pub cells: Vec<Cell>,
+}
+
+impl Segment {
+    pub fn size(&self) -> usize {
+        self.cells.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_1024_map_fits_in_256_kib() {
+        let m = LocalMap::new(Dims::new(1024, 1024));
+        assert!(m.packed_bytes() <= 256 * 1024, "{}", m.packed_bytes());
+    }
+
+    #[test]
+    fn frontier_follows_changes() {
+        let mut m = LocalMap::new(Dims::new(3, 1));
+        m.observe(Cell::new(0, 0), CellState::Free);
+        assert_eq!(m.frontier_cells(), vec![Cell::new(0, 0)]);
+        m.observe(Cell::new(1, 0), CellState::Obstacle);
+        assert_eq!(m.frontier_count(), 0);
+        m.observe(Cell::new(1, 0), CellState::Free);
+        assert_eq!(m.get(Cell::new(1, 0)), CellState::Conflict);
+        assert_eq!(m.frontier_count(), 0, "a conflict is not a frontier");
+    }
+
+    #[test]
+    fn delta_keeps_last_state_and_own_only_filters() {
+        let mut a = LocalMap::new(Dims::new(4, 1));
+        let m0 = a.mark();
+        a.observe(Cell::new(2, 0), CellState::Free);
+        a.observe(Cell::new(0, 0), CellState::Free);
+        a.observe(Cell::new(2, 0), CellState::Obstacle);
+        let d = a.delta_since(m0, true);
+        assert_eq!(d.cells, vec![(0, CellState::Free), (2, CellState::Conflict)]);
+        let mut b = LocalMap::new(Dims::new(4, 1));
+        b.apply(&d);
+        let own = b.delta_since(Mark::default(), true);
+        assert!(own.is_empty(), "merged cells are not the robot's own news");
+        assert_eq!(b.delta_since(Mark::default(), false).len(), 2);
+    }
+
+    #[test]
+    fn segments_are_8_connected() {
+        // Free cells along a diagonal next to unknown: one segment.
+        let mut m = LocalMap::new(Dims::new(5, 5));
+        for k in 0..3 {
+            m.observe(Cell::new(k, k), CellState::Free);
+        }
+        m.observe(Cell::new(4, 0), CellState::Free);
+        let segs = m.frontier_segments();
+        assert_eq!(segs.len(), 2);
+        assert_eq!(segs[0].size(), 3);
+        assert_eq!(segs[1].cells, vec![Cell::new(4, 0)]);
+    }
+}

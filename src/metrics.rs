@@ -1,0 +1,152 @@
+//! What a run measured: the [`Outcome`] and the bookkeeping that produces
+//! it (who observed which cell, when the swarm's union of knowledge covered
+//! the reachable area).
+//!
+//! Measures only. The engine feeds it true observations; nothing here can
+//! change the course of a run.
+
+use crate::geom::Dims;
+use serde::{Deserialize, Serialize};
+
+/// Why a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// Every robot stopped: none has a reachable frontier left, and nothing
+    /// is scheduled.
+    Complete,
+    /// `max_ticks` was reached first.
+    MaxTicks,
+    /// Nothing was scheduled any more, yet some robot had not stopped (or a
+    /// single tick went on forever): a controller bug or a deadlock.
+    Stalled,
+}
+
+impl std::fmt::Display for EndReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            EndReason::Complete => "complete",
+            EndReason::MaxTicks => "max_ticks",
+            EndReason::Stalled => "stalled",
+        })
+    }
+}
+
+/// Per-robot figures.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobotOutcome {
+    pub id: u32,
+    /// Cells travelled.
+    pub distance: u64,
+    /// Ticks between 0 and `finished_ticks` when the body had no order.
+    pub idle_ticks: u64,
+    pub decisions: u64,
+    pub target_changes: u64,
+    pub messages_received: u64,
+    /// Times it stepped aside for another robot.
+    pub yields: u64,
+}
+
+/// The result of one run. Every field is a pure function of the scenario
+/// and its seed; `trace_hash` pins the whole event sequence.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
+    pub scenario: String,
+    pub strategy: String,
+    pub seed: u64,
+    pub robots: usize,
+    /// `reason == complete`.
+    pub completed: bool,
+    pub reason: EndReason,
+    /// First tick at which the union of all robots' knowledge covered every
+    /// free cell reachable from the starts (`null` if it never did).
+    pub makespan_ticks: Option<u64>,
+    /// Tick at which the last robot stopped (or the run was cut off).
+    pub finished_ticks: u64,
+    /// Fraction of the reachable free cells known to at least one robot.
+    pub explored_fraction: f64,
+    pub reachable_cells: u64,
+    pub total_distance: u64,
+    pub idle_ticks: u64,
+    pub decisions: u64,
+    pub target_changes: u64,
+    pub messages_sent: u64,
+    /// Receptions (one broadcast heard by three robots counts three).
+    pub messages_delivered: u64,
+    pub bytes_sent: u64,
+    /// Cells observed by more than one robot (duplicated sensing effort).
+    pub overlap_cells: u64,
+    /// Events in the trace.
+    pub events: u64,
+    /// FNV-1a 64 of the ordered event trace, in hex.
+    pub trace_hash: String,
+    pub per_robot: Vec<RobotOutcome>,
+}
+
+/// Which robots observed which cells, and the swarm's coverage over time.
+#[derive(Clone, Debug)]
+pub struct Coverage {
+    dims: Dims,
+    reachable: Vec<bool>,
+    reachable_total: u64,
+    known_reachable: u64,
+    seen_count: Vec<u8>,
+    observed: Vec<Vec<u64>>,
+    pub overlap_cells: u64,
+    pub makespan: Option<u64>,
+}
+
+impl Coverage {
+    pub fn new(dims: Dims, reachable: Vec<bool>, reachable_total: usize, robots: usize) -> Self {
+        Coverage {
+            dims,
+            reachable,
+            reachable_total: reachable_total as u64,
+            known_reachable: 0,
+            seen_count: vec![0; dims.len()],
+            observed: vec![vec![0; dims.len().div_ceil(64)]; robots],
+            overlap_cells: 0,
+            makespan: if reachable_total == 0 { Some(0) } else { None },
+        }
+    }
+
+    /// Robot `r` observed the cell at flat index `i` at `tick`. Returns true
+    /// if no robot had observed it before.
+    pub fn observe(&mut self, r: usize, i: usize, tick: u64) -> bool {
+        let (w, b) = (i / 64, 1u64 << (i % 64));
+        if self.observed[r][w] & b != 0 {
+            return false;
+        }
+        self.observed[r][w] |= b;
+        let n = &mut self.seen_count[i];
+        *n = n.saturating_add(1);
+        match *n {
+            1 => {
+                if self.reachable[i] {
+                    self.known_reachable += 1;
+                    if self.known_reachable == self.reachable_total && self.makespan.is_none() {
+                        self.makespan = Some(tick);
+                    }
+                }
+                true
+            }
+            2 => {
+                self.overlap_cells += 1;
+                false
+            }
+            _ => false,
+        }
+    }
+
+    pub fn explored_fraction(&self) -> f64 {
+        if self.reachable_total == 0 { 1.0 } else { self.known_reachable as f64 / self.reachable_total as f64 }
+    }
+
+    pub fn reachable_total(&self) -> u64 {
+        self.reachable_total
+    }
+
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+}

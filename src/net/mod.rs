@@ -1,0 +1,99 @@
+//! The radio (the study's NET): what robots say to each other, who hears it,
+//! and what a robot puts in its messages.
+//!
+//! * [`Message`] and [`Payload`]: the wire vocabulary, each with a defined
+//!   [`wire_size`](Message::wire_size).
+//! * [`channel`]: channel models, which decide who hears a broadcast and when
+//!   (range now; loss, line of sight, jitter and bandwidth slot in behind the
+//!   [`Channel`] trait).
+//! * [`protocol`]: dissemination protocols, which decide what map knowledge a
+//!   message carries and how a receiver applies it.
+//!
+//! A channel sees true positions (the engine hands them over: physics, not
+//! knowledge); a protocol runs inside a pilot and sees only that pilot's map.
+//! Neither reads another pilot's state.
+
+pub mod channel;
+pub mod protocol;
+
+pub use channel::{Channel, Reception, Transmission, UnitDisk};
+pub use protocol::{DeltaBroadcast, Protocol};
+
+use crate::geom::Cell;
+use crate::map::Delta;
+use serde::{Deserialize, Serialize};
+
+/// A robot's number in a run, from 0.
+pub type RobotId = u32;
+
+/// One broadcast.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Message {
+    pub from: RobotId,
+    /// Per-sender sequence number, from 0.
+    pub seq: u32,
+    /// Where the sender believes it stands.
+    pub position: Cell,
+    /// The sender's current target, if any.
+    pub intention: Option<Cell>,
+    /// A cell the sender tried to enter and found another robot on: a
+    /// request to whoever stands there to make way.
+    pub blocked_by: Option<Cell>,
+    pub payload: Payload,
+}
+
+/// What a message carries besides the sender's state.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Payload {
+    /// Map cells, applied by the lattice join.
+    Delta(Delta),
+}
+
+impl Message {
+    /// Size in bytes of the message on the wire, with this layout
+    /// (little-endian, no padding):
+    ///
+    /// | field | bytes |
+    /// |---|---|
+    /// | sender id | 2 |
+    /// | sequence number | 4 |
+    /// | position (x, y as u16) | 4 |
+    /// | intention: flag, then x, y if present | 1 (+4) |
+    /// | blocked_by: flag, then x, y if present | 1 (+4) |
+    /// | payload tag | 1 |
+    /// | delta: cell count (u32), then per cell a u32 holding the flat index (30 bits) and the state (2 bits) | 4 + 4·n |
+    pub fn wire_size(&self) -> usize {
+        let opt = |o: &Option<Cell>| if o.is_some() { 5 } else { 1 };
+        2 + 4 + 4 + opt(&self.intention) + opt(&self.blocked_by) + 1 + self.payload.wire_size()
+    }
+}
+
+impl Payload {
+    pub fn wire_size(&self) -> usize {
+        match self {
+            Payload::Delta(d) => 4 + 4 * d.len(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::CellState;
+
+    #[test]
+    fn wire_size_follows_the_layout() {
+        let mut m = Message {
+            from: 1,
+            seq: 0,
+            position: Cell::new(3, 4),
+            intention: None,
+            blocked_by: None,
+            payload: Payload::Delta(Delta::default()),
+        };
+        assert_eq!(m.wire_size(), 2 + 4 + 4 + 1 + 1 + 1 + 4);
+        m.intention = Some(Cell::new(0, 0));
+        m.payload = Payload::Delta(Delta { cells: vec![(5, CellState::Free), (6, CellState::Obstacle)] });
+        assert_eq!(m.wire_size(), 17 + 4 + 8);
+    }
+}

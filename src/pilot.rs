@@ -1,0 +1,694 @@
+//! Per-robot controllers (the study's PIL): the [`Controller`] trait the
+//! engine drives, and [`Explorer`], the frontier explorer built on a
+//! [`Strategy`], a [`Protocol`] and a [`CostOracle`].
+//!
+//! A controller is a state machine driven from outside: the engine hands it
+//! one [`Input`] at a time (an acknowledgement of its body, an observation,
+//! a received message, a timer) and it answers through an [`Outbox`]
+//! (orders, broadcasts, timers, notes for the trace). It holds no reference
+//! to the world or to other controllers, so it can only know what its body
+//! and the radio told it. It may not read the true world.
+
+use crate::body::{Ack, Observation, Order, StopReason};
+use crate::cost::{Cost, CostModel, CostOracle, Leg, condense};
+use crate::geom::{Cell, Pose};
+use crate::map::{CellState, LocalMap};
+use crate::net::{Message, Protocol, RobotId};
+use crate::strategy::{DecisionContext, PeerBelief, Strategy};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+/// Virtual time, in ticks.
+pub type Tick = u64;
+
+/// One thing that happened to a controller.
+#[derive(Clone, Copy, Debug)]
+pub enum Input<'a> {
+    /// The run begins.
+    Start,
+    /// The body acknowledged an order.
+    Ack(&'a Ack),
+    /// The body's sensor reported.
+    Observation(&'a Observation),
+    /// A broadcast from another robot arrived.
+    Message(&'a Message),
+    /// A timer the controller asked for fired, with the token it gave.
+    Timer(u64),
+}
+
+/// A note for the trace: why the controller did what it did.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Note {
+    /// A strategy call: the target chosen (none if no frontier is reachable),
+    /// the robot's own cost to it, how many candidates there were and what
+    /// prompted the decision.
+    Decision { target: Option<Cell>, cost: Option<Cost>, candidates: usize, cause: String },
+    /// The robot steps aside for `for_robot`, who is blocked by it.
+    Yield { for_robot: RobotId, to: Cell },
+}
+
+/// What a controller asks for in answer to one input.
+#[derive(Debug, Default)]
+pub struct Outbox {
+    pub orders: Vec<Order>,
+    pub broadcasts: Vec<Message>,
+    /// (delay in ticks, token): the engine hands the token back as
+    /// [`Input::Timer`] after the delay.
+    pub timers: Vec<(Tick, u64)>,
+    pub notes: Vec<Note>,
+}
+
+impl Outbox {
+    pub fn clear(&mut self) {
+        self.orders.clear();
+        self.broadcasts.clear();
+        self.timers.clear();
+        self.notes.clear();
+    }
+}
+
+/// Counters a controller keeps about itself, for the outcome.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PilotCounters {
+    pub decisions: u64,
+    pub target_changes: u64,
+    pub messages_received: u64,
+    pub yields: u64,
+}
+
+/// A robot controller. The engine owns one per robot.
+pub trait Controller: Send {
+    fn handle(&mut self, now: Tick, input: Input<'_>, out: &mut Outbox);
+    /// True when the controller has nothing left to do (it may wake up again
+    /// if a message teaches it something).
+    fn is_done(&self) -> bool;
+    /// The controller's map, read by the engine for measurements only.
+    fn map(&self) -> &LocalMap;
+    fn counters(&self) -> PilotCounters;
+}
+
+/// When a robot runs its strategy again.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Redecide {
+    /// Only on reaching the target (or failing to).
+    OnArrival,
+    /// Also as soon as the target stops being a frontier (the default).
+    #[default]
+    TargetGone,
+    /// Also every k ticks.
+    Every(u64),
+    /// Also after every cell step.
+    EveryStep,
+}
+
+/// Tunables of an [`Explorer`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PilotConfig {
+    pub redecide: Redecide,
+    /// Minimum ticks between two broadcasts (the scenario's `comm.period`).
+    pub broadcast_period: Tick,
+    /// Ticks to wait after being blocked by a robot before trying again; a
+    /// random extra of up to as much again is drawn from the robot's stream
+    /// so that two robots do not retry in lockstep.
+    pub blocked_wait: Tick,
+    /// Retries against the same robot before planning around it.
+    pub blocked_retries: u32,
+    /// How long a cell where a robot blocked us stays out of our plans.
+    pub avoid_ticks: Tick,
+    /// A peer heard within this many ticks is assumed to still stand where
+    /// it said (used when choosing where to step aside).
+    pub peer_fresh_ticks: Tick,
+}
+
+impl Default for PilotConfig {
+    fn default() -> Self {
+        PilotConfig {
+            redecide: Redecide::TargetGone,
+            broadcast_period: 1,
+            blocked_wait: 2,
+            blocked_retries: 3,
+            avoid_ticks: 20,
+            peer_fresh_ticks: 5,
+        }
+    }
+}
+
+const TIMER_BROADCAST: u64 = 0;
+const TIMER_WAIT: u64 = 1;
+const TIMER_REDECIDE: u64 = 2;
+
+fn token(kind: u64, epoch: u64) -> u64 {
+    kind | (epoch << 2)
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Pending {
+    Init,
+    Turn,
+    Move,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Blocked {
+    cell: Cell,
+    retries: u32,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct YieldRequest {
+    from: RobotId,
+    at: Cell,
+    target: Option<Cell>,
+}
+
+/// The frontier explorer: keeps its map, decides with its strategy, drives
+/// its body with turn and move orders, and shares its map through its
+/// protocol.
+///
+/// Robots in each other's way: a robot that finds another robot in the cell
+/// ahead says so in its next broadcast (`blocked_by`), waits and tries
+/// again; after a few tries it plans around that cell for a while. A robot
+/// that hears it is in someone's way steps aside to a free neighbour, off
+/// the requester's likely path, unless it is itself blocked by the requester
+/// and has the smaller id (the deterministic priority that settles head-on
+/// meetings). It keeps its target.
+pub struct Explorer {
+    id: RobotId,
+    cfg: PilotConfig,
+    map: LocalMap,
+    strategy: Box<dyn Strategy>,
+    protocol: Box<dyn Protocol>,
+    costs: CostOracle,
+    rng: ChaCha8Rng,
+    pose: Option<Pose>,
+    peers: Vec<PeerBelief>,
+    target: Option<Cell>,
+    legs: VecDeque<Leg>,
+    pending: Option<Pending>,
+    stopping: bool,
+    waiting: bool,
+    wait_epoch: u64,
+    redecide_timer: bool,
+    done: bool,
+    blocked: Option<Blocked>,
+    blocked_flag: Option<Cell>,
+    avoid_until: Tick,
+    yield_request: Option<YieldRequest>,
+    after_yield: bool,
+    move_origin: Option<Cell>,
+    seq: u32,
+    broadcast_timer: bool,
+    last_broadcast: Option<Tick>,
+    sent_pose: Option<Cell>,
+    sent_intention: Option<Cell>,
+    frontiers: Vec<Cell>,
+    counters: PilotCounters,
+}
+
+impl Explorer {
+    /// A controller for robot `id` on a map of `map`'s size (all unknown).
+    pub fn new(
+        id: RobotId,
+        map: LocalMap,
+        strategy: Box<dyn Strategy>,
+        protocol: Box<dyn Protocol>,
+        model: CostModel,
+        rng: ChaCha8Rng,
+        cfg: PilotConfig,
+    ) -> Self {
+        Explorer {
+            id,
+            cfg,
+            map,
+            strategy,
+            protocol,
+            costs: CostOracle::new(model),
+            rng,
+            pose: None,
+            peers: Vec::new(),
+            target: None,
+            legs: VecDeque::new(),
+            pending: None,
+            stopping: false,
+            waiting: false,
+            wait_epoch: 0,
+            redecide_timer: false,
+            done: false,
+            blocked: None,
+            blocked_flag: None,
+            avoid_until: 0,
+            yield_request: None,
+            after_yield: false,
+            move_origin: None,
+            seq: 0,
+            broadcast_timer: false,
+            last_broadcast: None,
+            sent_pose: None,
+            sent_intention: None,
+            frontiers: Vec::new(),
+            counters: PilotCounters::default(),
+        }
+    }
+
+    /// Where the controller believes its robot is.
+    pub fn pose(&self) -> Option<Pose> {
+        self.pose
+    }
+
+    pub fn target(&self) -> Option<Cell> {
+        self.target
+    }
+
+    pub fn peers(&self) -> &[PeerBelief] {
+        &self.peers
+    }
+
+    fn send(&mut self, order: Order, out: &mut Outbox) {
+        self.pending = match order {
+            Order::Init => Some(Pending::Init),
+            Order::Turn { .. } => Some(Pending::Turn),
+            Order::Move { .. } | Order::Join { .. } => {
+                self.move_origin = self.pose.map(|p| p.cell);
+                Some(Pending::Move)
+            }
+            Order::Stop => {
+                self.stopping = true;
+                self.pending
+            }
+        };
+        out.orders.push(order);
+    }
+
+    fn wait(&mut self, ticks: Tick, out: &mut Outbox) {
+        self.wait_epoch += 1;
+        self.waiting = true;
+        out.timers.push((ticks.max(1), token(TIMER_WAIT, self.wait_epoch)));
+    }
+
+    fn blocked_delay(&mut self) -> Tick {
+        let w = self.cfg.blocked_wait;
+        w + self.rng.random_range(0..=w)
+    }
+
+    /// The controller is idle (no order pending): do the next thing.
+    fn act(&mut self, now: Tick, cause: &str, out: &mut Outbox) {
+        if self.pending.is_some() || self.stopping || self.pose.is_none() {
+            return;
+        }
+        if let Some(req) = self.yield_request.take()
+            && self.try_yield(now, req, out)
+        {
+            return;
+        }
+        if self.waiting {
+            return;
+        }
+        if self.legs.is_empty() {
+            self.decide(now, cause, out);
+        }
+        self.issue_next(out);
+    }
+
+    fn issue_next(&mut self, out: &mut Outbox) {
+        let (Some(pose), Some(leg)) = (self.pose, self.legs.front().copied()) else {
+            return;
+        };
+        if leg.heading != pose.heading {
+            self.send(Order::Turn { heading: leg.heading }, out);
+        } else {
+            self.send(Order::Move { cells: leg.cells }, out);
+        }
+    }
+
+    /// Runs the strategy and plans a path to its choice.
+    fn decide(&mut self, now: Tick, cause: &str, out: &mut Outbox) {
+        let Some(pose) = self.pose else { return };
+        if now >= self.avoid_until && !self.costs.avoided().is_empty() {
+            self.costs.set_avoid(Vec::new());
+        }
+        self.map.frontier_cells_into(&mut self.frontiers);
+        let decision = {
+            let mut ctx = DecisionContext {
+                me: self.id,
+                tick: now,
+                position: pose.cell,
+                map: &self.map,
+                frontiers: &self.frontiers,
+                peers: &self.peers,
+                costs: &mut self.costs,
+                rng: &mut self.rng,
+                current_target: self.target,
+            };
+            self.strategy.decide(&mut ctx)
+        };
+        self.counters.decisions += 1;
+        let new_target = decision.map(|d| d.target);
+        if new_target != self.target {
+            self.counters.target_changes += 1;
+        }
+        out.notes.push(Note::Decision {
+            target: new_target,
+            cost: decision.map(|d| d.cost),
+            candidates: self.frontiers.len(),
+            cause: cause.to_string(),
+        });
+        self.target = new_target;
+        self.legs.clear();
+        match new_target {
+            None => {
+                if self.costs.avoided().is_empty() {
+                    self.done = true;
+                } else {
+                    // Frontiers may lie behind a robot we are avoiding: look
+                    // again once the avoidance has lapsed.
+                    let w = self.avoid_until.saturating_sub(now).max(1);
+                    self.wait(w, out);
+                }
+            }
+            Some(t) if t == pose.cell => {
+                // Standing on a frontier the sensor did not clear (a bump
+                // sensor): probe an unknown neighbour by stepping into it.
+                let dims = self.map.dims();
+                if let Some((h, _)) = dims.neighbours4(t).find(|&(_, n)| self.map.get(n) == CellState::Unknown) {
+                    self.legs.push_back(Leg { heading: h, cells: 1 });
+                }
+                self.done = false;
+            }
+            Some(t) => {
+                if let Some(path) = self.costs.path(&self.map, pose.cell, t) {
+                    self.legs.extend(condense(&path));
+                }
+                self.done = false;
+            }
+        }
+        self.ensure_redecide_timer(out);
+        self.maybe_broadcast(now, out);
+    }
+
+    fn ensure_redecide_timer(&mut self, out: &mut Outbox) {
+        if let Redecide::Every(k) = self.cfg.redecide
+            && !self.redecide_timer
+            && !self.done
+        {
+            self.redecide_timer = true;
+            out.timers.push((k.max(1), token(TIMER_REDECIDE, 0)));
+        }
+    }
+
+    /// During a move: would the strategy now pick another target? If so,
+    /// stop the body; the decision is taken again once it has stopped.
+    fn reconsider_while_moving(&mut self, now: Tick, every_step: bool, out: &mut Outbox) {
+        if self.pending != Some(Pending::Move) || self.stopping {
+            return;
+        }
+        let gone = self.target.is_some_and(|t| !self.map.is_frontier(t));
+        let change = if gone {
+            true
+        } else if every_step {
+            let before = self.target;
+            let legs = std::mem::take(&mut self.legs);
+            self.decide(now, "reconsider", out);
+            let changed = self.target != before;
+            if !changed {
+                self.legs = legs;
+            }
+            changed
+        } else {
+            false
+        };
+        if change {
+            self.send(Order::Stop, out);
+        }
+    }
+
+    fn on_ack(&mut self, now: Tick, ack: &Ack, out: &mut Outbox) {
+        match *ack {
+            Ack::Init { pose } => {
+                self.pose = Some(pose);
+                self.pending = None;
+                self.act(now, "start", out);
+            }
+            Ack::Turned { heading } => {
+                if let Some(p) = &mut self.pose {
+                    p.heading = heading;
+                }
+                self.pending = None;
+                self.act(now, "turned", out);
+            }
+            Ack::Moved { asked, done, stop } => {
+                self.pending = None;
+                if let (Some(p), Some(origin)) = (&mut self.pose, self.move_origin.take()) {
+                    // Dead reckoning from the acknowledgement: `done` cells
+                    // along the heading from where the move began.
+                    p.cell = origin;
+                    for _ in 0..done {
+                        if let Some(n) = p.cell.step(p.heading, self.map.dims()) {
+                            p.cell = n;
+                        }
+                    }
+                }
+                if std::mem::take(&mut self.after_yield) && stop == StopReason::Done {
+                    // Give the robot we made way for time to pass.
+                    self.legs.clear();
+                    let d = self.blocked_delay();
+                    self.wait(d, out);
+                    return;
+                }
+                match stop {
+                    StopReason::Done => {
+                        self.blocked = None;
+                        if let Some(l) = self.legs.front_mut() {
+                            l.cells = l.cells.saturating_sub(asked);
+                            if l.cells == 0 {
+                                self.legs.pop_front();
+                            }
+                        }
+                        self.act(now, "arrived", out);
+                    }
+                    StopReason::Obstacle => {
+                        self.legs.clear();
+                        self.act(now, "bumped", out);
+                    }
+                    StopReason::Robot => self.on_blocked_by_robot(now, out),
+                    StopReason::Interrupted => self.legs.clear(),
+                }
+            }
+            Ack::Joined { at, .. } => {
+                if let Some(p) = &mut self.pose {
+                    p.cell = at;
+                }
+                self.pending = None;
+                self.legs.clear();
+                self.act(now, "joined", out);
+            }
+            Ack::Stopped => {
+                self.stopping = false;
+                self.legs.clear();
+                self.act(now, "target changed", out);
+            }
+            Ack::Refused => {
+                self.pending = None;
+                self.legs.clear();
+                let d = self.blocked_delay();
+                self.wait(d, out);
+            }
+        }
+    }
+
+    fn on_blocked_by_robot(&mut self, now: Tick, out: &mut Outbox) {
+        let Some(pose) = self.pose else { return };
+        self.legs.clear();
+        let Some(ahead) = pose.cell.step(pose.heading, self.map.dims()) else { return };
+        let retries = match self.blocked {
+            Some(b) if b.cell == ahead => b.retries + 1,
+            _ => 1,
+        };
+        self.blocked = Some(Blocked { cell: ahead, retries });
+        self.blocked_flag = Some(ahead);
+        self.maybe_broadcast(now, out);
+        if retries > self.cfg.blocked_retries {
+            self.blocked = None;
+            self.costs.set_avoid(vec![ahead]);
+            self.avoid_until = now + self.cfg.avoid_ticks;
+            self.act(now, "blocked: plan around", out);
+        } else {
+            let d = self.blocked_delay();
+            self.wait(d, out);
+        }
+    }
+
+    /// Steps aside for a robot that found this one in its way. Returns true
+    /// if an order was sent.
+    fn try_yield(&mut self, now: Tick, req: YieldRequest, out: &mut Outbox) -> bool {
+        let Some(pose) = self.pose else { return false };
+        if req.at.manhattan(pose.cell) != 1 {
+            return false; // it has moved on, or so have we
+        }
+        if let Some(b) = self.blocked
+            && b.cell == req.at
+            && self.id < req.from
+        {
+            return false; // head-on: the smaller id keeps the way
+        }
+        let on_their_path: Vec<Cell> = match req.target {
+            Some(t) => self.costs.path(&self.map, req.at, t).unwrap_or_default(),
+            None => Vec::new(),
+        };
+        let dims = self.map.dims();
+        let fresh = |p: &PeerBelief| now.saturating_sub(p.heard_at) <= self.cfg.peer_fresh_ticks;
+        let best = dims
+            .neighbours4(pose.cell)
+            .filter(|&(_, n)| n != req.at && self.map.get(n) == CellState::Free)
+            .filter(|&(_, n)| !self.peers.iter().any(|p| p.cell == n && fresh(p)))
+            .min_by_key(|&(h, n)| (on_their_path.contains(&n), std::cmp::Reverse(n.dist2(req.at)), h));
+        let Some((h, to)) = best else { return false };
+        self.counters.yields += 1;
+        out.notes.push(Note::Yield { for_robot: req.from, to });
+        self.legs.clear();
+        self.legs.push_back(Leg { heading: h, cells: 1 });
+        self.waiting = false;
+        self.wait_epoch += 1; // forget any wait in progress
+        self.after_yield = true;
+        self.issue_next(out);
+        true
+    }
+
+    fn on_observation(&mut self, now: Tick, obs: &Observation, out: &mut Outbox) {
+        if let Some(p) = &mut self.pose {
+            p.cell = obs.pose.cell;
+        }
+        let mut learnt = false;
+        for &(c, s) in &obs.cells {
+            learnt |= self.map.observe(c, s);
+        }
+        self.maybe_broadcast(now, out);
+        if learnt || self.cfg.redecide == Redecide::EveryStep {
+            let every = self.cfg.redecide == Redecide::EveryStep;
+            if self.cfg.redecide != Redecide::OnArrival {
+                self.reconsider_while_moving(now, every, out);
+            }
+        }
+    }
+
+    fn on_message(&mut self, now: Tick, msg: &Message, out: &mut Outbox) {
+        self.counters.messages_received += 1;
+        let learnt = self.protocol.incoming(msg.from, &msg.payload, &mut self.map);
+        let belief = PeerBelief { id: msg.from, cell: msg.position, heard_at: now, intention: msg.intention };
+        match self.peers.binary_search_by_key(&msg.from, |p| p.id) {
+            Ok(k) => self.peers[k] = belief,
+            Err(k) => self.peers.insert(k, belief),
+        }
+        if let (Some(b), Some(pose)) = (msg.blocked_by, self.pose)
+            && b == pose.cell
+        {
+            self.yield_request = Some(YieldRequest { from: msg.from, at: msg.position, target: msg.intention });
+        }
+        if learnt > 0 && self.cfg.redecide != Redecide::OnArrival {
+            self.reconsider_while_moving(now, false, out);
+        }
+        if self.done && learnt > 0 && self.map.frontier_count() > 0 {
+            self.done = false;
+            self.act(now, "news", out);
+        } else if self.yield_request.is_some() {
+            self.act(now, "asked to yield", out);
+        }
+    }
+
+    fn on_timer(&mut self, now: Tick, tok: u64, out: &mut Outbox) {
+        match tok & 0b11 {
+            TIMER_BROADCAST => {
+                self.broadcast_timer = false;
+                self.maybe_broadcast(now, out);
+            }
+            TIMER_WAIT => {
+                if tok >> 2 == self.wait_epoch && self.waiting {
+                    self.waiting = false;
+                    self.act(now, "retry", out);
+                }
+            }
+            TIMER_REDECIDE => {
+                self.redecide_timer = false;
+                if self.pending == Some(Pending::Move) {
+                    self.reconsider_while_moving(now, true, out);
+                } else {
+                    self.act(now, "periodic", out);
+                }
+                self.ensure_redecide_timer(out);
+            }
+            _ => {}
+        }
+    }
+
+    fn maybe_broadcast(&mut self, now: Tick, out: &mut Outbox) {
+        let Some(pose) = self.pose else { return };
+        let news = self.protocol.has_news(&self.map)
+            || self.sent_pose != Some(pose.cell)
+            || self.sent_intention != self.target
+            || self.blocked_flag.is_some();
+        if !news {
+            return;
+        }
+        if let Some(t) = self.last_broadcast
+            && now < t + self.cfg.broadcast_period
+        {
+            if !self.broadcast_timer {
+                self.broadcast_timer = true;
+                out.timers.push((t + self.cfg.broadcast_period - now, token(TIMER_BROADCAST, 0)));
+            }
+            return;
+        }
+        let msg = Message {
+            from: self.id,
+            seq: self.seq,
+            position: pose.cell,
+            intention: self.target,
+            blocked_by: self.blocked_flag.take(),
+            payload: self.protocol.outgoing(&self.map),
+        };
+        self.seq += 1;
+        self.last_broadcast = Some(now);
+        self.sent_pose = Some(pose.cell);
+        self.sent_intention = self.target;
+        out.broadcasts.push(msg);
+    }
+}
+
+impl Controller for Explorer {
+    fn handle(&mut self, now: Tick, input: Input<'_>, out: &mut Outbox) {
+        match input {
+            Input::Start => self.send(Order::Init, out),
+            Input::Ack(a) => self.on_ack(now, a, out),
+            Input::Observation(o) => self.on_observation(now, o, out),
+            Input::Message(m) => self.on_message(now, m, out),
+            Input::Timer(t) => self.on_timer(now, t, out),
+        }
+    }
+
+    fn is_done(&self) -> bool {
+        self.done && self.pending.is_none() && !self.stopping && self.legs.is_empty() && !self.waiting
+    }
+
+    fn map(&self) -> &LocalMap {
+        &self.map
+    }
+
+    fn counters(&self) -> PilotCounters {
+        self.counters
+    }
+}
+
+impl std::fmt::Debug for Explorer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Explorer")
+            .field("id", &self.id)
+            .field("pose", &self.pose)
+            .field("target", &self.target)
+            .field("done", &self.done)
+            .finish_non_exhaustive()
+    }
+}

@@ -1,0 +1,503 @@
+//! Scenario files: the RON schema, the map importers (ASCII and Moving AI),
+//! robot placement and validation, with errors that say where and why.
+//!
+//! Owns turning text into a checked [`Scenario`]. Runs nothing.
+//!
+//! ```ron
+//! Scenario(
+//!     name: "corridor",
+//!     map: Inline([
+//!         "##########",
+//!         "#........#",
+//!         "##########",
+//!     ]),
+//!     robots: At([(2, 1), (3, 1)]),
+//!     strategy: "nearest",
+//!     seed: 7,
+//! )
+//! ```
+//!
+//! Every field but `map` and `robots` has a default; see [`ScenarioFile`].
+
+use crate::cost::CostModel;
+use crate::geom::{Cell, Dims, Heading, Pose};
+use crate::pilot::Redecide;
+use crate::strategy;
+use crate::world::{BodyTiming, Grid};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Where a scenario's map comes from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum MapSpec {
+    /// Rows of `#` (obstacle) and `.` (free), top row first.
+    Inline(Vec<String>),
+    /// A map file, relative to the scenario file: ASCII `.txt` (as `Inline`)
+    /// or Moving AI `.map`.
+    File(String),
+}
+
+/// Where the robots start.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum RobotsSpec {
+    /// One robot per listed cell, `(x, y)`, robot 0 first.
+    At(Vec<(u32, u32)>),
+    /// `count` robots on the free cells nearest `start`, in BFS order
+    /// (4-connected, neighbours visited N, E, S, W).
+    Around { count: usize, start: (u32, u32) },
+}
+
+/// The sensor model.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SensorModel {
+    /// Every cell within `radius` in line of sight.
+    #[default]
+    LineOfSight,
+    /// The study's robots: only cells stood on and obstacles bumped into.
+    Bump,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorSpec {
+    pub model: SensorModel,
+    /// Cells, Euclidean between cell centres (default 2).
+    pub radius: f64,
+}
+
+impl Default for SensorSpec {
+    fn default() -> Self {
+        SensorSpec { model: SensorModel::LineOfSight, radius: 2.0 }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CommSpec {
+    /// Cells, Euclidean (default 10).
+    pub range: f64,
+    /// Ticks from broadcast to reception (default 1).
+    pub latency: u64,
+    /// Minimum ticks between two broadcasts of one robot (default 1).
+    pub period: u64,
+}
+
+impl Default for CommSpec {
+    fn default() -> Self {
+        CommSpec { range: 10.0, latency: 1, period: 1 }
+    }
+}
+
+/// How robots get out of each other's way (see [`crate::pilot::Explorer`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrafficSpec {
+    pub blocked_wait: u64,
+    pub blocked_retries: u32,
+    pub avoid_ticks: u64,
+    pub peer_fresh_ticks: u64,
+}
+
+impl Default for TrafficSpec {
+    fn default() -> Self {
+        let p = crate::pilot::PilotConfig::default();
+        TrafficSpec {
+            blocked_wait: p.blocked_wait,
+            blocked_retries: p.blocked_retries,
+            avoid_ticks: p.avoid_ticks,
+            peer_fresh_ticks: p.peer_fresh_ticks,
+        }
+    }
+}
+
+fn default_strategy() -> String {
+    "nearest".into()
+}
+fn default_seed() -> u64 {
+    1
+}
+fn default_max_ticks() -> u64 {
+    100_000
+}
+
+/// A scenario file as written. Defaults: sensor line of sight radius 2;
+/// comm range 10, latency 1, period 1; strategy `nearest`; redecide
+/// `target_gone`; unit step costs; move and quarter-turn 1 tick each;
+/// seed 1; max_ticks 100000.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Scenario", deny_unknown_fields)]
+pub struct ScenarioFile {
+    #[serde(default)]
+    pub name: Option<String>,
+    pub map: MapSpec,
+    pub robots: RobotsSpec,
+    #[serde(default)]
+    pub sensor: SensorSpec,
+    #[serde(default)]
+    pub comm: CommSpec,
+    #[serde(default = "default_strategy")]
+    pub strategy: String,
+    #[serde(default)]
+    pub redecide: Redecide,
+    #[serde(default)]
+    pub costs: CostModel,
+    #[serde(default)]
+    pub body: BodyTiming,
+    #[serde(default)]
+    pub traffic: TrafficSpec,
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    #[serde(default = "default_max_ticks")]
+    pub max_ticks: u64,
+}
+
+/// Everything that can be wrong with a scenario. The message always says
+/// which file, and where in it or which robot.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("cannot read {path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("{path}:{line}:{col}: {message}")]
+    Syntax { path: String, line: usize, col: usize, message: String },
+    #[error("{path}: map line {line}: {message}")]
+    Map { path: String, line: usize, message: String },
+    #[error("{path}: robot {robot} at {cell}: {problem}")]
+    Robot { path: String, robot: usize, cell: Cell, problem: String },
+    #[error("{path}: {message}")]
+    Invalid { path: String, message: String },
+    #[error("{path}: {source}")]
+    Strategy { path: String, source: strategy::UnknownStrategy },
+}
+
+/// A checked scenario, ready to run.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub name: String,
+    /// Where it was read from (for messages), e.g. `scenarios/maze.ron`.
+    pub origin: String,
+    pub grid: Grid,
+    pub robots: RobotsSpec,
+    /// Start poses, robot 0 first (all facing east).
+    pub starts: Vec<Pose>,
+    pub sensor: SensorSpec,
+    pub comm: CommSpec,
+    pub strategy: String,
+    pub redecide: Redecide,
+    pub costs: CostModel,
+    pub body: BodyTiming,
+    pub traffic: TrafficSpec,
+    pub seed: u64,
+    pub max_ticks: u64,
+}
+
+fn read(path: &Path) -> Result<String, ScenarioError> {
+    std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: path.display().to_string(), source })
+}
+
+impl Scenario {
+    /// Reads and checks a `.ron` scenario file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
+        let path = path.as_ref();
+        let text = read(path)?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Scenario::from_ron(&text, &path.display().to_string(), &base)
+    }
+
+    /// Parses and checks scenario text. `origin` names it in errors; map
+    /// files are looked up relative to `base`.
+    pub fn from_ron(text: &str, origin: &str, base: &Path) -> Result<Scenario, ScenarioError> {
+        let file: ScenarioFile = ron::from_str(text).map_err(|e| ScenarioError::Syntax {
+            path: origin.to_string(),
+            line: e.span.start.line,
+            col: e.span.start.col,
+            message: e.code.to_string(),
+        })?;
+        Scenario::from_parts(file, origin, base)
+    }
+
+    /// Checks a parsed scenario.
+    pub fn from_parts(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenario, ScenarioError> {
+        let grid = match &file.map {
+            MapSpec::Inline(rows) => parse_ascii(rows.iter().map(|s| s.as_str()), &format!("{origin} (inline map)"), 1)?,
+            MapSpec::File(rel) => load_map_file(&base.join(rel))?,
+        };
+        let name = file.name.clone().unwrap_or_else(|| {
+            Path::new(origin).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| origin.to_string())
+        });
+        let mut s = Scenario {
+            name,
+            origin: origin.to_string(),
+            grid,
+            robots: file.robots.clone(),
+            starts: Vec::new(),
+            sensor: file.sensor,
+            comm: file.comm,
+            strategy: file.strategy.clone(),
+            redecide: file.redecide,
+            costs: file.costs,
+            body: file.body,
+            traffic: file.traffic,
+            seed: file.seed,
+            max_ticks: file.max_ticks,
+        };
+        s.check()?;
+        Ok(s)
+    }
+
+    /// A scenario around a bare map file (`.map` or `.txt`): defaults for
+    /// everything, `count` robots placed around `start` (default: the first
+    /// free cell in reading order).
+    pub fn from_map_file(path: impl AsRef<Path>, count: usize, start: Option<Cell>) -> Result<Scenario, ScenarioError> {
+        let path = path.as_ref();
+        let grid = load_map_file(path)?;
+        let origin = path.display().to_string();
+        let start = match start {
+            Some(c) => c,
+            None => first_free(&grid).ok_or_else(|| ScenarioError::Invalid {
+                path: origin.clone(),
+                message: "the map has no free cell".into(),
+            })?,
+        };
+        let mut s = Scenario {
+            name: path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+            origin,
+            grid,
+            robots: RobotsSpec::Around { count, start: (start.x, start.y) },
+            starts: Vec::new(),
+            sensor: SensorSpec::default(),
+            comm: CommSpec::default(),
+            strategy: default_strategy(),
+            redecide: Redecide::default(),
+            costs: CostModel::default(),
+            body: BodyTiming::default(),
+            traffic: TrafficSpec::default(),
+            seed: default_seed(),
+            max_ticks: default_max_ticks(),
+        };
+        s.check()?;
+        Ok(s)
+    }
+
+    /// Replaces the robots and places them again (for `--robots`/`--start`).
+    pub fn set_robots(&mut self, robots: RobotsSpec) -> Result<(), ScenarioError> {
+        self.robots = robots;
+        self.check()
+    }
+
+    /// Replaces the strategy, checking the name.
+    pub fn set_strategy(&mut self, name: &str) -> Result<(), ScenarioError> {
+        strategy::by_name(name).map_err(|source| ScenarioError::Strategy { path: self.origin.clone(), source })?;
+        self.strategy = name.to_string();
+        Ok(())
+    }
+
+    fn invalid(&self, message: impl Into<String>) -> ScenarioError {
+        ScenarioError::Invalid { path: self.origin.clone(), message: message.into() }
+    }
+
+    /// Validates everything and places the robots.
+    fn check(&mut self) -> Result<(), ScenarioError> {
+        let dims = self.grid.dims();
+        if self.grid.free_count() == 0 {
+            return Err(self.invalid("the map has no free cell"));
+        }
+        strategy::by_name(&self.strategy).map_err(|source| ScenarioError::Strategy { path: self.origin.clone(), source })?;
+        if self.sensor.model == SensorModel::LineOfSight && !(self.sensor.radius >= 1.0 && self.sensor.radius.is_finite()) {
+            return Err(self.invalid(format!(
+                "sensor.radius is {}; a line-of-sight sensor needs at least 1 to see its neighbours (use model: bump for a robot without range sensing)",
+                self.sensor.radius
+            )));
+        }
+        if !(self.comm.range >= 0.0 && self.comm.range.is_finite()) {
+            return Err(self.invalid(format!("comm.range is {}; expected a distance in cells, 0 or more", self.comm.range)));
+        }
+        if self.comm.period == 0 {
+            return Err(self.invalid("comm.period is 0; expected at least 1 tick between broadcasts"));
+        }
+        if self.costs.step == 0 || self.costs.frontier_step == 0 {
+            return Err(self.invalid("costs.step and costs.frontier_step must be at least 1"));
+        }
+        if self.body.move_ticks == 0 {
+            return Err(self.invalid("body.move_ticks is 0; a cell step takes at least 1 tick"));
+        }
+        if let Redecide::Every(0) = self.redecide {
+            return Err(self.invalid("redecide: Every(0); expected a period of at least 1 tick"));
+        }
+        let cells: Vec<Cell> = match &self.robots {
+            RobotsSpec::At(list) => {
+                if list.is_empty() {
+                    return Err(self.invalid("robots: At([]) lists no robot"));
+                }
+                list.iter().map(|&(x, y)| Cell::new(x, y)).collect()
+            }
+            RobotsSpec::Around { count, start } => {
+                let s = Cell::new(start.0, start.1);
+                if *count == 0 {
+                    return Err(self.invalid("robots: Around(count: 0, ..) places no robot"));
+                }
+                if !dims.contains(s) {
+                    return Err(self.invalid(format!(
+                        "robots start cell {s} is outside the {}x{} map",
+                        dims.width, dims.height
+                    )));
+                }
+                if self.grid.is_obstacle(s) {
+                    return Err(self.invalid(format!("robots start cell {s} is an obstacle")));
+                }
+                let placed = self.grid.bfs_order(s, *count);
+                if placed.len() < *count {
+                    return Err(self.invalid(format!(
+                        "{count} robots asked around {s}, but only {} free cells are reachable from it",
+                        placed.len()
+                    )));
+                }
+                placed
+            }
+        };
+        for (r, &c) in cells.iter().enumerate() {
+            let robot_err = |problem: String| ScenarioError::Robot { path: self.origin.clone(), robot: r, cell: c, problem };
+            if !dims.contains(c) {
+                return Err(robot_err(format!("outside the {}x{} map", dims.width, dims.height)));
+            }
+            if self.grid.is_obstacle(c) {
+                return Err(robot_err("the cell is an obstacle".into()));
+            }
+            if let Some(o) = cells[..r].iter().position(|&d| d == c) {
+                return Err(robot_err(format!("robot {o} already starts there")));
+            }
+        }
+        let (reach, _) = self.grid.reachable_from(&cells[..1]);
+        if let Some(r) = cells.iter().position(|&c| !reach[dims.index(c)]) {
+            return Err(ScenarioError::Robot {
+                path: self.origin.clone(),
+                robot: r,
+                cell: cells[r],
+                problem: format!("cannot reach robot 0 at {}: the start cells are walled off from each other", cells[0]),
+            });
+        }
+        if cells.len() > u16::MAX as usize {
+            return Err(self.invalid("too many robots (the wire format numbers them in 16 bits)"));
+        }
+        self.starts = cells.into_iter().map(|cell| Pose { cell, heading: Heading::E }).collect();
+        Ok(())
+    }
+}
+
+fn first_free(grid: &Grid) -> Option<Cell> {
+    let d = grid.dims();
+    (0..d.len()).map(|i| d.cell(i)).find(|&c| !grid.is_obstacle(c))
+}
+
+/// Loads a map file by extension: `.map` (Moving AI) or anything else as
+/// ASCII rows.
+pub fn load_map_file(path: &Path) -> Result<Grid, ScenarioError> {
+    let text = read(path)?;
+    let origin = path.display().to_string();
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("map") => parse_movingai(&text, &origin),
+        _ => parse_ascii(text.lines(), &origin, 1),
+    }
+}
+
+/// Parses ASCII rows (`#` obstacle, `.` free). `first_line` numbers the
+/// first row in error messages. Trailing empty lines are ignored; `\r` from
+/// CRLF files is stripped.
+pub fn parse_ascii<'a>(rows: impl Iterator<Item = &'a str>, origin: &str, first_line: usize) -> Result<Grid, ScenarioError> {
+    let mut rows: Vec<&str> = rows.map(|r| r.strip_suffix('\r').unwrap_or(r)).collect();
+    while rows.last().is_some_and(|r| r.trim().is_empty()) {
+        rows.pop();
+    }
+    let map_err = |line: usize, message: String| ScenarioError::Map { path: origin.to_string(), line, message };
+    if rows.is_empty() {
+        return Err(map_err(first_line, "the map has no rows".into()));
+    }
+    let width = rows[0].chars().count();
+    if width == 0 {
+        return Err(map_err(first_line, "the first row is empty".into()));
+    }
+    let mut cells = Vec::with_capacity(width * rows.len());
+    for (k, row) in rows.iter().enumerate() {
+        let line = first_line + k;
+        let n = row.chars().count();
+        if n != width {
+            return Err(map_err(line, format!("row has {n} cells, expected {width} like the first row")));
+        }
+        for (col, ch) in row.chars().enumerate() {
+            match ch {
+                '.' => cells.push(false),
+                '#' => cells.push(true),
+                other => {
+                    return Err(map_err(
+                        line,
+                        format!("column {}: unexpected {other:?}; expected '#' (obstacle) or '.' (free)", col + 1),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(Grid::from_cells(Dims::new(width as u32, rows.len() as u32), &cells))
+}
+
+/// Parses a Moving AI `.map` file (`type`, `height`, `width`, `map` header;
+/// `.`, `G`, `S` free; `@`, `O`, `T`, `W` obstacles; LF or CRLF).
+pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
+    let map_err = |line: usize, message: String| ScenarioError::Map { path: origin.to_string(), line, message };
+    let mut lines = text.lines().map(|l| l.strip_suffix('\r').unwrap_or(l)).enumerate();
+    let (mut width, mut height) = (None, None);
+    loop {
+        let Some((k, l)) = lines.next() else {
+            return Err(map_err(1, "no `map` line: expected the header `type octile`, `height H`, `width W`, `map`".into()));
+        };
+        let mut parts = l.split_whitespace();
+        match (parts.next(), parts.next()) {
+            (Some("type"), _) => {}
+            (Some("height"), Some(v)) => {
+                height = Some(v.parse::<u32>().map_err(|_| map_err(k + 1, format!("height {v:?} is not a number")))?)
+            }
+            (Some("width"), Some(v)) => {
+                width = Some(v.parse::<u32>().map_err(|_| map_err(k + 1, format!("width {v:?} is not a number")))?)
+            }
+            (Some("map"), None) => break,
+            (None, _) => {}
+            _ => return Err(map_err(k + 1, format!("unexpected header line {l:?}"))),
+        }
+    }
+    let (Some(w), Some(h)) = (width, height) else {
+        return Err(map_err(1, "the header must give both `height` and `width`".into()));
+    };
+    if w == 0 || h == 0 {
+        return Err(map_err(1, "the map is empty (width or height 0)".into()));
+    }
+    let mut cells = Vec::with_capacity(w as usize * h as usize);
+    let mut rows = 0u32;
+    for (k, l) in lines {
+        if rows == h {
+            if l.trim().is_empty() {
+                continue;
+            }
+            return Err(map_err(k + 1, format!("more than the {h} rows the header announces")));
+        }
+        let n = l.chars().count();
+        if n != w as usize {
+            return Err(map_err(k + 1, format!("row has {n} cells, the header says width {w}")));
+        }
+        for (col, ch) in l.chars().enumerate() {
+            match ch {
+                '.' | 'G' | 'S' => cells.push(false),
+                '@' | 'O' | 'T' | 'W' => cells.push(true),
+                other => {
+                    return Err(map_err(
+                        k + 1,
+                        format!("column {}: unexpected {other:?}; Moving AI maps use . G S (free) and @ O T W (obstacle)", col + 1),
+                    ));
+                }
+            }
+        }
+        rows += 1;
+    }
+    if rows < h {
+        return Err(map_err(text.lines().count(), format!("only {rows} rows, the header says height {h}")));
+    }
+    Ok(Grid::from_cells(Dims::new(w, h), &cells))
+}

@@ -1,0 +1,153 @@
+//! The event trace of a run: every order, acknowledgement, observation,
+//! broadcast, reception and decision, in order, and the hash that pins it.
+//!
+//! Owns the event type, the stable hasher and the sinks. Records what
+//! happened; never changes it.
+
+use crate::body::{Ack, Order};
+use crate::net::RobotId;
+use crate::pilot::Note;
+use serde::Serialize;
+use std::hash::{Hash, Hasher};
+use std::io::Write;
+
+/// One event of a run, as written to a `--trace` file (one JSON object per
+/// line, tagged by `event`).
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum TraceEvent {
+    /// A pilot sent an order to its body.
+    Order { tick: u64, robot: RobotId, order: Order },
+    /// A body acknowledged an order.
+    Ack { tick: u64, robot: RobotId, ack: Ack },
+    /// A sensor reading: cells observed, and how many of them no robot had
+    /// observed before.
+    Observe { tick: u64, robot: RobotId, cells: u32, new_to_swarm: u32 },
+    /// A broadcast: its size, the map cells it carries, how many robots
+    /// will hear it and how many the channel lost.
+    Send { tick: u64, robot: RobotId, seq: u32, bytes: u32, cells: u32, receivers: u32, lost: u32 },
+    /// A robot received a broadcast.
+    Receive { tick: u64, robot: RobotId, from: RobotId, seq: u32, bytes: u32 },
+    /// A pilot's note on its own reasoning (decisions, yields).
+    Note { tick: u64, robot: RobotId, note: Note },
+    /// The run ended.
+    End { tick: u64, reason: crate::metrics::EndReason },
+}
+
+/// Receives every event of a run, in order.
+pub trait TraceSink {
+    fn record(&mut self, event: &TraceEvent);
+}
+
+impl<T: TraceSink + ?Sized> TraceSink for &mut T {
+    fn record(&mut self, event: &TraceEvent) {
+        (**self).record(event)
+    }
+}
+
+impl TraceSink for Vec<TraceEvent> {
+    fn record(&mut self, event: &TraceEvent) {
+        self.push(event.clone());
+    }
+}
+
+/// Writes events as JSON lines. Write errors are kept and reported by
+/// [`finish`](JsonLines::finish), so a full disk does not go unnoticed.
+pub struct JsonLines<W: Write> {
+    out: W,
+    error: Option<std::io::Error>,
+}
+
+impl<W: Write> JsonLines<W> {
+    pub fn new(out: W) -> Self {
+        JsonLines { out, error: None }
+    }
+    /// Flushes, and returns the first write error if there was one.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+impl<W: Write> TraceSink for JsonLines<W> {
+    fn record(&mut self, event: &TraceEvent) {
+        if self.error.is_some() {
+            return;
+        }
+        let r = serde_json::to_writer(&mut self.out, event)
+            .map_err(std::io::Error::other)
+            .and_then(|_| self.out.write_all(b"\n"));
+        if let Err(e) = r {
+            self.error = Some(e);
+        }
+    }
+}
+
+/// FNV-1a, 64 bits, fed with fixed-width little-endian integers whatever
+/// the platform (so `usize` lengths hash the same on 32- and 64-bit
+/// machines). The trace hash is this over every event's derived `Hash`.
+#[derive(Clone, Copy, Debug)]
+pub struct StableHasher(u64);
+
+impl Default for StableHasher {
+    fn default() -> Self {
+        StableHasher(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Hasher for StableHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn write_u16(&mut self, i: u16) {
+        self.write(&i.to_le_bytes())
+    }
+    fn write_u32(&mut self, i: u32) {
+        self.write(&i.to_le_bytes())
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.write(&i.to_le_bytes())
+    }
+    fn write_usize(&mut self, i: usize) {
+        self.write(&(i as u64).to_le_bytes())
+    }
+    fn write_i16(&mut self, i: i16) {
+        self.write(&i.to_le_bytes())
+    }
+    fn write_i32(&mut self, i: i32) {
+        self.write(&i.to_le_bytes())
+    }
+    fn write_i64(&mut self, i: i64) {
+        self.write(&i.to_le_bytes())
+    }
+    fn write_isize(&mut self, i: isize) {
+        self.write(&(i as i64).to_le_bytes())
+    }
+}
+
+/// Hashes one event into `h`.
+pub fn hash_event(h: &mut StableHasher, e: &TraceEvent) {
+    e.hash(h);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv_known_answer() {
+        // FNV-1a 64 of "a" is 0xaf63dc4c8601ec8c.
+        let mut h = StableHasher::default();
+        h.write(b"a");
+        assert_eq!(h.finish(), 0xaf63_dc4c_8601_ec8c);
+    }
+}

@@ -1,0 +1,593 @@
+//! The true world: the ground-truth grid, where the robots really are, their
+//! bodies (orders → acknowledgements) and the sensor models.
+//!
+//! Owned and mutated by the [`crate::engine`] only. Pilots and strategies
+//! never see a [`World`] or a [`Grid`]: they learn about it through
+//! [`Observation`]s and [`Ack`]s.
+
+use crate::body::{Ack, Observation, Order, StopReason};
+use crate::cost::Leg;
+use crate::geom::{Cell, Dims, Heading, Pose, line_of_sight};
+use crate::map::CellState;
+use serde::{Deserialize, Serialize};
+
+/// The ground-truth grid: each cell free or obstacle.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Grid {
+    dims: Dims,
+    obstacle: Vec<u64>,
+}
+
+impl Grid {
+    /// A grid from one flag per cell in reading order (`true` = obstacle).
+    pub fn from_cells(dims: Dims, obstacles: &[bool]) -> Self {
+        assert_eq!(obstacles.len(), dims.len());
+        let mut obstacle = vec![0u64; dims.len().div_ceil(64)];
+        for (i, &o) in obstacles.iter().enumerate() {
+            if o {
+                obstacle[i / 64] |= 1 << (i % 64);
+            }
+        }
+        Grid { dims, obstacle }
+    }
+
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    #[inline]
+    pub fn is_obstacle(&self, c: Cell) -> bool {
+        let i = self.dims.index(c);
+        self.obstacle[i / 64] & (1 << (i % 64)) != 0
+    }
+
+    /// Inside the grid and free.
+    pub fn is_free(&self, c: Cell) -> bool {
+        self.dims.contains(c) && !self.is_obstacle(c)
+    }
+
+    pub fn free_count(&self) -> usize {
+        self.dims.len() - self.obstacle.iter().map(|w| w.count_ones() as usize).sum::<usize>()
+    }
+
+    /// The free cells 4-connected to any of `starts`, as a flag per cell,
+    /// with their count.
+    pub fn reachable_from(&self, starts: &[Cell]) -> (Vec<bool>, usize) {
+        let mut seen = vec![false; self.dims.len()];
+        let mut queue: Vec<Cell> = Vec::new();
+        for &s in starts {
+            if self.is_free(s) && !seen[self.dims.index(s)] {
+                seen[self.dims.index(s)] = true;
+                queue.push(s);
+            }
+        }
+        let mut head = 0;
+        while head < queue.len() {
+            let c = queue[head];
+            head += 1;
+            for (_, n) in self.dims.neighbours4(c) {
+                let j = self.dims.index(n);
+                if !seen[j] && !self.is_obstacle(n) {
+                    seen[j] = true;
+                    queue.push(n);
+                }
+            }
+        }
+        (seen, queue.len())
+    }
+
+    /// Free cells in BFS order from `start` (4-connected, N, E, S, W), up to
+    /// `limit` of them: how a scenario places a robot count around a cell.
+    pub fn bfs_order(&self, start: Cell, limit: usize) -> Vec<Cell> {
+        let mut seen = vec![false; self.dims.len()];
+        let mut out = Vec::new();
+        if !self.is_free(start) {
+            return out;
+        }
+        seen[self.dims.index(start)] = true;
+        out.push(start);
+        let mut head = 0;
+        while head < out.len() && out.len() < limit {
+            let c = out[head];
+            head += 1;
+            for (_, n) in self.dims.neighbours4(c) {
+                let j = self.dims.index(n);
+                if !seen[j] && !self.is_obstacle(n) && out.len() < limit {
+                    seen[j] = true;
+                    out.push(n);
+                }
+            }
+        }
+        out
+    }
+
+    /// Do the centres of `a` and `b` see each other? (symmetric)
+    pub fn line_of_sight(&self, a: Cell, b: Cell) -> bool {
+        line_of_sight(a, b, |c| self.is_obstacle(c))
+    }
+
+    /// The grid as text: `#` obstacle, `.` free.
+    pub fn to_ascii(&self) -> Vec<String> {
+        (0..self.dims.height)
+            .map(|y| {
+                (0..self.dims.width)
+                    .map(|x| if self.is_obstacle(Cell::new(x, y)) { '#' } else { '.' })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// What just happened to a body, for a sensor to react to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SenseEvent {
+    /// The body has just been initialised at `pose`.
+    Start(Pose),
+    /// The body has just arrived on `pose.cell`.
+    Arrived(Pose),
+    /// The body tried to step into `into` and could not.
+    Bumped { pose: Pose, into: Option<Cell>, by: StopReason },
+}
+
+/// A sensor model: which true cell states a body learns on an event.
+/// Implement it to add a sensor without touching the engine.
+pub trait Sensor: Send {
+    fn name(&self) -> &'static str;
+    /// Appends the cells observed on `event` to `out`.
+    fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>);
+}
+
+fn true_state(grid: &Grid, c: Cell) -> CellState {
+    if grid.is_obstacle(c) { CellState::Obstacle } else { CellState::Free }
+}
+
+/// Sees every cell within `radius` (Euclidean, between cell centres) whose
+/// centre is in line of sight, obstacles included.
+#[derive(Clone, Debug)]
+pub struct LineOfSightSensor {
+    radius: f64,
+    /// Offsets inside the disc, nearest first (computed once).
+    offsets: Vec<(i32, i32)>,
+}
+
+impl LineOfSightSensor {
+    pub fn new(radius: f64) -> Self {
+        let r = radius.max(0.0).floor() as i32;
+        let r2 = radius * radius;
+        let mut offsets = Vec::new();
+        for dy in -r..=r {
+            for dx in -r..=r {
+                if ((dx * dx + dy * dy) as f64) <= r2 {
+                    offsets.push((dx, dy));
+                }
+            }
+        }
+        offsets.sort_by_key(|&(dx, dy)| (dx * dx + dy * dy, dy, dx));
+        LineOfSightSensor { radius, offsets }
+    }
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+}
+
+impl Sensor for LineOfSightSensor {
+    fn name(&self) -> &'static str {
+        "line_of_sight"
+    }
+    fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>) {
+        let pose = match event {
+            SenseEvent::Start(p) | SenseEvent::Arrived(p) => p,
+            SenseEvent::Bumped { .. } => return, // nothing new from where it stands
+        };
+        let (w, h) = (grid.dims().width as i64, grid.dims().height as i64);
+        for &(dx, dy) in &self.offsets {
+            let (x, y) = (pose.cell.x as i64 + dx as i64, pose.cell.y as i64 + dy as i64);
+            if x < 0 || y < 0 || x >= w || y >= h {
+                continue;
+            }
+            let c = Cell::new(x as u32, y as u32);
+            if grid.line_of_sight(pose.cell, c) {
+                out.push((c, true_state(grid, c)));
+            }
+        }
+    }
+}
+
+/// The study's robot: no range sensor. It learns the cells it stands on and
+/// the obstacle it bumps into, nothing else.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BumpSensor;
+
+impl Sensor for BumpSensor {
+    fn name(&self) -> &'static str {
+        "bump"
+    }
+    fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>) {
+        match event {
+            SenseEvent::Start(p) | SenseEvent::Arrived(p) => out.push((p.cell, CellState::Free)),
+            SenseEvent::Bumped { into: Some(c), by: StopReason::Obstacle, .. } => out.push((c, true_state(grid, c))),
+            SenseEvent::Bumped { .. } => {}
+        }
+    }
+}
+
+/// Timing of a body, in ticks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BodyTiming {
+    /// Ticks per cell step (default 1).
+    pub move_ticks: u64,
+    /// Ticks per quarter turn (default 1; a U-turn takes two).
+    pub turn_ticks: u64,
+}
+
+impl Default for BodyTiming {
+    fn default() -> Self {
+        BodyTiming { move_ticks: 1, turn_ticks: 1 }
+    }
+}
+
+/// An order in progress.
+#[derive(Clone, Debug)]
+enum Task {
+    /// A move: cells asked and done so far.
+    Move { asked: u32, done: u32 },
+    Turn { heading: Heading },
+    /// A join: legs left (the first one in progress), cells done.
+    Join { legs: Vec<Leg>, leg_done: u32, done: u32 },
+}
+
+#[derive(Clone, Debug)]
+struct Body {
+    pose: Pose,
+    task: Option<Task>,
+    /// The cell a step in progress is going to (reserved).
+    entering: Option<Cell>,
+    stop_requested: bool,
+    busy_ticks: u64,
+    distance: u64,
+}
+
+/// What a body produced at one instant, for the engine to deliver.
+#[derive(Debug, Default)]
+pub struct BodyOutput {
+    pub acks: Vec<Ack>,
+    pub observation: Option<Observation>,
+    /// Call [`World::wake`] for this robot after this many ticks.
+    pub wake_in: Option<u64>,
+}
+
+const NOBODY: u32 = u32::MAX;
+
+/// The ground truth of a run: the grid, the bodies and the sensor.
+pub struct World {
+    grid: Grid,
+    bodies: Vec<Body>,
+    /// Robot standing on (or entering) each cell, `NOBODY` if none.
+    occupant: Vec<u32>,
+    sensor: Box<dyn Sensor>,
+    timing: BodyTiming,
+}
+
+impl World {
+    /// A world with robots at `starts` (validated by the scenario: free,
+    /// distinct, inside the grid).
+    pub fn new(grid: Grid, starts: &[Pose], sensor: Box<dyn Sensor>, timing: BodyTiming) -> Self {
+        let mut occupant = vec![NOBODY; grid.dims().len()];
+        for (r, p) in starts.iter().enumerate() {
+            occupant[grid.dims().index(p.cell)] = r as u32;
+        }
+        let bodies = starts
+            .iter()
+            .map(|&pose| Body { pose, task: None, entering: None, stop_requested: false, busy_ticks: 0, distance: 0 })
+            .collect();
+        World { grid, bodies, occupant, sensor, timing }
+    }
+
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    pub fn robot_count(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// Where robot `r` really is.
+    pub fn pose(&self, r: usize) -> Pose {
+        self.bodies[r].pose
+    }
+
+    pub fn distance(&self, r: usize) -> u64 {
+        self.bodies[r].distance
+    }
+
+    pub fn busy_ticks(&self, r: usize) -> u64 {
+        self.bodies[r].busy_ticks
+    }
+
+    pub fn is_busy(&self, r: usize) -> bool {
+        self.bodies[r].task.is_some()
+    }
+
+    pub fn sensor_name(&self) -> &'static str {
+        self.sensor.name()
+    }
+
+    fn observe(&self, event: SenseEvent) -> Observation {
+        let pose = match event {
+            SenseEvent::Start(p) | SenseEvent::Arrived(p) | SenseEvent::Bumped { pose: p, .. } => p,
+        };
+        let mut cells = Vec::new();
+        self.sensor.sense(&self.grid, event, &mut cells);
+        Observation { pose, cells }
+    }
+
+    /// Robot `r` receives `order`.
+    pub fn order(&mut self, r: usize, order: Order) -> BodyOutput {
+        let mut out = BodyOutput::default();
+        if let Order::Stop = order {
+            if self.bodies[r].task.is_some() {
+                // Whatever is in progress (a cell step or a turn) completes
+                // first; the body stops at the next wake.
+                self.bodies[r].stop_requested = true;
+            } else {
+                out.acks.push(Ack::Stopped);
+            }
+            return out;
+        }
+        if self.bodies[r].task.is_some() {
+            out.acks.push(Ack::Refused);
+            return out;
+        }
+        match order {
+            Order::Init => {
+                let pose = self.bodies[r].pose;
+                out.acks.push(Ack::Init { pose });
+                out.observation = Some(self.observe(SenseEvent::Start(pose)));
+            }
+            Order::Turn { heading } => {
+                let q = self.bodies[r].pose.heading.quarter_turns(heading) as u64;
+                if q == 0 {
+                    out.acks.push(Ack::Turned { heading });
+                } else {
+                    self.bodies[r].task = Some(Task::Turn { heading });
+                    out.wake_in = Some(q * self.timing.turn_ticks);
+                    self.bodies[r].busy_ticks += q * self.timing.turn_ticks;
+                }
+            }
+            Order::Move { cells } => {
+                self.bodies[r].task = Some(Task::Move { asked: cells, done: 0 });
+                self.start_step(r, &mut out);
+            }
+            Order::Join { target, legs } => {
+                if !self.join_is_consistent(r, target, &legs) {
+                    out.acks.push(Ack::Refused);
+                    return out;
+                }
+                self.bodies[r].task = Some(Task::Join { legs, leg_done: 0, done: 0 });
+                self.start_step(r, &mut out);
+            }
+            Order::Stop => unreachable!("handled above"),
+        }
+        out
+    }
+
+    /// The legs of a join must lead from the robot's cell to `target`.
+    fn join_is_consistent(&self, r: usize, target: Cell, legs: &[Leg]) -> bool {
+        let mut c = (self.bodies[r].pose.cell.x as i64, self.bodies[r].pose.cell.y as i64);
+        for l in legs {
+            let (dx, dy) = l.heading.delta();
+            c.0 += dx as i64 * l.cells as i64;
+            c.1 += dy as i64 * l.cells as i64;
+        }
+        c == (target.x as i64, target.y as i64)
+    }
+
+    /// A timer set by a [`BodyOutput::wake_in`] fired for robot `r`.
+    pub fn wake(&mut self, r: usize) -> BodyOutput {
+        let mut out = BodyOutput::default();
+        if let Some(Task::Turn { heading }) = self.bodies[r].task {
+            self.bodies[r].pose.heading = heading;
+            self.bodies[r].task = None;
+            out.acks.push(Ack::Turned { heading });
+            if std::mem::take(&mut self.bodies[r].stop_requested) {
+                out.acks.push(Ack::Stopped);
+            }
+            return out;
+        }
+        if let Some(Task::Join { legs, leg_done, .. }) = &self.bodies[r].task
+            && self.bodies[r].entering.is_none()
+            && legs.first().is_some_and(|l| *leg_done == 0 && l.heading != self.bodies[r].pose.heading)
+        {
+            // The turn at the start of a join leg is over.
+            let h = legs[0].heading;
+            self.bodies[r].pose.heading = h;
+            if self.bodies[r].stop_requested {
+                self.finish(r, StopReason::Interrupted, &mut out);
+                out.acks.push(Ack::Stopped);
+            } else {
+                self.start_step(r, &mut out);
+            }
+            return out;
+        }
+        // A cell step is over: the body stands on the cell it was entering.
+        let Some(next) = self.bodies[r].entering.take() else {
+            return out;
+        };
+        let b = &mut self.bodies[r];
+        let old = b.pose.cell;
+        b.pose.cell = next;
+        b.distance += 1;
+        let i_old = self.grid.dims().index(old);
+        self.occupant[i_old] = NOBODY;
+        match &mut b.task {
+            Some(Task::Move { done, .. }) => *done += 1,
+            Some(Task::Join { leg_done, done, .. }) => {
+                *leg_done += 1;
+                *done += 1;
+            }
+            _ => {}
+        }
+        let pose = b.pose;
+        out.observation = Some(self.observe(SenseEvent::Arrived(pose)));
+        if self.bodies[r].stop_requested {
+            self.finish(r, StopReason::Interrupted, &mut out);
+            out.acks.push(Ack::Stopped);
+        } else {
+            self.start_step(r, &mut out);
+        }
+        out
+    }
+
+    /// Starts the next cell step of the task in progress, or finishes it.
+    fn start_step(&mut self, r: usize, out: &mut BodyOutput) {
+        let heading = {
+            let b = &mut self.bodies[r];
+            match &mut b.task {
+                Some(Task::Move { asked, done }) => {
+                    if done >= asked {
+                        self.finish(r, StopReason::Done, out);
+                        return;
+                    }
+                    b.pose.heading
+                }
+                Some(Task::Join { legs, leg_done, .. }) => {
+                    while legs.first().is_some_and(|l| *leg_done >= l.cells) {
+                        legs.remove(0);
+                        *leg_done = 0;
+                    }
+                    let Some(leg) = legs.first() else {
+                        self.finish(r, StopReason::Done, out);
+                        return;
+                    };
+                    if leg.heading != b.pose.heading && *leg_done == 0 {
+                        let q = b.pose.heading.quarter_turns(leg.heading) as u64;
+                        let t = q * self.timing.turn_ticks;
+                        b.busy_ticks += t;
+                        if t > 0 {
+                            out.wake_in = Some(t);
+                            return;
+                        }
+                        b.pose.heading = leg.heading;
+                    }
+                    leg.heading
+                }
+                _ => return,
+            }
+        };
+        let here = self.bodies[r].pose.cell;
+        let ahead = here.step(heading, self.grid.dims());
+        let blocked = match ahead {
+            None => Some(StopReason::Obstacle),
+            Some(c) if self.grid.is_obstacle(c) => Some(StopReason::Obstacle),
+            Some(c) if self.occupant[self.grid.dims().index(c)] != NOBODY => Some(StopReason::Robot),
+            Some(_) => None,
+        };
+        if let Some(by) = blocked {
+            let pose = self.bodies[r].pose;
+            let obs = self.observe(SenseEvent::Bumped { pose, into: ahead, by });
+            if !obs.cells.is_empty() {
+                match &mut out.observation {
+                    Some(o) => o.cells.extend(obs.cells),
+                    None => out.observation = Some(obs),
+                }
+            }
+            self.finish(r, by, out);
+            return;
+        }
+        let next = ahead.expect("not blocked, so inside the grid");
+        self.occupant[self.grid.dims().index(next)] = r as u32;
+        self.bodies[r].entering = Some(next);
+        self.bodies[r].busy_ticks += self.timing.move_ticks;
+        out.wake_in = Some(self.timing.move_ticks);
+    }
+
+    fn finish(&mut self, r: usize, stop: StopReason, out: &mut BodyOutput) {
+        let b = &mut self.bodies[r];
+        b.stop_requested = false;
+        match b.task.take() {
+            Some(Task::Move { asked, done }) => out.acks.push(Ack::Moved { asked, done, stop }),
+            Some(Task::Join { done, .. }) => out.acks.push(Ack::Joined { at: b.pose.cell, done, stop }),
+            Some(Task::Turn { heading }) => out.acks.push(Ack::Turned { heading }),
+            None => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(rows: &[&str]) -> Grid {
+        let dims = Dims::new(rows[0].len() as u32, rows.len() as u32);
+        let cells: Vec<bool> = rows.iter().flat_map(|r| r.chars().map(|c| c == '#')).collect();
+        Grid::from_cells(dims, &cells)
+    }
+
+    fn pose(x: u32, y: u32, h: Heading) -> Pose {
+        Pose { cell: Cell::new(x, y), heading: h }
+    }
+
+    /// Runs the body until it goes quiet, returning every ack.
+    fn drive(w: &mut World, r: usize, order: Order) -> Vec<Ack> {
+        let mut out = w.order(r, order);
+        let mut acks = std::mem::take(&mut out.acks);
+        while out.wake_in.is_some() {
+            out = w.wake(r);
+            acks.append(&mut out.acks);
+        }
+        acks
+    }
+
+    #[test]
+    fn move_stops_before_an_obstacle_and_says_how_far() {
+        let g = grid(&["......#."]);
+        let mut w = World::new(g, &[pose(0, 0, Heading::E)], Box::new(BumpSensor), BodyTiming::default());
+        let acks = drive(&mut w, 0, Order::Move { cells: 10 });
+        assert_eq!(acks, vec![Ack::Moved { asked: 10, done: 5, stop: StopReason::Obstacle }]);
+        assert_eq!(w.pose(0).cell, Cell::new(5, 0));
+        assert_eq!(w.distance(0), 5);
+    }
+
+    #[test]
+    fn robots_are_obstacles_to_each_other() {
+        let g = grid(&["....."]);
+        let mut w = World::new(g, &[pose(0, 0, Heading::E), pose(3, 0, Heading::W)], Box::new(BumpSensor), BodyTiming::default());
+        let acks = drive(&mut w, 0, Order::Move { cells: 4 });
+        assert_eq!(acks, vec![Ack::Moved { asked: 4, done: 2, stop: StopReason::Robot }]);
+    }
+
+    #[test]
+    fn join_turns_between_legs_and_refuses_a_wrong_target() {
+        let g = grid(&["...", "...", "..."]);
+        let mut w = World::new(g, &[pose(0, 0, Heading::E)], Box::new(BumpSensor), BodyTiming::default());
+        let legs = vec![Leg { heading: Heading::E, cells: 2 }, Leg { heading: Heading::S, cells: 2 }];
+        assert_eq!(drive(&mut w, 0, Order::Join { target: Cell::new(1, 1), legs: legs.clone() }), vec![Ack::Refused]);
+        let acks = drive(&mut w, 0, Order::Join { target: Cell::new(2, 2), legs });
+        assert_eq!(acks, vec![Ack::Joined { at: Cell::new(2, 2), done: 4, stop: StopReason::Done }]);
+        assert_eq!(w.pose(0), pose(2, 2, Heading::S));
+        assert_eq!(w.busy_ticks(0), 5, "4 steps and one quarter turn");
+    }
+
+    #[test]
+    fn stop_interrupts_after_the_step_in_progress() {
+        let g = grid(&["......"]);
+        let mut w = World::new(g, &[pose(0, 0, Heading::E)], Box::new(BumpSensor), BodyTiming::default());
+        let out = w.order(0, Order::Move { cells: 5 });
+        assert_eq!(out.wake_in, Some(1));
+        assert!(w.order(0, Order::Stop).acks.is_empty());
+        let out = w.wake(0);
+        assert_eq!(out.acks, vec![Ack::Moved { asked: 5, done: 1, stop: StopReason::Interrupted }, Ack::Stopped]);
+    }
+
+    #[test]
+    fn los_sensor_sees_walls_but_not_behind_them() {
+        let g = grid(&[".....", "..#..", "....."]);
+        let s = LineOfSightSensor::new(2.0);
+        let mut out = Vec::new();
+        s.sense(&g, SenseEvent::Start(pose(2, 0, Heading::N)), &mut out);
+        assert!(out.contains(&(Cell::new(2, 1), CellState::Obstacle)));
+        assert!(!out.iter().any(|(c, _)| *c == Cell::new(2, 2)), "hidden behind the wall");
+        assert!(out.contains(&(Cell::new(0, 0), CellState::Free)));
+    }
+}
