@@ -201,6 +201,9 @@ pub struct Explorer {
     yield_request: Option<YieldRequest>,
     after_yield: bool,
     move_origin: Option<Cell>,
+    /// Frontiers given up on because robots kept blocking the way (sorted).
+    abandoned: Vec<Cell>,
+    stuck_rounds: u32,
     seq: u32,
     broadcast_timer: bool,
     last_broadcast: Option<Tick>,
@@ -245,6 +248,8 @@ impl Explorer {
             yield_request: None,
             after_yield: false,
             move_origin: None,
+            abandoned: Vec::new(),
+            stuck_rounds: 0,
             seq: 0,
             broadcast_timer: false,
             last_broadcast: None,
@@ -332,6 +337,10 @@ impl Explorer {
             self.costs.set_avoid(Vec::new());
         }
         self.map.frontier_cells_into(&mut self.frontiers);
+        if !self.abandoned.is_empty() {
+            let abandoned = &self.abandoned;
+            self.frontiers.retain(|f| abandoned.binary_search(f).is_err());
+        }
         let decision = {
             let mut ctx = DecisionContext {
                 me: self.id,
@@ -363,9 +372,19 @@ impl Explorer {
             None => {
                 if self.costs.avoided().is_empty() {
                     self.done = true;
+                } else if self.stuck_rounds + 1 >= self.cfg.blocked_retries.max(1) {
+                    // Every frontier left lies behind robots that did not
+                    // make way, round after round (e.g. robots parked in a
+                    // dead end): give those frontiers up so the run ends.
+                    self.stuck_rounds = 0;
+                    self.abandoned.extend_from_slice(&self.frontiers);
+                    self.abandoned.sort();
+                    self.abandoned.dedup();
+                    self.done = true;
                 } else {
                     // Frontiers may lie behind a robot we are avoiding: look
                     // again once the avoidance has lapsed.
+                    self.stuck_rounds += 1;
                     let w = self.avoid_until.saturating_sub(now).max(1);
                     self.wait(w, out);
                 }
@@ -462,6 +481,7 @@ impl Explorer {
                 match stop {
                     StopReason::Done => {
                         self.blocked = None;
+                        self.stuck_rounds = 0;
                         if let Some(l) = self.legs.front_mut() {
                             l.cells = l.cells.saturating_sub(asked);
                             if l.cells == 0 {

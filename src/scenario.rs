@@ -128,8 +128,9 @@ fn default_max_ticks() -> u64 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "Scenario", deny_unknown_fields)]
 pub struct ScenarioFile {
+    /// Defaults to the file's stem.
     #[serde(default)]
-    pub name: Option<String>,
+    pub name: String,
     pub map: MapSpec,
     pub robots: RobotsSpec,
     #[serde(default)]
@@ -222,9 +223,11 @@ impl Scenario {
             MapSpec::Inline(rows) => parse_ascii(rows.iter().map(|s| s.as_str()), &format!("{origin} (inline map)"), 1)?,
             MapSpec::File(rel) => load_map_file(&base.join(rel))?,
         };
-        let name = file.name.clone().unwrap_or_else(|| {
+        let name = if file.name.is_empty() {
             Path::new(origin).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| origin.to_string())
-        });
+        } else {
+            file.name.clone()
+        };
         let mut s = Scenario {
             name,
             origin: origin.to_string(),

@@ -18,13 +18,34 @@ pub trait Protocol: Send {
     fn incoming(&mut self, from: RobotId, payload: &Payload, map: &mut LocalMap) -> usize;
 }
 
-/// Each broadcast carries the cells the robot itself observed since its
-/// previous broadcast; receivers join them into their maps. Nothing is
-/// repeated, so a lost message loses its cells for the receiver (the study's
-/// simplest scheme; the lossy radio adds protocols that repair that).
-#[derive(Clone, Debug, Default)]
+/// Each broadcast carries the cells the robot learnt since its previous
+/// broadcast; receivers join them into their maps.
+///
+/// With `relay` (the default), "learnt" includes cells heard from others, so
+/// every robot forwards each cell once, the first time it learns it: news
+/// crosses a chain of robots that are each in range of the next, and the
+/// echo dies out because a cell already known is not news. Without it, only
+/// the robot's own observations are sent, and a robot out of range when they
+/// were made never hears of them. Nothing is ever repeated, so a lost
+/// message stays lost (protocols that repair losses implement this same
+/// trait).
+#[derive(Clone, Debug)]
 pub struct DeltaBroadcast {
     sent_up_to: Mark,
+    relay: bool,
+}
+
+impl Default for DeltaBroadcast {
+    fn default() -> Self {
+        DeltaBroadcast { sent_up_to: Mark::default(), relay: true }
+    }
+}
+
+impl DeltaBroadcast {
+    /// Own observations only, no forwarding.
+    pub fn own_only() -> Self {
+        DeltaBroadcast { sent_up_to: Mark::default(), relay: false }
+    }
 }
 
 impl Protocol for DeltaBroadcast {
@@ -32,10 +53,10 @@ impl Protocol for DeltaBroadcast {
         "delta"
     }
     fn has_news(&self, map: &LocalMap) -> bool {
-        map.has_own_changes_since(self.sent_up_to)
+        if self.relay { map.mark() != self.sent_up_to } else { map.has_own_changes_since(self.sent_up_to) }
     }
     fn outgoing(&mut self, map: &LocalMap) -> Payload {
-        let d = map.delta_since(self.sent_up_to, true);
+        let d = map.delta_since(self.sent_up_to, !self.relay);
         self.sent_up_to = map.mark();
         Payload::Delta(d)
     }
