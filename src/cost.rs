@@ -64,26 +64,62 @@ pub struct DistanceField {
     source: Cell,
     dist: Vec<Cost>,
     buckets: Vec<Vec<u32>>,
+    /// Cells the last search wrote to.
+    touched: Vec<u32>,
 }
 
 impl DistanceField {
     /// An empty field for maps of `dims`; fill it with [`compute`](Self::compute).
     pub fn new(dims: Dims) -> Self {
-        DistanceField { dims, source: Cell::new(0, 0), dist: vec![UNREACHABLE; dims.len()], buckets: Vec::new() }
+        DistanceField { dims, source: Cell::new(0, 0), dist: vec![UNREACHABLE; dims.len()], buckets: Vec::new(), touched: Vec::new() }
     }
 
     /// Recomputes the field from `source`, never entering the cells in
     /// `avoid` (e.g. a cell where another robot was found standing).
     pub fn compute(&mut self, map: &LocalMap, model: CostModel, source: Cell, avoid: &[Cell]) {
+        self.search(map, model, source, avoid, |_| false);
+    }
+
+    /// A wavefront that stops at the cheapest cells satisfying `goal`:
+    /// returns the first of them in reading order, with its cost. Only the
+    /// cells cheaper than that (and some at equal cost) get a cost; the rest
+    /// read [`UNREACHABLE`]. This is what a nearest-frontier decision needs,
+    /// and it visits only the area closer than the nearest goal.
+    pub fn compute_nearest(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        source: Cell,
+        avoid: &[Cell],
+        goal: impl Fn(Cell) -> bool,
+    ) -> Option<(Cell, Cost)> {
+        self.search(map, model, source, avoid, goal)
+    }
+
+    fn search(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        source: Cell,
+        avoid: &[Cell],
+        goal: impl Fn(Cell) -> bool,
+    ) -> Option<(Cell, Cost)> {
         let dims = map.dims();
         if dims != self.dims {
             *self = DistanceField::new(dims);
         }
         self.source = source;
-        self.dist.fill(UNREACHABLE);
+        // Reset only what the previous search wrote: a bounded search on a
+        // large map touches a small part of it.
+        for &i in &self.touched {
+            self.dist[i as usize] = UNREACHABLE;
+        }
+        self.touched.clear();
         for &a in avoid {
             if dims.contains(a) && a != source {
-                self.dist[dims.index(a)] = AVOIDED;
+                let i = dims.index(a);
+                self.dist[i] = AVOIDED;
+                self.touched.push(i as u32);
             }
         }
         let nb = (model.step.max(model.frontier_step) as usize + 1).max(2);
@@ -93,13 +129,17 @@ impl DistanceField {
         }
         let s = dims.index(source);
         self.dist[s] = 0;
+        self.touched.push(s as u32);
         self.buckets[0].push(s as u32);
         let mut pending = 1usize;
         let mut d: Cost = 0;
+        let mut found: Option<Cell> = None;
         while pending > 0 {
             let slot = d as usize % nb;
             // Entries are taken from the front of the bucket in insertion
-            // order, so equal-cost cells expand deterministically.
+            // order, so equal-cost cells expand deterministically. Every cell
+            // of cost `d` is in this bucket before it is scanned (steps cost
+            // at least 1), so a goal found here is among the cheapest.
             let mut k = 0;
             while k < self.buckets[slot].len() {
                 let i = self.buckets[slot][k] as usize;
@@ -108,6 +148,15 @@ impl DistanceField {
                     continue; // stale entry: reached cheaper later
                 }
                 let c = dims.cell(i);
+                if goal(c) {
+                    if found.is_none_or(|f| (c.y, c.x) < (f.y, f.x)) {
+                        found = Some(c);
+                    }
+                    continue;
+                }
+                if found.is_some() {
+                    continue;
+                }
                 for (_, n) in dims.neighbours4(c) {
                     let j = dims.index(n);
                     if !map.is_passable_index(j) {
@@ -115,6 +164,9 @@ impl DistanceField {
                     }
                     let nd = d + model.weight(map, n);
                     if nd < self.dist[j] && self.dist[j] != AVOIDED {
+                        if self.dist[j] == UNREACHABLE {
+                            self.touched.push(j as u32);
+                        }
                         self.dist[j] = nd;
                         self.buckets[nd as usize % nb].push(j as u32);
                         pending += 1;
@@ -123,11 +175,20 @@ impl DistanceField {
             }
             pending -= k;
             self.buckets[slot].clear();
+            if let Some(f) = found {
+                self.clear_avoided(avoid);
+                return Some((f, d));
+            }
             d += 1;
         }
+        self.clear_avoided(avoid);
+        None
+    }
+
+    fn clear_avoided(&mut self, avoid: &[Cell]) {
         for &a in avoid {
-            if dims.contains(a) && self.dist[dims.index(a)] == AVOIDED {
-                self.dist[dims.index(a)] = UNREACHABLE;
+            if self.dims.contains(a) && self.dist[self.dims.index(a)] == AVOIDED {
+                self.dist[self.dims.index(a)] = UNREACHABLE;
             }
         }
     }
@@ -298,6 +359,8 @@ pub struct CostOracle {
     fields: Vec<DistanceField>,
     spare: Vec<DistanceField>,
     astar: Option<AStar>,
+    /// The last bounded search, valid for (map version, source).
+    bounded: Option<(usize, DistanceField)>,
     /// Wavefronts computed so far (for the trace and benchmarks).
     pub wavefronts: u64,
 }
@@ -306,7 +369,16 @@ const MAX_CACHED_FIELDS: usize = 64;
 
 impl CostOracle {
     pub fn new(model: CostModel) -> Self {
-        CostOracle { model, version: None, avoid: Vec::new(), fields: Vec::new(), spare: Vec::new(), astar: None, wavefronts: 0 }
+        CostOracle {
+            model,
+            version: None,
+            avoid: Vec::new(),
+            fields: Vec::new(),
+            spare: Vec::new(),
+            astar: None,
+            bounded: None,
+            wavefronts: 0,
+        }
     }
 
     pub fn model(&self) -> CostModel {
@@ -330,6 +402,30 @@ impl CostOracle {
 
     fn invalidate(&mut self) {
         self.spare.append(&mut self.fields);
+        if let Some((v, _)) = &mut self.bounded {
+            *v = usize::MAX;
+        }
+    }
+
+    /// The cheapest cell satisfying `goal` from `from`, with its cost, by a
+    /// wavefront that stops there (ties: first in reading order). The path
+    /// to it is then available from [`path`](Self::path) at no extra search.
+    pub fn nearest(&mut self, map: &LocalMap, from: Cell, goal: impl Fn(Cell) -> bool) -> Option<(Cell, Cost)> {
+        self.sync(map);
+        if let Some(f) = self.fields.iter().find(|f| f.source() == from) {
+            // A full field is already there: scan it instead of searching.
+            let dims = map.dims();
+            return (0..dims.len())
+                .map(|i| dims.cell(i))
+                .filter(|&c| goal(c) && f.cost(c) != UNREACHABLE)
+                .min_by_key(|&c| (f.cost(c), c.y, c.x))
+                .map(|c| (c, f.cost(c)));
+        }
+        let (_, mut field) = self.bounded.take().unwrap_or_else(|| (0, DistanceField::new(map.dims())));
+        let r = field.compute_nearest(map, self.model, from, &self.avoid, goal);
+        self.wavefronts += 1;
+        self.bounded = Some((map.version(), field));
+        r
     }
 
     fn sync(&mut self, map: &LocalMap) {
@@ -377,6 +473,14 @@ impl CostOracle {
     /// The cheapest path from `from` to `to`, both included.
     pub fn path(&mut self, map: &LocalMap, from: Cell, to: Cell) -> Option<Vec<Cell>> {
         let model = self.model;
+        self.sync(map);
+        if let Some((v, f)) = &self.bounded
+            && *v == map.version()
+            && f.source() == from
+            && f.cost(to) != UNREACHABLE
+        {
+            return f.path_to(map, model, to);
+        }
         self.field(map, from).path_to(map, model, to)
     }
 

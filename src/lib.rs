@@ -13,23 +13,14 @@
 //! ```
 //! use essaim::{Scenario, Simulation};
 //!
-//! let text = r#"Scenario(
-//!     map: Inline([
-//!         "#########",
-//!         "#.......#",
-//!         "#.##.##.#",
-//!         "#.......#",
-//!         "#########",
-//!     ]),
-//!     robots: Around(count: 2, start: (1, 1)),
-//! )"#;
-//! let scenario = Scenario::from_ron(text, "doc", std::path::Path::new(".")).unwrap();
-//! let run = Simulation::new(&scenario).unwrap().run();
+//! let scenario = Scenario::from_file("scenarios/corridor.ron")?;
+//! let run = Simulation::new(&scenario)?.run();
 //! assert!(run.outcome.completed);
 //! assert_eq!(run.outcome.explored_fraction, 1.0);
 //! // Same scenario, same seed: the same run, event for event.
-//! let again = Simulation::new(&scenario).unwrap().run();
+//! let again = Simulation::new(&scenario)?.run();
 //! assert_eq!(run.outcome.trace_hash, again.outcome.trace_hash);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
 //! ## Where things live

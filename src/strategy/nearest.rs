@@ -14,13 +14,14 @@ impl Strategy for Nearest {
         "nearest"
     }
     fn decide(&mut self, ctx: &mut DecisionContext<'_>) -> Option<Decision> {
-        let field = ctx.costs.field(ctx.map, ctx.position);
-        // Frontiers come in reading order, so `min_by_key` keeping the first
-        // minimum is the documented tie rule.
-        ctx.frontiers
-            .iter()
-            .map(|&f| Decision { target: f, cost: field.cost(f) })
-            .filter(|d| d.cost != UNREACHABLE)
-            .min_by_key(|d| d.cost)
+        // A wavefront that stops at the first frontier level: it visits only
+        // the cells nearer than the nearest frontier, where a full field
+        // would cover the whole known map at every decision.
+        let frontiers = ctx.frontiers;
+        let (target, cost) = ctx.costs.nearest(ctx.map, ctx.position, |c| {
+            frontiers.binary_search_by_key(&(c.y, c.x), |f| (f.y, f.x)).is_ok()
+        })?;
+        debug_assert_ne!(cost, UNREACHABLE);
+        Some(Decision { target, cost })
     }
 }

@@ -1,0 +1,111 @@
+//! Distance fields give exactly the costs of one A* per (robot, frontier)
+//! pair, on random maps; the bounded nearest search agrees with a full
+//! field; line of sight is symmetric.
+
+use essaim::cost::{AStar, CostModel, CostOracle, DistanceField, UNREACHABLE, field_cost_matrix, naive_cost_matrix};
+use essaim::geom::{Cell, Dims, line_of_sight};
+use essaim::map::{CellState, LocalMap};
+use proptest::prelude::*;
+
+/// A partly known random map: each cell unknown, free or obstacle.
+fn known_map(w: u32, h: u32) -> impl Strategy<Value = LocalMap> {
+    prop::collection::vec(0u8..10, (w * h) as usize).prop_map(move |v| {
+        let dims = Dims::new(w, h);
+        let mut m = LocalMap::new(dims);
+        for (i, k) in v.into_iter().enumerate() {
+            let s = match k {
+                0..=5 => CellState::Free,
+                6..=7 => CellState::Obstacle,
+                _ => continue,
+            };
+            m.observe(dims.cell(i), s);
+        }
+        m
+    })
+}
+
+fn model() -> impl Strategy<Value = CostModel> {
+    prop_oneof![Just(CostModel::default()), Just(CostModel { step: 2, frontier_step: 1 }), Just(CostModel { step: 3, frontier_step: 5 })]
+}
+
+fn free_cells(m: &LocalMap) -> Vec<Cell> {
+    let d = m.dims();
+    (0..d.len()).map(|i| d.cell(i)).filter(|&c| m.get(c) == CellState::Free).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn fields_equal_naive_astar(m in known_map(14, 11), model in model(), picks in prop::collection::vec(any::<prop::sample::Index>(), 1..5)) {
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let robots: Vec<Cell> = picks.iter().map(|p| free[p.index(free.len())]).collect();
+        let frontiers = m.frontier_cells();
+        prop_assert_eq!(field_cost_matrix(&m, model, &robots, &frontiers), naive_cost_matrix(&m, model, &robots, &frontiers));
+    }
+
+    #[test]
+    fn field_paths_cost_what_the_field_says(m in known_map(12, 12), model in model(), pick in any::<prop::sample::Index>()) {
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let src = free[pick.index(free.len())];
+        let mut f = DistanceField::new(m.dims());
+        f.compute(&m, model, src, &[]);
+        let mut a = AStar::new(m.dims());
+        for &t in &free {
+            match f.path_to(&m, model, t) {
+                None => prop_assert_eq!(f.cost(t), UNREACHABLE),
+                Some(p) => {
+                    prop_assert_eq!(p[0], src);
+                    prop_assert_eq!(*p.last().unwrap(), t);
+                    let cost: u32 = p[1..].iter().map(|&c| if model.step != model.frontier_step && m.is_frontier(c) { model.frontier_step } else { model.step }).sum();
+                    prop_assert_eq!(cost, f.cost(t));
+                    prop_assert_eq!(a.cost(&m, model, src, t), Some(cost));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bounded_nearest_agrees_with_a_full_field(m in known_map(16, 12), model in model(), pick in any::<prop::sample::Index>()) {
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let src = free[pick.index(free.len())];
+        let frontiers = m.frontier_cells();
+        let mut full = DistanceField::new(m.dims());
+        full.compute(&m, model, src, &[]);
+        let expected = frontiers.iter().filter(|&&f| full.cost(f) != UNREACHABLE).min_by_key(|f| (full.cost(**f), f.y, f.x)).map(|&f| (f, full.cost(f)));
+        let mut oracle = CostOracle::new(model);
+        let got = oracle.nearest(&m, src, |c| frontiers.contains(&c));
+        prop_assert_eq!(got, expected);
+        if let Some((t, c)) = got {
+            let p = oracle.path(&m, src, t).unwrap();
+            prop_assert_eq!(p.len() > 0, true);
+            prop_assert_eq!(full.cost(t), c);
+        }
+    }
+
+    #[test]
+    fn line_of_sight_is_symmetric(walls in prop::collection::vec(any::<bool>(), 100), ax in 0u32..10, ay in 0u32..10, bx in 0u32..10, by in 0u32..10) {
+        let blocked = |c: Cell| walls[(c.y * 10 + c.x) as usize];
+        let (a, b) = (Cell::new(ax, ay), Cell::new(bx, by));
+        prop_assert_eq!(line_of_sight(a, b, blocked), line_of_sight(b, a, blocked));
+    }
+}
+
+#[test]
+fn field_costs_match_astar_on_a_real_map() {
+    // Berlin_1_256 (Moving AI), fully known: fields against per-pair A*.
+    let grid = essaim::scenario::load_map_file(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/movingai/Berlin_1_256.map"))).unwrap();
+    let dims = grid.dims();
+    let mut m = LocalMap::new(dims);
+    for i in 0..dims.len() {
+        let c = dims.cell(i);
+        m.observe(c, if grid.is_obstacle(c) { CellState::Obstacle } else { CellState::Free });
+    }
+    let free = free_cells(&m);
+    let robots: Vec<Cell> = (0..4).map(|k| free[k * free.len() / 4]).collect();
+    let targets: Vec<Cell> = (0..60).map(|k| free[(k * 7919) % free.len()]).collect();
+    assert_eq!(field_cost_matrix(&m, CostModel::default(), &robots, &targets), naive_cost_matrix(&m, CostModel::default(), &robots, &targets));
+}

@@ -1,0 +1,102 @@
+//! The local map is a state-based CRDT: merge is commutative, associative
+//! and idempotent, and deltas applied in any order, with duplicates, give
+//! the same map.
+
+use essaim::geom::{Cell, Dims};
+use essaim::map::{CellState, Delta, LocalMap, Mark};
+use proptest::prelude::*;
+
+const DIMS: Dims = Dims::new(9, 7);
+
+fn state() -> impl Strategy<Value = CellState> {
+    prop_oneof![Just(CellState::Free), Just(CellState::Obstacle)]
+}
+
+/// A map built from a list of observations.
+fn map() -> impl Strategy<Value = LocalMap> {
+    prop::collection::vec((0..DIMS.width, 0..DIMS.height, state()), 0..40).prop_map(|obs| {
+        let mut m = LocalMap::new(DIMS);
+        for (x, y, s) in obs {
+            m.observe(Cell::new(x, y), s);
+        }
+        m
+    })
+}
+
+fn merged(a: &LocalMap, b: &LocalMap) -> LocalMap {
+    let mut m = a.clone();
+    m.merge(b);
+    m
+}
+
+proptest! {
+    #[test]
+    fn merge_is_commutative(a in map(), b in map()) {
+        prop_assert_eq!(merged(&a, &b), merged(&b, &a));
+    }
+
+    #[test]
+    fn merge_is_associative(a in map(), b in map(), c in map()) {
+        prop_assert_eq!(merged(&merged(&a, &b), &c), merged(&a, &merged(&b, &c)));
+    }
+
+    #[test]
+    fn merge_is_idempotent(a in map(), b in map()) {
+        prop_assert_eq!(merged(&a, &a), a.clone());
+        let ab = merged(&a, &b);
+        prop_assert_eq!(merged(&ab, &b), ab);
+    }
+
+    #[test]
+    fn merge_is_the_cellwise_join(a in map(), b in map()) {
+        let m = merged(&a, &b);
+        for y in 0..DIMS.height {
+            for x in 0..DIMS.width {
+                let c = Cell::new(x, y);
+                prop_assert_eq!(m.get(c), a.get(c).join(b.get(c)));
+            }
+        }
+    }
+
+    #[test]
+    fn deltas_in_any_order_with_duplicates_give_the_same_map(
+        sources in prop::collection::vec(map(), 1..5),
+        order in prop::collection::vec(0usize..100, 0..30),
+    ) {
+        let deltas: Vec<Delta> = sources.iter().map(|m| m.delta_since(Mark::default(), false)).collect();
+        let mut expected = LocalMap::new(DIMS);
+        for m in &sources {
+            expected.merge(m);
+        }
+        // Every delta at least once, then the shuffled extras (duplicates).
+        let mut got = LocalMap::new(DIMS);
+        let mut seq: Vec<usize> = order.iter().map(|k| k % deltas.len()).collect();
+        seq.extend(0..deltas.len());
+        for k in seq {
+            got.apply(&deltas[k]);
+        }
+        prop_assert_eq!(&got, &expected);
+        // Frontiers are a function of the state, not of the arrival order.
+        prop_assert_eq!(got.frontier_cells(), expected.frontier_cells());
+    }
+
+    #[test]
+    fn a_delta_since_a_mark_carries_what_was_learnt_after_it(a in map(), b in map()) {
+        let mut m = a.clone();
+        let mark = m.mark();
+        m.merge(&b);
+        let mut rebuilt = a.clone();
+        rebuilt.apply(&m.delta_since(mark, false));
+        prop_assert_eq!(rebuilt, m);
+    }
+
+    #[test]
+    fn incremental_frontiers_match_a_full_scan(a in map()) {
+        let scan: Vec<Cell> = (0..DIMS.len())
+            .map(|i| DIMS.cell(i))
+            .filter(|&c| a.get(c) == CellState::Free
+                && DIMS.neighbours4(c).any(|(_, n)| a.get(n) == CellState::Unknown))
+            .collect();
+        prop_assert_eq!(a.frontier_cells(), scan);
+    }
+}

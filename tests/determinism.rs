@@ -1,0 +1,75 @@
+//! A run is a pure function of (scenario, seed): the same inputs give the
+//! same trace, event for event; other seeds change the runs that draw.
+
+mod common;
+
+use essaim::trace::TraceEvent;
+use essaim::{Scenario, Simulation};
+
+fn trace_of(s: &Scenario) -> (Vec<TraceEvent>, String) {
+    let mut t = Vec::new();
+    let run = Simulation::new(s).unwrap().with_trace(&mut t).run();
+    (t, run.outcome.trace_hash)
+}
+
+#[test]
+fn two_runs_give_the_same_trace_event_for_event() {
+    for name in common::SHIPPED {
+        let s = Scenario::from_file(common::scenario_path(name)).unwrap();
+        let (a, ha) = trace_of(&s);
+        let (b, hb) = trace_of(&s);
+        // Like madsim's check: report the first event that differs, not
+        // just that the hashes do.
+        if let Some(k) = a.iter().zip(&b).position(|(x, y)| x != y) {
+            panic!("{name}: runs diverge at event {k}: {:?} vs {:?}", a[k], b[k]);
+        }
+        assert_eq!(a.len(), b.len(), "{name}");
+        assert_eq!(ha, hb, "{name}");
+    }
+}
+
+#[test]
+fn the_hash_covers_the_trace() {
+    let s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+    let (t, h) = trace_of(&s);
+    let mut hasher = essaim::trace::StableHasher::default();
+    for e in &t {
+        essaim::trace::hash_event(&mut hasher, e);
+    }
+    assert_eq!(format!("{:016x}", std::hash::Hasher::finish(&hasher)), h);
+}
+
+#[test]
+fn another_seed_changes_a_run_that_draws() {
+    // In the maze, robots block each other and draw their back-off from
+    // their own streams: the seed must show in the trace.
+    let mut s = Scenario::from_file(common::scenario_path("maze.ron")).unwrap();
+    let (_, h1) = trace_of(&s);
+    s.seed = 2;
+    let (_, h2) = trace_of(&s);
+    assert_ne!(h1, h2);
+}
+
+#[test]
+fn a_run_without_draws_ignores_the_seed() {
+    // One robot is never blocked, so it never draws: the seed cannot matter.
+    let mut s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+    s.set_robots(essaim::scenario::RobotsSpec::At(vec![(2, 2)])).unwrap();
+    let (_, h1) = trace_of(&s);
+    s.seed = 99;
+    let (_, h2) = trace_of(&s);
+    assert_eq!(h1, h2);
+}
+
+#[test]
+fn robot_streams_are_independent_of_team_size() {
+    use rand::RngExt;
+    let mut a = essaim::engine::robot_stream(7, 3);
+    let mut b = essaim::engine::robot_stream(7, 3);
+    let mut c = essaim::engine::robot_stream(7, 4);
+    let xa: Vec<u64> = (0..4).map(|_| a.random()).collect();
+    let xb: Vec<u64> = (0..4).map(|_| b.random()).collect();
+    let xc: Vec<u64> = (0..4).map(|_| c.random()).collect();
+    assert_eq!(xa, xb);
+    assert_ne!(xa, xc);
+}
