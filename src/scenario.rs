@@ -161,8 +161,9 @@ pub enum ScenarioError {
     Io { path: String, source: std::io::Error },
     #[error("{path}:{line}:{col}: {message}")]
     Syntax { path: String, line: usize, col: usize, message: String },
-    #[error("{path}: map line {line}: {message}")]
-    Map { path: String, line: usize, message: String },
+    /// `line` counts lines of a map file, or rows of an inline map.
+    #[error("{path}: map {} {line}: {message}", if *inline { "row" } else { "line" })]
+    Map { path: String, line: usize, message: String, inline: bool },
     #[error("{path}: robot {robot} at {cell}: {problem}")]
     Robot { path: String, robot: usize, cell: Cell, problem: String },
     #[error("{path}: {message}")]
@@ -220,8 +221,16 @@ impl Scenario {
     /// Checks a parsed scenario.
     pub fn from_parts(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenario, ScenarioError> {
         let grid = match &file.map {
-            MapSpec::Inline(rows) => parse_ascii(rows.iter().map(|s| s.as_str()), &format!("{origin} (inline map)"), 1)?,
-            MapSpec::File(rel) => load_map_file(&base.join(rel))?,
+            MapSpec::Inline(rows) => parse_ascii(rows.iter().map(|s| s.as_str()), origin, 1).map_err(|e| match e {
+                ScenarioError::Map { path, line, message, .. } => ScenarioError::Map { path, line, message, inline: true },
+                other => other,
+            })?,
+            MapSpec::File(rel) => load_map_file(&base.join(rel)).map_err(|e| match e {
+                ScenarioError::Io { path, source } => {
+                    ScenarioError::Io { path: format!("{path} (the map file named in {origin})"), source }
+                }
+                other => other,
+            })?,
         };
         let name = if file.name.is_empty() {
             Path::new(origin).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| origin.to_string())
@@ -411,7 +420,7 @@ pub fn parse_ascii<'a>(rows: impl Iterator<Item = &'a str>, origin: &str, first_
     while rows.last().is_some_and(|r| r.trim().is_empty()) {
         rows.pop();
     }
-    let map_err = |line: usize, message: String| ScenarioError::Map { path: origin.to_string(), line, message };
+    let map_err = |line: usize, message: String| ScenarioError::Map { path: origin.to_string(), line, message, inline: false };
     if rows.is_empty() {
         return Err(map_err(first_line, "the map has no rows".into()));
     }
@@ -445,7 +454,7 @@ pub fn parse_ascii<'a>(rows: impl Iterator<Item = &'a str>, origin: &str, first_
 /// Parses a Moving AI `.map` file (`type`, `height`, `width`, `map` header;
 /// `.`, `G`, `S` free; `@`, `O`, `T`, `W` obstacles; LF or CRLF).
 pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
-    let map_err = |line: usize, message: String| ScenarioError::Map { path: origin.to_string(), line, message };
+    let map_err = |line: usize, message: String| ScenarioError::Map { path: origin.to_string(), line, message, inline: false };
     let mut lines = text.lines().map(|l| l.strip_suffix('\r').unwrap_or(l)).enumerate();
     let (mut width, mut height) = (None, None);
     loop {
