@@ -46,12 +46,24 @@ pub enum StopReason {
 /// A body's acknowledgement of one order: what really happened.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Ack {
-    Init { pose: Pose },
+    Init {
+        pose: Pose,
+    },
     /// `done` cells of the `asked` were travelled (the study's `moved k`).
-    Moved { asked: u32, done: u32, stop: StopReason },
-    Turned { heading: Heading },
+    Moved {
+        asked: u32,
+        done: u32,
+        stop: StopReason,
+    },
+    Turned {
+        heading: Heading,
+    },
     /// A join ended at `at` after `done` cells; `stop` says why.
-    Joined { at: Cell, done: u32, stop: StopReason },
+    Joined {
+        at: Cell,
+        done: u32,
+        stop: StopReason,
+    },
     /// The Stop order: nothing is in progress any more.
     Stopped,
     /// The order was refused (e.g. the body was busy, or a join leg left

@@ -37,7 +37,10 @@ pub struct CostModel {
 
 impl Default for CostModel {
     fn default() -> Self {
-        CostModel { step: 1, frontier_step: 1 }
+        CostModel {
+            step: 1,
+            frontier_step: 1,
+        }
     }
 }
 
@@ -71,7 +74,13 @@ pub struct DistanceField {
 impl DistanceField {
     /// An empty field for maps of `dims`; fill it with [`compute`](Self::compute).
     pub fn new(dims: Dims) -> Self {
-        DistanceField { dims, source: Cell::new(0, 0), dist: vec![UNREACHABLE; dims.len()], buckets: Vec::new(), touched: Vec::new() }
+        DistanceField {
+            dims,
+            source: Cell::new(0, 0),
+            dist: vec![UNREACHABLE; dims.len()],
+            buckets: Vec::new(),
+            touched: Vec::new(),
+        }
     }
 
     /// Recomputes the field from `source`, never entering the cells in
@@ -260,7 +269,13 @@ impl AStar {
     }
 
     /// The cheapest path, both ends included, with its cost.
-    pub fn path(&mut self, map: &LocalMap, model: CostModel, from: Cell, to: Cell) -> Option<(Cost, Vec<Cell>)> {
+    pub fn path(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        from: Cell,
+        to: Cell,
+    ) -> Option<(Cost, Vec<Cell>)> {
         let cost = self.search(map, model, from, to)?;
         let mut path = vec![to];
         let mut i = self.dims.index(to);
@@ -322,15 +337,27 @@ impl AStar {
 
 /// The study's method (algorithm 5): one A* per (robot, frontier) pair.
 /// Kept as the reference that [`field_cost_matrix`] must equal.
-pub fn naive_cost_matrix(map: &LocalMap, model: CostModel, robots: &[Cell], frontiers: &[Cell]) -> DMatrix<Cost> {
+pub fn naive_cost_matrix(
+    map: &LocalMap,
+    model: CostModel,
+    robots: &[Cell],
+    frontiers: &[Cell],
+) -> DMatrix<Cost> {
     let mut astar = AStar::new(map.dims());
     DMatrix::from_fn(robots.len(), frontiers.len(), |i, j| {
-        astar.cost(map, model, robots[i], frontiers[j]).unwrap_or(UNREACHABLE)
+        astar
+            .cost(map, model, robots[i], frontiers[j])
+            .unwrap_or(UNREACHABLE)
     })
 }
 
 /// Robot-by-frontier costs from one distance field per robot.
-pub fn field_cost_matrix(map: &LocalMap, model: CostModel, robots: &[Cell], frontiers: &[Cell]) -> DMatrix<Cost> {
+pub fn field_cost_matrix(
+    map: &LocalMap,
+    model: CostModel,
+    robots: &[Cell],
+    frontiers: &[Cell],
+) -> DMatrix<Cost> {
     let mut field = DistanceField::new(map.dims());
     let mut m = DMatrix::from_element(robots.len(), frontiers.len(), UNREACHABLE);
     for (i, &r) in robots.iter().enumerate() {
@@ -410,7 +437,12 @@ impl CostOracle {
     /// The cheapest cell satisfying `goal` from `from`, with its cost, by a
     /// wavefront that stops there (ties: first in reading order). The path
     /// to it is then available from [`path`](Self::path) at no extra search.
-    pub fn nearest(&mut self, map: &LocalMap, from: Cell, goal: impl Fn(Cell) -> bool) -> Option<(Cell, Cost)> {
+    pub fn nearest(
+        &mut self,
+        map: &LocalMap,
+        from: Cell,
+        goal: impl Fn(Cell) -> bool,
+    ) -> Option<(Cell, Cost)> {
         self.sync(map);
         if let Some(f) = self.fields.iter().find(|f| f.source() == from) {
             // A full field is already there: scan it instead of searching.
@@ -421,7 +453,10 @@ impl CostOracle {
                 .min_by_key(|&c| (f.cost(c), c.y, c.x))
                 .map(|c| (c, f.cost(c)));
         }
-        let (_, mut field) = self.bounded.take().unwrap_or_else(|| (0, DistanceField::new(map.dims())));
+        let (_, mut field) = self
+            .bounded
+            .take()
+            .unwrap_or_else(|| (0, DistanceField::new(map.dims())));
         let r = field.compute_nearest(map, self.model, from, &self.avoid, goal);
         self.wavefronts += 1;
         self.bounded = Some((map.version(), field));
@@ -446,7 +481,10 @@ impl CostOracle {
             let old = self.fields.remove(0);
             self.spare.push(old);
         }
-        let mut f = self.spare.pop().unwrap_or_else(|| DistanceField::new(map.dims()));
+        let mut f = self
+            .spare
+            .pop()
+            .unwrap_or_else(|| DistanceField::new(map.dims()));
         f.compute(map, self.model, from, &self.avoid);
         self.wavefronts += 1;
         self.fields.push(f);
@@ -485,7 +523,12 @@ impl CostOracle {
     }
 
     /// A single path by A*, for a target no field has been computed for.
-    pub fn astar_path(&mut self, map: &LocalMap, from: Cell, to: Cell) -> Option<(Cost, Vec<Cell>)> {
+    pub fn astar_path(
+        &mut self,
+        map: &LocalMap,
+        from: Cell,
+        to: Cell,
+    ) -> Option<(Cost, Vec<Cell>)> {
         let model = self.model;
         let a = self.astar.get_or_insert_with(|| AStar::new(map.dims()));
         a.path(map, model, from, to)
@@ -506,7 +549,10 @@ pub fn condense(path: &[Cell]) -> Vec<Leg> {
         let h = Heading::between(w[0], w[1]).expect("path steps are 4-neighbours");
         match legs.last_mut() {
             Some(l) if l.heading == h => l.cells += 1,
-            _ => legs.push(Leg { heading: h, cells: 1 }),
+            _ => legs.push(Leg {
+                heading: h,
+                cells: 1,
+            }),
         }
     }
     legs
@@ -540,16 +586,33 @@ mod tests {
         f.compute(&m, CostModel::default(), Cell::new(0, 0), &[]);
         assert_eq!(f.cost(Cell::new(4, 0)), 8);
         assert_eq!(f.cost(Cell::new(1, 0)), UNREACHABLE);
-        let p = f.path_to(&m, CostModel::default(), Cell::new(4, 2)).unwrap();
+        let p = f
+            .path_to(&m, CostModel::default(), Cell::new(4, 2))
+            .unwrap();
         assert_eq!(p.len(), 11);
         assert_eq!(
             condense(&p),
             vec![
-                Leg { heading: Heading::S, cells: 2 },
-                Leg { heading: Heading::E, cells: 2 },
-                Leg { heading: Heading::N, cells: 2 },
-                Leg { heading: Heading::E, cells: 2 },
-                Leg { heading: Heading::S, cells: 2 },
+                Leg {
+                    heading: Heading::S,
+                    cells: 2
+                },
+                Leg {
+                    heading: Heading::E,
+                    cells: 2
+                },
+                Leg {
+                    heading: Heading::N,
+                    cells: 2
+                },
+                Leg {
+                    heading: Heading::E,
+                    cells: 2
+                },
+                Leg {
+                    heading: Heading::S,
+                    cells: 2
+                },
             ]
         );
     }
@@ -558,7 +621,12 @@ mod tests {
     fn avoided_cells_are_not_entered() {
         let m = map_from(&["....."]);
         let mut f = DistanceField::new(m.dims());
-        f.compute(&m, CostModel::default(), Cell::new(0, 0), &[Cell::new(2, 0)]);
+        f.compute(
+            &m,
+            CostModel::default(),
+            Cell::new(0, 0),
+            &[Cell::new(2, 0)],
+        );
         assert_eq!(f.cost(Cell::new(1, 0)), 1);
         assert_eq!(f.cost(Cell::new(2, 0)), UNREACHABLE);
         assert_eq!(f.cost(Cell::new(4, 0)), UNREACHABLE);
@@ -567,10 +635,16 @@ mod tests {
     #[test]
     fn frontier_discount_matches_astar() {
         let m = map_from(&["....?", ".##.?", "....?"]);
-        let model = CostModel { step: 3, frontier_step: 1 };
+        let model = CostModel {
+            step: 3,
+            frontier_step: 1,
+        };
         let robots = [Cell::new(0, 0), Cell::new(0, 2)];
         let fr = m.frontier_cells();
-        assert_eq!(field_cost_matrix(&m, model, &robots, &fr), naive_cost_matrix(&m, model, &robots, &fr));
+        assert_eq!(
+            field_cost_matrix(&m, model, &robots, &fr),
+            naive_cost_matrix(&m, model, &robots, &fr)
+        );
         let mut a = AStar::new(m.dims());
         let (c, p) = a.path(&m, model, Cell::new(0, 0), Cell::new(3, 2)).unwrap();
         assert_eq!(c, 3 + 3 + 1 + 1 + 1);

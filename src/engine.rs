@@ -18,13 +18,13 @@
 //! or a metric shifts no other robot's draws.
 
 use crate::body::{Ack, Observation};
+use crate::geom::Pose;
+use crate::map::LocalMap;
 use crate::metrics::{Coverage, EndReason, Outcome, RobotOutcome};
 use crate::net::{Channel, Message, Reception, RobotId, Transmission};
 use crate::pilot::{Controller, Input, Outbox, Tick};
 use crate::trace::{StableHasher, TraceEvent, TraceSink, hash_event};
 use crate::world::World;
-use crate::geom::Pose;
-use crate::map::LocalMap;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::cmp::Ordering;
@@ -151,8 +151,14 @@ impl<'a> Engine<'a> {
         max_ticks: Tick,
         labels: RunLabels,
     ) -> Self {
-        assert_eq!(world.robot_count(), pilots.len(), "one controller per robot");
-        let starts: Vec<_> = (0..world.robot_count()).map(|r| world.pose(r).cell).collect();
+        assert_eq!(
+            world.robot_count(),
+            pilots.len(),
+            "one controller per robot"
+        );
+        let starts: Vec<_> = (0..world.robot_count())
+            .map(|r| world.pose(r).cell)
+            .collect();
         let (reachable, total) = world.grid().reachable_from(&starts);
         let coverage = Coverage::new(world.grid().dims(), reachable, total, pilots.len());
         let n = pilots.len();
@@ -187,7 +193,11 @@ impl<'a> Engine<'a> {
     }
 
     fn schedule(&mut self, delay: Tick, event: Event) {
-        let e = Entry { tick: self.now.saturating_add(delay), seq: self.next_seq, event };
+        let e = Entry {
+            tick: self.now.saturating_add(delay),
+            seq: self.next_seq,
+            event,
+        };
         self.next_seq += 1;
         self.queue.push(e);
     }
@@ -209,7 +219,11 @@ impl<'a> Engine<'a> {
         let cap = MAX_EVENTS_PER_TICK_PER_ROBOT * self.pilots.len().max(1) as u64;
         let reason = loop {
             let Some(entry) = self.queue.pop() else {
-                break if self.pilots.iter().all(|p| p.is_done()) { EndReason::Complete } else { EndReason::Stalled };
+                break if self.pilots.iter().all(|p| p.is_done()) {
+                    EndReason::Complete
+                } else {
+                    EndReason::Stalled
+                };
             };
             if entry.tick > self.max_ticks {
                 self.now = self.max_ticks;
@@ -233,7 +247,7 @@ impl<'a> Engine<'a> {
     fn dispatch(&mut self, event: Event) {
         let now = self.now;
         match event {
-            Event::Start(r) => self.to_pilot(r, Input::Start),
+            Event::Start(r) => self.deliver_to_pilot(r, Input::Start),
             Event::Wake(r) => {
                 let out = self.world.wake(r);
                 self.body_output(r, out);
@@ -244,13 +258,22 @@ impl<'a> Engine<'a> {
                 for &(c, _) in &obs.cells {
                     fresh += self.coverage.observe(r, dims.index(c), now) as u32;
                 }
-                self.trace(TraceEvent::Observe { tick: now, robot: r as RobotId, cells: obs.cells.len() as u32, new_to_swarm: fresh });
-                self.to_pilot(r, Input::Observation(&obs));
+                self.trace(TraceEvent::Observe {
+                    tick: now,
+                    robot: r as RobotId,
+                    cells: obs.cells.len() as u32,
+                    new_to_swarm: fresh,
+                });
+                self.deliver_to_pilot(r, Input::Observation(&obs));
             }
             Event::Ack(r, ack) => {
                 self.last_activity[r] = now;
-                self.trace(TraceEvent::Ack { tick: now, robot: r as RobotId, ack: ack.clone() });
-                self.to_pilot(r, Input::Ack(&ack));
+                self.trace(TraceEvent::Ack {
+                    tick: now,
+                    robot: r as RobotId,
+                    ack: ack.clone(),
+                });
+                self.deliver_to_pilot(r, Input::Ack(&ack));
             }
             Event::Deliver(r, msg) => {
                 self.messages_delivered += 1;
@@ -261,9 +284,9 @@ impl<'a> Engine<'a> {
                     seq: msg.seq,
                     bytes: msg.wire_size() as u32,
                 });
-                self.to_pilot(r, Input::Message(&msg));
+                self.deliver_to_pilot(r, Input::Message(&msg));
             }
-            Event::Timer(r, token) => self.to_pilot(r, Input::Timer(token)),
+            Event::Timer(r, token) => self.deliver_to_pilot(r, Input::Timer(token)),
         }
     }
 
@@ -281,7 +304,7 @@ impl<'a> Engine<'a> {
         }
     }
 
-    fn to_pilot(&mut self, r: usize, input: Input<'_>) {
+    fn deliver_to_pilot(&mut self, r: usize, input: Input<'_>) {
         let mut out = std::mem::take(&mut self.outbox);
         out.clear();
         self.pilots[r].handle(self.now, input, &mut out);
@@ -292,10 +315,18 @@ impl<'a> Engine<'a> {
     fn apply(&mut self, r: usize, out: &mut Outbox) {
         let now = self.now;
         for note in out.notes.drain(..) {
-            self.trace(TraceEvent::Note { tick: now, robot: r as RobotId, note });
+            self.trace(TraceEvent::Note {
+                tick: now,
+                robot: r as RobotId,
+                note,
+            });
         }
         for order in out.orders.drain(..) {
-            self.trace(TraceEvent::Order { tick: now, robot: r as RobotId, order: order.clone() });
+            self.trace(TraceEvent::Order {
+                tick: now,
+                robot: r as RobotId,
+                order: order.clone(),
+            });
             let body = self.world.order(r, order);
             self.body_output(r, body);
         }
@@ -316,11 +347,17 @@ impl<'a> Engine<'a> {
         self.scratch_others.clear();
         for k in 0..self.world.robot_count() {
             if k != r {
-                self.scratch_others.push((k as RobotId, self.world.pose(k).cell));
+                self.scratch_others
+                    .push((k as RobotId, self.world.pose(k).cell));
             }
         }
         self.scratch_rx.clear();
-        let tx = Transmission { tick: now, from: r as RobotId, at: self.world.pose(r).cell, bytes };
+        let tx = Transmission {
+            tick: now,
+            from: r as RobotId,
+            at: self.world.pose(r).cell,
+            bytes,
+        };
         let lost = self.channel.transmit(
             &tx,
             &self.scratch_others,
@@ -393,7 +430,9 @@ impl<'a> Engine<'a> {
         Finished {
             outcome,
             maps: self.pilots.iter().map(|p| p.map().clone()).collect(),
-            poses: (0..self.world.robot_count()).map(|r| self.world.pose(r)).collect(),
+            poses: (0..self.world.robot_count())
+                .map(|r| self.world.pose(r))
+                .collect(),
         }
     }
 }

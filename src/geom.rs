@@ -77,7 +77,10 @@ impl Dims {
     }
     #[inline]
     pub fn cell(self, i: usize) -> Cell {
-        Cell::new((i % self.width as usize) as u32, (i / self.width as usize) as u32)
+        Cell::new(
+            (i % self.width as usize) as u32,
+            (i / self.width as usize) as u32,
+        )
     }
     /// The 4-neighbours of `c` inside the grid, in heading order N, E, S, W.
     /// The fixed order matters: every search that breaks ties by visiting
@@ -201,7 +204,10 @@ mod tests {
     fn straight_lines_stop_at_walls() {
         let w = [(2, 0)];
         assert!(!line_of_sight(Cell::new(0, 0), Cell::new(4, 0), walls(&w)));
-        assert!(line_of_sight(Cell::new(0, 0), Cell::new(2, 0), walls(&w)), "an obstacle itself is seen");
+        assert!(
+            line_of_sight(Cell::new(0, 0), Cell::new(2, 0), walls(&w)),
+            "an obstacle itself is seen"
+        );
         assert!(line_of_sight(Cell::new(0, 1), Cell::new(4, 1), walls(&w)));
     }
 
@@ -211,17 +217,41 @@ mod tests {
         let one = [(1, 0)];
         assert!(line_of_sight(Cell::new(0, 0), Cell::new(1, 1), walls(&one)));
         let both = [(1, 0), (0, 1)];
-        assert!(!line_of_sight(Cell::new(0, 0), Cell::new(1, 1), walls(&both)));
-        assert!(!line_of_sight(Cell::new(1, 1), Cell::new(0, 0), walls(&both)));
+        assert!(!line_of_sight(
+            Cell::new(0, 0),
+            Cell::new(1, 1),
+            walls(&both)
+        ));
+        assert!(!line_of_sight(
+            Cell::new(1, 1),
+            Cell::new(0, 0),
+            walls(&both)
+        ));
     }
 
     #[test]
     fn knight_move_crosses_two_cells() {
         // (0,0)->(2,1): the segment passes through (1,0) and (1,1)'s interiors.
-        assert!(!line_of_sight(Cell::new(0, 0), Cell::new(2, 1), walls(&[(1, 0)])));
-        assert!(!line_of_sight(Cell::new(0, 0), Cell::new(2, 1), walls(&[(1, 1)])));
-        assert!(line_of_sight(Cell::new(0, 0), Cell::new(2, 1), walls(&[(0, 1)])));
-        assert!(line_of_sight(Cell::new(0, 0), Cell::new(2, 1), walls(&[(2, 0)])));
+        assert!(!line_of_sight(
+            Cell::new(0, 0),
+            Cell::new(2, 1),
+            walls(&[(1, 0)])
+        ));
+        assert!(!line_of_sight(
+            Cell::new(0, 0),
+            Cell::new(2, 1),
+            walls(&[(1, 1)])
+        ));
+        assert!(line_of_sight(
+            Cell::new(0, 0),
+            Cell::new(2, 1),
+            walls(&[(0, 1)])
+        ));
+        assert!(line_of_sight(
+            Cell::new(0, 0),
+            Cell::new(2, 1),
+            walls(&[(2, 0)])
+        ));
     }
 
     #[test]

@@ -93,11 +93,20 @@ impl<'a> Simulation<'a> {
     /// A run of `scenario` with the strategy it names.
     pub fn new(scenario: &'a Scenario) -> Result<Self, strategy::UnknownStrategy> {
         let f = strategy::by_name(&scenario.strategy)?;
-        Ok(Simulation { scenario, strategy_name: scenario.strategy.clone(), factory: Box::new(move |_| f()), sink: None })
+        Ok(Simulation {
+            scenario,
+            strategy_name: scenario.strategy.clone(),
+            factory: Box::new(move |_| f()),
+            sink: None,
+        })
     }
 
     /// Uses a strategy of your own: `make` builds one for each robot.
-    pub fn with_strategy(mut self, name: impl Into<String>, make: impl Fn(RobotId) -> Box<dyn Strategy> + 'static) -> Self {
+    pub fn with_strategy(
+        mut self,
+        name: impl Into<String>,
+        make: impl Fn(RobotId) -> Box<dyn Strategy> + 'static,
+    ) -> Self {
         self.strategy_name = name.into();
         self.factory = Box::new(make);
         self
@@ -139,8 +148,15 @@ impl<'a> Simulation<'a> {
                 )) as Box<dyn Controller>
             })
             .collect();
-        let channel = Box::new(UnitDisk { range: s.comm.range, latency: s.comm.latency });
-        let labels = RunLabels { scenario: s.name.clone(), strategy: self.strategy_name.clone(), seed: s.seed };
+        let channel = Box::new(UnitDisk {
+            range: s.comm.range,
+            latency: s.comm.latency,
+        });
+        let labels = RunLabels {
+            scenario: s.name.clone(),
+            strategy: self.strategy_name.clone(),
+            seed: s.seed,
+        };
         let mut engine = Engine::new(world, pilots, channel, s.seed, s.max_ticks, labels);
         if let Some(sink) = self.sink {
             engine = engine.with_trace(sink);

@@ -84,8 +84,14 @@ enum Command {
 }
 
 fn parse_cell(s: &str) -> Result<Cell, String> {
-    let (x, y) = s.split_once(',').ok_or_else(|| format!("expected X,Y (e.g. 3,4), got {s:?}"))?;
-    let p = |v: &str| v.trim().parse::<u32>().map_err(|_| format!("expected X,Y with whole numbers, got {s:?}"));
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected X,Y (e.g. 3,4), got {s:?}"))?;
+    let p = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("expected X,Y with whole numbers, got {s:?}"))
+    };
     Ok(Cell::new(p(x)?, p(y)?))
 }
 
@@ -96,7 +102,11 @@ fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
         if o.robots.is_some() || o.start.is_some() {
             let count = o.robots.unwrap_or(s.starts.len());
             let start = o.start.unwrap_or(s.starts[0].cell);
-            s.set_robots(RobotsSpec::Around { count, start: (start.x, start.y) }).map_err(|e| e.to_string())?;
+            s.set_robots(RobotsSpec::Around {
+                count,
+                start: (start.x, start.y),
+            })
+            .map_err(|e| e.to_string())?;
         }
         s
     } else {
@@ -116,10 +126,12 @@ fn simulate(s: &Scenario, trace: Option<&Path>) -> Result<Finished, String> {
     match trace {
         None => Ok(sim.run()),
         Some(path) => {
-            let file = std::fs::File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+            let file = std::fs::File::create(path)
+                .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
             let mut sink = JsonLines::new(std::io::BufWriter::new(file));
             let run = sim.with_trace(&mut sink).run();
-            sink.finish().map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            sink.finish()
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
             Ok(run)
         }
     }
@@ -135,15 +147,26 @@ fn main() -> ExitCode {
                 print!("{}", report::outcome_table(&run.outcome));
                 println!();
                 print!("{}", report::ascii_map(&run));
-                println!("\nTry `essaim run scenarios/maze.ron --format json`, or `essaim --help`.");
+                println!(
+                    "\nTry `essaim run scenarios/maze.ron --format json`, or `essaim --help`."
+                );
             }),
-        Some(Command::Run { scenario, overrides, format, trace, ascii }) => load(&scenario, &overrides)
+        Some(Command::Run {
+            scenario,
+            overrides,
+            format,
+            trace,
+            ascii,
+        }) => load(&scenario, &overrides)
             .and_then(|s| simulate(&s, trace.as_deref()))
             .and_then(|run| {
                 match format {
                     Format::Table => print!("{}", report::outcome_table(&run.outcome)),
                     Format::Json => {
-                        println!("{}", serde_json::to_string_pretty(&run.outcome).map_err(|e| e.to_string())?)
+                        println!(
+                            "{}",
+                            serde_json::to_string_pretty(&run.outcome).map_err(|e| e.to_string())?
+                        )
                     }
                 }
                 if ascii {
@@ -151,7 +174,10 @@ fn main() -> ExitCode {
                 }
                 Ok(())
             }),
-        Some(Command::Validate { scenario, overrides }) => load(&scenario, &overrides).map(|s| {
+        Some(Command::Validate {
+            scenario,
+            overrides,
+        }) => load(&scenario, &overrides).map(|s| {
             println!(
                 "{}: ok ({}x{} map, {} free cells, {} robots, strategy {})",
                 scenario.display(),
@@ -162,9 +188,12 @@ fn main() -> ExitCode {
                 s.strategy
             )
         }),
-        Some(Command::Render { scenario, overrides }) => {
-            load(&scenario, &overrides).and_then(|s| simulate(&s, None)).map(|run| print!("{}", report::ascii_map(&run)))
-        }
+        Some(Command::Render {
+            scenario,
+            overrides,
+        }) => load(&scenario, &overrides)
+            .and_then(|s| simulate(&s, None))
+            .map(|run| print!("{}", report::ascii_map(&run))),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

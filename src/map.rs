@@ -127,7 +127,10 @@ impl Eq for LocalMap {}
 impl LocalMap {
     /// An all-unknown map.
     pub fn new(dims: Dims) -> Self {
-        assert!(dims.len() < FROM_PEER as usize, "map too large for 31-bit cell indices");
+        assert!(
+            dims.len() < FROM_PEER as usize,
+            "map too large for 31-bit cell indices"
+        );
         let n = dims.len();
         LocalMap {
             dims,
@@ -182,7 +185,8 @@ impl LocalMap {
         if old == 0 {
             self.known_count += 1;
         }
-        self.log.push(i as u32 | if from_peer { FROM_PEER } else { 0 });
+        self.log
+            .push(i as u32 | if from_peer { FROM_PEER } else { 0 });
         self.refresh_frontier_around(i);
         true
     }
@@ -244,7 +248,9 @@ impl LocalMap {
 
     /// Has the robot's own sensing changed anything since `mark`?
     pub fn has_own_changes_since(&self, mark: Mark) -> bool {
-        self.log[mark.0.min(self.log.len())..].iter().any(|&e| e & FROM_PEER == 0)
+        self.log[mark.0.min(self.log.len())..]
+            .iter()
+            .any(|&e| e & FROM_PEER == 0)
     }
 
     /// The whole known map as one delta (what a full-state broadcast sends).
@@ -453,7 +459,10 @@ mod tests {
         a.observe(Cell::new(0, 0), CellState::Free);
         a.observe(Cell::new(2, 0), CellState::Obstacle);
         let d = a.delta_since(m0, true);
-        assert_eq!(d.cells, vec![(0, CellState::Free), (2, CellState::Conflict)]);
+        assert_eq!(
+            d.cells,
+            vec![(0, CellState::Free), (2, CellState::Conflict)]
+        );
         let mut b = LocalMap::new(Dims::new(4, 1));
         b.apply(&d);
         let own = b.delta_since(Mark::default(), true);

@@ -139,7 +139,11 @@ impl Coverage {
     }
 
     pub fn explored_fraction(&self) -> f64 {
-        if self.reachable_total == 0 { 1.0 } else { self.known_reachable as f64 / self.reachable_total as f64 }
+        if self.reachable_total == 0 {
+            1.0
+        } else {
+            self.known_reachable as f64 / self.reachable_total as f64
+        }
     }
 
     pub fn reachable_total(&self) -> u64 {

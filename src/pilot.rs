@@ -45,7 +45,12 @@ pub enum Note {
     /// A strategy call: the target chosen (none if no frontier is reachable),
     /// the robot's own cost to it, how many candidates there were and what
     /// prompted the decision.
-    Decision { target: Option<Cell>, cost: Option<Cost>, candidates: usize, cause: String },
+    Decision {
+        target: Option<Cell>,
+        cost: Option<Cost>,
+        candidates: usize,
+        cause: String,
+    },
     /// The robot steps aside for `for_robot`, who is blocked by it.
     Yield { for_robot: RobotId, to: Cell },
 }
@@ -292,7 +297,8 @@ impl Explorer {
     fn wait(&mut self, ticks: Tick, out: &mut Outbox) {
         self.wait_epoch += 1;
         self.waiting = true;
-        out.timers.push((ticks.max(1), token(TIMER_WAIT, self.wait_epoch)));
+        out.timers
+            .push((ticks.max(1), token(TIMER_WAIT, self.wait_epoch)));
     }
 
     fn blocked_delay(&mut self) -> Tick {
@@ -324,7 +330,12 @@ impl Explorer {
             return;
         };
         if leg.heading != pose.heading {
-            self.send(Order::Turn { heading: leg.heading }, out);
+            self.send(
+                Order::Turn {
+                    heading: leg.heading,
+                },
+                out,
+            );
         } else {
             self.send(Order::Move { cells: leg.cells }, out);
         }
@@ -339,7 +350,8 @@ impl Explorer {
         self.map.frontier_cells_into(&mut self.frontiers);
         if !self.abandoned.is_empty() {
             let abandoned = &self.abandoned;
-            self.frontiers.retain(|f| abandoned.binary_search(f).is_err());
+            self.frontiers
+                .retain(|f| abandoned.binary_search(f).is_err());
         }
         let decision = {
             let mut ctx = DecisionContext {
@@ -393,8 +405,14 @@ impl Explorer {
                 // Standing on a frontier the sensor did not clear (a bump
                 // sensor): probe an unknown neighbour by stepping into it.
                 let dims = self.map.dims();
-                if let Some((h, _)) = dims.neighbours4(t).find(|&(_, n)| self.map.get(n) == CellState::Unknown) {
-                    self.legs.push_back(Leg { heading: h, cells: 1 });
+                if let Some((h, _)) = dims
+                    .neighbours4(t)
+                    .find(|&(_, n)| self.map.get(n) == CellState::Unknown)
+                {
+                    self.legs.push_back(Leg {
+                        heading: h,
+                        cells: 1,
+                    });
                 }
                 self.done = false;
             }
@@ -523,12 +541,17 @@ impl Explorer {
     fn on_blocked_by_robot(&mut self, now: Tick, out: &mut Outbox) {
         let Some(pose) = self.pose else { return };
         self.legs.clear();
-        let Some(ahead) = pose.cell.step(pose.heading, self.map.dims()) else { return };
+        let Some(ahead) = pose.cell.step(pose.heading, self.map.dims()) else {
+            return;
+        };
         let retries = match self.blocked {
             Some(b) if b.cell == ahead => b.retries + 1,
             _ => 1,
         };
-        self.blocked = Some(Blocked { cell: ahead, retries });
+        self.blocked = Some(Blocked {
+            cell: ahead,
+            retries,
+        });
         self.blocked_flag = Some(ahead);
         self.maybe_broadcast(now, out);
         if retries > self.cfg.blocked_retries {
@@ -565,12 +588,24 @@ impl Explorer {
             .neighbours4(pose.cell)
             .filter(|&(_, n)| n != req.at && self.map.get(n) == CellState::Free)
             .filter(|&(_, n)| !self.peers.iter().any(|p| p.cell == n && fresh(p)))
-            .min_by_key(|&(h, n)| (on_their_path.contains(&n), std::cmp::Reverse(n.dist2(req.at)), h));
+            .min_by_key(|&(h, n)| {
+                (
+                    on_their_path.contains(&n),
+                    std::cmp::Reverse(n.dist2(req.at)),
+                    h,
+                )
+            });
         let Some((h, to)) = best else { return false };
         self.counters.yields += 1;
-        out.notes.push(Note::Yield { for_robot: req.from, to });
+        out.notes.push(Note::Yield {
+            for_robot: req.from,
+            to,
+        });
         self.legs.clear();
-        self.legs.push_back(Leg { heading: h, cells: 1 });
+        self.legs.push_back(Leg {
+            heading: h,
+            cells: 1,
+        });
         self.waiting = false;
         self.wait_epoch += 1; // forget any wait in progress
         self.after_yield = true;
@@ -597,8 +632,15 @@ impl Explorer {
 
     fn on_message(&mut self, now: Tick, msg: &Message, out: &mut Outbox) {
         self.counters.messages_received += 1;
-        let learnt = self.protocol.incoming(msg.from, &msg.payload, &mut self.map);
-        let belief = PeerBelief { id: msg.from, cell: msg.position, heard_at: now, intention: msg.intention };
+        let learnt = self
+            .protocol
+            .incoming(msg.from, &msg.payload, &mut self.map);
+        let belief = PeerBelief {
+            id: msg.from,
+            cell: msg.position,
+            heard_at: now,
+            intention: msg.intention,
+        };
         match self.peers.binary_search_by_key(&msg.from, |p| p.id) {
             Ok(k) => self.peers[k] = belief,
             Err(k) => self.peers.insert(k, belief),
@@ -606,7 +648,11 @@ impl Explorer {
         if let (Some(b), Some(pose)) = (msg.blocked_by, self.pose)
             && b == pose.cell
         {
-            self.yield_request = Some(YieldRequest { from: msg.from, at: msg.position, target: msg.intention });
+            self.yield_request = Some(YieldRequest {
+                from: msg.from,
+                at: msg.position,
+                target: msg.intention,
+            });
         }
         if learnt > 0 && self.cfg.redecide != Redecide::OnArrival {
             self.reconsider_while_moving(now, false, out);
@@ -625,11 +671,9 @@ impl Explorer {
                 self.broadcast_timer = false;
                 self.maybe_broadcast(now, out);
             }
-            TIMER_WAIT => {
-                if tok >> 2 == self.wait_epoch && self.waiting {
-                    self.waiting = false;
-                    self.act(now, "retry", out);
-                }
+            TIMER_WAIT if tok >> 2 == self.wait_epoch && self.waiting => {
+                self.waiting = false;
+                self.act(now, "retry", out);
             }
             TIMER_REDECIDE => {
                 self.redecide_timer = false;
@@ -658,7 +702,10 @@ impl Explorer {
         {
             if !self.broadcast_timer {
                 self.broadcast_timer = true;
-                out.timers.push((t + self.cfg.broadcast_period - now, token(TIMER_BROADCAST, 0)));
+                out.timers.push((
+                    t + self.cfg.broadcast_period - now,
+                    token(TIMER_BROADCAST, 0),
+                ));
             }
             return;
         }
@@ -690,7 +737,11 @@ impl Controller for Explorer {
     }
 
     fn is_done(&self) -> bool {
-        self.done && self.pending.is_none() && !self.stopping && self.legs.is_empty() && !self.waiting
+        self.done
+            && self.pending.is_none()
+            && !self.stopping
+            && self.legs.is_empty()
+            && !self.waiting
     }
 
     fn map(&self) -> &LocalMap {

@@ -11,28 +11,68 @@ use std::fmt::Write;
 /// The outcome as a short aligned table.
 pub fn outcome_table(o: &Outcome) -> String {
     let mut s = String::new();
-    let makespan = o.makespan_ticks.map(|t| t.to_string()).unwrap_or_else(|| "never".into());
+    let makespan = o
+        .makespan_ticks
+        .map(|t| t.to_string())
+        .unwrap_or_else(|| "never".into());
     let rows: Vec<(&str, String)> = vec![
         ("scenario", o.scenario.clone()),
         ("strategy", o.strategy.clone()),
         ("seed", o.seed.to_string()),
         ("robots", o.robots.to_string()),
-        ("result", format!("{} ({})", if o.completed { "completed" } else { "not completed" }, o.reason)),
-        ("explored", format!("{:.1}% of {} reachable cells", 100.0 * o.explored_fraction, o.reachable_cells)),
+        (
+            "result",
+            format!(
+                "{} ({})",
+                if o.completed {
+                    "completed"
+                } else {
+                    "not completed"
+                },
+                o.reason
+            ),
+        ),
+        (
+            "explored",
+            format!(
+                "{:.1}% of {} reachable cells",
+                100.0 * o.explored_fraction,
+                o.reachable_cells
+            ),
+        ),
         ("makespan", format!("{makespan} ticks (whole area known)")),
-        ("finished", format!("{} ticks (last robot stopped)", o.finished_ticks)),
+        (
+            "finished",
+            format!("{} ticks (last robot stopped)", o.finished_ticks),
+        ),
         ("distance", format!("{} cells in total", o.total_distance)),
         ("idle", format!("{} robot-ticks", o.idle_ticks)),
-        ("decisions", format!("{} ({} target changes)", o.decisions, o.target_changes)),
-        ("messages", format!("{} sent, {} delivered, {} bytes", o.messages_sent, o.messages_delivered, o.bytes_sent)),
-        ("overlap", format!("{} cells seen by more than one robot", o.overlap_cells)),
+        (
+            "decisions",
+            format!("{} ({} target changes)", o.decisions, o.target_changes),
+        ),
+        (
+            "messages",
+            format!(
+                "{} sent, {} delivered, {} bytes",
+                o.messages_sent, o.messages_delivered, o.bytes_sent
+            ),
+        ),
+        (
+            "overlap",
+            format!("{} cells seen by more than one robot", o.overlap_cells),
+        ),
         ("trace hash", o.trace_hash.clone()),
     ];
     for (k, v) in rows {
         let _ = writeln!(s, "{k:>10}  {v}");
     }
     let _ = writeln!(s);
-    let _ = writeln!(s, "{:>6} {:>9} {:>6} {:>10} {:>8} {:>9}", "robot", "distance", "idle", "decisions", "changes", "received");
+    let _ = writeln!(
+        s,
+        "{:>6} {:>9} {:>6} {:>10} {:>8} {:>9}",
+        "robot", "distance", "idle", "decisions", "changes", "received"
+    );
     for r in &o.per_robot {
         let _ = writeln!(
             s,

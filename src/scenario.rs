@@ -68,7 +68,10 @@ pub struct SensorSpec {
 
 impl Default for SensorSpec {
     fn default() -> Self {
-        SensorSpec { model: SensorModel::LineOfSight, radius: 2.0 }
+        SensorSpec {
+            model: SensorModel::LineOfSight,
+            radius: 2.0,
+        }
     }
 }
 
@@ -85,7 +88,11 @@ pub struct CommSpec {
 
 impl Default for CommSpec {
     fn default() -> Self {
-        CommSpec { range: 10.0, latency: 1, period: 1 }
+        CommSpec {
+            range: 10.0,
+            latency: 1,
+            period: 1,
+        }
     }
 }
 
@@ -158,18 +165,39 @@ pub struct ScenarioFile {
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     #[error("cannot read {path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     #[error("{path}:{line}:{col}: {message}")]
-    Syntax { path: String, line: usize, col: usize, message: String },
+    Syntax {
+        path: String,
+        line: usize,
+        col: usize,
+        message: String,
+    },
     /// `line` counts lines of a map file, or rows of an inline map.
     #[error("{path}: map {} {line}: {message}", if *inline { "row" } else { "line" })]
-    Map { path: String, line: usize, message: String, inline: bool },
+    Map {
+        path: String,
+        line: usize,
+        message: String,
+        inline: bool,
+    },
     #[error("{path}: robot {robot} at {cell}: {problem}")]
-    Robot { path: String, robot: usize, cell: Cell, problem: String },
+    Robot {
+        path: String,
+        robot: usize,
+        cell: Cell,
+        problem: String,
+    },
     #[error("{path}: {message}")]
     Invalid { path: String, message: String },
     #[error("{path}: {source}")]
-    Strategy { path: String, source: strategy::UnknownStrategy },
+    Strategy {
+        path: String,
+        source: strategy::UnknownStrategy,
+    },
 }
 
 /// A checked scenario, ready to run.
@@ -194,7 +222,10 @@ pub struct Scenario {
 }
 
 fn read(path: &Path) -> Result<String, ScenarioError> {
-    std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: path.display().to_string(), source })
+    std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        path: path.display().to_string(),
+        source,
+    })
 }
 
 impl Scenario {
@@ -219,21 +250,40 @@ impl Scenario {
     }
 
     /// Checks a parsed scenario.
-    pub fn from_parts(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenario, ScenarioError> {
+    pub fn from_parts(
+        file: ScenarioFile,
+        origin: &str,
+        base: &Path,
+    ) -> Result<Scenario, ScenarioError> {
         let grid = match &file.map {
-            MapSpec::Inline(rows) => parse_ascii(rows.iter().map(|s| s.as_str()), origin, 1).map_err(|e| match e {
-                ScenarioError::Map { path, line, message, .. } => ScenarioError::Map { path, line, message, inline: true },
-                other => other,
-            })?,
+            MapSpec::Inline(rows) => parse_ascii(rows.iter().map(|s| s.as_str()), origin, 1)
+                .map_err(|e| match e {
+                    ScenarioError::Map {
+                        path,
+                        line,
+                        message,
+                        ..
+                    } => ScenarioError::Map {
+                        path,
+                        line,
+                        message,
+                        inline: true,
+                    },
+                    other => other,
+                })?,
             MapSpec::File(rel) => load_map_file(&base.join(rel)).map_err(|e| match e {
-                ScenarioError::Io { path, source } => {
-                    ScenarioError::Io { path: format!("{path} (the map file named in {origin})"), source }
-                }
+                ScenarioError::Io { path, source } => ScenarioError::Io {
+                    path: format!("{path} (the map file named in {origin})"),
+                    source,
+                },
                 other => other,
             })?,
         };
         let name = if file.name.is_empty() {
-            Path::new(origin).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| origin.to_string())
+            Path::new(origin)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| origin.to_string())
         } else {
             file.name.clone()
         };
@@ -260,7 +310,11 @@ impl Scenario {
     /// A scenario around a bare map file (`.map` or `.txt`): defaults for
     /// everything, `count` robots placed around `start` (default: the first
     /// free cell in reading order).
-    pub fn from_map_file(path: impl AsRef<Path>, count: usize, start: Option<Cell>) -> Result<Scenario, ScenarioError> {
+    pub fn from_map_file(
+        path: impl AsRef<Path>,
+        count: usize,
+        start: Option<Cell>,
+    ) -> Result<Scenario, ScenarioError> {
         let path = path.as_ref();
         let grid = load_map_file(path)?;
         let origin = path.display().to_string();
@@ -272,10 +326,16 @@ impl Scenario {
             })?,
         };
         let mut s = Scenario {
-            name: path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+            name: path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
             origin,
             grid,
-            robots: RobotsSpec::Around { count, start: (start.x, start.y) },
+            robots: RobotsSpec::Around {
+                count,
+                start: (start.x, start.y),
+            },
             starts: Vec::new(),
             sensor: SensorSpec::default(),
             comm: CommSpec::default(),
@@ -299,13 +359,19 @@ impl Scenario {
 
     /// Replaces the strategy, checking the name.
     pub fn set_strategy(&mut self, name: &str) -> Result<(), ScenarioError> {
-        strategy::by_name(name).map_err(|source| ScenarioError::Strategy { path: self.origin.clone(), source })?;
+        strategy::by_name(name).map_err(|source| ScenarioError::Strategy {
+            path: self.origin.clone(),
+            source,
+        })?;
         self.strategy = name.to_string();
         Ok(())
     }
 
     fn invalid(&self, message: impl Into<String>) -> ScenarioError {
-        ScenarioError::Invalid { path: self.origin.clone(), message: message.into() }
+        ScenarioError::Invalid {
+            path: self.origin.clone(),
+            message: message.into(),
+        }
     }
 
     /// Validates everything and places the robots.
@@ -314,18 +380,28 @@ impl Scenario {
         if self.grid.free_count() == 0 {
             return Err(self.invalid("the map has no free cell"));
         }
-        strategy::by_name(&self.strategy).map_err(|source| ScenarioError::Strategy { path: self.origin.clone(), source })?;
-        if self.sensor.model == SensorModel::LineOfSight && !(self.sensor.radius >= 1.0 && self.sensor.radius.is_finite()) {
+        strategy::by_name(&self.strategy).map_err(|source| ScenarioError::Strategy {
+            path: self.origin.clone(),
+            source,
+        })?;
+        if self.sensor.model == SensorModel::LineOfSight
+            && !(self.sensor.radius >= 1.0 && self.sensor.radius.is_finite())
+        {
             return Err(self.invalid(format!(
                 "sensor.radius is {}; a line-of-sight sensor needs at least 1 to see its neighbours (use model: bump for a robot without range sensing)",
                 self.sensor.radius
             )));
         }
         if !(self.comm.range >= 0.0 && self.comm.range.is_finite()) {
-            return Err(self.invalid(format!("comm.range is {}; expected a distance in cells, 0 or more", self.comm.range)));
+            return Err(self.invalid(format!(
+                "comm.range is {}; expected a distance in cells, 0 or more",
+                self.comm.range
+            )));
         }
         if self.comm.period == 0 {
-            return Err(self.invalid("comm.period is 0; expected at least 1 tick between broadcasts"));
+            return Err(
+                self.invalid("comm.period is 0; expected at least 1 tick between broadcasts")
+            );
         }
         if self.costs.step == 0 || self.costs.frontier_step == 0 {
             return Err(self.invalid("costs.step and costs.frontier_step must be at least 1"));
@@ -368,9 +444,17 @@ impl Scenario {
             }
         };
         for (r, &c) in cells.iter().enumerate() {
-            let robot_err = |problem: String| ScenarioError::Robot { path: self.origin.clone(), robot: r, cell: c, problem };
+            let robot_err = |problem: String| ScenarioError::Robot {
+                path: self.origin.clone(),
+                robot: r,
+                cell: c,
+                problem,
+            };
             if !dims.contains(c) {
-                return Err(robot_err(format!("outside the {}x{} map", dims.width, dims.height)));
+                return Err(robot_err(format!(
+                    "outside the {}x{} map",
+                    dims.width, dims.height
+                )));
             }
             if self.grid.is_obstacle(c) {
                 return Err(robot_err("the cell is an obstacle".into()));
@@ -385,20 +469,31 @@ impl Scenario {
                 path: self.origin.clone(),
                 robot: r,
                 cell: cells[r],
-                problem: format!("cannot reach robot 0 at {}: the start cells are walled off from each other", cells[0]),
+                problem: format!(
+                    "cannot reach robot 0 at {}: the start cells are walled off from each other",
+                    cells[0]
+                ),
             });
         }
         if cells.len() > u16::MAX as usize {
             return Err(self.invalid("too many robots (the wire format numbers them in 16 bits)"));
         }
-        self.starts = cells.into_iter().map(|cell| Pose { cell, heading: Heading::E }).collect();
+        self.starts = cells
+            .into_iter()
+            .map(|cell| Pose {
+                cell,
+                heading: Heading::E,
+            })
+            .collect();
         Ok(())
     }
 }
 
 fn first_free(grid: &Grid) -> Option<Cell> {
     let d = grid.dims();
-    (0..d.len()).map(|i| d.cell(i)).find(|&c| !grid.is_obstacle(c))
+    (0..d.len())
+        .map(|i| d.cell(i))
+        .find(|&c| !grid.is_obstacle(c))
 }
 
 /// Loads a map file by extension: `.map` (Moving AI) or anything else as
@@ -415,12 +510,21 @@ pub fn load_map_file(path: &Path) -> Result<Grid, ScenarioError> {
 /// Parses ASCII rows (`#` obstacle, `.` free). `first_line` numbers the
 /// first row in error messages. Trailing empty lines are ignored; `\r` from
 /// CRLF files is stripped.
-pub fn parse_ascii<'a>(rows: impl Iterator<Item = &'a str>, origin: &str, first_line: usize) -> Result<Grid, ScenarioError> {
+pub fn parse_ascii<'a>(
+    rows: impl Iterator<Item = &'a str>,
+    origin: &str,
+    first_line: usize,
+) -> Result<Grid, ScenarioError> {
     let mut rows: Vec<&str> = rows.map(|r| r.strip_suffix('\r').unwrap_or(r)).collect();
     while rows.last().is_some_and(|r| r.trim().is_empty()) {
         rows.pop();
     }
-    let map_err = |line: usize, message: String| ScenarioError::Map { path: origin.to_string(), line, message, inline: false };
+    let map_err = |line: usize, message: String| ScenarioError::Map {
+        path: origin.to_string(),
+        line,
+        message,
+        inline: false,
+    };
     if rows.is_empty() {
         return Err(map_err(first_line, "the map has no rows".into()));
     }
@@ -433,7 +537,10 @@ pub fn parse_ascii<'a>(rows: impl Iterator<Item = &'a str>, origin: &str, first_
         let line = first_line + k;
         let n = row.chars().count();
         if n != width {
-            return Err(map_err(line, format!("row has {n} cells, expected {width} like the first row")));
+            return Err(map_err(
+                line,
+                format!("row has {n} cells, expected {width} like the first row"),
+            ));
         }
         for (col, ch) in row.chars().enumerate() {
             match ch {
@@ -442,33 +549,57 @@ pub fn parse_ascii<'a>(rows: impl Iterator<Item = &'a str>, origin: &str, first_
                 other => {
                     return Err(map_err(
                         line,
-                        format!("column {}: unexpected {other:?}; expected '#' (obstacle) or '.' (free)", col + 1),
+                        format!(
+                            "column {}: unexpected {other:?}; expected '#' (obstacle) or '.' (free)",
+                            col + 1
+                        ),
                     ));
                 }
             }
         }
     }
-    Ok(Grid::from_cells(Dims::new(width as u32, rows.len() as u32), &cells))
+    Ok(Grid::from_cells(
+        Dims::new(width as u32, rows.len() as u32),
+        &cells,
+    ))
 }
 
 /// Parses a Moving AI `.map` file (`type`, `height`, `width`, `map` header;
 /// `.`, `G`, `S` free; `@`, `O`, `T`, `W` obstacles; LF or CRLF).
 pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
-    let map_err = |line: usize, message: String| ScenarioError::Map { path: origin.to_string(), line, message, inline: false };
-    let mut lines = text.lines().map(|l| l.strip_suffix('\r').unwrap_or(l)).enumerate();
+    let map_err = |line: usize, message: String| ScenarioError::Map {
+        path: origin.to_string(),
+        line,
+        message,
+        inline: false,
+    };
+    let mut lines = text
+        .lines()
+        .map(|l| l.strip_suffix('\r').unwrap_or(l))
+        .enumerate();
     let (mut width, mut height) = (None, None);
     loop {
         let Some((k, l)) = lines.next() else {
-            return Err(map_err(1, "no `map` line: expected the header `type octile`, `height H`, `width W`, `map`".into()));
+            return Err(map_err(
+                1,
+                "no `map` line: expected the header `type octile`, `height H`, `width W`, `map`"
+                    .into(),
+            ));
         };
         let mut parts = l.split_whitespace();
         match (parts.next(), parts.next()) {
             (Some("type"), _) => {}
             (Some("height"), Some(v)) => {
-                height = Some(v.parse::<u32>().map_err(|_| map_err(k + 1, format!("height {v:?} is not a number")))?)
+                height = Some(
+                    v.parse::<u32>()
+                        .map_err(|_| map_err(k + 1, format!("height {v:?} is not a number")))?,
+                )
             }
             (Some("width"), Some(v)) => {
-                width = Some(v.parse::<u32>().map_err(|_| map_err(k + 1, format!("width {v:?} is not a number")))?)
+                width = Some(
+                    v.parse::<u32>()
+                        .map_err(|_| map_err(k + 1, format!("width {v:?} is not a number")))?,
+                )
             }
             (Some("map"), None) => break,
             (None, _) => {}
@@ -476,7 +607,10 @@ pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
         }
     }
     let (Some(w), Some(h)) = (width, height) else {
-        return Err(map_err(1, "the header must give both `height` and `width`".into()));
+        return Err(map_err(
+            1,
+            "the header must give both `height` and `width`".into(),
+        ));
     };
     if w == 0 || h == 0 {
         return Err(map_err(1, "the map is empty (width or height 0)".into()));
@@ -488,11 +622,17 @@ pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
             if l.trim().is_empty() {
                 continue;
             }
-            return Err(map_err(k + 1, format!("more than the {h} rows the header announces")));
+            return Err(map_err(
+                k + 1,
+                format!("more than the {h} rows the header announces"),
+            ));
         }
         let n = l.chars().count();
         if n != w as usize {
-            return Err(map_err(k + 1, format!("row has {n} cells, the header says width {w}")));
+            return Err(map_err(
+                k + 1,
+                format!("row has {n} cells, the header says width {w}"),
+            ));
         }
         for (col, ch) in l.chars().enumerate() {
             match ch {
@@ -501,7 +641,10 @@ pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
                 other => {
                     return Err(map_err(
                         k + 1,
-                        format!("column {}: unexpected {other:?}; Moving AI maps use . G S (free) and @ O T W (obstacle)", col + 1),
+                        format!(
+                            "column {}: unexpected {other:?}; Moving AI maps use . G S (free) and @ O T W (obstacle)",
+                            col + 1
+                        ),
                     ));
                 }
             }
@@ -509,7 +652,10 @@ pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
         rows += 1;
     }
     if rows < h {
-        return Err(map_err(text.lines().count(), format!("only {rows} rows, the header says height {h}")));
+        return Err(map_err(
+            text.lines().count(),
+            format!("only {rows} rows, the header says height {h}"),
+        ));
     }
     Ok(Grid::from_cells(Dims::new(w, h), &cells))
 }

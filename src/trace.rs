@@ -17,21 +17,51 @@ use std::io::Write;
 #[serde(tag = "event", rename_all = "snake_case")]
 pub enum TraceEvent {
     /// A pilot sent an order to its body.
-    Order { tick: u64, robot: RobotId, order: Order },
+    Order {
+        tick: u64,
+        robot: RobotId,
+        order: Order,
+    },
     /// A body acknowledged an order.
     Ack { tick: u64, robot: RobotId, ack: Ack },
     /// A sensor reading: cells observed, and how many of them no robot had
     /// observed before.
-    Observe { tick: u64, robot: RobotId, cells: u32, new_to_swarm: u32 },
+    Observe {
+        tick: u64,
+        robot: RobotId,
+        cells: u32,
+        new_to_swarm: u32,
+    },
     /// A broadcast: its size, the map cells it carries, how many robots
     /// will hear it and how many the channel lost.
-    Send { tick: u64, robot: RobotId, seq: u32, bytes: u32, cells: u32, receivers: u32, lost: u32 },
+    Send {
+        tick: u64,
+        robot: RobotId,
+        seq: u32,
+        bytes: u32,
+        cells: u32,
+        receivers: u32,
+        lost: u32,
+    },
     /// A robot received a broadcast.
-    Receive { tick: u64, robot: RobotId, from: RobotId, seq: u32, bytes: u32 },
+    Receive {
+        tick: u64,
+        robot: RobotId,
+        from: RobotId,
+        seq: u32,
+        bytes: u32,
+    },
     /// A pilot's note on its own reasoning (decisions, yields).
-    Note { tick: u64, robot: RobotId, note: Note },
+    Note {
+        tick: u64,
+        robot: RobotId,
+        note: Note,
+    },
     /// The run ended.
-    End { tick: u64, reason: crate::metrics::EndReason },
+    End {
+        tick: u64,
+        reason: crate::metrics::EndReason,
+    },
 }
 
 /// Receives every event of a run, in order.

@@ -47,7 +47,12 @@ impl Grid {
     }
 
     pub fn free_count(&self) -> usize {
-        self.dims.len() - self.obstacle.iter().map(|w| w.count_ones() as usize).sum::<usize>()
+        self.dims.len()
+            - self
+                .obstacle
+                .iter()
+                .map(|w| w.count_ones() as usize)
+                .sum::<usize>()
     }
 
     /// The free cells 4-connected to any of `starts`, as a flag per cell,
@@ -111,7 +116,13 @@ impl Grid {
         (0..self.dims.height)
             .map(|y| {
                 (0..self.dims.width)
-                    .map(|x| if self.is_obstacle(Cell::new(x, y)) { '#' } else { '.' })
+                    .map(|x| {
+                        if self.is_obstacle(Cell::new(x, y)) {
+                            '#'
+                        } else {
+                            '.'
+                        }
+                    })
                     .collect()
             })
             .collect()
@@ -126,7 +137,11 @@ pub enum SenseEvent {
     /// The body has just arrived on `pose.cell`.
     Arrived(Pose),
     /// The body tried to step into `into` and could not.
-    Bumped { pose: Pose, into: Option<Cell>, by: StopReason },
+    Bumped {
+        pose: Pose,
+        into: Option<Cell>,
+        by: StopReason,
+    },
 }
 
 /// A sensor model: which true cell states a body learns on an event.
@@ -138,7 +153,11 @@ pub trait Sensor: Send {
 }
 
 fn true_state(grid: &Grid, c: Cell) -> CellState {
-    if grid.is_obstacle(c) { CellState::Obstacle } else { CellState::Free }
+    if grid.is_obstacle(c) {
+        CellState::Obstacle
+    } else {
+        CellState::Free
+    }
 }
 
 /// Sees every cell within `radius` (Euclidean, between cell centres) whose
@@ -181,7 +200,10 @@ impl Sensor for LineOfSightSensor {
         };
         let (w, h) = (grid.dims().width as i64, grid.dims().height as i64);
         for &(dx, dy) in &self.offsets {
-            let (x, y) = (pose.cell.x as i64 + dx as i64, pose.cell.y as i64 + dy as i64);
+            let (x, y) = (
+                pose.cell.x as i64 + dx as i64,
+                pose.cell.y as i64 + dy as i64,
+            );
             if x < 0 || y < 0 || x >= w || y >= h {
                 continue;
             }
@@ -205,7 +227,11 @@ impl Sensor for BumpSensor {
     fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>) {
         match event {
             SenseEvent::Start(p) | SenseEvent::Arrived(p) => out.push((p.cell, CellState::Free)),
-            SenseEvent::Bumped { into: Some(c), by: StopReason::Obstacle, .. } => out.push((c, true_state(grid, c))),
+            SenseEvent::Bumped {
+                into: Some(c),
+                by: StopReason::Obstacle,
+                ..
+            } => out.push((c, true_state(grid, c))),
             SenseEvent::Bumped { .. } => {}
         }
     }
@@ -223,7 +249,10 @@ pub struct BodyTiming {
 
 impl Default for BodyTiming {
     fn default() -> Self {
-        BodyTiming { move_ticks: 1, turn_ticks: 1 }
+        BodyTiming {
+            move_ticks: 1,
+            turn_ticks: 1,
+        }
     }
 }
 
@@ -231,10 +260,19 @@ impl Default for BodyTiming {
 #[derive(Clone, Debug)]
 enum Task {
     /// A move: cells asked and done so far.
-    Move { asked: u32, done: u32 },
-    Turn { heading: Heading },
+    Move {
+        asked: u32,
+        done: u32,
+    },
+    Turn {
+        heading: Heading,
+    },
     /// A join: legs left (the first one in progress), cells done.
-    Join { legs: Vec<Leg>, leg_done: u32, done: u32 },
+    Join {
+        legs: Vec<Leg>,
+        leg_done: u32,
+        done: u32,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -279,9 +317,22 @@ impl World {
         }
         let bodies = starts
             .iter()
-            .map(|&pose| Body { pose, task: None, entering: None, stop_requested: false, busy_ticks: 0, distance: 0 })
+            .map(|&pose| Body {
+                pose,
+                task: None,
+                entering: None,
+                stop_requested: false,
+                busy_ticks: 0,
+                distance: 0,
+            })
             .collect();
-        World { grid, bodies, occupant, sensor, timing }
+        World {
+            grid,
+            bodies,
+            occupant,
+            sensor,
+            timing,
+        }
     }
 
     pub fn grid(&self) -> &Grid {
@@ -356,7 +407,10 @@ impl World {
                 }
             }
             Order::Move { cells } => {
-                self.bodies[r].task = Some(Task::Move { asked: cells, done: 0 });
+                self.bodies[r].task = Some(Task::Move {
+                    asked: cells,
+                    done: 0,
+                });
                 self.start_step(r, &mut out);
             }
             Order::Join { target, legs } => {
@@ -364,7 +418,11 @@ impl World {
                     out.acks.push(Ack::Refused);
                     return out;
                 }
-                self.bodies[r].task = Some(Task::Join { legs, leg_done: 0, done: 0 });
+                self.bodies[r].task = Some(Task::Join {
+                    legs,
+                    leg_done: 0,
+                    done: 0,
+                });
                 self.start_step(r, &mut out);
             }
             Order::Stop => unreachable!("handled above"),
@@ -374,7 +432,10 @@ impl World {
 
     /// The legs of a join must lead from the robot's cell to `target`.
     fn join_is_consistent(&self, r: usize, target: Cell, legs: &[Leg]) -> bool {
-        let mut c = (self.bodies[r].pose.cell.x as i64, self.bodies[r].pose.cell.y as i64);
+        let mut c = (
+            self.bodies[r].pose.cell.x as i64,
+            self.bodies[r].pose.cell.y as i64,
+        );
         for l in legs {
             let (dx, dy) = l.heading.delta();
             c.0 += dx as i64 * l.cells as i64;
@@ -397,7 +458,9 @@ impl World {
         }
         if let Some(Task::Join { legs, leg_done, .. }) = &self.bodies[r].task
             && self.bodies[r].entering.is_none()
-            && legs.first().is_some_and(|l| *leg_done == 0 && l.heading != self.bodies[r].pose.heading)
+            && legs
+                .first()
+                .is_some_and(|l| *leg_done == 0 && l.heading != self.bodies[r].pose.heading)
         {
             // The turn at the start of a join leg is over.
             let h = legs[0].heading;
@@ -480,12 +543,18 @@ impl World {
         let blocked = match ahead {
             None => Some(StopReason::Obstacle),
             Some(c) if self.grid.is_obstacle(c) => Some(StopReason::Obstacle),
-            Some(c) if self.occupant[self.grid.dims().index(c)] != NOBODY => Some(StopReason::Robot),
+            Some(c) if self.occupant[self.grid.dims().index(c)] != NOBODY => {
+                Some(StopReason::Robot)
+            }
             Some(_) => None,
         };
         if let Some(by) = blocked {
             let pose = self.bodies[r].pose;
-            let obs = self.observe(SenseEvent::Bumped { pose, into: ahead, by });
+            let obs = self.observe(SenseEvent::Bumped {
+                pose,
+                into: ahead,
+                by,
+            });
             if !obs.cells.is_empty() {
                 match &mut out.observation {
                     Some(o) => o.cells.extend(obs.cells),
@@ -507,7 +576,11 @@ impl World {
         b.stop_requested = false;
         match b.task.take() {
             Some(Task::Move { asked, done }) => out.acks.push(Ack::Moved { asked, done, stop }),
-            Some(Task::Join { done, .. }) => out.acks.push(Ack::Joined { at: b.pose.cell, done, stop }),
+            Some(Task::Join { done, .. }) => out.acks.push(Ack::Joined {
+                at: b.pose.cell,
+                done,
+                stop,
+            }),
             Some(Task::Turn { heading }) => out.acks.push(Ack::Turned { heading }),
             None => {}
         }
@@ -520,12 +593,18 @@ mod tests {
 
     fn grid(rows: &[&str]) -> Grid {
         let dims = Dims::new(rows[0].len() as u32, rows.len() as u32);
-        let cells: Vec<bool> = rows.iter().flat_map(|r| r.chars().map(|c| c == '#')).collect();
+        let cells: Vec<bool> = rows
+            .iter()
+            .flat_map(|r| r.chars().map(|c| c == '#'))
+            .collect();
         Grid::from_cells(dims, &cells)
     }
 
     fn pose(x: u32, y: u32, h: Heading) -> Pose {
-        Pose { cell: Cell::new(x, y), heading: h }
+        Pose {
+            cell: Cell::new(x, y),
+            heading: h,
+        }
     }
 
     /// Runs the body until it goes quiet, returning every ack.
@@ -542,9 +621,21 @@ mod tests {
     #[test]
     fn move_stops_before_an_obstacle_and_says_how_far() {
         let g = grid(&["......#."]);
-        let mut w = World::new(g, &[pose(0, 0, Heading::E)], Box::new(BumpSensor), BodyTiming::default());
+        let mut w = World::new(
+            g,
+            &[pose(0, 0, Heading::E)],
+            Box::new(BumpSensor),
+            BodyTiming::default(),
+        );
         let acks = drive(&mut w, 0, Order::Move { cells: 10 });
-        assert_eq!(acks, vec![Ack::Moved { asked: 10, done: 5, stop: StopReason::Obstacle }]);
+        assert_eq!(
+            acks,
+            vec![Ack::Moved {
+                asked: 10,
+                done: 5,
+                stop: StopReason::Obstacle
+            }]
+        );
         assert_eq!(w.pose(0).cell, Cell::new(5, 0));
         assert_eq!(w.distance(0), 5);
     }
@@ -552,19 +643,69 @@ mod tests {
     #[test]
     fn robots_are_obstacles_to_each_other() {
         let g = grid(&["....."]);
-        let mut w = World::new(g, &[pose(0, 0, Heading::E), pose(3, 0, Heading::W)], Box::new(BumpSensor), BodyTiming::default());
+        let mut w = World::new(
+            g,
+            &[pose(0, 0, Heading::E), pose(3, 0, Heading::W)],
+            Box::new(BumpSensor),
+            BodyTiming::default(),
+        );
         let acks = drive(&mut w, 0, Order::Move { cells: 4 });
-        assert_eq!(acks, vec![Ack::Moved { asked: 4, done: 2, stop: StopReason::Robot }]);
+        assert_eq!(
+            acks,
+            vec![Ack::Moved {
+                asked: 4,
+                done: 2,
+                stop: StopReason::Robot
+            }]
+        );
     }
 
     #[test]
     fn join_turns_between_legs_and_refuses_a_wrong_target() {
         let g = grid(&["...", "...", "..."]);
-        let mut w = World::new(g, &[pose(0, 0, Heading::E)], Box::new(BumpSensor), BodyTiming::default());
-        let legs = vec![Leg { heading: Heading::E, cells: 2 }, Leg { heading: Heading::S, cells: 2 }];
-        assert_eq!(drive(&mut w, 0, Order::Join { target: Cell::new(1, 1), legs: legs.clone() }), vec![Ack::Refused]);
-        let acks = drive(&mut w, 0, Order::Join { target: Cell::new(2, 2), legs });
-        assert_eq!(acks, vec![Ack::Joined { at: Cell::new(2, 2), done: 4, stop: StopReason::Done }]);
+        let mut w = World::new(
+            g,
+            &[pose(0, 0, Heading::E)],
+            Box::new(BumpSensor),
+            BodyTiming::default(),
+        );
+        let legs = vec![
+            Leg {
+                heading: Heading::E,
+                cells: 2,
+            },
+            Leg {
+                heading: Heading::S,
+                cells: 2,
+            },
+        ];
+        assert_eq!(
+            drive(
+                &mut w,
+                0,
+                Order::Join {
+                    target: Cell::new(1, 1),
+                    legs: legs.clone()
+                }
+            ),
+            vec![Ack::Refused]
+        );
+        let acks = drive(
+            &mut w,
+            0,
+            Order::Join {
+                target: Cell::new(2, 2),
+                legs,
+            },
+        );
+        assert_eq!(
+            acks,
+            vec![Ack::Joined {
+                at: Cell::new(2, 2),
+                done: 4,
+                stop: StopReason::Done
+            }]
+        );
         assert_eq!(w.pose(0), pose(2, 2, Heading::S));
         assert_eq!(w.busy_ticks(0), 5, "4 steps and one quarter turn");
     }
@@ -572,12 +713,27 @@ mod tests {
     #[test]
     fn stop_interrupts_after_the_step_in_progress() {
         let g = grid(&["......"]);
-        let mut w = World::new(g, &[pose(0, 0, Heading::E)], Box::new(BumpSensor), BodyTiming::default());
+        let mut w = World::new(
+            g,
+            &[pose(0, 0, Heading::E)],
+            Box::new(BumpSensor),
+            BodyTiming::default(),
+        );
         let out = w.order(0, Order::Move { cells: 5 });
         assert_eq!(out.wake_in, Some(1));
         assert!(w.order(0, Order::Stop).acks.is_empty());
         let out = w.wake(0);
-        assert_eq!(out.acks, vec![Ack::Moved { asked: 5, done: 1, stop: StopReason::Interrupted }, Ack::Stopped]);
+        assert_eq!(
+            out.acks,
+            vec![
+                Ack::Moved {
+                    asked: 5,
+                    done: 1,
+                    stop: StopReason::Interrupted
+                },
+                Ack::Stopped
+            ]
+        );
     }
 
     #[test]
@@ -587,7 +743,10 @@ mod tests {
         let mut out = Vec::new();
         s.sense(&g, SenseEvent::Start(pose(2, 0, Heading::N)), &mut out);
         assert!(out.contains(&(Cell::new(2, 1), CellState::Obstacle)));
-        assert!(!out.iter().any(|(c, _)| *c == Cell::new(2, 2)), "hidden behind the wall");
+        assert!(
+            !out.iter().any(|(c, _)| *c == Cell::new(2, 2)),
+            "hidden behind the wall"
+        );
         assert!(out.contains(&(Cell::new(0, 0), CellState::Free)));
     }
 }

@@ -4,7 +4,11 @@
 use std::process::{Command, Output};
 
 fn essaim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_essaim")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_essaim"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
 }
 
 fn stdout(o: &Output) -> String {
@@ -17,7 +21,10 @@ fn stderr(o: &Output) -> String {
 
 #[test]
 fn no_argument_runs_the_built_in_scenario() {
-    let o = Command::new(env!("CARGO_BIN_EXE_essaim")).current_dir(std::env::temp_dir()).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_essaim"))
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     assert!(out.contains("completed (complete)"), "{out}");
@@ -30,8 +37,20 @@ fn json_has_the_documented_keys() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     for key in [
-        "scenario", "strategy", "seed", "robots", "completed", "reason", "makespan_ticks", "finished_ticks",
-        "explored_fraction", "total_distance", "messages_sent", "messages_delivered", "bytes_sent", "trace_hash",
+        "scenario",
+        "strategy",
+        "seed",
+        "robots",
+        "completed",
+        "reason",
+        "makespan_ticks",
+        "finished_ticks",
+        "explored_fraction",
+        "total_distance",
+        "messages_sent",
+        "messages_delivered",
+        "bytes_sent",
+        "trace_hash",
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
@@ -41,7 +60,16 @@ fn json_has_the_documented_keys() {
 
 #[test]
 fn a_bare_moving_ai_map_runs_with_robots_and_start() {
-    let o = essaim(&["run", "tests/data/movingai/maze-32-32-4.map", "--robots", "3", "--start", "2,1", "--format", "json"]);
+    let o = essaim(&[
+        "run",
+        "tests/data/movingai/maze-32-32-4.map",
+        "--robots",
+        "3",
+        "--start",
+        "2,1",
+        "--format",
+        "json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["robots"], 3);
@@ -52,7 +80,16 @@ fn a_bare_moving_ai_map_runs_with_robots_and_start() {
 #[test]
 fn overrides_change_the_run() {
     let a = essaim(&["run", "scenarios/maze.ron", "--format", "json"]);
-    let b = essaim(&["run", "scenarios/maze.ron", "--format", "json", "--seed", "5", "--robots", "2"]);
+    let b = essaim(&[
+        "run",
+        "scenarios/maze.ron",
+        "--format",
+        "json",
+        "--seed",
+        "5",
+        "--robots",
+        "2",
+    ]);
     let va: serde_json::Value = serde_json::from_str(&stdout(&a)).unwrap();
     let vb: serde_json::Value = serde_json::from_str(&stdout(&b)).unwrap();
     assert_eq!(vb["seed"], 5);
@@ -63,13 +100,24 @@ fn overrides_change_the_run() {
 #[test]
 fn trace_file_has_one_json_object_per_event() {
     let path = std::env::temp_dir().join(format!("essaim-trace-{}.jsonl", std::process::id()));
-    let o = essaim(&["run", "scenarios/corridor.ron", "--format", "json", "--trace", path.to_str().unwrap()]);
+    let o = essaim(&[
+        "run",
+        "scenarios/corridor.ron",
+        "--format",
+        "json",
+        "--trace",
+        path.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
-    let lines: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
     assert_eq!(lines.len() as u64, v["events"].as_u64().unwrap());
-    let kinds: std::collections::BTreeSet<&str> = lines.iter().map(|l| l["event"].as_str().unwrap()).collect();
+    let kinds: std::collections::BTreeSet<&str> =
+        lines.iter().map(|l| l["event"].as_str().unwrap()).collect();
     for k in ["order", "ack", "observe", "send", "receive", "note", "end"] {
         assert!(kinds.contains(k), "no {k} event");
     }
@@ -82,7 +130,10 @@ fn render_and_validate() {
     let o = essaim(&["render", "scenarios/t_junction.ron"]);
     assert!(o.status.success());
     let map = stdout(&o);
-    assert!(map.contains('0') && map.contains('1') && map.contains('#'), "{map}");
+    assert!(
+        map.contains('0') && map.contains('1') && map.contains('#'),
+        "{map}"
+    );
     let o = essaim(&["validate", "scenarios/maze.ron"]);
     assert!(o.status.success());
     assert!(stdout(&o).contains("ok"));
@@ -92,17 +143,49 @@ fn render_and_validate() {
 fn bad_input_exits_1_with_a_message_and_no_panic() {
     let cases: &[(&[&str], &str)] = &[
         (&["validate", "tests/data/bad/syntax.ron"], "syntax.ron:8:"),
-        (&["run", "tests/data/bad/nope.ron"], "cannot read tests/data/bad/nope.ron"),
-        (&["run", "tests/data/movingai/maze-32-32-4.map", "--start", "0,0"], "is an obstacle"),
-        (&["run", "tests/data/movingai/maze-32-32-4.map", "--start", "500,3"], "outside the 32x32 map"),
-        (&["run", "scenarios/maze.ron", "--strategy", "bogus"], "valid strategies: nearest"),
-        (&["run", "scenarios/maze.ron", "--start", "1;1"], "expected X,Y"),
-        (&["run", "tests/data/bad/badchar.map"], "badchar.map: map line 6: column 3"),
+        (
+            &["run", "tests/data/bad/nope.ron"],
+            "cannot read tests/data/bad/nope.ron",
+        ),
+        (
+            &[
+                "run",
+                "tests/data/movingai/maze-32-32-4.map",
+                "--start",
+                "0,0",
+            ],
+            "is an obstacle",
+        ),
+        (
+            &[
+                "run",
+                "tests/data/movingai/maze-32-32-4.map",
+                "--start",
+                "500,3",
+            ],
+            "outside the 32x32 map",
+        ),
+        (
+            &["run", "scenarios/maze.ron", "--strategy", "bogus"],
+            "valid strategies: nearest",
+        ),
+        (
+            &["run", "scenarios/maze.ron", "--start", "1;1"],
+            "expected X,Y",
+        ),
+        (
+            &["run", "tests/data/bad/badchar.map"],
+            "badchar.map: map line 6: column 3",
+        ),
     ];
     for (args, expect) in cases {
         let o = essaim(args);
         let err = stderr(&o);
-        assert_eq!(o.status.code(), Some(if args.contains(&"1;1") { 2 } else { 1 }), "{args:?}: {err}");
+        assert_eq!(
+            o.status.code(),
+            Some(if args.contains(&"1;1") { 2 } else { 1 }),
+            "{args:?}: {err}"
+        );
         assert!(err.contains(expect), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }

@@ -2,7 +2,9 @@
 //! pair, on random maps; the bounded nearest search agrees with a full
 //! field; line of sight is symmetric.
 
-use essaim::cost::{AStar, CostModel, CostOracle, DistanceField, UNREACHABLE, field_cost_matrix, naive_cost_matrix};
+use essaim::cost::{
+    AStar, CostModel, CostOracle, DistanceField, UNREACHABLE, field_cost_matrix, naive_cost_matrix,
+};
 use essaim::geom::{Cell, Dims, line_of_sight};
 use essaim::map::{CellState, LocalMap};
 use proptest::prelude::*;
@@ -25,12 +27,25 @@ fn known_map(w: u32, h: u32) -> impl Strategy<Value = LocalMap> {
 }
 
 fn model() -> impl Strategy<Value = CostModel> {
-    prop_oneof![Just(CostModel::default()), Just(CostModel { step: 2, frontier_step: 1 }), Just(CostModel { step: 3, frontier_step: 5 })]
+    prop_oneof![
+        Just(CostModel::default()),
+        Just(CostModel {
+            step: 2,
+            frontier_step: 1
+        }),
+        Just(CostModel {
+            step: 3,
+            frontier_step: 5
+        })
+    ]
 }
 
 fn free_cells(m: &LocalMap) -> Vec<Cell> {
     let d = m.dims();
-    (0..d.len()).map(|i| d.cell(i)).filter(|&c| m.get(c) == CellState::Free).collect()
+    (0..d.len())
+        .map(|i| d.cell(i))
+        .filter(|&c| m.get(c) == CellState::Free)
+        .collect()
 }
 
 proptest! {
@@ -81,7 +96,10 @@ proptest! {
         prop_assert_eq!(got, expected);
         if let Some((t, c)) = got {
             let p = oracle.path(&m, src, t).unwrap();
-            prop_assert_eq!(p.len() > 0, true);
+            prop_assert_eq!(p[0], src);
+            prop_assert_eq!(*p.last().unwrap(), t);
+            let w = |c: Cell| if model.step != model.frontier_step && m.is_frontier(c) { model.frontier_step } else { model.step };
+            prop_assert_eq!(p[1..].iter().map(|&c| w(c)).sum::<u32>(), c, "the bounded path costs what the search said");
             prop_assert_eq!(full.cost(t), c);
         }
     }
@@ -97,15 +115,29 @@ proptest! {
 #[test]
 fn field_costs_match_astar_on_a_real_map() {
     // Berlin_1_256 (Moving AI), fully known: fields against per-pair A*.
-    let grid = essaim::scenario::load_map_file(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/movingai/Berlin_1_256.map"))).unwrap();
+    let grid = essaim::scenario::load_map_file(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/movingai/Berlin_1_256.map"
+    )))
+    .unwrap();
     let dims = grid.dims();
     let mut m = LocalMap::new(dims);
     for i in 0..dims.len() {
         let c = dims.cell(i);
-        m.observe(c, if grid.is_obstacle(c) { CellState::Obstacle } else { CellState::Free });
+        m.observe(
+            c,
+            if grid.is_obstacle(c) {
+                CellState::Obstacle
+            } else {
+                CellState::Free
+            },
+        );
     }
     let free = free_cells(&m);
     let robots: Vec<Cell> = (0..4).map(|k| free[k * free.len() / 4]).collect();
     let targets: Vec<Cell> = (0..60).map(|k| free[(k * 7919) % free.len()]).collect();
-    assert_eq!(field_cost_matrix(&m, CostModel::default(), &robots, &targets), naive_cost_matrix(&m, CostModel::default(), &robots, &targets));
+    assert_eq!(
+        field_cost_matrix(&m, CostModel::default(), &robots, &targets),
+        naive_cost_matrix(&m, CostModel::default(), &robots, &targets)
+    );
 }

@@ -21,7 +21,10 @@ fn two_runs_give_the_same_trace_event_for_event() {
         // Like madsim's check: report the first event that differs, not
         // just that the hashes do.
         if let Some(k) = a.iter().zip(&b).position(|(x, y)| x != y) {
-            panic!("{name}: runs diverge at event {k}: {:?} vs {:?}", a[k], b[k]);
+            panic!(
+                "{name}: runs diverge at event {k}: {:?} vs {:?}",
+                a[k], b[k]
+            );
         }
         assert_eq!(a.len(), b.len(), "{name}");
         assert_eq!(ha, hb, "{name}");
@@ -54,7 +57,8 @@ fn another_seed_changes_a_run_that_draws() {
 fn a_run_without_draws_ignores_the_seed() {
     // One robot is never blocked, so it never draws: the seed cannot matter.
     let mut s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
-    s.set_robots(essaim::scenario::RobotsSpec::At(vec![(2, 2)])).unwrap();
+    s.set_robots(essaim::scenario::RobotsSpec::At(vec![(2, 2)]))
+        .unwrap();
     let (_, h1) = trace_of(&s);
     s.seed = 99;
     let (_, h2) = trace_of(&s);

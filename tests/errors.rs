@@ -13,7 +13,9 @@ fn file_error(path: &str) -> String {
 }
 
 fn ron_error(text: &str) -> String {
-    Scenario::from_ron(text, "test.ron", Path::new(".")).unwrap_err().to_string()
+    Scenario::from_ron(text, "test.ron", Path::new("."))
+        .unwrap_err()
+        .to_string()
 }
 
 fn inline(rows: &[&str], robots: &str) -> String {
@@ -24,31 +26,105 @@ fn inline(rows: &[&str], robots: &str) -> String {
 fn error_messages() {
     let room = ["#####", "#...#", "#...#", "#####"];
     let cases: Vec<(&str, String)> = vec![
-        ("syntax: wrong type, with line and column", file_error("tests/data/bad/syntax.ron")),
-        ("syntax: misspelt field", file_error("tests/data/bad/unknown_field.ron")),
-        ("missing scenario file", file_error("tests/data/bad/nope.ron")),
-        ("missing map file", file_error("tests/data/bad/missing_map.ron")),
-        ("ragged ASCII map file (CRLF)", file_error("tests/data/bad/ragged_ref.ron")),
-        ("Moving AI map: bad character", Scenario::from_map_file("tests/data/bad/badchar.map", 1, None).unwrap_err().to_string()),
-        ("Moving AI map: fewer rows than the header", Scenario::from_map_file("tests/data/bad/short.map", 1, None).unwrap_err().to_string()),
-        ("robot on an obstacle", ron_error(&inline(&room, "At([(1, 1), (0, 0)])"))),
-        ("robot outside the map", ron_error(&inline(&room, "At([(1, 1), (9, 2)])"))),
-        ("two robots on one cell", ron_error(&inline(&room, "At([(1, 1), (2, 1), (1, 1)])"))),
-        ("no free cell", ron_error(&inline(&["###", "###"], "At([(1, 1)])"))),
-        ("robots walled off from each other", ron_error(&inline(&["#####", "#.#.#", "#####"], "At([(1, 1), (3, 1)])"))),
-        ("more robots than cells", ron_error(&inline(&room, "Around(count: 7, start: (1, 1))"))),
-        ("start on an obstacle", ron_error(&inline(&room, "Around(count: 2, start: (0, 1))"))),
-        ("bad inline row", ron_error(&inline(&["#####", "#.x.#", "#####"], "At([(1, 1)])"))),
-        ("unknown strategy", ron_error(&format!("Scenario(map: Inline({room:?}), robots: At([(1, 1)]), strategy: \"nearst\")"))),
-        ("sensor too short", ron_error(&format!("Scenario(map: Inline({room:?}), robots: At([(1, 1)]), sensor: (radius: 0.5))"))),
+        (
+            "syntax: wrong type, with line and column",
+            file_error("tests/data/bad/syntax.ron"),
+        ),
+        (
+            "syntax: misspelt field",
+            file_error("tests/data/bad/unknown_field.ron"),
+        ),
+        (
+            "missing scenario file",
+            file_error("tests/data/bad/nope.ron"),
+        ),
+        (
+            "missing map file",
+            file_error("tests/data/bad/missing_map.ron"),
+        ),
+        (
+            "ragged ASCII map file (CRLF)",
+            file_error("tests/data/bad/ragged_ref.ron"),
+        ),
+        (
+            "Moving AI map: bad character",
+            Scenario::from_map_file("tests/data/bad/badchar.map", 1, None)
+                .unwrap_err()
+                .to_string(),
+        ),
+        (
+            "Moving AI map: fewer rows than the header",
+            Scenario::from_map_file("tests/data/bad/short.map", 1, None)
+                .unwrap_err()
+                .to_string(),
+        ),
+        (
+            "robot on an obstacle",
+            ron_error(&inline(&room, "At([(1, 1), (0, 0)])")),
+        ),
+        (
+            "robot outside the map",
+            ron_error(&inline(&room, "At([(1, 1), (9, 2)])")),
+        ),
+        (
+            "two robots on one cell",
+            ron_error(&inline(&room, "At([(1, 1), (2, 1), (1, 1)])")),
+        ),
+        (
+            "no free cell",
+            ron_error(&inline(&["###", "###"], "At([(1, 1)])")),
+        ),
+        (
+            "robots walled off from each other",
+            ron_error(&inline(
+                &["#####", "#.#.#", "#####"],
+                "At([(1, 1), (3, 1)])",
+            )),
+        ),
+        (
+            "more robots than cells",
+            ron_error(&inline(&room, "Around(count: 7, start: (1, 1))")),
+        ),
+        (
+            "start on an obstacle",
+            ron_error(&inline(&room, "Around(count: 2, start: (0, 1))")),
+        ),
+        (
+            "bad inline row",
+            ron_error(&inline(&["#####", "#.x.#", "#####"], "At([(1, 1)])")),
+        ),
+        (
+            "unknown strategy",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), strategy: \"nearst\")"
+            )),
+        ),
+        (
+            "sensor too short",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), sensor: (radius: 0.5))"
+            )),
+        ),
     ];
-    let body: String = cases.iter().map(|(what, msg)| format!("{what}:\n    {msg}\n")).collect();
+    let body: String = cases
+        .iter()
+        .map(|(what, msg)| format!("{what}:\n    {msg}\n"))
+        .collect();
     common::snapshots().bind(|| insta::assert_snapshot!("error_messages", body));
 }
 
 #[test]
 fn an_empty_or_garbage_file_is_an_error_not_a_panic() {
-    for text in ["", "\u{0}\u{1}\u{2}", "Scenario(", "Scenario(map: Inline([]), robots: At([]))", "[1, 2, 3]"] {
-        assert!(Scenario::from_ron(text, "junk", Path::new(".")).is_err(), "{text:?}");
+    for text in [
+        "",
+        "\u{0}\u{1}\u{2}",
+        "Scenario(",
+        "Scenario(map: Inline([]), robots: At([]))",
+        "[1, 2, 3]",
+    ] {
+        assert!(
+            Scenario::from_ron(text, "junk", Path::new(".")).is_err(),
+            "{text:?}"
+        );
     }
 }

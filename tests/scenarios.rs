@@ -15,7 +15,10 @@ fn shipped_scenarios_complete_and_match_their_snapshots() {
         assert!(o.completed, "{name}: {:?}", o.reason);
         assert_eq!(o.explored_fraction, 1.0, "{name}");
         assert!(o.makespan_ticks.unwrap() <= o.finished_ticks, "{name}");
-        assert_eq!(o.total_distance, o.per_robot.iter().map(|r| r.distance).sum::<u64>());
+        assert_eq!(
+            o.total_distance,
+            o.per_robot.iter().map(|r| r.distance).sum::<u64>()
+        );
         let body = format!(
             "{}\n{}",
             report::ascii_map(&run),

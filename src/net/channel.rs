@@ -78,7 +78,10 @@ impl Channel for UnitDisk {
             others
                 .iter()
                 .filter(|&&(_, c)| self.in_range(tx.at, c))
-                .map(|&(to, _)| Reception { to, delay: self.latency }),
+                .map(|&(to, _)| Reception {
+                    to,
+                    delay: self.latency,
+                }),
         );
         0
     }

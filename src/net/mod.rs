@@ -93,7 +93,9 @@ mod tests {
         };
         assert_eq!(m.wire_size(), 2 + 4 + 4 + 1 + 1 + 1 + 4);
         m.intention = Some(Cell::new(0, 0));
-        m.payload = Payload::Delta(Delta { cells: vec![(5, CellState::Free), (6, CellState::Obstacle)] });
+        m.payload = Payload::Delta(Delta {
+            cells: vec![(5, CellState::Free), (6, CellState::Obstacle)],
+        });
         assert_eq!(m.wire_size(), 17 + 4 + 8);
     }
 }

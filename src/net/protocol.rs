@@ -37,14 +37,20 @@ pub struct DeltaBroadcast {
 
 impl Default for DeltaBroadcast {
     fn default() -> Self {
-        DeltaBroadcast { sent_up_to: Mark::default(), relay: true }
+        DeltaBroadcast {
+            sent_up_to: Mark::default(),
+            relay: true,
+        }
     }
 }
 
 impl DeltaBroadcast {
     /// Own observations only, no forwarding.
     pub fn own_only() -> Self {
-        DeltaBroadcast { sent_up_to: Mark::default(), relay: false }
+        DeltaBroadcast {
+            sent_up_to: Mark::default(),
+            relay: false,
+        }
     }
 }
 
@@ -53,7 +59,11 @@ impl Protocol for DeltaBroadcast {
         "delta"
     }
     fn has_news(&self, map: &LocalMap) -> bool {
-        if self.relay { map.mark() != self.sent_up_to } else { map.has_own_changes_since(self.sent_up_to) }
+        if self.relay {
+            map.mark() != self.sent_up_to
+        } else {
+            map.has_own_changes_since(self.sent_up_to)
+        }
     }
     fn outgoing(&mut self, map: &LocalMap) -> Payload {
         let d = map.delta_since(self.sent_up_to, !self.relay);

@@ -109,5 +109,7 @@ pub fn by_name(name: &str) -> Result<StrategyFactory, UnknownStrategy> {
         .iter()
         .find(|r| r.0 == name)
         .map(|r| r.2)
-        .ok_or_else(|| UnknownStrategy { name: name.to_string() })
+        .ok_or_else(|| UnknownStrategy {
+            name: name.to_string(),
+        })
 }

@@ -19,7 +19,9 @@ impl Strategy for Nearest {
         // would cover the whole known map at every decision.
         let frontiers = ctx.frontiers;
         let (target, cost) = ctx.costs.nearest(ctx.map, ctx.position, |c| {
-            frontiers.binary_search_by_key(&(c.y, c.x), |f| (f.y, f.x)).is_ok()
+            frontiers
+                .binary_search_by_key(&(c.y, c.x), |f| (f.y, f.x))
+                .is_ok()
         })?;
         debug_assert_ne!(cost, UNREACHABLE);
         Some(Decision { target, cost })

@@ -19,4 +19,10 @@ pub fn snapshots() -> insta::Settings {
     s
 }
 
-pub const SHIPPED: &[&str] = &["corridor.ron", "t_junction.ron", "maze.ron", "rooms.ron", "open.ron"];
+pub const SHIPPED: &[&str] = &[
+    "corridor.ron",
+    "t_junction.ron",
+    "maze.ron",
+    "rooms.ron",
+    "open.ron",
+];
