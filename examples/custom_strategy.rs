@@ -57,13 +57,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let scenario = Scenario::from_file(path)?;
     let nearest = Simulation::new(&scenario)?.run().outcome;
     let custom = Simulation::new(&scenario)?
-        .with_strategy("avoid-others", |_robot| Box::new(AvoidOthers { weight: 2, radius: 6 }))
+        .with_strategy("avoid-others", |_robot| {
+            Box::new(AvoidOthers {
+                weight: 2,
+                radius: 6,
+            })
+        })
         .run()
         .outcome;
-    println!("{:<14} {:>9} {:>9} {:>9}", "strategy", "makespan", "distance", "overlap");
+    println!(
+        "{:<14} {:>9} {:>9} {:>9}",
+        "strategy", "makespan", "distance", "overlap"
+    );
     for o in [&nearest, &custom] {
-        let makespan = o.makespan_ticks.map_or("never".to_string(), |t| t.to_string());
-        println!("{:<14} {:>9} {:>9} {:>9}", o.strategy, makespan, o.total_distance, o.overlap_cells);
+        let makespan = o
+            .makespan_ticks
+            .map_or("never".to_string(), |t| t.to_string());
+        println!(
+            "{:<14} {:>9} {:>9} {:>9}",
+            o.strategy, makespan, o.total_distance, o.overlap_cells
+        );
     }
     Ok(())
 }
