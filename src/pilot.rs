@@ -384,7 +384,7 @@ impl Explorer {
             None => {
                 if self.costs.avoided().is_empty() {
                     self.done = true;
-                } else if self.stuck_rounds + 1 >= self.cfg.blocked_retries.max(1) {
+                } else if self.stuck_rounds >= self.cfg.blocked_retries.max(1) {
                     // Every frontier left lies behind robots that did not
                     // make way, round after round (e.g. robots parked in a
                     // dead end): give those frontiers up so the run ends.
@@ -489,6 +489,9 @@ impl Explorer {
                         }
                     }
                 }
+                if done > 0 {
+                    self.stuck_rounds = 0;
+                }
                 if std::mem::take(&mut self.after_yield) && stop == StopReason::Done {
                     // Give the robot we made way for time to pass.
                     self.legs.clear();
@@ -499,7 +502,6 @@ impl Explorer {
                 match stop {
                     StopReason::Done => {
                         self.blocked = None;
-                        self.stuck_rounds = 0;
                         if let Some(l) = self.legs.front_mut() {
                             l.cells = l.cells.saturating_sub(asked);
                             if l.cells == 0 {
@@ -556,6 +558,17 @@ impl Explorer {
         self.maybe_broadcast(now, out);
         if retries > self.cfg.blocked_retries {
             self.blocked = None;
+            self.stuck_rounds += 1;
+            if self.stuck_rounds >= self.cfg.blocked_retries.max(1)
+                && let Some(t) = self.target
+            {
+                // Planned around robots round after round without moving a
+                // cell: this target is out of reach for now, give it up.
+                self.stuck_rounds = 0;
+                if let Err(k) = self.abandoned.binary_search(&t) {
+                    self.abandoned.insert(k, t);
+                }
+            }
             self.costs.set_avoid(vec![ahead]);
             self.avoid_until = now + self.cfg.avoid_ticks;
             self.act(now, "blocked: plan around", out);
@@ -632,9 +645,7 @@ impl Explorer {
 
     fn on_message(&mut self, now: Tick, msg: &Message, out: &mut Outbox) {
         self.counters.messages_received += 1;
-        let learnt = self
-            .protocol
-            .incoming(msg.from, &msg.payload, &mut self.map);
+        let learnt = self.protocol.incoming(msg, &mut self.map);
         let belief = PeerBelief {
             id: msg.from,
             cell: msg.position,

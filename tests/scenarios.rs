@@ -54,3 +54,60 @@ fn bump_sensor_explores_by_touch() {
     assert_eq!(run.union_map().frontier_count(), 0);
     assert_eq!(run.outcome.explored_fraction, 1.0);
 }
+
+#[test]
+fn every_redecision_policy_completes_every_shipped_scenario() {
+    use essaim::pilot::Redecide;
+    for name in common::SHIPPED {
+        for policy in [
+            Redecide::OnArrival,
+            Redecide::TargetGone,
+            Redecide::Every(3),
+            Redecide::EveryStep,
+        ] {
+            let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
+            s.redecide = policy;
+            let o = Simulation::new(&s).unwrap().run().outcome;
+            assert!(o.completed, "{name} {policy:?}: {:?}", o.reason);
+            assert_eq!(o.explored_fraction, 1.0, "{name} {policy:?}");
+        }
+    }
+}
+
+#[test]
+fn crowded_one_cell_mazes_never_deadlock() {
+    // Up to 8 robots queued in the maze's one-cell corridors, over seeds:
+    // blocked robots must make way or plan around, never wait forever.
+    let base = Scenario::from_file(common::scenario_path("maze.ron")).unwrap();
+    for count in [2usize, 5, 8] {
+        for seed in 1..=6 {
+            let mut s = base.clone();
+            s.seed = seed;
+            s.set_robots(essaim::scenario::RobotsSpec::Around {
+                count,
+                start: (1, 1),
+            })
+            .unwrap();
+            let o = Simulation::new(&s).unwrap().run().outcome;
+            assert!(o.completed, "{count} robots, seed {seed}: {:?}", o.reason);
+            assert_eq!(o.explored_fraction, 1.0, "{count} robots, seed {seed}");
+        }
+    }
+}
+
+#[test]
+fn redecide_and_costs_parse_from_ron() {
+    let rows = ["#####", "#...#", "#####"];
+    for (text, expect) in [
+        ("on_arrival", essaim::pilot::Redecide::OnArrival),
+        ("every(4)", essaim::pilot::Redecide::Every(4)),
+        ("every_step", essaim::pilot::Redecide::EveryStep),
+    ] {
+        let src = format!(
+            "Scenario(map: Inline({rows:?}), robots: At([(1, 1)]), redecide: {text}, costs: (step: 2, frontier_step: 1))"
+        );
+        let s = Scenario::from_ron(&src, "t", ".".as_ref()).unwrap();
+        assert_eq!(s.redecide, expect);
+        assert_eq!(s.costs.frontier_step, 1);
+    }
+}
