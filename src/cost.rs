@@ -543,10 +543,11 @@ pub struct Leg {
 }
 
 /// Condenses a 4-connected path into straight legs (the study's `move n`).
-pub fn condense(path: &[Cell]) -> Vec<Leg> {
+/// Returns `None` if two consecutive cells are not 4-neighbours.
+pub fn condense(path: &[Cell]) -> Option<Vec<Leg>> {
     let mut legs: Vec<Leg> = Vec::new();
     for w in path.windows(2) {
-        let h = Heading::between(w[0], w[1]).expect("path steps are 4-neighbours");
+        let h = Heading::between(w[0], w[1])?;
         match legs.last_mut() {
             Some(l) if l.heading == h => l.cells += 1,
             _ => legs.push(Leg {
@@ -555,7 +556,7 @@ pub fn condense(path: &[Cell]) -> Vec<Leg> {
             }),
         }
     }
-    legs
+    Some(legs)
 }
 
 #[cfg(test)]
@@ -591,7 +592,7 @@ mod tests {
             .unwrap();
         assert_eq!(p.len(), 11);
         assert_eq!(
-            condense(&p),
+            condense(&p).unwrap(),
             vec![
                 Leg {
                     heading: Heading::S,

@@ -418,7 +418,7 @@ impl Explorer {
             }
             Some(t) => {
                 if let Some(path) = self.costs.path(&self.map, pose.cell, t) {
-                    self.legs.extend(condense(&path));
+                    self.legs.extend(condense(&path).unwrap_or_default());
                 }
                 self.done = false;
             }
@@ -796,7 +796,10 @@ mod tests {
     }
 
     fn free(cells: &[(u32, u32)]) -> Vec<(Cell, CellState)> {
-        cells.iter().map(|&(x, y)| (Cell::new(x, y), CellState::Free)).collect()
+        cells
+            .iter()
+            .map(|&(x, y)| (Cell::new(x, y), CellState::Free))
+            .collect()
     }
 
     /// Starts a pilot at (0, 0) facing east on a 6x1 strip, having seen the
@@ -806,8 +809,14 @@ mod tests {
         p.handle(0, Input::Start, out);
         assert_eq!(out.orders, vec![Order::Init]);
         out.clear();
-        let pose = Pose { cell: Cell::new(0, 0), heading: Heading::E };
-        let obs = Observation { pose, cells: free(&[(0, 0), (1, 0), (2, 0)]) };
+        let pose = Pose {
+            cell: Cell::new(0, 0),
+            heading: Heading::E,
+        };
+        let obs = Observation {
+            pose,
+            cells: free(&[(0, 0), (1, 0), (2, 0)]),
+        };
         p.handle(0, Input::Observation(&obs), out);
         p.handle(0, Input::Ack(&Ack::Init { pose }), out);
         p
@@ -819,7 +828,14 @@ mod tests {
         let p = started(&mut out);
         assert_eq!(p.target(), Some(Cell::new(2, 0)));
         assert_eq!(out.orders, vec![Order::Move { cells: 2 }]);
-        assert!(matches!(out.notes[0], Note::Decision { target: Some(_), cost: Some(2), .. }));
+        assert!(matches!(
+            out.notes[0],
+            Note::Decision {
+                target: Some(_),
+                cost: Some(2),
+                ..
+            }
+        ));
         assert_eq!(out.broadcasts.len(), 1, "first news goes out at once");
         let Payload::Delta(d) = &out.broadcasts[0].payload;
         assert_eq!(d.len(), 3);
@@ -830,7 +846,11 @@ mod tests {
         let mut out = Outbox::default();
         let mut p = started(&mut out);
         out.clear();
-        let ack = Ack::Moved { asked: 2, done: 0, stop: StopReason::Robot };
+        let ack = Ack::Moved {
+            asked: 2,
+            done: 0,
+            stop: StopReason::Robot,
+        };
         p.handle(1, Input::Ack(&ack), &mut out);
         assert!(out.orders.is_empty(), "no order while waiting");
         assert_eq!(out.broadcasts.len(), 1);
@@ -851,23 +871,48 @@ mod tests {
         let mut p = explorer(1, dims);
         let mut out = Outbox::default();
         p.handle(0, Input::Start, &mut out);
-        let pose = Pose { cell: Cell::new(1, 1), heading: Heading::N };
+        let pose = Pose {
+            cell: Cell::new(1, 1),
+            heading: Heading::N,
+        };
         let obs = Observation {
             pose,
             cells: free(&[(1, 0), (0, 1), (1, 1), (2, 1), (1, 2)])
                 .into_iter()
-                .chain([(Cell::new(0, 0), CellState::Obstacle), (Cell::new(2, 0), CellState::Obstacle)])
+                .chain([
+                    (Cell::new(0, 0), CellState::Obstacle),
+                    (Cell::new(2, 0), CellState::Obstacle),
+                ])
                 .collect(),
         };
         p.handle(0, Input::Observation(&obs), &mut out);
         p.handle(0, Input::Ack(&Ack::Init { pose }), &mut out);
         // Nearest frontier in reading order: (0, 1), to the west.
         assert_eq!(p.target(), Some(Cell::new(0, 1)));
-        assert_eq!(out.orders.last(), Some(&Order::Turn { heading: Heading::W }));
-        p.handle(1, Input::Ack(&Ack::Turned { heading: Heading::W }), &mut out);
+        assert_eq!(
+            out.orders.last(),
+            Some(&Order::Turn {
+                heading: Heading::W
+            })
+        );
+        p.handle(
+            1,
+            Input::Ack(&Ack::Turned {
+                heading: Heading::W,
+            }),
+            &mut out,
+        );
         assert_eq!(out.orders.last(), Some(&Order::Move { cells: 1 }));
         // Something is in its own way too: it waits, blocked.
-        p.handle(2, Input::Ack(&Ack::Moved { asked: 1, done: 0, stop: StopReason::Robot }), &mut out);
+        p.handle(
+            2,
+            Input::Ack(&Ack::Moved {
+                asked: 1,
+                done: 0,
+                stop: StopReason::Robot,
+            }),
+            &mut out,
+        );
         let target = p.target();
         out.clear();
         let asked = Message {
@@ -888,7 +933,12 @@ mod tests {
         // (1, 0) is on the requester's way north; (0, 1) and (2, 1) are off
         // it and as far from the requester: the heading order picks east.
         assert_eq!(to, Cell::new(2, 1));
-        assert_eq!(out.orders, vec![Order::Turn { heading: Heading::E }]);
+        assert_eq!(
+            out.orders,
+            vec![Order::Turn {
+                heading: Heading::E
+            }]
+        );
         assert_eq!(p.target(), target, "yielding keeps the target");
     }
 }

@@ -118,6 +118,9 @@ impl Default for TrafficSpec {
     }
 }
 
+/// Largest map, in cells: messages carry cell indices in 30 bits.
+pub const MAX_CELLS: usize = 1 << 30;
+
 fn default_strategy() -> String {
     "nearest".into()
 }
@@ -377,6 +380,12 @@ impl Scenario {
     /// Validates everything and places the robots.
     fn check(&mut self) -> Result<(), ScenarioError> {
         let dims = self.grid.dims();
+        if dims.len() > MAX_CELLS {
+            return Err(self.invalid(format!(
+                "the map has {} cells; at most {MAX_CELLS} are supported (cell indices travel in 30 bits)",
+                dims.len()
+            )));
+        }
         if self.grid.free_count() == 0 {
             return Err(self.invalid("the map has no free cell"));
         }
@@ -614,6 +623,12 @@ pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
     };
     if w == 0 || h == 0 {
         return Err(map_err(1, "the map is empty (width or height 0)".into()));
+    }
+    if w as usize * h as usize > MAX_CELLS {
+        return Err(map_err(
+            1,
+            format!("the header announces {w}x{h} cells; at most {MAX_CELLS} are supported"),
+        ));
     }
     let mut cells = Vec::with_capacity(w as usize * h as usize);
     let mut rows = 0u32;

@@ -425,7 +425,8 @@ impl World {
                 });
                 self.start_step(r, &mut out);
             }
-            Order::Stop => unreachable!("handled above"),
+            // Stop is answered above, busy or not.
+            Order::Stop => {}
         }
         out
     }

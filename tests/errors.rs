@@ -59,6 +59,12 @@ fn error_messages() {
                 .to_string(),
         ),
         (
+            "Moving AI map: absurd header",
+            Scenario::from_map_file("tests/data/bad/huge.map", 1, None)
+                .unwrap_err()
+                .to_string(),
+        ),
+        (
             "robot on an obstacle",
             ron_error(&inline(&room, "At([(1, 1), (0, 0)])")),
         ),
