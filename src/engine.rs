@@ -186,6 +186,15 @@ impl<'a> Engine<'a> {
         }
     }
 
+    /// Records that every robot knew these cells (flat indices) before the
+    /// run: they count as explored from tick 0.
+    pub fn with_prior(mut self, cells: &[usize]) -> Self {
+        for &i in cells {
+            self.coverage.prior(i);
+        }
+        self
+    }
+
     /// Sends every trace event to `sink` as well as into the hash.
     pub fn with_trace(mut self, sink: Box<dyn TraceSink + 'a>) -> Self {
         self.sink = Some(sink);

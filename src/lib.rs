@@ -37,7 +37,7 @@
 //! | [`net`] | messages, channel models, dissemination protocols |
 //! | [`scenario`] | RON schema, map importers, validation errors |
 //! | [`metrics`], [`trace`] | outcome, coverage bookkeeping, event log and hash |
-//! | [`report`] | tables and ASCII pictures for people |
+//! | [`report`], [`experiment`] | tables and ASCII pictures for people; compare runs |
 //!
 //! A pilot is handed only its own acknowledgements, observations, received
 //! messages and timers (see [`pilot::Input`]), so a strategy cannot read the
@@ -46,6 +46,7 @@
 pub mod body;
 pub mod cost;
 pub mod engine;
+pub mod experiment;
 pub mod geom;
 pub mod map;
 pub mod metrics;
@@ -129,17 +130,31 @@ impl<'a> Simulation<'a> {
         let world = World::new(s.grid.clone(), &s.starts, sensor, s.body);
         let cfg = PilotConfig {
             redecide: s.redecide,
+            targets: s.targets,
+            sensor_radius: s.sensor.radius,
             broadcast_period: s.comm.period,
             blocked_wait: s.traffic.blocked_wait,
             blocked_retries: s.traffic.blocked_retries,
             avoid_ticks: s.traffic.avoid_ticks,
             peer_fresh_ticks: s.traffic.peer_fresh_ticks,
         };
+        let prior = s.prior_cells();
         let pilots: Vec<Box<dyn Controller>> = (0..s.starts.len() as RobotId)
             .map(|r| {
                 Box::new(Explorer::new(
                     r,
-                    LocalMap::new(s.grid.dims()),
+                    LocalMap::with_prior(
+                        s.grid.dims(),
+                        prior.iter().map(|&i| {
+                            let c = s.grid.dims().cell(i);
+                            let st = if s.grid.is_obstacle(c) {
+                                map::CellState::Obstacle
+                            } else {
+                                map::CellState::Free
+                            };
+                            (c, st)
+                        }),
+                    ),
                     (self.factory)(r),
                     Box::new(DeltaBroadcast::default()),
                     s.costs,
@@ -157,7 +172,8 @@ impl<'a> Simulation<'a> {
             strategy: self.strategy_name.clone(),
             seed: s.seed,
         };
-        let mut engine = Engine::new(world, pilots, channel, s.seed, s.max_ticks, labels);
+        let mut engine =
+            Engine::new(world, pilots, channel, s.seed, s.max_ticks, labels).with_prior(&prior);
         if let Some(sink) = self.sink {
             engine = engine.with_trace(sink);
         }

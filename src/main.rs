@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use essaim::geom::Cell;
 use essaim::scenario::RobotsSpec;
 use essaim::trace::JsonLines;
-use essaim::{Finished, Scenario, Simulation, report};
+use essaim::{Finished, Scenario, Simulation, experiment, report};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -33,6 +33,13 @@ struct Cli {
 enum Format {
     Table,
     Json,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TableFormat {
+    Table,
+    Json,
+    Csv,
 }
 
 #[derive(clap::Args)]
@@ -75,6 +82,27 @@ enum Command {
         #[command(flatten)]
         overrides: Overrides,
     },
+    /// Run strategies on one scenario over seeds 1..N and compare makespan, distance and messages (mean ± 95% CI).
+    Compare {
+        scenario: PathBuf,
+        /// Comma-separated strategy names (default: all; `essaim strategies` lists them).
+        #[arg(long, value_delimiter = ',')]
+        strategies: Option<Vec<String>>,
+        /// Seeds 1..=N.
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// Number of robots, placed around --start (or robot 0's start).
+        #[arg(long)]
+        robots: Option<usize>,
+        /// Cell to place the robots around, as X,Y.
+        #[arg(long, value_parser = parse_cell)]
+        start: Option<Cell>,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "table")]
+        format: TableFormat,
+    },
+    /// List the strategies, one line each.
+    Strategies,
     /// Run a scenario and print the final known map (ASCII, robots as digits).
     Render {
         scenario: PathBuf,
@@ -137,6 +165,46 @@ fn simulate(s: &Scenario, trace: Option<&Path>) -> Result<Finished, String> {
     }
 }
 
+fn compare(
+    scenario: &Path,
+    strategies: Option<Vec<String>>,
+    seeds: u64,
+    robots: Option<usize>,
+    start: Option<Cell>,
+    format: TableFormat,
+) -> Result<(), String> {
+    if seeds == 0 {
+        return Err("--seeds must be at least 1".to_string());
+    }
+    let o = Overrides {
+        strategy: None,
+        seed: None,
+        robots,
+        start,
+    };
+    let s = load(scenario, &o)?;
+    let names: Vec<String> = strategies.unwrap_or_else(|| {
+        essaim::strategy::names()
+            .into_iter()
+            .map(String::from)
+            .collect()
+    });
+    let runs = experiment::run_all(&s, &names, seeds).map_err(|e| e.to_string())?;
+    let rows = experiment::summarise(&runs, &names);
+    match format {
+        TableFormat::Table => {
+            println!("{} ({} robots), seeds 1..={seeds}", s.name, s.starts.len());
+            print!("{}", experiment::summary_table(&rows));
+        }
+        TableFormat::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
+        ),
+        TableFormat::Csv => print!("{}", experiment::summary_csv(&rows)),
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -194,6 +262,20 @@ fn main() -> ExitCode {
         }) => load(&scenario, &overrides)
             .and_then(|s| simulate(&s, None))
             .map(|run| print!("{}", report::ascii_map(&run))),
+        Some(Command::Compare {
+            scenario,
+            strategies,
+            seeds,
+            robots,
+            start,
+            format,
+        }) => compare(&scenario, strategies, seeds, robots, start, format),
+        Some(Command::Strategies) => {
+            for (name, about, _) in essaim::strategy::REGISTRY {
+                println!("{name:<14} {about}");
+            }
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -146,6 +146,18 @@ impl LocalMap {
         self.dims
     }
 
+    /// A map that starts out knowing `cells` (prior knowledge, such as a
+    /// floor plan). They are not in the change log: a robot does not
+    /// announce what every robot already knew.
+    pub fn with_prior(dims: Dims, cells: impl IntoIterator<Item = (Cell, CellState)>) -> Self {
+        let mut m = LocalMap::new(dims);
+        for (c, s) in cells {
+            m.observe(c, s);
+        }
+        m.log.clear();
+        m
+    }
+
     /// Bytes held by the packed cells (the CRDT state itself).
     pub fn packed_bytes(&self) -> usize {
         self.words.len() * 8

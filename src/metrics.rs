@@ -110,6 +110,19 @@ impl Coverage {
         }
     }
 
+    /// Every robot knew the cell at flat index `i` before the run began.
+    pub fn prior(&mut self, i: usize) {
+        if self.seen_count[i] == 0 {
+            self.seen_count[i] = 1;
+            if self.reachable[i] {
+                self.known_reachable += 1;
+                if self.known_reachable == self.reachable_total {
+                    self.makespan = Some(0);
+                }
+            }
+        }
+    }
+
     /// Robot `r` observed the cell at flat index `i` at `tick`. Returns true
     /// if no robot had observed it before.
     pub fn observe(&mut self, r: usize, i: usize, tick: u64) -> bool {

@@ -13,8 +13,8 @@ use crate::body::{Ack, Observation, Order, StopReason};
 use crate::cost::{Cost, CostModel, CostOracle, Leg, condense};
 use crate::geom::{Cell, Pose};
 use crate::map::{CellState, LocalMap};
-use crate::net::{Message, Protocol, RobotId};
-use crate::strategy::{DecisionContext, PeerBelief, Strategy};
+use crate::net::{Message, Protocol, RobotId, StrategyMessage};
+use crate::strategy::{DecisionContext, PeerBelief, Strategy, Targets};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -111,10 +111,15 @@ pub enum Redecide {
 }
 
 /// Tunables of an [`Explorer`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PilotConfig {
     pub redecide: Redecide,
+    /// What strategies see as candidates: frontier cells or segments.
+    pub targets: Targets,
+    /// The robot's own sensor radius, which strategies may use (information
+    /// gain).
+    pub sensor_radius: f64,
     /// Minimum ticks between two broadcasts (the scenario's `comm.period`).
     pub broadcast_period: Tick,
     /// Ticks to wait after being blocked by a robot before trying again; a
@@ -134,6 +139,8 @@ impl Default for PilotConfig {
     fn default() -> Self {
         PilotConfig {
             redecide: Redecide::TargetGone,
+            targets: Targets::Cells,
+            sensor_radius: 2.0,
             broadcast_period: 1,
             blocked_wait: 2,
             blocked_retries: 3,
@@ -146,6 +153,7 @@ impl Default for PilotConfig {
 const TIMER_BROADCAST: u64 = 0;
 const TIMER_WAIT: u64 = 1;
 const TIMER_REDECIDE: u64 = 2;
+const TIMER_STRATEGY: u64 = 3;
 
 fn token(kind: u64, epoch: u64) -> u64 {
     kind | (epoch << 2)
@@ -215,6 +223,10 @@ pub struct Explorer {
     sent_pose: Option<Cell>,
     sent_intention: Option<Cell>,
     frontiers: Vec<Cell>,
+    /// Strategy messages waiting for the next broadcast.
+    strategy_out: Vec<StrategyMessage>,
+    /// Tick of the strategy wakeup asked for, if any.
+    strategy_timer: Option<Tick>,
     counters: PilotCounters,
 }
 
@@ -261,6 +273,8 @@ impl Explorer {
             sent_pose: None,
             sent_intention: None,
             frontiers: Vec::new(),
+            strategy_out: Vec::new(),
+            strategy_timer: None,
             counters: PilotCounters::default(),
         }
     }
@@ -347,12 +361,7 @@ impl Explorer {
         if now >= self.avoid_until && !self.costs.avoided().is_empty() {
             self.costs.set_avoid(Vec::new());
         }
-        self.map.frontier_cells_into(&mut self.frontiers);
-        if !self.abandoned.is_empty() {
-            let abandoned = &self.abandoned;
-            self.frontiers
-                .retain(|f| abandoned.binary_search(f).is_err());
-        }
+        self.refresh_candidates(pose.cell);
         let decision = {
             let mut ctx = DecisionContext {
                 me: self.id,
@@ -364,9 +373,12 @@ impl Explorer {
                 costs: &mut self.costs,
                 rng: &mut self.rng,
                 current_target: self.target,
+                sensor_radius: self.cfg.sensor_radius,
+                outbox: &mut self.strategy_out,
             };
             self.strategy.decide(&mut ctx)
         };
+        self.schedule_strategy_wakeup(now, out);
         self.counters.decisions += 1;
         let new_target = decision.map(|d| d.target);
         if new_target != self.target {
@@ -425,6 +437,70 @@ impl Explorer {
         }
         self.ensure_redecide_timer(out);
         self.maybe_broadcast(now, out);
+    }
+
+    /// The candidate targets strategies see: frontier cells (minus those
+    /// given up), or one cell per segment, the one nearest this robot.
+    fn refresh_candidates(&mut self, here: Cell) {
+        self.frontiers.clear();
+        match self.cfg.targets {
+            Targets::Cells => self.map.frontier_cells_into(&mut self.frontiers),
+            Targets::Segments => {
+                let segments = self.map.frontier_segments();
+                let field = self.costs.field(&self.map, here);
+                for seg in segments {
+                    let best = seg.cells.iter().min_by_key(|c| (field.cost(**c), c.y, c.x));
+                    self.frontiers.extend(best);
+                }
+                self.frontiers.sort_by_key(|c| (c.y, c.x));
+            }
+        }
+        if !self.abandoned.is_empty() {
+            let abandoned = &self.abandoned;
+            self.frontiers
+                .retain(|f| abandoned.binary_search(f).is_err());
+        }
+    }
+
+    /// Asks for a timer at the strategy's next wakeup, if it is earlier
+    /// than the one already asked for.
+    fn schedule_strategy_wakeup(&mut self, now: Tick, out: &mut Outbox) {
+        if let Some(t) = self.strategy.next_wakeup()
+            && self.strategy_timer.is_none_or(|p| t < p || p <= now)
+        {
+            let t = t.max(now + 1);
+            self.strategy_timer = Some(t);
+            out.timers.push((t - now, token(TIMER_STRATEGY, t)));
+        }
+    }
+
+    /// Hands the strategy messages of a broadcast to the strategy.
+    fn strategy_messages(&mut self, now: Tick, msg: &Message, out: &mut Outbox) -> bool {
+        let Some(pose) = self.pose else { return false };
+        if msg.strategy.is_empty() {
+            return false;
+        }
+        self.refresh_candidates(pose.cell);
+        let mut changed = false;
+        for sm in &msg.strategy {
+            let mut ctx = DecisionContext {
+                me: self.id,
+                tick: now,
+                position: pose.cell,
+                map: &self.map,
+                frontiers: &self.frontiers,
+                peers: &self.peers,
+                costs: &mut self.costs,
+                rng: &mut self.rng,
+                current_target: self.target,
+                sensor_radius: self.cfg.sensor_radius,
+                outbox: &mut self.strategy_out,
+            };
+            changed |= self.strategy.on_message(&mut ctx, msg.from, sm);
+        }
+        self.schedule_strategy_wakeup(now, out);
+        self.maybe_broadcast(now, out);
+        changed
     }
 
     fn ensure_redecide_timer(&mut self, out: &mut Outbox) {
@@ -665,10 +741,11 @@ impl Explorer {
                 target: msg.intention,
             });
         }
-        if learnt > 0 && self.cfg.redecide != Redecide::OnArrival {
-            self.reconsider_while_moving(now, false, out);
+        let strategy_changed = self.strategy_messages(now, msg, out);
+        if (learnt > 0 || strategy_changed) && self.cfg.redecide != Redecide::OnArrival {
+            self.reconsider_while_moving(now, strategy_changed, out);
         }
-        if self.done && learnt > 0 && self.map.frontier_count() > 0 {
+        if self.done && (learnt > 0 || strategy_changed) && self.map.frontier_count() > 0 {
             self.done = false;
             self.act(now, "news", out);
         } else if self.yield_request.is_some() {
@@ -695,6 +772,16 @@ impl Explorer {
                 }
                 self.ensure_redecide_timer(out);
             }
+            TIMER_STRATEGY if self.strategy_timer == Some(tok >> 2) => {
+                self.strategy_timer = None;
+                if self.pending == Some(Pending::Move) {
+                    self.reconsider_while_moving(now, true, out);
+                } else if self.pending.is_none() && !self.stopping && !self.waiting {
+                    self.legs.clear();
+                    self.act(now, "strategy timer", out);
+                }
+                self.schedule_strategy_wakeup(now, out);
+            }
             _ => {}
         }
     }
@@ -704,7 +791,8 @@ impl Explorer {
         let news = self.protocol.has_news(&self.map)
             || self.sent_pose != Some(pose.cell)
             || self.sent_intention != self.target
-            || self.blocked_flag.is_some();
+            || self.blocked_flag.is_some()
+            || !self.strategy_out.is_empty();
         if !news {
             return;
         }
@@ -727,6 +815,7 @@ impl Explorer {
             intention: self.target,
             blocked_by: self.blocked_flag.take(),
             payload: self.protocol.outgoing(&self.map),
+            strategy: std::mem::take(&mut self.strategy_out),
         };
         self.seq += 1;
         self.last_broadcast = Some(now);
@@ -922,6 +1011,7 @@ mod tests {
             intention: Some(Cell::new(1, 0)),
             blocked_by: Some(Cell::new(1, 1)),
             payload: Payload::Delta(Default::default()),
+            strategy: Vec::new(),
         };
         p.handle(2, Input::Message(&asked), &mut out);
         let yielded = out.notes.iter().find_map(|n| match n {

@@ -22,7 +22,7 @@
 use crate::cost::CostModel;
 use crate::geom::{Cell, Dims, Heading, Pose};
 use crate::pilot::Redecide;
-use crate::strategy;
+use crate::strategy::{self, Targets};
 use crate::world::{BodyTiming, Grid};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -133,7 +133,7 @@ fn default_max_ticks() -> u64 {
 
 /// A scenario file as written. Defaults: sensor line of sight radius 2;
 /// comm range 10, latency 1, period 1; strategy `nearest`; redecide
-/// `target_gone`; unit step costs; move and quarter-turn 1 tick each;
+/// `target_gone`; targets `cells`; unit step costs; move and quarter-turn 1 tick each;
 /// seed 1; max_ticks 100000.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "Scenario", deny_unknown_fields)]
@@ -152,6 +152,8 @@ pub struct ScenarioFile {
     #[serde(default)]
     pub redecide: Redecide,
     #[serde(default)]
+    pub targets: Targets,
+    #[serde(default)]
     pub costs: CostModel,
     #[serde(default)]
     pub body: BodyTiming,
@@ -161,6 +163,10 @@ pub struct ScenarioFile {
     pub seed: u64,
     #[serde(default = "default_max_ticks")]
     pub max_ticks: u64,
+    /// Rectangles `(x0, y0, x1, y1)`, corners included, whose true cells
+    /// every robot knows from the start (a floor plan). Default: none.
+    #[serde(default)]
+    pub known: Vec<(u32, u32, u32, u32)>,
 }
 
 /// Everything that can be wrong with a scenario. The message always says
@@ -217,11 +223,14 @@ pub struct Scenario {
     pub comm: CommSpec,
     pub strategy: String,
     pub redecide: Redecide,
+    pub targets: Targets,
     pub costs: CostModel,
     pub body: BodyTiming,
     pub traffic: TrafficSpec,
     pub seed: u64,
     pub max_ticks: u64,
+    /// Prior knowledge: rectangles every robot knows from the start.
+    pub known: Vec<(u32, u32, u32, u32)>,
 }
 
 fn read(path: &Path) -> Result<String, ScenarioError> {
@@ -300,11 +309,13 @@ impl Scenario {
             comm: file.comm,
             strategy: file.strategy.clone(),
             redecide: file.redecide,
+            targets: file.targets,
             costs: file.costs,
             body: file.body,
             traffic: file.traffic,
             seed: file.seed,
             max_ticks: file.max_ticks,
+            known: file.known.clone(),
         };
         s.check()?;
         Ok(s)
@@ -344,11 +355,13 @@ impl Scenario {
             comm: CommSpec::default(),
             strategy: default_strategy(),
             redecide: Redecide::default(),
+            targets: Targets::default(),
             costs: CostModel::default(),
             body: BodyTiming::default(),
             traffic: TrafficSpec::default(),
             seed: default_seed(),
             max_ticks: default_max_ticks(),
+            known: Vec::new(),
         };
         s.check()?;
         Ok(s)
@@ -375,6 +388,22 @@ impl Scenario {
             path: self.origin.clone(),
             message: message.into(),
         }
+    }
+
+    /// The flat indices of the cells every robot knows from the start.
+    pub fn prior_cells(&self) -> Vec<usize> {
+        let dims = self.grid.dims();
+        let mut v: Vec<usize> = Vec::new();
+        for &(x0, y0, x1, y1) in &self.known {
+            for y in y0..=y1.min(dims.height.saturating_sub(1)) {
+                for x in x0..=x1.min(dims.width.saturating_sub(1)) {
+                    v.push(dims.index(Cell::new(x, y)));
+                }
+            }
+        }
+        v.sort_unstable();
+        v.dedup();
+        v
     }
 
     /// Validates everything and places the robots.
@@ -417,6 +446,14 @@ impl Scenario {
         }
         if self.body.move_ticks == 0 {
             return Err(self.invalid("body.move_ticks is 0; a cell step takes at least 1 tick"));
+        }
+        for &(x0, y0, x1, y1) in &self.known {
+            if x0 > x1 || y0 > y1 || x1 >= dims.width || y1 >= dims.height {
+                return Err(self.invalid(format!(
+                    "known: ({x0}, {y0}, {x1}, {y1}) is not a rectangle inside the {}x{} map; expected (x0, y0, x1, y1) with x0 <= x1 < width and y0 <= y1 < height",
+                    dims.width, dims.height
+                )));
+            }
         }
         if let Redecide::Every(0) = self.redecide {
             return Err(self.invalid("redecide: Every(0); expected a period of at least 1 tick"));

@@ -40,6 +40,25 @@ pub struct Message {
     /// request to whoever stands there to make way.
     pub blocked_by: Option<Cell>,
     pub payload: Payload,
+    /// Messages of the sender's strategy (auction announcements, bids...),
+    /// opaque to the radio and to the other strategies.
+    pub strategy: Vec<StrategyMessage>,
+}
+
+/// A message a strategy sends to the same strategy on other robots: a kind
+/// and up to 255 integers, so that a new strategy can talk without a change
+/// to the message type. Cells travel as flat indices (`y * width + x`).
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct StrategyMessage {
+    pub kind: u8,
+    pub values: Vec<u32>,
+}
+
+impl StrategyMessage {
+    /// Kind byte, value count byte, 4 bytes a value.
+    pub fn wire_size(&self) -> usize {
+        2 + 4 * self.values.len().min(255)
+    }
 }
 
 /// What a message carries besides the sender's state.
@@ -60,11 +79,23 @@ impl Message {
     /// | position (x, y as u16) | 4 |
     /// | intention: flag, then x, y if present | 1 (+4) |
     /// | blocked_by: flag, then x, y if present | 1 (+4) |
+    /// | strategy messages: count, then each as kind (1), value count (1), values (4 each) | 1 + Σ(2 + 4·k) |
     /// | payload tag | 1 |
     /// | delta: cell count (u32), then per cell a u32 holding the flat index (30 bits) and the state (2 bits) | 4 + 4·n |
     pub fn wire_size(&self) -> usize {
         let opt = |o: &Option<Cell>| if o.is_some() { 5 } else { 1 };
-        2 + 4 + 4 + opt(&self.intention) + opt(&self.blocked_by) + 1 + self.payload.wire_size()
+        2 + 4
+            + 4
+            + opt(&self.intention)
+            + opt(&self.blocked_by)
+            + 1
+            + self
+                .strategy
+                .iter()
+                .map(StrategyMessage::wire_size)
+                .sum::<usize>()
+            + 1
+            + self.payload.wire_size()
     }
 }
 
@@ -90,12 +121,18 @@ mod tests {
             intention: None,
             blocked_by: None,
             payload: Payload::Delta(Delta::default()),
+            strategy: Vec::new(),
         };
-        assert_eq!(m.wire_size(), 2 + 4 + 4 + 1 + 1 + 1 + 4);
+        assert_eq!(m.wire_size(), 2 + 4 + 4 + 1 + 1 + 1 + 1 + 4);
         m.intention = Some(Cell::new(0, 0));
         m.payload = Payload::Delta(Delta {
             cells: vec![(5, CellState::Free), (6, CellState::Obstacle)],
         });
-        assert_eq!(m.wire_size(), 17 + 4 + 8);
+        assert_eq!(m.wire_size(), 18 + 4 + 8);
+        m.strategy.push(StrategyMessage {
+            kind: 1,
+            values: vec![7, 9],
+        });
+        assert_eq!(m.wire_size(), 30 + 2 + 8);
     }
 }

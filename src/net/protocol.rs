@@ -171,6 +171,7 @@ mod tests {
             intention,
             blocked_by: None,
             payload: Payload::Delta(d),
+            strategy: Vec::new(),
         }
     }
 

@@ -1,18 +1,40 @@
 //! Frontier-allocation strategies: the [`Strategy`] trait, one file per
-//! strategy, and the registry of names the CLI and scenarios use.
+//! strategy, the assignment cores they share ([`assign`]), and the registry
+//! of names the CLI and scenarios use.
 //!
 //! A strategy runs inside one robot and decides from that robot's view only:
 //! its map, its beliefs of the others (as last heard), its own cost oracle
-//! and its own RNG stream. It may not change the map.
+//! and its own RNG stream. A "global" strategy (greedy, Hungarian, MinPos)
+//! is computed by each robot over the robots it knows of, and the robot takes
+//! its own row. Where robots disagree because their maps or beliefs differ,
+//! that is the phenomenon under study. A strategy may not change the map.
 
+pub mod assign;
+mod auction;
+mod dispersion;
+mod greedy;
+mod hungarian;
+mod minpos;
+mod minpos_sorted;
 mod nearest;
+mod random;
+mod utility;
 
+pub use auction::Auction;
+pub use dispersion::Dispersion;
+pub use greedy::Greedy;
+pub use hungarian::Hungarian;
+pub use minpos::MinPos;
+pub use minpos_sorted::MinPosSorted;
 pub use nearest::Nearest;
+pub use random::RandomFrontier;
+pub use utility::Utility;
 
 use crate::cost::{Cost, CostOracle};
 use crate::geom::Cell;
 use crate::map::LocalMap;
-use crate::net::RobotId;
+use crate::net::{RobotId, StrategyMessage};
+use nalgebra::DMatrix;
 use rand_chacha::ChaCha8Rng;
 
 /// What a robot believes about another robot, from the messages it heard.
@@ -34,9 +56,10 @@ pub struct DecisionContext<'a> {
     /// Where the robot stands (by dead reckoning from its acknowledgements).
     pub position: Cell,
     pub map: &'a LocalMap,
-    /// Candidate targets: the frontier cells of `map`, in reading order.
+    /// Candidate targets, in reading order: every frontier cell of `map`, or
+    /// one cell per frontier segment (see [`Targets`]).
     pub frontiers: &'a [Cell],
-    /// The other robots this one has heard of, by id.
+    /// The other robots this one has heard of, sorted by id.
     pub peers: &'a [PeerBelief],
     /// Path costs over `map`, with cached distance fields.
     pub costs: &'a mut CostOracle,
@@ -44,6 +67,38 @@ pub struct DecisionContext<'a> {
     pub rng: &'a mut ChaCha8Rng,
     /// The target the robot is heading for, if any.
     pub current_target: Option<Cell>,
+    /// The robot's own sensor radius (what it can expect to see from a cell).
+    pub sensor_radius: f64,
+    /// Messages for the same strategy on the other robots, sent with the
+    /// robot's next broadcast.
+    pub outbox: &'a mut Vec<StrategyMessage>,
+}
+
+impl DecisionContext<'_> {
+    /// The team as this robot knows it: its own cell and the last heard
+    /// cells of its peers, in id order, and the row of the robot itself.
+    pub fn team(&self) -> (Vec<Cell>, usize) {
+        let mut cells = Vec::with_capacity(self.peers.len() + 1);
+        let mut mine = self.peers.len();
+        for (k, p) in self.peers.iter().enumerate() {
+            if mine == self.peers.len() && p.id > self.me {
+                mine = k;
+                cells.push(self.position);
+            }
+            cells.push(p.cell);
+        }
+        if mine == self.peers.len() {
+            cells.push(self.position);
+        }
+        (cells, mine)
+    }
+
+    /// The team-by-frontiers cost matrix over this robot's map (one
+    /// distance field per known robot), and this robot's row.
+    pub fn team_costs(&mut self) -> (DMatrix<Cost>, usize) {
+        let (team, mine) = self.team();
+        (self.costs.matrix(self.map, &team, self.frontiers), mine)
+    }
 }
 
 /// A strategy's choice.
@@ -77,19 +132,94 @@ pub struct Decision {
 /// ```
 pub trait Strategy: Send {
     fn name(&self) -> &str;
-    /// Chooses a target, or `None` when no frontier is reachable.
+
+    /// Chooses a target, or `None` when no frontier is worth going to.
     fn decide(&mut self, ctx: &mut DecisionContext<'_>) -> Option<Decision>;
+
+    /// A message from the same strategy on robot `from`. Returns true if it
+    /// may change this robot's decision (the pilot then decides again).
+    fn on_message(
+        &mut self,
+        _ctx: &mut DecisionContext<'_>,
+        _from: RobotId,
+        _msg: &StrategyMessage,
+    ) -> bool {
+        false
+    }
+
+    /// A tick at which the strategy wants to decide again even if nothing
+    /// happens (an auction deadline, a timeout).
+    fn next_wakeup(&self) -> Option<u64> {
+        None
+    }
+}
+
+/// What strategies see as candidate targets.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Targets {
+    /// Every frontier cell (the default: the finest choice, and what the
+    /// study's figures reason about).
+    #[default]
+    Cells,
+    /// One target per frontier segment: the segment's cell nearest the
+    /// deciding robot.
+    Segments,
 }
 
 /// Builds a fresh strategy for each robot.
 pub type StrategyFactory = fn() -> Box<dyn Strategy>;
 
 /// The registered strategies: (name, one-line description, factory).
-pub const REGISTRY: &[(&str, &str, StrategyFactory)] = &[(
-    "nearest",
-    "each robot goes to its cheapest reachable frontier (Yamauchi 1998; study 6.3)",
-    || Box::new(Nearest),
-)];
+pub const REGISTRY: &[(&str, &str, StrategyFactory)] = &[
+    (
+        "nearest",
+        "each robot goes to its cheapest reachable frontier (Yamauchi 1998; study 6.3)",
+        || Box::new(Nearest),
+    ),
+    (
+        "greedy",
+        "repeatedly the cheapest remaining (robot, frontier) pair over the known team (study 6.4)",
+        || Box::new(Greedy),
+    ),
+    (
+        "utility",
+        "information gain minus path cost, gains discounted near assigned targets (Burgard et al. 2005; study 6.5)",
+        || Box::new(Utility::default()),
+    ),
+    (
+        "minpos",
+        "the frontier where the fewest robots are closer (Bautin et al. 2012; study 6.7)",
+        || Box::new(MinPos),
+    ),
+    (
+        "minpos-sorted",
+        "the study's algorithm 5: frontiers by Manhattan distance, first one where this robot is cheapest (study 7.4)",
+        || Box::new(MinPosSorted),
+    ),
+    (
+        "hungarian",
+        "optimal min-sum assignment of the known team to frontiers (Kuhn-Munkres; the optimum to compare with)",
+        || Box::new(Hungarian),
+    ),
+    (
+        "auction",
+        "the discoverer of a frontier segment auctions it over the radio; the cheapest bid wins (study 6.6)",
+        || Box::new(Auction::default()),
+    ),
+    (
+        "dispersion",
+        "MinPos with a penalty for frontiers near other robots' positions and targets (study section 10)",
+        || Box::new(Dispersion::default()),
+    ),
+    (
+        "random",
+        "a uniformly random reachable frontier (the sanity floor)",
+        || Box::new(RandomFrontier),
+    ),
+];
 
 /// The names [`by_name`] accepts.
 pub fn names() -> Vec<&'static str> {
@@ -112,4 +242,19 @@ pub fn by_name(name: &str) -> Result<StrategyFactory, UnknownStrategy> {
         .ok_or_else(|| UnknownStrategy {
             name: name.to_string(),
         })
+}
+
+/// A decision for target column `j` of `row` in `costs`.
+fn pick(
+    ctx: &DecisionContext<'_>,
+    costs: &DMatrix<Cost>,
+    row: usize,
+    j: Option<usize>,
+) -> Option<Decision> {
+    let j = j?;
+    let cost = costs[(row, j)];
+    (cost != crate::cost::UNREACHABLE).then(|| Decision {
+        target: ctx.frontiers[j],
+        cost,
+    })
 }

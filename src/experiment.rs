@@ -1,0 +1,206 @@
+//! Experiments over many runs: `compare` (strategies × seeds on one
+//! scenario) and the statistics they report.
+//!
+//! Owns running batches and summarising them. Runs go in parallel (rayon)
+//! but results are collected in (strategy, seed) order, so every output is
+//! the same whatever the number of threads. The library core never calls
+//! this module.
+
+use crate::metrics::Outcome;
+use crate::{Scenario, Simulation, strategy};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Mean and half-width of the 95% confidence interval (Student's t) of a
+/// sample.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Stat {
+    pub n: usize,
+    pub mean: f64,
+    /// Half-width: the interval is `mean ± ci95`. 0 for fewer than 2 values.
+    pub ci95: f64,
+}
+
+/// Two-sided 95% quantiles of Student's t for 1..=30 degrees of freedom
+/// (standard tables); beyond, the values for 40, 60, 120 and the normal
+/// limit. Written out because this is all the statistics the crate needs.
+const T95: [f64; 30] = [
+    12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+    2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+    2.052, 2.048, 2.045, 2.042,
+];
+
+/// The t quantile for `df` degrees of freedom.
+pub fn t95(df: usize) -> f64 {
+    match df {
+        0 => f64::NAN,
+        1..=30 => T95[df - 1],
+        31..=40 => 2.021,
+        41..=60 => 2.000,
+        61..=120 => 1.980,
+        _ => 1.960,
+    }
+}
+
+impl Stat {
+    pub fn of(values: &[f64]) -> Stat {
+        let n = values.len();
+        if n == 0 {
+            return Stat {
+                n,
+                mean: f64::NAN,
+                ci95: f64::NAN,
+            };
+        }
+        let mean = values.iter().sum::<f64>() / n as f64;
+        if n < 2 {
+            return Stat { n, mean, ci95: 0.0 };
+        }
+        let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64;
+        Stat {
+            n,
+            mean,
+            ci95: t95(n - 1) * (var / n as f64).sqrt(),
+        }
+    }
+}
+
+/// One strategy's results over the seeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StrategySummary {
+    pub strategy: String,
+    pub runs: usize,
+    pub completed: usize,
+    /// Over the runs whose union of knowledge covered the area.
+    pub makespan_mean: f64,
+    pub makespan_ci95: f64,
+    pub distance_mean: f64,
+    pub distance_ci95: f64,
+    pub messages_mean: f64,
+    pub messages_ci95: f64,
+    pub bytes_mean: f64,
+    pub finished_mean: f64,
+}
+
+/// Every (strategy, seed) run of `scenario` for seeds `1..=seeds`, in that
+/// order.
+pub fn run_all(
+    scenario: &Scenario,
+    strategies: &[String],
+    seeds: u64,
+) -> Result<Vec<Outcome>, strategy::UnknownStrategy> {
+    for s in strategies {
+        strategy::by_name(s)?;
+    }
+    let jobs: Vec<(String, u64)> = strategies
+        .iter()
+        .flat_map(|s| (1..=seeds).map(move |k| (s.clone(), k)))
+        .collect();
+    Ok(jobs
+        .par_iter()
+        .map(|(name, seed)| {
+            let mut s = scenario.clone();
+            s.strategy = name.clone();
+            s.seed = *seed;
+            Simulation::new(&s).expect("checked above").run().outcome
+        })
+        .collect())
+}
+
+/// Summaries per strategy of `runs` (as [`run_all`] returns them).
+pub fn summarise(runs: &[Outcome], strategies: &[String]) -> Vec<StrategySummary> {
+    strategies
+        .iter()
+        .map(|name| {
+            let mine: Vec<&Outcome> = runs.iter().filter(|o| &o.strategy == name).collect();
+            let col = |f: &dyn Fn(&Outcome) -> Option<f64>| {
+                Stat::of(&mine.iter().filter_map(|o| f(o)).collect::<Vec<_>>())
+            };
+            let makespan = col(&|o| o.makespan_ticks.map(|t| t as f64));
+            let distance = col(&|o| Some(o.total_distance as f64));
+            let messages = col(&|o| Some(o.messages_sent as f64));
+            StrategySummary {
+                strategy: name.clone(),
+                runs: mine.len(),
+                completed: mine.iter().filter(|o| o.completed).count(),
+                makespan_mean: makespan.mean,
+                makespan_ci95: makespan.ci95,
+                distance_mean: distance.mean,
+                distance_ci95: distance.ci95,
+                messages_mean: messages.mean,
+                messages_ci95: messages.ci95,
+                bytes_mean: col(&|o| Some(o.bytes_sent as f64)).mean,
+                finished_mean: col(&|o| Some(o.finished_ticks as f64)).mean,
+            }
+        })
+        .collect()
+}
+
+/// `compare` as a table.
+pub fn summary_table(rows: &[StrategySummary]) -> String {
+    let mut s = format!(
+        "{:<14} {:>5} {:>9} {:>18} {:>18} {:>18}\n",
+        "strategy", "runs", "completed", "makespan", "distance", "messages"
+    );
+    let pm = |m: f64, c: f64| {
+        if m.is_nan() {
+            "-".to_string()
+        } else {
+            format!("{m:.1} ± {c:.1}")
+        }
+    };
+    for r in rows {
+        s.push_str(&format!(
+            "{:<14} {:>5} {:>9} {:>18} {:>18} {:>18}\n",
+            r.strategy,
+            r.runs,
+            r.completed,
+            pm(r.makespan_mean, r.makespan_ci95),
+            pm(r.distance_mean, r.distance_ci95),
+            pm(r.messages_mean, r.messages_ci95)
+        ));
+    }
+    s
+}
+
+/// `compare` as CSV (header line, then one line per strategy).
+pub fn summary_csv(rows: &[StrategySummary]) -> String {
+    let mut s = String::from(
+        "strategy,runs,completed,makespan_mean,makespan_ci95,distance_mean,distance_ci95,messages_mean,messages_ci95,bytes_mean,finished_mean\n",
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}\n",
+            r.strategy,
+            r.runs,
+            r.completed,
+            r.makespan_mean,
+            r.makespan_ci95,
+            r.distance_mean,
+            r.distance_ci95,
+            r.messages_mean,
+            r.messages_ci95,
+            r.bytes_mean,
+            r.finished_mean
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stat_known_answer() {
+        // 2, 4, 4, 4, 5, 5, 7, 9: mean 5, sample sd 2.138; t(7) = 2.365.
+        let s = Stat::of(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]);
+        assert_eq!(s.mean, 5.0);
+        assert!(
+            (s.ci95 - 2.365 * 2.138_089_935 / 8f64.sqrt()).abs() < 1e-6,
+            "{}",
+            s.ci95
+        );
+        assert_eq!(Stat::of(&[3.0]).ci95, 0.0);
+    }
+}

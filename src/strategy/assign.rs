@@ -1,0 +1,230 @@
+//! Assignment cores: pure functions from a robots × targets cost matrix
+//! (rows robots, columns targets, [`UNREACHABLE`] where there is no path)
+//! to one target column per robot. The strategies call them with the
+//! matrix a robot computed over its own map; the tests call them with the
+//! study's worked example (section 6.1).
+//!
+//! Every tie is broken by the lowest row, then the lowest column, so the
+//! results are deterministic.
+
+use crate::cost::{Cost, UNREACHABLE};
+use nalgebra::DMatrix;
+
+/// One target column per robot row, or `None`.
+pub type Assignment = Vec<Option<usize>>;
+
+/// Sum of the assigned costs (unassigned robots count nothing).
+pub fn total_cost(c: &DMatrix<Cost>, a: &Assignment) -> u64 {
+    a.iter()
+        .enumerate()
+        .filter_map(|(i, j)| j.map(|j| c[(i, j)] as u64))
+        .sum()
+}
+
+/// Each robot its cheapest target, ignoring the others.
+pub fn nearest(c: &DMatrix<Cost>) -> Assignment {
+    (0..c.nrows()).map(|i| nearest_row(c, i)).collect()
+}
+
+/// Robot `i`'s cheapest reachable target.
+pub fn nearest_row(c: &DMatrix<Cost>, i: usize) -> Option<usize> {
+    (0..c.ncols())
+        .filter(|&j| c[(i, j)] != UNREACHABLE)
+        .min_by_key(|&j| (c[(i, j)], j))
+}
+
+/// The study's per-frontier scan (6.1): take the targets in order and give
+/// each to its cheapest robot if that robot is still free.
+pub fn frontier_scan(c: &DMatrix<Cost>) -> Assignment {
+    let mut a = vec![None; c.nrows()];
+    for j in 0..c.ncols() {
+        let best = (0..c.nrows())
+            .filter(|&i| c[(i, j)] != UNREACHABLE)
+            .min_by_key(|&i| (c[(i, j)], i));
+        if let Some(i) = best
+            && a[i].is_none()
+        {
+            a[i] = Some(j);
+        }
+    }
+    a
+}
+
+/// Greedy (6.4): repeatedly the cheapest (robot, target) pair among free
+/// robots and unused targets; when targets run out before robots, start
+/// again from the full set. Stops early once robot `stop_at` is assigned, if
+/// given.
+pub fn greedy_until(c: &DMatrix<Cost>, stop_at: Option<usize>) -> Assignment {
+    let (n, m) = (c.nrows(), c.ncols());
+    let mut a = vec![None; n];
+    // Pairs sorted once by (cost, robot, target); a pass takes the ones
+    // whose robot and target are both still free.
+    let mut pairs: Vec<(Cost, usize, usize)> = Vec::new();
+    for i in 0..n {
+        for j in 0..m {
+            if c[(i, j)] != UNREACHABLE {
+                pairs.push((c[(i, j)], i, j));
+            }
+        }
+    }
+    pairs.sort_unstable();
+    let mut used = vec![false; m];
+    let mut left_in_round = m;
+    loop {
+        let mut progress = false;
+        for &(_, i, j) in &pairs {
+            if a[i].is_some() || used[j] {
+                continue;
+            }
+            a[i] = Some(j);
+            used[j] = true;
+            left_in_round -= 1;
+            progress = true;
+            if stop_at == Some(i) {
+                return a;
+            }
+            if left_in_round == 0 {
+                break;
+            }
+        }
+        let waiting = (0..n).any(|i| a[i].is_none() && (0..m).any(|j| c[(i, j)] != UNREACHABLE));
+        if !waiting || !progress {
+            return a;
+        }
+        used.fill(false);
+        left_in_round = m;
+    }
+}
+
+/// Greedy over the whole team.
+pub fn greedy(c: &DMatrix<Cost>) -> Assignment {
+    greedy_until(c, None)
+}
+
+/// Unreachable pairs cost this much in the Hungarian method: more than any
+/// real path sum, small enough that sums never overflow.
+const HUNGARIAN_BIG: i64 = 1 << 40;
+
+/// The optimal min-sum assignment (Kuhn-Munkres, from the `pathfinding`
+/// crate). When robots outnumber targets, the targets are repeated so that
+/// several robots may share one, as greedy does. Robots left with only
+/// unreachable targets get `None`.
+pub fn hungarian(c: &DMatrix<Cost>) -> Assignment {
+    let (n, m) = (c.nrows(), c.ncols());
+    if n == 0 || m == 0 {
+        return vec![None; n];
+    }
+    // kuhn_munkres_min wants rows <= columns; repeating the targets is the
+    // padding that keeps every robot assignable.
+    let copies = n.div_ceil(m);
+    let cols = m * copies;
+    let w = pathfinding::matrix::Matrix::from_fn(n, cols, |(i, k)| {
+        let v = c[(i, k % m)];
+        if v == UNREACHABLE {
+            HUNGARIAN_BIG
+        } else {
+            v as i64
+        }
+    });
+    let (_, cols_of) = pathfinding::kuhn_munkres::kuhn_munkres_min(&w);
+    cols_of
+        .into_iter()
+        .enumerate()
+        .map(|(i, k)| (c[(i, k % m)] != UNREACHABLE).then_some(k % m))
+        .collect()
+}
+
+/// Robot `i`'s position for target `j` (MinPos, 6.7): how many robots are
+/// strictly cheaper than it there.
+pub fn position(c: &DMatrix<Cost>, i: usize, j: usize) -> usize {
+    let own = c[(i, j)];
+    (0..c.nrows())
+        .filter(|&k| k != i && c[(k, j)] < own)
+        .count()
+}
+
+/// MinPos for robot `i`: the reachable target with the smallest position,
+/// ties to the smallest own cost, then the lowest column.
+pub fn minpos_row(c: &DMatrix<Cost>, i: usize) -> Option<usize> {
+    (0..c.ncols())
+        .filter(|&j| c[(i, j)] != UNREACHABLE)
+        .min_by_key(|&j| (position(c, i, j), c[(i, j)], j))
+}
+
+/// MinPos for every robot.
+pub fn minpos(c: &DMatrix<Cost>) -> Assignment {
+    (0..c.nrows()).map(|i| minpos_row(c, i)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The study's worked example (6.1): 3 robots, 4 frontiers.
+    fn study() -> DMatrix<Cost> {
+        DMatrix::from_row_slice(3, 4, &[20, 20, 15, 19, 25, 15, 10, 16, 24, 19, 11, 15])
+    }
+
+    #[test]
+    fn the_per_frontier_scan_costs_50() {
+        let a = frontier_scan(&study());
+        assert_eq!(a, vec![Some(0), Some(1), Some(3)]);
+        assert_eq!(total_cost(&study(), &a), 50);
+    }
+
+    #[test]
+    fn greedy_costs_45() {
+        let a = greedy(&study());
+        assert_eq!(a, vec![Some(0), Some(2), Some(3)]);
+        assert_eq!(total_cost(&study(), &a), 45);
+    }
+
+    #[test]
+    fn hungarian_finds_the_optimum_45() {
+        let a = hungarian(&study());
+        assert_eq!(total_cost(&study(), &a), 45);
+        // No assignment of distinct frontiers does better.
+        let c = study();
+        let mut best = u64::MAX;
+        for x in 0..4 {
+            for y in 0..4 {
+                for z in 0..4 {
+                    if x != y && y != z && x != z {
+                        best = best.min(total_cost(&c, &vec![Some(x), Some(y), Some(z)]));
+                    }
+                }
+            }
+        }
+        assert_eq!(best, 45);
+    }
+
+    #[test]
+    fn minpos_assigns_r1_f1_r2_f3_r3_f4() {
+        assert_eq!(minpos(&study()), vec![Some(0), Some(2), Some(3)]);
+    }
+
+    #[test]
+    fn nearest_sends_everyone_to_f3() {
+        assert_eq!(nearest(&study()), vec![Some(2), Some(2), Some(2)]);
+    }
+
+    #[test]
+    fn more_robots_than_targets_reuse_them() {
+        let c = DMatrix::from_row_slice(3, 1, &[5, 1, 9]);
+        assert_eq!(greedy(&c), vec![Some(0), Some(0), Some(0)]);
+        assert_eq!(hungarian(&c), vec![Some(0), Some(0), Some(0)]);
+        let c = DMatrix::from_row_slice(3, 2, &[1, 9, 2, 3, 4, 8]);
+        // Round 1: r0-t0 (1), r1-t1 (3); round 2: r2-t0 (4).
+        assert_eq!(greedy(&c), vec![Some(0), Some(1), Some(0)]);
+    }
+
+    #[test]
+    fn unreachable_targets_are_never_assigned() {
+        let u = UNREACHABLE;
+        let c = DMatrix::from_row_slice(2, 2, &[u, u, 3, u]);
+        assert_eq!(nearest(&c), vec![None, Some(0)]);
+        assert_eq!(greedy(&c), vec![None, Some(0)]);
+        assert_eq!(hungarian(&c), vec![None, Some(0)]);
+        assert_eq!(minpos(&c), vec![None, Some(0)]);
+    }
+}

@@ -1,0 +1,21 @@
+//! MinPos (Bautin, Simonin, Charpillet 2012; study 6.7).
+
+use super::{Decision, DecisionContext, Strategy, assign, pick};
+
+/// Robot i's *position* for frontier j is the number of known robots
+/// strictly cheaper than it for j; it takes the frontier with the smallest
+/// position, ties to its smallest own cost, then to the first frontier in
+/// reading order. Robots spread over directions because a robot far behind
+/// for one frontier is often first for another.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MinPos;
+
+impl Strategy for MinPos {
+    fn name(&self) -> &str {
+        "minpos"
+    }
+    fn decide(&mut self, ctx: &mut DecisionContext<'_>) -> Option<Decision> {
+        let (c, me) = ctx.team_costs();
+        pick(ctx, &c, me, assign::minpos_row(&c, me))
+    }
+}
