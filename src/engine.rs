@@ -382,6 +382,7 @@ impl<'a> Engine<'a> {
             seq: msg.seq,
             bytes: bytes as u32,
             cells,
+            strategy_messages: msg.strategy.len() as u32,
             receivers: self.scratch_rx.len() as u32,
             lost: lost as u32,
         });

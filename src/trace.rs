@@ -32,14 +32,15 @@ pub enum TraceEvent {
         cells: u32,
         new_to_swarm: u32,
     },
-    /// A broadcast: its size, the map cells it carries, how many robots
-    /// will hear it and how many the channel lost.
+    /// A broadcast: its size, the map cells and strategy messages it
+    /// carries, how many robots will hear it and how many the channel lost.
     Send {
         tick: u64,
         robot: RobotId,
         seq: u32,
         bytes: u32,
         cells: u32,
+        strategy_messages: u32,
         receivers: u32,
         lost: u32,
     },

@@ -190,3 +190,80 @@ fn bad_input_exits_1_with_a_message_and_no_panic() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn strategies_lists_every_registered_name() {
+    let o = essaim(&["strategies"]);
+    assert!(o.status.success());
+    let out = stdout(&o);
+    for name in essaim::strategy::names() {
+        assert!(
+            out.lines().any(|l| l.starts_with(name)),
+            "{name} missing:\n{out}"
+        );
+    }
+}
+
+#[test]
+fn compare_json_has_the_documented_keys() {
+    let o = essaim(&[
+        "compare",
+        "scenarios/t_junction.ron",
+        "--strategies",
+        "nearest,minpos,random",
+        "--seeds",
+        "3",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    for r in rows {
+        for key in [
+            "strategy",
+            "runs",
+            "completed",
+            "makespan_mean",
+            "makespan_ci95",
+            "distance_mean",
+            "messages_mean",
+        ] {
+            assert!(r.get(key).is_some(), "missing {key}");
+        }
+        assert_eq!(r["runs"], 3);
+    }
+    assert_eq!(rows[1]["strategy"], "minpos");
+    let csv = stdout(&essaim(&[
+        "compare",
+        "scenarios/t_junction.ron",
+        "--strategies",
+        "nearest",
+        "--seeds",
+        "2",
+        "--format",
+        "csv",
+    ]));
+    assert!(
+        csv.starts_with("strategy,runs,completed,makespan_mean"),
+        "{csv}"
+    );
+    assert_eq!(csv.lines().count(), 2);
+}
+
+#[test]
+fn compare_rejects_an_unknown_strategy_listing_the_valid_ones() {
+    let o = essaim(&[
+        "compare",
+        "scenarios/maze.ron",
+        "--strategies",
+        "minpos,bogus",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("unknown strategy `bogus`") && err.contains("hungarian"),
+        "{err}"
+    );
+}

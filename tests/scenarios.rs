@@ -111,3 +111,63 @@ fn redecide_and_costs_parse_from_ron() {
         assert_eq!(s.costs.frontier_step, 1);
     }
 }
+
+#[test]
+fn every_strategy_completes_every_shipped_scenario() {
+    for name in common::SHIPPED {
+        for strategy in essaim::strategy::names() {
+            let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
+            s.set_strategy(strategy).unwrap();
+            let o = Simulation::new(&s).unwrap().run().outcome;
+            assert!(o.completed, "{name} {strategy}: {:?}", o.reason);
+            assert_eq!(o.explored_fraction, 1.0, "{name} {strategy}");
+            assert_eq!(o.strategy, strategy);
+        }
+    }
+}
+
+#[test]
+fn segments_as_targets_also_complete() {
+    for name in common::SHIPPED {
+        for strategy in ["nearest", "minpos", "greedy"] {
+            let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
+            s.set_strategy(strategy).unwrap();
+            s.targets = essaim::strategy::Targets::Segments;
+            let o = Simulation::new(&s).unwrap().run().outcome;
+            assert!(
+                o.completed && o.explored_fraction == 1.0,
+                "{name} {strategy} segments: {:?}",
+                o.reason
+            );
+        }
+    }
+}
+
+#[test]
+fn auction_robots_talk_over_the_radio() {
+    use essaim::trace::TraceEvent;
+    let strategy_messages = |name: &str| {
+        let mut s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+        s.set_strategy(name).unwrap();
+        let mut t = Vec::new();
+        let o = Simulation::new(&s)
+            .unwrap()
+            .with_trace(&mut t)
+            .run()
+            .outcome;
+        assert!(o.completed, "{name}");
+        t.iter()
+            .map(|e| match e {
+                TraceEvent::Send {
+                    strategy_messages, ..
+                } => *strategy_messages as u64,
+                _ => 0,
+            })
+            .sum::<u64>()
+    };
+    // Announcements, bids and awards go out with the broadcasts; the other
+    // strategies say nothing of their own.
+    assert!(strategy_messages("auction") > 10);
+    assert_eq!(strategy_messages("nearest"), 0);
+    assert_eq!(strategy_messages("minpos"), 0);
+}
