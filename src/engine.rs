@@ -18,7 +18,7 @@
 //! or a metric shifts no other robot's draws.
 
 use crate::body::{Ack, Observation};
-use crate::geom::Pose;
+use crate::geom::{Cell, Pose};
 use crate::map::LocalMap;
 use crate::metrics::{Coverage, EndReason, Outcome, RobotOutcome};
 use crate::net::{Channel, Message, Reception, RobotId, Transmission};
@@ -100,6 +100,41 @@ pub struct Finished {
     pub maps: Vec<LocalMap>,
     /// Where the robots really stand at the end.
     pub poses: Vec<Pose>,
+    /// Every cell each robot stood on, in order (its trajectory).
+    pub paths: Vec<Vec<Cell>>,
+}
+
+/// The state of a run at one sampled tick, handed to a [`Probe`].
+pub struct Snapshot<'a> {
+    pub tick: Tick,
+    pub grid: &'a crate::world::Grid,
+    /// Which cells the swarm knows (union of observations).
+    pub coverage: &'a Coverage,
+    pub poses: Vec<Pose>,
+    /// Cells travelled so far, per robot.
+    pub distances: Vec<u64>,
+    pub messages_sent: u64,
+    pub bytes_sent: u64,
+    /// Mean over robots of the fraction of the swarm's known cells that the
+    /// robot does not know.
+    pub divergence: f64,
+}
+
+/// Watches a run every few ticks (time series, animation frames). Probes
+/// read the run; they cannot change it, and they are not in the trace.
+pub trait Probe {
+    /// Sample every this many ticks, from tick 0.
+    fn every(&self) -> Tick;
+    fn sample(&mut self, s: &Snapshot<'_>);
+}
+
+impl<P: Probe + ?Sized> Probe for &mut P {
+    fn every(&self) -> Tick {
+        (**self).every()
+    }
+    fn sample(&mut self, s: &Snapshot<'_>) {
+        (**self).sample(s)
+    }
 }
 
 impl Finished {
@@ -127,6 +162,10 @@ pub struct Engine<'a> {
     hasher: StableHasher,
     events: u64,
     sink: Option<Box<dyn TraceSink + 'a>>,
+    probes: Vec<Box<dyn Probe + 'a>>,
+    next_sample: Vec<Tick>,
+    last_sample: Vec<Option<Tick>>,
+    paths: Vec<Vec<crate::geom::Cell>>,
     labels: RunLabels,
     messages_sent: u64,
     messages_delivered: u64,
@@ -162,6 +201,7 @@ impl<'a> Engine<'a> {
         let (reachable, total) = world.grid().reachable_from(&starts);
         let coverage = Coverage::new(world.grid().dims(), reachable, total, pilots.len());
         let n = pilots.len();
+        let world_cells: Vec<_> = (0..n).map(|r| world.pose(r).cell).collect();
         Engine {
             world,
             pilots,
@@ -175,6 +215,10 @@ impl<'a> Engine<'a> {
             hasher: StableHasher::default(),
             events: 0,
             sink: None,
+            probes: Vec::new(),
+            next_sample: Vec::new(),
+            last_sample: Vec::new(),
+            paths: (0..n).map(|r| vec![world_cells[r]]).collect(),
             labels,
             messages_sent: 0,
             messages_delivered: 0,
@@ -192,6 +236,14 @@ impl<'a> Engine<'a> {
         for &i in cells {
             self.coverage.prior(i);
         }
+        self
+    }
+
+    /// Adds a probe that samples the run every `probe.every()` ticks.
+    pub fn with_probe(mut self, probe: Box<dyn Probe + 'a>) -> Self {
+        self.probes.push(probe);
+        self.next_sample.push(0);
+        self.last_sample.push(None);
         self
     }
 
@@ -235,8 +287,14 @@ impl<'a> Engine<'a> {
                 };
             };
             if entry.tick > self.max_ticks {
+                self.sample_until(self.max_ticks);
                 self.now = self.max_ticks;
                 break EndReason::MaxTicks;
+            }
+            // Time moves on: the state at every sampled tick before this
+            // event is the state now.
+            if entry.tick > self.now {
+                self.sample_until(entry.tick - 1);
             }
             if entry.tick != self.now {
                 events_this_tick = 0;
@@ -249,8 +307,64 @@ impl<'a> Engine<'a> {
             self.dispatch(entry.event);
         };
         let end = self.now;
+        self.sample_until(end);
+        self.final_sample(end);
         self.trace(TraceEvent::End { tick: end, reason });
         self.finish(reason)
+    }
+
+    /// Takes the probes' samples due at ticks up to `until` (inclusive).
+    fn sample_until(&mut self, until: Tick) {
+        if self.probes.is_empty() {
+            return;
+        }
+        let mut probes = std::mem::take(&mut self.probes);
+        for (k, probe) in probes.iter_mut().enumerate() {
+            while self.next_sample[k] <= until {
+                let t = self.next_sample[k];
+                probe.sample(&self.snapshot(t));
+                self.last_sample[k] = Some(t);
+                self.next_sample[k] = t + probe.every().max(1);
+            }
+        }
+        self.probes = probes;
+    }
+
+    /// The end state, for probes whose last sample was before it.
+    fn final_sample(&mut self, end: Tick) {
+        let mut probes = std::mem::take(&mut self.probes);
+        for (k, probe) in probes.iter_mut().enumerate() {
+            if self.last_sample[k] != Some(end) {
+                probe.sample(&self.snapshot(end));
+                self.last_sample[k] = Some(end);
+            }
+        }
+        self.probes = probes;
+    }
+
+    fn snapshot(&self, tick: Tick) -> Snapshot<'_> {
+        let union = self.coverage.known_total().max(1) as f64;
+        let n = self.pilots.len().max(1) as f64;
+        let divergence = self
+            .pilots
+            .iter()
+            .map(|p| 1.0 - (p.map().known_count() as f64 / union).min(1.0))
+            .sum::<f64>()
+            / n;
+        Snapshot {
+            tick,
+            grid: self.world.grid(),
+            coverage: &self.coverage,
+            poses: (0..self.world.robot_count())
+                .map(|r| self.world.pose(r))
+                .collect(),
+            distances: (0..self.world.robot_count())
+                .map(|r| self.world.distance(r))
+                .collect(),
+            messages_sent: self.messages_sent,
+            bytes_sent: self.bytes_sent,
+            divergence,
+        }
     }
 
     fn dispatch(&mut self, event: Event) {
@@ -259,6 +373,10 @@ impl<'a> Engine<'a> {
             Event::Start(r) => self.deliver_to_pilot(r, Input::Start),
             Event::Wake(r) => {
                 let out = self.world.wake(r);
+                let here = self.world.pose(r).cell;
+                if self.paths[r].last() != Some(&here) {
+                    self.paths[r].push(here);
+                }
                 self.body_output(r, out);
             }
             Event::Observe(r, obs) => {
@@ -443,6 +561,7 @@ impl<'a> Engine<'a> {
             poses: (0..self.world.robot_count())
                 .map(|r| self.world.pose(r))
                 .collect(),
+            paths: self.paths,
         }
     }
 }

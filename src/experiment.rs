@@ -7,6 +7,7 @@
 //! this module.
 
 use crate::metrics::Outcome;
+use crate::report::TimeSeries;
 use crate::{Scenario, Simulation, strategy};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -89,6 +90,20 @@ pub fn run_all(
     strategies: &[String],
     seeds: u64,
 ) -> Result<Vec<Outcome>, strategy::UnknownStrategy> {
+    Ok(run_all_with_series(scenario, strategies, seeds, false)?
+        .into_iter()
+        .map(|r| r.0)
+        .collect())
+}
+
+/// As [`run_all`], with each run's time series (sampled every tick) when
+/// `series` is set.
+pub fn run_all_with_series(
+    scenario: &Scenario,
+    strategies: &[String],
+    seeds: u64,
+    series: bool,
+) -> Result<Vec<(Outcome, Option<TimeSeries>)>, strategy::UnknownStrategy> {
     for s in strategies {
         strategy::by_name(s)?;
     }
@@ -102,9 +117,42 @@ pub fn run_all(
             let mut s = scenario.clone();
             s.strategy = name.clone();
             s.seed = *seed;
-            Simulation::new(&s).expect("checked above").run().outcome
+            let sim = Simulation::new(&s).expect("checked above");
+            if series {
+                let mut ts = TimeSeries::new(1);
+                let o = sim.with_probe(&mut ts).run().outcome;
+                (o, Some(ts))
+            } else {
+                (sim.run().outcome, None)
+            }
         })
         .collect())
+}
+
+/// The mean explored fraction over several runs' series, tick by tick (a
+/// run that ended keeps its last value).
+pub fn mean_explored(series: &[&TimeSeries]) -> Vec<(u64, f64)> {
+    let len = series.iter().map(|s| s.rows.len()).max().unwrap_or(0);
+    (0..len)
+        .map(|k| {
+            let tick = series
+                .iter()
+                .filter_map(|s| s.rows.get(k))
+                .map(|r| r.tick)
+                .max()
+                .unwrap_or(0);
+            let sum: f64 = series
+                .iter()
+                .map(|s| {
+                    s.rows
+                        .get(k)
+                        .or(s.rows.last())
+                        .map_or(0.0, |r| r.explored_fraction)
+                })
+                .sum();
+            (tick, sum / series.len().max(1) as f64)
+        })
+        .collect()
 }
 
 /// Summaries per strategy of `runs` (as [`run_all`] returns them).

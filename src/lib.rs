@@ -51,6 +51,7 @@ pub mod geom;
 pub mod map;
 pub mod metrics;
 pub mod net;
+pub mod picture;
 pub mod pilot;
 pub mod report;
 pub mod scenario;
@@ -88,6 +89,7 @@ pub struct Simulation<'a> {
     strategy_name: String,
     factory: Factory,
     sink: Option<Box<dyn TraceSink + 'a>>,
+    probes: Vec<Box<dyn engine::Probe + 'a>>,
 }
 
 impl<'a> Simulation<'a> {
@@ -99,6 +101,7 @@ impl<'a> Simulation<'a> {
             strategy_name: scenario.strategy.clone(),
             factory: Box::new(move |_| f()),
             sink: None,
+            probes: Vec::new(),
         })
     }
 
@@ -117,6 +120,13 @@ impl<'a> Simulation<'a> {
     /// [`trace::JsonLines`] writer).
     pub fn with_trace(mut self, sink: impl TraceSink + 'a) -> Self {
         self.sink = Some(Box::new(sink));
+        self
+    }
+
+    /// Samples the run with `probe` (e.g. a [`report::TimeSeries`] or a
+    /// [`picture::Animation`]).
+    pub fn with_probe(mut self, probe: impl engine::Probe + 'a) -> Self {
+        self.probes.push(Box::new(probe));
         self
     }
 
@@ -176,6 +186,9 @@ impl<'a> Simulation<'a> {
             Engine::new(world, pilots, channel, s.seed, s.max_ticks, labels).with_prior(&prior);
         if let Some(sink) = self.sink {
             engine = engine.with_trace(sink);
+        }
+        for p in self.probes {
+            engine = engine.with_probe(p);
         }
         engine.run()
     }

@@ -1,9 +1,11 @@
-//! The `essaim` command line: run, validate and render scenarios.
+//! The `essaim` command line: run, compare, validate and render scenarios.
 //!
 //! Only this file prints; everything it does is a library call.
 
 use clap::{Parser, Subcommand, ValueEnum};
 use essaim::geom::Cell;
+use essaim::picture::{self, Animation, Series};
+use essaim::report::TimeSeries;
 use essaim::scenario::RobotsSpec;
 use essaim::trace::JsonLines;
 use essaim::{Finished, Scenario, Simulation, experiment, report};
@@ -58,6 +60,29 @@ struct Overrides {
     start: Option<Cell>,
 }
 
+/// Files a run can write besides its outcome.
+#[derive(clap::Args, Default)]
+struct Outputs {
+    /// Write every event (orders, acks, observations, messages, decisions) to FILE as JSON lines.
+    #[arg(long, value_name = "FILE")]
+    trace: Option<PathBuf>,
+    /// Write the time series (tick, explored_fraction, messages_sent, bytes_sent, divergence, distance_0..) to FILE as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Write a picture of the end state to FILE (PNG): the true map, explored area, trajectories, robots, frontiers left.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+    /// Write an animation of the run to FILE (GIF), a frame every --every ticks.
+    #[arg(long, value_name = "FILE")]
+    gif: Option<PathBuf>,
+    /// Write the coverage plot (explored fraction against ticks) to FILE (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Sampling period in ticks for --csv, --gif and --plot.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    every: u64,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scenario (.ron) or a bare map (.map Moving AI, .txt ASCII) and print the outcome.
@@ -69,18 +94,11 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
-        /// Write every event (orders, acks, observations, messages, decisions) to FILE as JSON lines.
-        #[arg(long, value_name = "FILE")]
-        trace: Option<PathBuf>,
+        #[command(flatten)]
+        outputs: Outputs,
         /// Also print the final known map (ASCII, robots as digits).
         #[arg(long)]
         ascii: bool,
-    },
-    /// Check a scenario and exit 0, or print what is wrong and exit 1.
-    Validate {
-        scenario: PathBuf,
-        #[command(flatten)]
-        overrides: Overrides,
     },
     /// Run strategies on one scenario over seeds 1..N and compare makespan, distance and messages (mean ± 95% CI).
     Compare {
@@ -100,14 +118,26 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value = "table")]
         format: TableFormat,
+        /// Write a coverage plot, one line per strategy (mean over the seeds), to FILE (.png or .svg).
+        #[arg(long, value_name = "FILE")]
+        plot: Option<PathBuf>,
     },
     /// List the strategies, one line each.
     Strategies,
-    /// Run a scenario and print the final known map (ASCII, robots as digits).
+    /// Check a scenario and exit 0, or print what is wrong and exit 1.
+    Validate {
+        scenario: PathBuf,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Run a scenario and print the final known map (ASCII, robots as digits), or draw it with --png.
     Render {
         scenario: PathBuf,
         #[command(flatten)]
         overrides: Overrides,
+        /// Write the picture to FILE (PNG) instead of printing ASCII.
+        #[arg(long, value_name = "FILE")]
+        png: Option<PathBuf>,
     },
 }
 
@@ -149,10 +179,23 @@ fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     Ok(s)
 }
 
-fn simulate(s: &Scenario, trace: Option<&Path>) -> Result<Finished, String> {
-    let sim = Simulation::new(s).map_err(|e| e.to_string())?;
-    match trace {
-        None => Ok(sim.run()),
+fn write_file(path: &Path, text: &str) -> Result<(), String> {
+    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Runs `s`, writing the outputs asked for.
+fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
+    let mut series = TimeSeries::new(out.every);
+    let mut anim = Animation::new(s.grid.dims(), out.every);
+    let mut sim = Simulation::new(s).map_err(|e| e.to_string())?;
+    if out.csv.is_some() || out.plot.is_some() {
+        sim = sim.with_probe(&mut series);
+    }
+    if out.gif.is_some() {
+        sim = sim.with_probe(&mut anim);
+    }
+    let run = match &out.trace {
+        None => sim.run(),
         Some(path) => {
             let file = std::fs::File::create(path)
                 .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
@@ -160,9 +203,27 @@ fn simulate(s: &Scenario, trace: Option<&Path>) -> Result<Finished, String> {
             let run = sim.with_trace(&mut sink).run();
             sink.finish()
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-            Ok(run)
+            run
         }
+    };
+    if let Some(p) = &out.csv {
+        write_file(p, &series.to_csv())?;
     }
+    if let Some(p) = &out.plot {
+        let line = Series {
+            label: format!("{} ({} robots)", run.outcome.strategy, run.outcome.robots),
+            points: series.explored(),
+        };
+        picture::coverage_plot(&[line], &format!("{}: explored fraction", s.name), p)
+            .map_err(|e| e.to_string())?;
+    }
+    if let Some(p) = &out.png {
+        picture::save_run_png(&s.grid, &run, p).map_err(|e| e.to_string())?;
+    }
+    if let Some(p) = &out.gif {
+        anim.save_gif(p, 80).map_err(|e| e.to_string())?;
+    }
+    Ok(run)
 }
 
 fn compare(
@@ -172,6 +233,7 @@ fn compare(
     robots: Option<usize>,
     start: Option<Cell>,
     format: TableFormat,
+    plot: Option<&Path>,
 ) -> Result<(), String> {
     if seeds == 0 {
         return Err("--seeds must be at least 1".to_string());
@@ -189,8 +251,10 @@ fn compare(
             .map(String::from)
             .collect()
     });
-    let runs = experiment::run_all(&s, &names, seeds).map_err(|e| e.to_string())?;
-    let rows = experiment::summarise(&runs, &names);
+    let runs = experiment::run_all_with_series(&s, &names, seeds, plot.is_some())
+        .map_err(|e| e.to_string())?;
+    let outcomes: Vec<_> = runs.iter().map(|r| r.0.clone()).collect();
+    let rows = experiment::summarise(&outcomes, &names);
     match format {
         TableFormat::Table => {
             println!("{} ({} robots), seeds 1..={seeds}", s.name, s.starts.len());
@@ -202,6 +266,28 @@ fn compare(
         ),
         TableFormat::Csv => print!("{}", experiment::summary_csv(&rows)),
     }
+    if let Some(p) = plot {
+        let lines: Vec<Series> = names
+            .iter()
+            .map(|n| {
+                let mine: Vec<&TimeSeries> = runs
+                    .iter()
+                    .filter(|r| &r.0.strategy == n)
+                    .filter_map(|r| r.1.as_ref())
+                    .collect();
+                Series {
+                    label: n.clone(),
+                    points: experiment::mean_explored(&mine),
+                }
+            })
+            .collect();
+        let title = format!(
+            "{} ({} robots): explored fraction, mean of {seeds} seeds",
+            s.name,
+            s.starts.len()
+        );
+        picture::coverage_plot(&lines, &title, p).map_err(|e| e.to_string())?;
+    }
     Ok(())
 }
 
@@ -210,7 +296,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => Scenario::from_ron(DEFAULT_SCENARIO, "rooms.ron (built in)", Path::new("."))
             .map_err(|e| e.to_string())
-            .and_then(|s| simulate(&s, None))
+            .and_then(|s| simulate(&s, &Outputs::default()))
             .map(|run| {
                 print!("{}", report::outcome_table(&run.outcome));
                 println!();
@@ -223,10 +309,10 @@ fn main() -> ExitCode {
             scenario,
             overrides,
             format,
-            trace,
+            outputs,
             ascii,
         }) => load(&scenario, &overrides)
-            .and_then(|s| simulate(&s, trace.as_deref()))
+            .and_then(|s| simulate(&s, &outputs))
             .and_then(|run| {
                 match format {
                     Format::Table => print!("{}", report::outcome_table(&run.outcome)),
@@ -242,6 +328,29 @@ fn main() -> ExitCode {
                 }
                 Ok(())
             }),
+        Some(Command::Compare {
+            scenario,
+            strategies,
+            seeds,
+            robots,
+            start,
+            format,
+            plot,
+        }) => compare(
+            &scenario,
+            strategies,
+            seeds,
+            robots,
+            start,
+            format,
+            plot.as_deref(),
+        ),
+        Some(Command::Strategies) => {
+            for (name, about, _) in essaim::strategy::REGISTRY {
+                println!("{name:<14} {about}");
+            }
+            Ok(())
+        }
         Some(Command::Validate {
             scenario,
             overrides,
@@ -259,23 +368,18 @@ fn main() -> ExitCode {
         Some(Command::Render {
             scenario,
             overrides,
-        }) => load(&scenario, &overrides)
-            .and_then(|s| simulate(&s, None))
-            .map(|run| print!("{}", report::ascii_map(&run))),
-        Some(Command::Compare {
-            scenario,
-            strategies,
-            seeds,
-            robots,
-            start,
-            format,
-        }) => compare(&scenario, strategies, seeds, robots, start, format),
-        Some(Command::Strategies) => {
-            for (name, about, _) in essaim::strategy::REGISTRY {
-                println!("{name:<14} {about}");
+            png,
+        }) => load(&scenario, &overrides).and_then(|s| {
+            let outputs = Outputs {
+                png: png.clone(),
+                ..Outputs::default()
+            };
+            let run = simulate(&s, &outputs)?;
+            if png.is_none() {
+                print!("{}", report::ascii_map(&run));
             }
             Ok(())
-        }
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

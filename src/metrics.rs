@@ -91,6 +91,7 @@ pub struct Coverage {
     reachable_total: u64,
     known_reachable: u64,
     seen_count: Vec<u8>,
+    known_total: u64,
     observed: Vec<Vec<u64>>,
     pub overlap_cells: u64,
     pub makespan: Option<u64>,
@@ -104,6 +105,7 @@ impl Coverage {
             reachable_total: reachable_total as u64,
             known_reachable: 0,
             seen_count: vec![0; dims.len()],
+            known_total: 0,
             observed: vec![vec![0; dims.len().div_ceil(64)]; robots],
             overlap_cells: 0,
             makespan: if reachable_total == 0 { Some(0) } else { None },
@@ -114,6 +116,7 @@ impl Coverage {
     pub fn prior(&mut self, i: usize) {
         if self.seen_count[i] == 0 {
             self.seen_count[i] = 1;
+            self.known_total += 1;
             if self.reachable[i] {
                 self.known_reachable += 1;
                 if self.known_reachable == self.reachable_total {
@@ -135,6 +138,7 @@ impl Coverage {
         *n = n.saturating_add(1);
         match *n {
             1 => {
+                self.known_total += 1;
                 if self.reachable[i] {
                     self.known_reachable += 1;
                     if self.known_reachable == self.reachable_total && self.makespan.is_none() {
@@ -149,6 +153,16 @@ impl Coverage {
             }
             _ => false,
         }
+    }
+
+    /// Cells (reachable or not, free or obstacle) the swarm knows.
+    pub fn known_total(&self) -> u64 {
+        self.known_total
+    }
+
+    /// Does any robot know the cell at flat index `i`?
+    pub fn is_known(&self, i: usize) -> bool {
+        self.seen_count[i] > 0
     }
 
     pub fn explored_fraction(&self) -> f64 {

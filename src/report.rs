@@ -108,3 +108,82 @@ pub fn ascii_map(f: &Finished) -> String {
     }
     s
 }
+
+/// One row of a run's time series.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeriesRow {
+    pub tick: u64,
+    pub explored_fraction: f64,
+    pub messages_sent: u64,
+    pub bytes_sent: u64,
+    pub divergence: f64,
+    pub distances: Vec<u64>,
+}
+
+/// A probe that records a run's time series every `every` ticks (and at
+/// the last tick), for `run --csv` and the coverage plots.
+#[derive(Clone, Debug)]
+pub struct TimeSeries {
+    every: u64,
+    pub rows: Vec<SeriesRow>,
+}
+
+impl TimeSeries {
+    pub fn new(every: u64) -> Self {
+        TimeSeries {
+            every: every.max(1),
+            rows: Vec::new(),
+        }
+    }
+
+    /// The CSV text. Columns, in this order and under these names:
+    /// `tick`, `explored_fraction` (union of knowledge over reachable free
+    /// cells), `messages_sent` and `bytes_sent` (cumulative), `divergence`
+    /// (mean over robots of the fraction of the swarm's known cells the
+    /// robot does not know), then `distance_0`, `distance_1`, ... (cells
+    /// travelled so far by each robot).
+    pub fn to_csv(&self) -> String {
+        let n = self.rows.first().map_or(0, |r| r.distances.len());
+        let mut s = String::from("tick,explored_fraction,messages_sent,bytes_sent,divergence");
+        for r in 0..n {
+            let _ = write!(s, ",distance_{r}");
+        }
+        s.push('\n');
+        for row in &self.rows {
+            let _ = write!(
+                s,
+                "{},{:.6},{},{},{:.6}",
+                row.tick, row.explored_fraction, row.messages_sent, row.bytes_sent, row.divergence
+            );
+            for d in &row.distances {
+                let _ = write!(s, ",{d}");
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    /// (tick, explored fraction) points, for plots.
+    pub fn explored(&self) -> Vec<(u64, f64)> {
+        self.rows
+            .iter()
+            .map(|r| (r.tick, r.explored_fraction))
+            .collect()
+    }
+}
+
+impl crate::engine::Probe for TimeSeries {
+    fn every(&self) -> u64 {
+        self.every
+    }
+    fn sample(&mut self, s: &crate::engine::Snapshot<'_>) {
+        self.rows.push(SeriesRow {
+            tick: s.tick,
+            explored_fraction: s.coverage.explored_fraction(),
+            messages_sent: s.messages_sent,
+            bytes_sent: s.bytes_sent,
+            divergence: s.divergence,
+            distances: s.distances.clone(),
+        });
+    }
+}

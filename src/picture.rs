@@ -1,0 +1,354 @@
+//! Pictures of runs: a PNG of the end state, an animated GIF sampled every
+//! k ticks, and coverage plots (explored fraction against ticks) as PNG or
+//! SVG.
+//!
+//! Output for people, built on `image` (PNG, GIF encoders) and `plotters`
+//! (charts, with an embedded DejaVu Sans so that no system font is needed).
+//! The library core never calls it.
+
+use crate::engine::{Finished, Probe, Snapshot};
+use crate::geom::{Cell, Dims, Pose};
+use crate::map::{CellState, LocalMap};
+use crate::world::Grid;
+use image::{Rgb, RgbImage};
+use std::path::Path;
+
+/// Errors while writing a picture.
+#[derive(Debug, thiserror::Error)]
+pub enum PictureError {
+    #[error("cannot write {path}: {message}")]
+    Write { path: String, message: String },
+    #[error("{0}")]
+    Invalid(String),
+}
+
+fn write_err(path: &Path, e: impl std::fmt::Display) -> PictureError {
+    PictureError::Write {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Pixels per cell: cells stay visible on small maps (up to 24 px) and a
+/// 1024×1024 map fits in 1024 pixels.
+pub fn scale_for(dims: Dims, target: u32) -> u32 {
+    let side = dims.width.max(dims.height).max(1);
+    (target / side).clamp(1, 24)
+}
+
+const FREE_SEEN: Rgb<u8> = Rgb([250, 250, 250]);
+const FREE_UNSEEN: Rgb<u8> = Rgb([190, 190, 200]);
+const WALL_SEEN: Rgb<u8> = Rgb([20, 20, 20]);
+const WALL_UNSEEN: Rgb<u8> = Rgb([105, 105, 115]);
+const FRONTIER: Rgb<u8> = Rgb([255, 140, 0]);
+const CONFLICT: Rgb<u8> = Rgb([220, 0, 220]);
+
+/// Distinct colours for robots (Okabe-Ito and Tableau, readable on white).
+const PALETTE: [[u8; 3]; 12] = [
+    [0, 114, 178],
+    [213, 94, 0],
+    [0, 158, 115],
+    [204, 121, 167],
+    [86, 180, 233],
+    [230, 159, 0],
+    [148, 103, 189],
+    [140, 86, 75],
+    [23, 190, 207],
+    [188, 189, 34],
+    [214, 39, 40],
+    [127, 127, 127],
+];
+
+/// Robot `r`'s colour.
+pub fn robot_colour(r: usize) -> Rgb<u8> {
+    Rgb(PALETTE[r % PALETTE.len()])
+}
+
+fn fill_cell(img: &mut RgbImage, c: Cell, s: u32, colour: Rgb<u8>, inset: u32) {
+    for dy in inset..s.saturating_sub(inset).max(inset + 1) {
+        for dx in inset..s.saturating_sub(inset).max(inset + 1) {
+            let (x, y) = (c.x * s + dx, c.y * s + dy);
+            if x < img.width() && y < img.height() {
+                img.put_pixel(x, y, colour);
+            }
+        }
+    }
+}
+
+/// The ground truth shaded by what the swarm knows: known cells bright
+/// (white free, black walls), unknown cells grey, frontiers orange.
+fn base_image(grid: &Grid, known: impl Fn(usize) -> Option<CellState>, s: u32) -> RgbImage {
+    let dims = grid.dims();
+    let mut img = RgbImage::new(dims.width * s, dims.height * s);
+    for i in 0..dims.len() {
+        let c = dims.cell(i);
+        let colour = match (known(i), grid.is_obstacle(c)) {
+            (Some(CellState::Conflict), _) => CONFLICT,
+            (Some(_), true) => WALL_SEEN,
+            (Some(_), false) => FREE_SEEN,
+            (None, true) => WALL_UNSEEN,
+            (None, false) => FREE_UNSEEN,
+        };
+        fill_cell(&mut img, c, s, colour, 0);
+    }
+    img
+}
+
+fn blend(a: Rgb<u8>, b: Rgb<u8>, t: f32) -> Rgb<u8> {
+    let m = |x: u8, y: u8| (x as f32 * (1.0 - t) + y as f32 * t).round() as u8;
+    Rgb([m(a[0], b[0]), m(a[1], b[1]), m(a[2], b[2])])
+}
+
+/// Draws a line of cells' centres (a trajectory), a quarter of a cell
+/// wide, blended over the map so that the map stays readable under dense
+/// trails on large maps.
+fn draw_path(img: &mut RgbImage, path: &[Cell], s: u32, colour: Rgb<u8>) {
+    let alpha = if s >= 8 { 1.0 } else { 0.55 };
+    let w = (s / 4).max(1) as i64;
+    let centre = |c: Cell| ((c.x * s + s / 2) as i64, (c.y * s + s / 2) as i64);
+    for pair in path.windows(2) {
+        let (a, b) = (centre(pair[0]), centre(pair[1]));
+        let steps = (b.0 - a.0).abs().max((b.1 - a.1).abs()).max(1);
+        for k in 0..=steps {
+            let x = a.0 + (b.0 - a.0) * k / steps;
+            let y = a.1 + (b.1 - a.1) * k / steps;
+            for oy in -(w / 2)..=(w - 1) / 2 {
+                for ox in -(w / 2)..=(w - 1) / 2 {
+                    let (px, py) = (x + ox, y + oy);
+                    if px >= 0 && py >= 0 && (px as u32) < img.width() && (py as u32) < img.height()
+                    {
+                        let under = *img.get_pixel(px as u32, py as u32);
+                        img.put_pixel(px as u32, py as u32, blend(under, colour, alpha));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A robot: a square in its colour outlined in black, at least 11 pixels
+/// wide so that robots stand out on large maps.
+fn draw_robot(img: &mut RgbImage, pose: Pose, s: u32, colour: Rgb<u8>) {
+    let side = s.max(11) as i64;
+    let (cx, cy) = (
+        (pose.cell.x * s + s / 2) as i64,
+        (pose.cell.y * s + s / 2) as i64,
+    );
+    let (x0, y0) = (cx - side / 2, cy - side / 2);
+    for dy in 0..side {
+        for dx in 0..side {
+            let (x, y) = (x0 + dx, y0 + dy);
+            if x < 0 || y < 0 || x as u32 >= img.width() || y as u32 >= img.height() {
+                continue;
+            }
+            let edge = dx < 2 || dy < 2 || dx >= side - 2 || dy >= side - 2;
+            img.put_pixel(
+                x as u32,
+                y as u32,
+                if edge { Rgb([0, 0, 0]) } else { colour },
+            );
+        }
+    }
+}
+
+/// The end of a run: the true map, what the swarm explored (bright) and did
+/// not (grey), the frontiers left (orange), each robot's trajectory in its
+/// own colour and its final cell (a square outlined in black).
+pub fn render_run(grid: &Grid, run: &Finished) -> RgbImage {
+    let s = scale_for(grid.dims(), 1024);
+    let union: LocalMap = run.union_map();
+    let mut img = base_image(
+        grid,
+        |i| Some(union.get_index(i)).filter(|st| st.is_known()),
+        s,
+    );
+    for f in union.frontier_cells() {
+        fill_cell(&mut img, f, s, FRONTIER, 0);
+    }
+    for (r, path) in run.paths.iter().enumerate() {
+        draw_path(&mut img, path, s, robot_colour(r));
+    }
+    for (r, &p) in run.poses.iter().enumerate() {
+        draw_robot(&mut img, p, s, robot_colour(r));
+    }
+    img
+}
+
+/// Saves [`render_run`] as a PNG.
+pub fn save_run_png(grid: &Grid, run: &Finished, path: &Path) -> Result<(), PictureError> {
+    render_run(grid, run)
+        .save_with_format(path, image::ImageFormat::Png)
+        .map_err(|e| write_err(path, e))
+}
+
+/// A probe that records an animation frame every `every` ticks: the
+/// swarm's knowledge, the trails so far and the robots. Frames are at most
+/// 512 pixels wide so that a GIF of a large map stays small.
+pub struct Animation {
+    every: u64,
+    scale: u32,
+    trails: Vec<Vec<Cell>>,
+    frames: Vec<RgbImage>,
+}
+
+impl Animation {
+    pub fn new(dims: Dims, every: u64) -> Self {
+        Animation {
+            every: every.max(1),
+            scale: scale_for(dims, 512),
+            trails: Vec::new(),
+            frames: Vec::new(),
+        }
+    }
+
+    pub fn frames(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// Writes the frames as a looping GIF, `frame_ms` milliseconds each.
+    pub fn save_gif(&self, path: &Path, frame_ms: u32) -> Result<(), PictureError> {
+        use image::codecs::gif::{GifEncoder, Repeat};
+        let file = std::fs::File::create(path).map_err(|e| write_err(path, e))?;
+        let mut enc = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);
+        enc.set_repeat(Repeat::Infinite)
+            .map_err(|e| write_err(path, e))?;
+        for f in &self.frames {
+            let rgba = image::DynamicImage::ImageRgb8(f.clone()).into_rgba8();
+            let frame = image::Frame::from_parts(
+                rgba,
+                0,
+                0,
+                image::Delay::from_numer_denom_ms(frame_ms, 1),
+            );
+            enc.encode_frame(frame).map_err(|e| write_err(path, e))?;
+        }
+        Ok(())
+    }
+}
+
+impl Probe for Animation {
+    fn every(&self) -> u64 {
+        self.every
+    }
+    fn sample(&mut self, snap: &Snapshot<'_>) {
+        if self.trails.len() < snap.poses.len() {
+            self.trails = snap.poses.iter().map(|p| vec![p.cell]).collect();
+        }
+        for (t, p) in self.trails.iter_mut().zip(&snap.poses) {
+            if t.last() != Some(&p.cell) {
+                t.push(p.cell);
+            }
+        }
+        let s = self.scale;
+        let cov = snap.coverage;
+        let mut img = base_image(snap.grid, |i| cov.is_known(i).then_some(CellState::Free), s);
+        for (r, t) in self.trails.iter().enumerate() {
+            draw_path(&mut img, t, s, robot_colour(r));
+        }
+        for (r, &p) in snap.poses.iter().enumerate() {
+            draw_robot(&mut img, p, s, robot_colour(r));
+        }
+        self.frames.push(img);
+    }
+}
+
+/// One line of a coverage plot.
+#[derive(Clone, Debug)]
+pub struct Series {
+    pub label: String,
+    /// (tick, explored fraction)
+    pub points: Vec<(u64, f64)>,
+}
+
+static FONT: std::sync::Once = std::sync::Once::new();
+
+fn register_font() {
+    FONT.call_once(|| {
+        // DejaVu Sans, embedded: plots render the same on machines without
+        // fonts installed. Its licence is in src/fonts/DejaVu-LICENSE.txt.
+        let bytes: &'static [u8] = include_bytes!("fonts/DejaVuSans.ttf");
+        let _ =
+            plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes);
+    });
+}
+
+/// Draws explored fraction against ticks, one line per series, with axes
+/// and a legend; PNG or SVG by the file's extension.
+pub fn coverage_plot(series: &[Series], title: &str, path: &Path) -> Result<(), PictureError> {
+    register_font();
+    let svg = path.extension().and_then(|e| e.to_str()) == Some("svg");
+    let size = (900u32, 560u32);
+    if svg {
+        let root = plotters::backend::SVGBackend::new(path, size);
+        draw_coverage(root, series, title).map_err(|e| write_err(path, e))
+    } else {
+        // Drawn into a buffer and encoded by `image`, so that only one PNG
+        // encoder is in the build.
+        let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
+        {
+            let root = plotters::backend::BitMapBackend::with_buffer(&mut buf, size);
+            draw_coverage(root, series, title).map_err(|e| write_err(path, e))?;
+        }
+        let img = RgbImage::from_raw(size.0, size.1, buf)
+            .ok_or_else(|| PictureError::Invalid("plot buffer has the wrong size".into()))?;
+        img.save_with_format(path, image::ImageFormat::Png)
+            .map_err(|e| write_err(path, e))
+    }
+}
+
+fn draw_coverage<DB: plotters::prelude::DrawingBackend>(
+    backend: DB,
+    series: &[Series],
+    title: &str,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    use plotters::prelude::*;
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let max_t = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .max()
+        .unwrap_or(1)
+        .max(1);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(44)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0u64..max_t, 0f64..1.02)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("ticks")
+        .y_desc("explored fraction")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (k, s) in series.iter().enumerate() {
+        let c = PALETTE[k % PALETTE.len()];
+        let colour = RGBColor(c[0], c[1], c[2]);
+        chart
+            .draw_series(LineSeries::new(
+                s.points.iter().copied(),
+                colour.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?
+            .label(s.label.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}

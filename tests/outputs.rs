@@ -1,0 +1,142 @@
+//! Results files and pictures: the CSV time series, the run picture, the
+//! animation and the coverage plot.
+
+mod common;
+
+use essaim::picture::{self, Animation, Series};
+use essaim::report::TimeSeries;
+use essaim::{Scenario, Simulation};
+
+fn rooms() -> Scenario {
+    Scenario::from_file(common::scenario_path("rooms.ron")).unwrap()
+}
+
+#[test]
+fn csv_time_series_has_stable_columns_and_ends_explored() {
+    let s = rooms();
+    let mut ts = TimeSeries::new(10);
+    let run = Simulation::new(&s).unwrap().with_probe(&mut ts).run();
+    let csv = ts.to_csv();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "tick,explored_fraction,messages_sent,bytes_sent,divergence,distance_0,distance_1,distance_2,distance_3"
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    let ticks: Vec<u64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
+    assert!(ticks.windows(2).all(|w| w[0] < w[1]));
+    // Every 10 ticks from 0, plus the last tick of the run (the last
+    // message may land after the last robot stopped).
+    let end = *ticks.last().unwrap();
+    assert!(end >= run.outcome.finished_ticks);
+    assert_eq!(
+        rows.len() as u64,
+        end / 10 + 1 + u64::from(!end.is_multiple_of(10))
+    );
+    assert!(
+        ticks[..ticks.len() - 1]
+            .iter()
+            .enumerate()
+            .all(|(k, &t)| t == 10 * k as u64)
+    );
+    let last = rows.last().unwrap();
+    assert_eq!(last[1], "1.000000");
+    assert_eq!(last[2].parse::<u64>().unwrap(), run.outcome.messages_sent);
+    let dist: u64 = last[5..].iter().map(|d| d.parse::<u64>().unwrap()).sum();
+    assert_eq!(dist, run.outcome.total_distance);
+    // Explored fraction never goes down; divergence is a fraction.
+    let ex: Vec<f64> = rows.iter().map(|r| r[1].parse().unwrap()).collect();
+    assert!(ex.windows(2).all(|w| w[0] <= w[1]));
+    assert!(
+        rows.iter()
+            .all(|r| (0.0..=1.0).contains(&r[4].parse::<f64>().unwrap()))
+    );
+}
+
+#[test]
+fn probes_do_not_change_the_run() {
+    let s = rooms();
+    let plain = Simulation::new(&s).unwrap().run().outcome.trace_hash;
+    let mut ts = TimeSeries::new(3);
+    let mut anim = Animation::new(s.grid.dims(), 7);
+    let probed = Simulation::new(&s)
+        .unwrap()
+        .with_probe(&mut ts)
+        .with_probe(&mut anim)
+        .run()
+        .outcome
+        .trace_hash;
+    assert_eq!(plain, probed);
+}
+
+#[test]
+fn the_run_picture_shows_walls_robots_and_trails() {
+    let s = rooms();
+    let run = Simulation::new(&s).unwrap().run();
+    let img = picture::render_run(&s.grid, &run);
+    let k = picture::scale_for(s.grid.dims(), 1024);
+    assert_eq!(
+        (img.width(), img.height()),
+        (s.grid.dims().width * k, s.grid.dims().height * k)
+    );
+    // (1, 0) is a wall the robots saw: black.
+    let px = |x: u32, y: u32| *img.get_pixel(x * k + k / 2, y * k + k / 2);
+    assert_eq!(px(1, 0).0, [20, 20, 20]);
+    // Each robot's final cell has its colour at the centre.
+    for (r, p) in run.poses.iter().enumerate() {
+        assert_eq!(
+            px(p.cell.x, p.cell.y),
+            picture::robot_colour(r),
+            "robot {r}"
+        );
+    }
+    // Each robot's trail shows in its colour somewhere along its path
+    // (trails cross, the last drawn wins).
+    for (r, path) in run.paths.iter().enumerate() {
+        assert!(
+            path.iter()
+                .any(|c| px(c.x, c.y) == picture::robot_colour(r)),
+            "robot {r}'s trail"
+        );
+    }
+}
+
+#[test]
+fn animation_and_plots_are_written() {
+    let dir = std::env::temp_dir().join(format!("essaim-pictures-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let s = rooms();
+    let mut anim = Animation::new(s.grid.dims(), 25);
+    let mut ts = TimeSeries::new(1);
+    let run = Simulation::new(&s)
+        .unwrap()
+        .with_probe(&mut anim)
+        .with_probe(&mut ts)
+        .run();
+    let end = ts.rows.last().unwrap().tick;
+    assert!(end >= run.outcome.finished_ticks);
+    assert_eq!(
+        anim.frames() as u64,
+        end / 25 + 1 + u64::from(!end.is_multiple_of(25))
+    );
+    let gif = dir.join("run.gif");
+    anim.save_gif(&gif, 80).unwrap();
+    let bytes = std::fs::read(&gif).unwrap();
+    assert_eq!(&bytes[..6], b"GIF89a");
+    let series = [Series {
+        label: "nearest".into(),
+        points: ts.explored(),
+    }];
+    let png = dir.join("plot.png");
+    picture::coverage_plot(&series, "rooms", &png).unwrap();
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+    let svg = dir.join("plot.svg");
+    picture::coverage_plot(&series, "rooms", &svg).unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("explored fraction") && text.contains("nearest") && text.contains("ticks")
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
