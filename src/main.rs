@@ -55,9 +55,12 @@ struct Overrides {
     /// Number of robots, placed on the free cells nearest --start in BFS order (default 4 for a bare map).
     #[arg(long)]
     robots: Option<usize>,
-    /// Cell to place the robots around, as X,Y (x = column, y = row from the top; default: the first free cell for a bare map).
+    /// Cell to place the robots around, as X,Y (x = column, y = row from the top; default for a bare map: the first cell of its largest free area).
     #[arg(long, value_parser = parse_cell)]
     start: Option<Cell>,
+    /// Bare image maps (ROS .yaml, .png): pixels per cell side; a cell is an obstacle if any pixel in it is.
+    #[arg(long, value_name = "K")]
+    cell_size: Option<u32>,
 }
 
 /// Files a run can write besides its outcome.
@@ -85,7 +88,7 @@ struct Outputs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario (.ron) or a bare map (.map Moving AI, .txt ASCII) and print the outcome.
+    /// Run a scenario (.ron) or a bare map (.map Moving AI, .txt ASCII, .yaml ROS map_server, .png) and print the outcome.
     Run {
         /// Scenario file (.ron) or bare map (.map, .txt).
         scenario: PathBuf,
@@ -168,7 +171,12 @@ fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
         }
         s
     } else {
-        Scenario::from_map_file(path, o.robots.unwrap_or(4), o.start).map_err(|e| e.to_string())?
+        let opts = essaim::scenario::ImportOptions {
+            cell_size: o.cell_size.unwrap_or(1),
+            ..Default::default()
+        };
+        Scenario::from_map_file_with(path, o.robots.unwrap_or(4), o.start, opts)
+            .map_err(|e| e.to_string())?
     };
     if let Some(name) = &o.strategy {
         s.set_strategy(name).map_err(|e| e.to_string())?;
@@ -243,6 +251,7 @@ fn compare(
         seed: None,
         robots,
         start,
+        cell_size: None,
     };
     let s = load(scenario, &o)?;
     let names: Vec<String> = strategies.unwrap_or_else(|| {

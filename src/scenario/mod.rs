@@ -20,12 +20,16 @@
 //! Every field but `map` and `robots` has a default; see [`ScenarioFile`].
 
 use crate::cost::CostModel;
-use crate::geom::{Cell, Dims, Heading, Pose};
+use crate::geom::{Cell, Heading, Pose};
 use crate::pilot::Redecide;
 use crate::strategy::{self, Targets};
 use crate::world::{BodyTiming, Grid};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+
+pub mod maps;
+
+pub use maps::{ImportOptions, UnknownPixels, load_map_file, parse_ascii, parse_movingai};
 
 /// Where a scenario's map comes from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -167,6 +171,9 @@ pub struct ScenarioFile {
     /// every robot knows from the start (a floor plan). Default: none.
     #[serde(default)]
     pub known: Vec<(u32, u32, u32, u32)>,
+    /// How an image map (ROS `.yaml`, `.png`) becomes cells.
+    #[serde(default)]
+    pub map_import: ImportOptions,
 }
 
 /// Everything that can be wrong with a scenario. The message always says
@@ -283,13 +290,14 @@ impl Scenario {
                     },
                     other => other,
                 })?,
-            MapSpec::File(rel) => load_map_file(&base.join(rel)).map_err(|e| match e {
-                ScenarioError::Io { path, source } => ScenarioError::Io {
-                    path: format!("{path} (the map file named in {origin})"),
-                    source,
-                },
-                other => other,
-            })?,
+            MapSpec::File(rel) => maps::load_map_file_with(&base.join(rel), file.map_import)
+                .map_err(|e| match e {
+                    ScenarioError::Io { path, source } => ScenarioError::Io {
+                        path: format!("{path} (the map file named in {origin})"),
+                        source,
+                    },
+                    other => other,
+                })?,
         };
         let name = if file.name.is_empty() {
             Path::new(origin)
@@ -329,8 +337,19 @@ impl Scenario {
         count: usize,
         start: Option<Cell>,
     ) -> Result<Scenario, ScenarioError> {
+        Scenario::from_map_file_with(path, count, start, ImportOptions::default())
+    }
+
+    /// As [`from_map_file`](Self::from_map_file), with options for image
+    /// maps (`cell_size` downsampling, PNG threshold, ROS unknown pixels).
+    pub fn from_map_file_with(
+        path: impl AsRef<Path>,
+        count: usize,
+        start: Option<Cell>,
+        opts: ImportOptions,
+    ) -> Result<Scenario, ScenarioError> {
         let path = path.as_ref();
-        let grid = load_map_file(path)?;
+        let grid = maps::load_map_file_with(path, opts)?;
         let origin = path.display().to_string();
         let start = match start {
             Some(c) => c,
@@ -535,179 +554,37 @@ impl Scenario {
     }
 }
 
+/// The default start on a bare map: the first cell, in reading order, of
+/// the largest 4-connected free area (so that robots do not start in a
+/// speck of free pixels outside a building).
 fn first_free(grid: &Grid) -> Option<Cell> {
     let d = grid.dims();
-    (0..d.len())
-        .map(|i| d.cell(i))
-        .find(|&c| !grid.is_obstacle(c))
-}
-
-/// Loads a map file by extension: `.map` (Moving AI) or anything else as
-/// ASCII rows.
-pub fn load_map_file(path: &Path) -> Result<Grid, ScenarioError> {
-    let text = read(path)?;
-    let origin = path.display().to_string();
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("map") => parse_movingai(&text, &origin),
-        _ => parse_ascii(text.lines(), &origin, 1),
-    }
-}
-
-/// Parses ASCII rows (`#` obstacle, `.` free). `first_line` numbers the
-/// first row in error messages. Trailing empty lines are ignored; `\r` from
-/// CRLF files is stripped.
-pub fn parse_ascii<'a>(
-    rows: impl Iterator<Item = &'a str>,
-    origin: &str,
-    first_line: usize,
-) -> Result<Grid, ScenarioError> {
-    let mut rows: Vec<&str> = rows.map(|r| r.strip_suffix('\r').unwrap_or(r)).collect();
-    while rows.last().is_some_and(|r| r.trim().is_empty()) {
-        rows.pop();
-    }
-    let map_err = |line: usize, message: String| ScenarioError::Map {
-        path: origin.to_string(),
-        line,
-        message,
-        inline: false,
-    };
-    if rows.is_empty() {
-        return Err(map_err(first_line, "the map has no rows".into()));
-    }
-    let width = rows[0].chars().count();
-    if width == 0 {
-        return Err(map_err(first_line, "the first row is empty".into()));
-    }
-    let mut cells = Vec::with_capacity(width * rows.len());
-    for (k, row) in rows.iter().enumerate() {
-        let line = first_line + k;
-        let n = row.chars().count();
-        if n != width {
-            return Err(map_err(
-                line,
-                format!("row has {n} cells, expected {width} like the first row"),
-            ));
+    let mut label = vec![u32::MAX; d.len()];
+    let mut best: Option<(usize, Cell)> = None;
+    let mut queue = Vec::new();
+    for i in 0..d.len() {
+        let c = d.cell(i);
+        if grid.is_obstacle(c) || label[i] != u32::MAX {
+            continue;
         }
-        for (col, ch) in row.chars().enumerate() {
-            match ch {
-                '.' => cells.push(false),
-                '#' => cells.push(true),
-                other => {
-                    return Err(map_err(
-                        line,
-                        format!(
-                            "column {}: unexpected {other:?}; expected '#' (obstacle) or '.' (free)",
-                            col + 1
-                        ),
-                    ));
+        label[i] = i as u32;
+        queue.clear();
+        queue.push(c);
+        let mut head = 0;
+        while head < queue.len() {
+            let a = queue[head];
+            head += 1;
+            for (_, n) in d.neighbours4(a) {
+                let j = d.index(n);
+                if label[j] == u32::MAX && !grid.is_obstacle(n) {
+                    label[j] = i as u32;
+                    queue.push(n);
                 }
             }
         }
-    }
-    Ok(Grid::from_cells(
-        Dims::new(width as u32, rows.len() as u32),
-        &cells,
-    ))
-}
-
-/// Parses a Moving AI `.map` file (`type`, `height`, `width`, `map` header;
-/// `.`, `G`, `S` free; `@`, `O`, `T`, `W` obstacles; LF or CRLF).
-pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
-    let map_err = |line: usize, message: String| ScenarioError::Map {
-        path: origin.to_string(),
-        line,
-        message,
-        inline: false,
-    };
-    let mut lines = text
-        .lines()
-        .map(|l| l.strip_suffix('\r').unwrap_or(l))
-        .enumerate();
-    let (mut width, mut height) = (None, None);
-    loop {
-        let Some((k, l)) = lines.next() else {
-            return Err(map_err(
-                1,
-                "no `map` line: expected the header `type octile`, `height H`, `width W`, `map`"
-                    .into(),
-            ));
-        };
-        let mut parts = l.split_whitespace();
-        match (parts.next(), parts.next()) {
-            (Some("type"), _) => {}
-            (Some("height"), Some(v)) => {
-                height = Some(
-                    v.parse::<u32>()
-                        .map_err(|_| map_err(k + 1, format!("height {v:?} is not a number")))?,
-                )
-            }
-            (Some("width"), Some(v)) => {
-                width = Some(
-                    v.parse::<u32>()
-                        .map_err(|_| map_err(k + 1, format!("width {v:?} is not a number")))?,
-                )
-            }
-            (Some("map"), None) => break,
-            (None, _) => {}
-            _ => return Err(map_err(k + 1, format!("unexpected header line {l:?}"))),
+        if best.is_none_or(|(size, _)| queue.len() > size) {
+            best = Some((queue.len(), c));
         }
     }
-    let (Some(w), Some(h)) = (width, height) else {
-        return Err(map_err(
-            1,
-            "the header must give both `height` and `width`".into(),
-        ));
-    };
-    if w == 0 || h == 0 {
-        return Err(map_err(1, "the map is empty (width or height 0)".into()));
-    }
-    if w as usize * h as usize > MAX_CELLS {
-        return Err(map_err(
-            1,
-            format!("the header announces {w}x{h} cells; at most {MAX_CELLS} are supported"),
-        ));
-    }
-    let mut cells = Vec::with_capacity(w as usize * h as usize);
-    let mut rows = 0u32;
-    for (k, l) in lines {
-        if rows == h {
-            if l.trim().is_empty() {
-                continue;
-            }
-            return Err(map_err(
-                k + 1,
-                format!("more than the {h} rows the header announces"),
-            ));
-        }
-        let n = l.chars().count();
-        if n != w as usize {
-            return Err(map_err(
-                k + 1,
-                format!("row has {n} cells, the header says width {w}"),
-            ));
-        }
-        for (col, ch) in l.chars().enumerate() {
-            match ch {
-                '.' | 'G' | 'S' => cells.push(false),
-                '@' | 'O' | 'T' | 'W' => cells.push(true),
-                other => {
-                    return Err(map_err(
-                        k + 1,
-                        format!(
-                            "column {}: unexpected {other:?}; Moving AI maps use . G S (free) and @ O T W (obstacle)",
-                            col + 1
-                        ),
-                    ));
-                }
-            }
-        }
-        rows += 1;
-    }
-    if rows < h {
-        return Err(map_err(
-            text.lines().count(),
-            format!("only {rows} rows, the header says height {h}"),
-        ));
-    }
-    Ok(Grid::from_cells(Dims::new(w, h), &cells))
+    best.map(|b| b.1)
 }
