@@ -37,7 +37,7 @@
 //! | [`net`] | messages, channel models, dissemination protocols |
 //! | [`scenario`] | RON schema, map importers, validation errors |
 //! | [`metrics`], [`trace`] | outcome, coverage bookkeeping, event log and hash |
-//! | [`report`], [`experiment`] | tables and ASCII pictures for people; compare runs |
+//! | [`report`], [`picture`], [`experiment`], [`sweep`] | tables, CSV, pictures and plots; compare and sweep runs |
 //!
 //! A pilot is handed only its own acknowledgements, observations, received
 //! messages and timers (see [`pilot::Input`]), so a strategy cannot read the
@@ -56,6 +56,7 @@ pub mod pilot;
 pub mod report;
 pub mod scenario;
 pub mod strategy;
+pub mod sweep;
 pub mod trace;
 pub mod world;
 

@@ -1,0 +1,599 @@
+//! Experiment sweeps: the Cartesian product of scenarios × strategies ×
+//! robot counts × seeds, run on every core, sharded for a cluster,
+//! resumable, with one CSV row per run and a summary per configuration.
+//!
+//! ```text
+//!  sweep.ron ──▶ jobs (fixed order) ──▶ shard K/N keeps jobs k ≡ K−1 (mod N)
+//!            ──▶ skip jobs already in DIR/results.csv (resume)
+//!            ──▶ rayon, --jobs threads ──▶ append rows as they finish
+//!            ──▶ rewrite results.csv sorted by job ──▶ summary.csv
+//! ```
+//!
+//! Owns batch orchestration and its files. Every row is a pure function of
+//! its job, and files are written in job order, so results are byte-for-byte
+//! the same whatever the thread count or the sharding.
+
+use crate::experiment::Stat;
+use crate::metrics::Outcome;
+use crate::scenario::{RobotsSpec, Scenario, ScenarioError};
+use crate::{Simulation, strategy};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// A sweep file as written.
+///
+/// ```ron
+/// Sweep(
+///     scenarios: ["rooms.ron", "maze.ron"],  // relative to the sweep file
+///     strategies: ["nearest", "minpos"],
+///     robots: [2, 4, 8],                      // [] = each scenario's own robots
+///     seeds: 10,                              // seeds 1..=10
+/// )
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Sweep", deny_unknown_fields)]
+pub struct SweepFile {
+    pub scenarios: Vec<String>,
+    pub strategies: Vec<String>,
+    #[serde(default)]
+    pub robots: Vec<usize>,
+    pub seeds: u64,
+}
+
+/// One run of a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    /// Position in the sweep's fixed order.
+    pub index: usize,
+    pub scenario: usize,
+    pub strategy: String,
+    /// `None`: the scenario's own robots.
+    pub robots: Option<usize>,
+    pub seed: u64,
+}
+
+/// A loaded, checked sweep.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    pub scenarios: Vec<Scenario>,
+    pub jobs: Vec<Job>,
+}
+
+/// What can go wrong with a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error("{path}: {message}")]
+    Invalid { path: String, message: String },
+    #[error("{path}: {message}")]
+    Io { path: String, message: String },
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> SweepError {
+    SweepError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+impl Sweep {
+    /// Reads a sweep file and every scenario it names.
+    pub fn from_file(path: &Path) -> Result<Sweep, SweepError> {
+        let text =
+            std::fs::read_to_string(path).map_err(|e| io_err(path, format!("cannot read: {e}")))?;
+        let origin = path.display().to_string();
+        let file: SweepFile = ron::from_str(&text).map_err(|e| SweepError::Invalid {
+            path: format!("{origin}:{}:{}", e.span.start.line, e.span.start.col),
+            message: e.code.to_string(),
+        })?;
+        let invalid = |message: String| SweepError::Invalid {
+            path: origin.clone(),
+            message,
+        };
+        if file.scenarios.is_empty() || file.strategies.is_empty() {
+            return Err(invalid(
+                "a sweep needs at least one scenario and one strategy".into(),
+            ));
+        }
+        if file.seeds == 0 {
+            return Err(invalid(
+                "seeds is 0; expected the number of seeds to run, from 1".into(),
+            ));
+        }
+        for s in &file.strategies {
+            strategy::by_name(s).map_err(|e| invalid(e.to_string()))?;
+        }
+        if let Some(0) = file.robots.iter().copied().find(|&r| r == 0) {
+            return Err(invalid(
+                "robots lists 0; every count must be at least 1".into(),
+            ));
+        }
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let mut scenarios = Vec::new();
+        for rel in &file.scenarios {
+            let p = base.join(rel);
+            let s = if p.extension().and_then(|e| e.to_str()) == Some("ron") {
+                Scenario::from_file(&p)?
+            } else {
+                Scenario::from_map_file(&p, 4, None)?
+            };
+            // Check every robot count against the map now, not mid-sweep.
+            for &n in &file.robots {
+                let mut t = s.clone();
+                let st = s.starts[0].cell;
+                t.set_robots(RobotsSpec::Around {
+                    count: n,
+                    start: (st.x, st.y),
+                })?;
+            }
+            scenarios.push(s);
+        }
+        let robots: Vec<Option<usize>> = if file.robots.is_empty() {
+            vec![None]
+        } else {
+            file.robots.iter().map(|&r| Some(r)).collect()
+        };
+        let mut jobs = Vec::new();
+        for sc in 0..scenarios.len() {
+            for st in &file.strategies {
+                for &r in &robots {
+                    for seed in 1..=file.seeds {
+                        jobs.push(Job {
+                            index: jobs.len(),
+                            scenario: sc,
+                            strategy: st.clone(),
+                            robots: r,
+                            seed,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(Sweep { scenarios, jobs })
+    }
+
+    /// The scenario a job runs.
+    pub fn scenario_for(&self, job: &Job) -> Scenario {
+        let mut s = self.scenarios[job.scenario].clone();
+        s.strategy = job.strategy.clone();
+        s.seed = job.seed;
+        if let Some(n) = job.robots {
+            let st = s.starts[0].cell;
+            s.set_robots(RobotsSpec::Around {
+                count: n,
+                start: (st.x, st.y),
+            })
+            .expect("robot counts were checked when the sweep was read");
+        }
+        s
+    }
+}
+
+/// One line of `results.csv`: the job's parameters, then the outcome.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// The run's position in the sweep's order (what merged shards sort
+    /// on).
+    pub job: usize,
+    pub scenario: String,
+    pub strategy: String,
+    pub robots: usize,
+    pub seed: u64,
+    pub completed: bool,
+    pub reason: String,
+    pub makespan_ticks: Option<u64>,
+    pub finished_ticks: u64,
+    pub explored_fraction: f64,
+    pub reachable_cells: u64,
+    pub total_distance: u64,
+    pub idle_ticks: u64,
+    pub decisions: u64,
+    pub target_changes: u64,
+    pub messages_sent: u64,
+    pub messages_delivered: u64,
+    pub bytes_sent: u64,
+    pub overlap_cells: u64,
+    pub events: u64,
+    pub trace_hash: String,
+}
+
+impl Row {
+    fn of(job: usize, o: &Outcome) -> Row {
+        Row {
+            job,
+            scenario: o.scenario.clone(),
+            strategy: o.strategy.clone(),
+            robots: o.robots,
+            seed: o.seed,
+            completed: o.completed,
+            reason: o.reason.to_string(),
+            makespan_ticks: o.makespan_ticks,
+            finished_ticks: o.finished_ticks,
+            explored_fraction: o.explored_fraction,
+            reachable_cells: o.reachable_cells,
+            total_distance: o.total_distance,
+            idle_ticks: o.idle_ticks,
+            decisions: o.decisions,
+            target_changes: o.target_changes,
+            messages_sent: o.messages_sent,
+            messages_delivered: o.messages_delivered,
+            bytes_sent: o.bytes_sent,
+            overlap_cells: o.overlap_cells,
+            events: o.events,
+            trace_hash: o.trace_hash.clone(),
+        }
+    }
+
+    /// The configuration and seed that identify a run.
+    pub fn key(&self) -> (String, String, usize, u64) {
+        (
+            self.scenario.clone(),
+            self.strategy.clone(),
+            self.robots,
+            self.seed,
+        )
+    }
+}
+
+/// Reads a `results.csv` (missing file: no rows).
+pub fn read_results(path: &Path) -> Result<Vec<Row>, SweepError> {
+    if !path.exists() {
+        return Ok(Vec::new());
+    }
+    let mut bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
+    // Every row is written with its newline: a sweep killed mid-write
+    // leaves a last line without one. Drop it; that run is done again.
+    if bytes.last().is_some_and(|&b| b != b'\n') {
+        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        bytes.truncate(keep);
+    }
+    let mut rd = csv::Reader::from_reader(bytes.as_slice());
+    rd.deserialize::<Row>()
+        .collect::<Result<Vec<Row>, _>>()
+        .map_err(|e| {
+            io_err(
+                path,
+                format!("not a results file written by essaim sweep: {e}"),
+            )
+        })
+}
+
+fn write_rows(path: &Path, rows: &[Row]) -> Result<(), SweepError> {
+    let tmp = path.with_extension("csv.tmp");
+    {
+        let mut w = csv::Writer::from_path(&tmp).map_err(|e| io_err(&tmp, e))?;
+        for r in rows {
+            w.serialize(r).map_err(|e| io_err(&tmp, e))?;
+        }
+        w.flush().map_err(|e| io_err(&tmp, e))?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
+}
+
+/// One configuration's summary.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SummaryRow {
+    pub scenario: String,
+    pub strategy: String,
+    pub robots: usize,
+    pub runs: usize,
+    pub completed: usize,
+    pub makespan_mean: f64,
+    pub makespan_ci95: f64,
+    pub distance_mean: f64,
+    pub distance_ci95: f64,
+    pub messages_mean: f64,
+    pub messages_ci95: f64,
+    pub bytes_mean: f64,
+    pub bytes_ci95: f64,
+}
+
+/// Mean and 95% CI per (scenario, strategy, robots), in the order the
+/// configurations first appear in `rows`.
+pub fn summarise(rows: &[Row]) -> Vec<SummaryRow> {
+    let mut order: Vec<(String, String, usize)> = Vec::new();
+    let mut groups: BTreeMap<(String, String, usize), Vec<&Row>> = BTreeMap::new();
+    for r in rows {
+        let k = (r.scenario.clone(), r.strategy.clone(), r.robots);
+        if !groups.contains_key(&k) {
+            order.push(k.clone());
+        }
+        groups.entry(k).or_default().push(r);
+    }
+    order
+        .into_iter()
+        .map(|k| {
+            let g = &groups[&k];
+            let stat = |f: &dyn Fn(&Row) -> Option<f64>| {
+                Stat::of(&g.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
+            };
+            let m = stat(&|r| r.makespan_ticks.map(|t| t as f64));
+            let d = stat(&|r| Some(r.total_distance as f64));
+            let msg = stat(&|r| Some(r.messages_sent as f64));
+            let b = stat(&|r| Some(r.bytes_sent as f64));
+            SummaryRow {
+                scenario: k.0,
+                strategy: k.1,
+                robots: k.2,
+                runs: g.len(),
+                completed: g.iter().filter(|r| r.completed).count(),
+                makespan_mean: m.mean,
+                makespan_ci95: m.ci95,
+                distance_mean: d.mean,
+                distance_ci95: d.ci95,
+                messages_mean: msg.mean,
+                messages_ci95: msg.ci95,
+                bytes_mean: b.mean,
+                bytes_ci95: b.ci95,
+            }
+        })
+        .collect()
+}
+
+/// Writes `summary.csv`.
+pub fn write_summary(path: &Path, rows: &[SummaryRow]) -> Result<(), SweepError> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| io_err(path, e))?;
+    for r in rows {
+        w.serialize(r).map_err(|e| io_err(path, e))?;
+    }
+    w.flush().map_err(|e| io_err(path, e))
+}
+
+/// The summary as an aligned table.
+pub fn summary_table(rows: &[SummaryRow]) -> String {
+    let mut s = format!(
+        "{:<16} {:<14} {:>6} {:>5} {:>5} {:>16} {:>18} {:>18}\n",
+        "scenario", "strategy", "robots", "runs", "done", "makespan", "distance", "messages"
+    );
+    let pm = |m: f64, c: f64| {
+        if m.is_nan() {
+            "-".to_string()
+        } else {
+            format!("{m:.1} ± {c:.1}")
+        }
+    };
+    for r in rows {
+        s.push_str(&format!(
+            "{:<16} {:<14} {:>6} {:>5} {:>5} {:>16} {:>18} {:>18}\n",
+            r.scenario,
+            r.strategy,
+            r.robots,
+            r.runs,
+            r.completed,
+            pm(r.makespan_mean, r.makespan_ci95),
+            pm(r.distance_mean, r.distance_ci95),
+            pm(r.messages_mean, r.messages_ci95)
+        ));
+    }
+    s
+}
+
+/// A shard of a sweep: the K-th of N slices (K from 1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub k: usize,
+    pub n: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Shard, String> {
+        let bad = || format!("expected K/N with 1 <= K <= N (e.g. 3/8), got {s:?}");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (k, n): (usize, usize) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if k == 0 || n == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+}
+
+/// How to run a sweep.
+pub struct RunOptions {
+    pub out: PathBuf,
+    /// Worker threads (0: one per core).
+    pub jobs: usize,
+    pub shard: Option<Shard>,
+    /// Called once per finished run (for a progress bar), with runs done
+    /// and runs to do.
+    pub on_progress: Option<Box<dyn Fn(u64, u64) + Send + Sync>>,
+}
+
+/// What a sweep did.
+#[derive(Debug)]
+pub struct SweepReport {
+    pub ran: usize,
+    pub skipped: usize,
+    pub rows: Vec<Row>,
+    pub summary: Vec<SummaryRow>,
+}
+
+/// Runs the sweep's jobs (this shard's, those not already in
+/// `out/results.csv`), then rewrites `results.csv` in job order and
+/// `summary.csv`.
+pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> {
+    std::fs::create_dir_all(&opts.out).map_err(|e| io_err(&opts.out, e))?;
+    let results = opts.out.join("results.csv");
+    let existing = read_results(&results)?;
+    if !existing.is_empty() {
+        // Rewrite what survives, so that appending starts on a fresh line
+        // even after a cut-off write.
+        write_rows(&results, &existing)?;
+    }
+    let done: std::collections::BTreeSet<_> = existing.iter().map(Row::key).collect();
+    let key_of = |j: &Job| {
+        let s = &sweep.scenarios[j.scenario];
+        (
+            s.name.clone(),
+            j.strategy.clone(),
+            j.robots.unwrap_or(s.starts.len()),
+            j.seed,
+        )
+    };
+    let mine: Vec<&Job> = sweep
+        .jobs
+        .iter()
+        .filter(|j| opts.shard.is_none_or(|sh| j.index % sh.n == sh.k - 1))
+        .collect();
+    let todo: Vec<&Job> = mine
+        .iter()
+        .copied()
+        .filter(|j| !done.contains(&key_of(j)))
+        .collect();
+    let skipped = mine.len() - todo.len();
+    // Rows are appended as runs finish, so that an interrupted sweep keeps
+    // its work; the file is rewritten in job order at the end.
+    let file = if existing.is_empty() {
+        std::fs::File::create(&results)
+    } else {
+        std::fs::OpenOptions::new().append(true).open(&results)
+    }
+    .map_err(|e| io_err(&results, e))?;
+    let append = csv::WriterBuilder::new()
+        .has_headers(existing.is_empty())
+        .from_writer(file);
+    let sink = Mutex::new((append, 0u64, None::<String>));
+    let total = todo.len() as u64;
+    let work = || {
+        todo.par_iter().for_each(|j| {
+            let o = Simulation::new(&sweep.scenario_for(j))
+                .expect("strategies were checked")
+                .run()
+                .outcome;
+            let row = Row::of(j.index, &o);
+            let mut g = sink.lock().expect("no panics while holding the lock");
+            if let Err(e) =
+                g.0.serialize(&row)
+                    .and_then(|_| g.0.flush().map_err(Into::into))
+            {
+                g.2.get_or_insert(e.to_string());
+            }
+            g.1 += 1;
+            if let Some(cb) = &opts.on_progress {
+                cb(g.1, total);
+            }
+        })
+    };
+    let threads = if opts.jobs == 0 {
+        rayon::current_num_threads()
+    } else {
+        opts.jobs
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| io_err(&opts.out, format!("cannot start {threads} threads: {e}")))?;
+    pool.install(work);
+    let (w, _, err) = sink.into_inner().expect("no panics while holding the lock");
+    drop(w);
+    if let Some(e) = err {
+        return Err(io_err(&results, e));
+    }
+    let rows = sort_rows(read_results(&results)?, sweep);
+    write_rows(&results, &rows)?;
+    let summary = summarise(&rows);
+    write_summary(&opts.out.join("summary.csv"), &summary)?;
+    Ok(SweepReport {
+        ran: todo.len(),
+        skipped,
+        rows,
+        summary,
+    })
+}
+
+/// Orders rows by the sweep's job order (rows of other configurations, left
+/// by an older sweep file, go last in their own order), without duplicates.
+fn sort_rows(rows: Vec<Row>, sweep: &Sweep) -> Vec<Row> {
+    let mut rank: BTreeMap<(String, String, usize, u64), usize> = BTreeMap::new();
+    for j in &sweep.jobs {
+        let s = &sweep.scenarios[j.scenario];
+        rank.entry((
+            s.name.clone(),
+            j.strategy.clone(),
+            j.robots.unwrap_or(s.starts.len()),
+            j.seed,
+        ))
+        .or_insert(j.index);
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    let mut keyed: Vec<(usize, usize, Row)> = rows
+        .into_iter()
+        .enumerate()
+        .filter(|(_, r)| seen.insert(r.key()))
+        .map(|(k, r)| (rank.get(&r.key()).copied().unwrap_or(usize::MAX), k, r))
+        .collect();
+    keyed.sort_by_key(|e| (e.0, e.1));
+    keyed.into_iter().map(|e| e.2).collect()
+}
+
+/// `essaim merge`: the union of several sweep directories' results (the
+/// shards of one sweep), sorted by job, written with its summary to `out`.
+/// The result equals the unsharded sweep's files.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport, SweepError> {
+    let mut all: Vec<Row> = Vec::new();
+    for d in dirs {
+        let p = d.join("results.csv");
+        if !p.exists() {
+            return Err(io_err(
+                &p,
+                "no results.csv here; expected a directory written by essaim sweep",
+            ));
+        }
+        all.extend(read_results(&p)?);
+    }
+    all.sort_by_key(|r| r.job);
+    let mut seen = std::collections::BTreeSet::new();
+    all.retain(|r| seen.insert(r.key()));
+    std::fs::create_dir_all(out).map_err(|e| io_err(out, e))?;
+    write_rows(&out.join("results.csv"), &all)?;
+    let summary = summarise(&all);
+    write_summary(&out.join("summary.csv"), &summary)?;
+    Ok(SweepReport {
+        ran: 0,
+        skipped: 0,
+        rows: all,
+        summary,
+    })
+}
+
+/// Mean explored fraction against ticks, one series per robot count, over
+/// the seeds of the sweep's first scenario and first strategy (the runs are
+/// done again with a time-series probe, in parallel).
+pub fn coverage_by_robots(sweep: &Sweep) -> Vec<(usize, Vec<(u64, f64)>)> {
+    use crate::report::TimeSeries;
+    let first = &sweep.jobs[0];
+    let jobs: Vec<&Job> = sweep
+        .jobs
+        .iter()
+        .filter(|j| j.scenario == first.scenario && j.strategy == first.strategy)
+        .collect();
+    let series: Vec<(usize, TimeSeries)> = jobs
+        .par_iter()
+        .map(|j| {
+            let s = sweep.scenario_for(j);
+            let mut ts = TimeSeries::new(1);
+            Simulation::new(&s)
+                .expect("strategies were checked")
+                .with_probe(&mut ts)
+                .run();
+            (s.starts.len(), ts)
+        })
+        .collect();
+    let mut counts: Vec<usize> = series.iter().map(|s| s.0).collect();
+    counts.sort_unstable();
+    counts.dedup();
+    counts
+        .into_iter()
+        .map(|n| {
+            let mine: Vec<&TimeSeries> = series.iter().filter(|s| s.0 == n).map(|s| &s.1).collect();
+            (n, crate::experiment::mean_explored(&mine))
+        })
+        .collect()
+}

@@ -1,0 +1,138 @@
+//! Sweeps: byte-identical files whatever the thread count, shards that
+//! merge into the unsharded result, resumption that skips finished runs.
+
+use essaim::sweep::{self, RunOptions, Shard, Sweep};
+use std::path::{Path, PathBuf};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("essaim-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn sweep_file(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let scen = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let text = format!(
+        "Sweep(scenarios: [{:?}, {:?}], strategies: [\"nearest\", \"minpos\"], robots: [2, 3], seeds: 3)",
+        scen.join("corridor.ron"),
+        scen.join("maze.ron")
+    );
+    let p = dir.join("s.ron");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn opts(out: PathBuf, jobs: usize, shard: Option<Shard>) -> RunOptions {
+    RunOptions {
+        out,
+        jobs,
+        shard,
+        on_progress: None,
+    }
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap()
+}
+
+#[test]
+fn threads_shards_and_resume_give_the_same_files() {
+    let base = tmp("main");
+    let sw = Sweep::from_file(&sweep_file(&base)).unwrap();
+    assert_eq!(sw.jobs.len(), 2 * 2 * 2 * 3);
+    let one = base.join("one");
+    let r = sweep::run(&sw, &opts(one.clone(), 1, None)).unwrap();
+    assert_eq!((r.ran, r.skipped), (24, 0));
+    assert!(r.rows.iter().all(|row| row.completed));
+    let two = base.join("two");
+    sweep::run(&sw, &opts(two.clone(), 2, None)).unwrap();
+    assert_eq!(
+        read(&one.join("results.csv")),
+        read(&two.join("results.csv"))
+    );
+    assert_eq!(
+        read(&one.join("summary.csv")),
+        read(&two.join("summary.csv"))
+    );
+    // Three shards, merged.
+    let shards: Vec<PathBuf> = (1..=3).map(|k| base.join(format!("shard{k}"))).collect();
+    for (k, d) in shards.iter().enumerate() {
+        let r = sweep::run(&sw, &opts(d.clone(), 2, Some(Shard { k: k + 1, n: 3 }))).unwrap();
+        assert_eq!(r.ran, 8);
+    }
+    let merged = base.join("merged");
+    sweep::merge(&shards, &merged).unwrap();
+    assert_eq!(
+        read(&one.join("results.csv")),
+        read(&merged.join("results.csv"))
+    );
+    assert_eq!(
+        read(&one.join("summary.csv")),
+        read(&merged.join("summary.csv"))
+    );
+    // Resume: a directory holding one shard's runs only does the others.
+    let resumed = shards[1].clone();
+    let r = sweep::run(&sw, &opts(resumed.clone(), 2, None)).unwrap();
+    assert_eq!((r.ran, r.skipped), (16, 8));
+    assert_eq!(
+        read(&one.join("results.csv")),
+        read(&resumed.join("results.csv"))
+    );
+    // Nothing left to do the second time.
+    let r = sweep::run(&sw, &opts(resumed, 1, None)).unwrap();
+    assert_eq!((r.ran, r.skipped), (0, 24));
+    std::fs::remove_dir_all(base).ok();
+}
+
+#[test]
+fn a_truncated_results_file_loses_only_its_last_line() {
+    let base = tmp("trunc");
+    let sw = Sweep::from_file(&sweep_file(&base)).unwrap();
+    let out = base.join("out");
+    sweep::run(&sw, &opts(out.clone(), 2, Some(Shard { k: 1, n: 2 }))).unwrap();
+    let full = read(&out.join("results.csv"));
+    // Cut the file in the middle of its last line, as a killed run would.
+    let cut = full.len() - 7;
+    std::fs::write(out.join("results.csv"), &full[..cut]).unwrap();
+    let r = sweep::run(&sw, &opts(out.clone(), 2, None)).unwrap();
+    assert_eq!(r.skipped, 11, "the partial row is run again");
+    assert_eq!(r.rows.len(), 24);
+    std::fs::remove_dir_all(base).ok();
+}
+
+#[test]
+fn bad_sweeps_say_what_is_wrong() {
+    let base = tmp("bad");
+    std::fs::create_dir_all(&base).unwrap();
+    let p = base.join("b.ron");
+    for (text, expect) in [
+        (
+            "Sweep(scenarios: [], strategies: [\"nearest\"], seeds: 2)",
+            "at least one scenario",
+        ),
+        (
+            "Sweep(scenarios: [\"x.ron\"], strategies: [\"nope\"], seeds: 2)",
+            "unknown strategy `nope`",
+        ),
+        (
+            "Sweep(scenarios: [\"x.ron\"], strategies: [\"nearest\"], seeds: 0)",
+            "seeds is 0",
+        ),
+        (
+            "Sweep(scenarios: [\"missing.ron\"], strategies: [\"nearest\"], seeds: 1)",
+            "cannot read",
+        ),
+        ("Sweep(scenario: [])", "b.ron:1:7"),
+    ] {
+        std::fs::write(&p, text).unwrap();
+        let e = Sweep::from_file(&p).unwrap_err().to_string();
+        assert!(e.contains(expect), "{text}: {e}");
+    }
+    assert!(
+        "0/3".parse::<Shard>().is_err()
+            && "4/3".parse::<Shard>().is_err()
+            && "2/3".parse::<Shard>().is_ok()
+    );
+    std::fs::remove_dir_all(base).ok();
+}
