@@ -11,6 +11,8 @@
 //! [`naive_cost_matrix`] keeps that method as the reference the tests and the
 //! `costs` benchmark compare against.
 
+pub mod octile;
+
 use crate::geom::{Cell, Dims, Heading};
 use crate::map::LocalMap;
 use nalgebra::DMatrix;

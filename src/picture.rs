@@ -195,7 +195,7 @@ impl Animation {
     pub fn new(dims: Dims, every: u64) -> Self {
         Animation {
             every: every.max(1),
-            scale: scale_for(dims, 512),
+            scale: scale_for(dims, 512).min(12),
             trails: Vec::new(),
             frames: Vec::new(),
         }

@@ -396,3 +396,70 @@ pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
     }
     Ok(Grid::from_cells(Dims::new(w, h), &cells))
 }
+
+/// One problem of a Moving AI `.scen` file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenLine {
+    pub bucket: u32,
+    pub map: String,
+    pub width: u32,
+    pub height: u32,
+    pub start: Cell,
+    pub goal: Cell,
+    /// The optimal 8-connected path length (diagonals √2, no corner cutting).
+    pub optimal: f64,
+}
+
+/// Parses a Moving AI `.scen` file (`version 1`, then tab-separated bucket,
+/// map, width, height, start x, start y, goal x, goal y, optimal length).
+pub fn parse_scen(text: &str, origin: &str) -> Result<Vec<ScenLine>, ScenarioError> {
+    let err = |line: usize, message: String| ScenarioError::Map {
+        path: origin.to_string(),
+        line,
+        message,
+        inline: false,
+    };
+    let mut lines = text
+        .lines()
+        .map(|l| l.strip_suffix('\r').unwrap_or(l))
+        .enumerate();
+    match lines.next() {
+        Some((_, l)) if l.trim().starts_with("version") => {}
+        _ => return Err(err(1, "expected `version 1` on the first line".into())),
+    }
+    let mut out = Vec::new();
+    for (k, l) in lines {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = l.split('\t').collect();
+        if f.len() != 9 {
+            return Err(err(
+                k + 1,
+                format!(
+                    "{} fields; expected 9 separated by tabs (bucket, map, width, height, start x, start y, goal x, goal y, optimal)",
+                    f.len()
+                ),
+            ));
+        }
+        let num = |i: usize, what: &str| {
+            f[i].trim()
+                .parse::<u32>()
+                .map_err(|_| err(k + 1, format!("{what} {:?} is not a whole number", f[i])))
+        };
+        let optimal = f[8]
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| err(k + 1, format!("optimal length {:?} is not a number", f[8])))?;
+        out.push(ScenLine {
+            bucket: num(0, "bucket")?,
+            map: f[1].to_string(),
+            width: num(2, "width")?,
+            height: num(3, "height")?,
+            start: Cell::new(num(4, "start x")?, num(5, "start y")?),
+            goal: Cell::new(num(6, "goal x")?, num(7, "goal y")?),
+            optimal,
+        });
+    }
+    Ok(out)
+}
