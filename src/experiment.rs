@@ -184,19 +184,22 @@ pub fn summarise(runs: &[Outcome], strategies: &[String]) -> Vec<StrategySummary
         .collect()
 }
 
+/// `mean ± ci95` with one decimal, `-` when there were no values.
+pub fn plus_minus(mean: f64, ci95: f64) -> String {
+    if mean.is_nan() {
+        "-".to_string()
+    } else {
+        format!("{mean:.1} ± {ci95:.1}")
+    }
+}
+
 /// `compare` as a table.
 pub fn summary_table(rows: &[StrategySummary]) -> String {
     let mut s = format!(
         "{:<14} {:>5} {:>9} {:>18} {:>18} {:>18}\n",
         "strategy", "runs", "completed", "makespan", "distance", "messages"
     );
-    let pm = |m: f64, c: f64| {
-        if m.is_nan() {
-            "-".to_string()
-        } else {
-            format!("{m:.1} ± {c:.1}")
-        }
-    };
+    let pm = plus_minus;
     for r in rows {
         s.push_str(&format!(
             "{:<14} {:>5} {:>9} {:>18} {:>18} {:>18}\n",

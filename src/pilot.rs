@@ -362,22 +362,7 @@ impl Explorer {
             self.costs.set_avoid(Vec::new());
         }
         self.refresh_candidates(pose.cell);
-        let decision = {
-            let mut ctx = DecisionContext {
-                me: self.id,
-                tick: now,
-                position: pose.cell,
-                map: &self.map,
-                frontiers: &self.frontiers,
-                peers: &self.peers,
-                costs: &mut self.costs,
-                rng: &mut self.rng,
-                current_target: self.target,
-                sensor_radius: self.cfg.sensor_radius,
-                outbox: &mut self.strategy_out,
-            };
-            self.strategy.decide(&mut ctx)
-        };
+        let decision = self.with_strategy(now, pose.cell, |strategy, ctx| strategy.decide(ctx));
         self.schedule_strategy_wakeup(now, out);
         self.counters.decisions += 1;
         let new_target = decision.map(|d| d.target);
@@ -439,6 +424,31 @@ impl Explorer {
         self.maybe_broadcast(now, out);
     }
 
+    /// Calls the strategy with this robot's view: the only place a
+    /// [`DecisionContext`] is built, so every strategy call sees the same
+    /// things.
+    fn with_strategy<R>(
+        &mut self,
+        now: Tick,
+        here: Cell,
+        f: impl FnOnce(&mut dyn Strategy, &mut DecisionContext<'_>) -> R,
+    ) -> R {
+        let mut ctx = DecisionContext {
+            me: self.id,
+            tick: now,
+            position: here,
+            map: &self.map,
+            frontiers: &self.frontiers,
+            peers: &self.peers,
+            costs: &mut self.costs,
+            rng: &mut self.rng,
+            current_target: self.target,
+            sensor_radius: self.cfg.sensor_radius,
+            outbox: &mut self.strategy_out,
+        };
+        f(self.strategy.as_mut(), &mut ctx)
+    }
+
     /// The candidate targets strategies see: frontier cells (minus those
     /// given up), or one cell per segment, the one nearest this robot.
     fn refresh_candidates(&mut self, here: Cell) {
@@ -483,20 +493,9 @@ impl Explorer {
         self.refresh_candidates(pose.cell);
         let mut changed = false;
         for sm in &msg.strategy {
-            let mut ctx = DecisionContext {
-                me: self.id,
-                tick: now,
-                position: pose.cell,
-                map: &self.map,
-                frontiers: &self.frontiers,
-                peers: &self.peers,
-                costs: &mut self.costs,
-                rng: &mut self.rng,
-                current_target: self.target,
-                sensor_radius: self.cfg.sensor_radius,
-                outbox: &mut self.strategy_out,
-            };
-            changed |= self.strategy.on_message(&mut ctx, msg.from, sm);
+            changed |= self.with_strategy(now, pose.cell, |strategy, ctx| {
+                strategy.on_message(ctx, msg.from, sm)
+            });
         }
         self.schedule_strategy_wakeup(now, out);
         self.maybe_broadcast(now, out);

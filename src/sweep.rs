@@ -349,13 +349,7 @@ pub fn summary_table(rows: &[SummaryRow]) -> String {
         "{:<16} {:<14} {:>6} {:>5} {:>5} {:>16} {:>18} {:>18}\n",
         "scenario", "strategy", "robots", "runs", "done", "makespan", "distance", "messages"
     );
-    let pm = |m: f64, c: f64| {
-        if m.is_nan() {
-            "-".to_string()
-        } else {
-            format!("{m:.1} ± {c:.1}")
-        }
-    };
+    let pm = crate::experiment::plus_minus;
     for r in rows {
         s.push_str(&format!(
             "{:<16} {:<14} {:>6} {:>5} {:>5} {:>16} {:>18} {:>18}\n",
