@@ -36,6 +36,7 @@
 //! | [`strategy`] | the [`Strategy`](strategy::Strategy) trait and the name registry |
 //! | [`net`] | messages, channel models, dissemination protocols |
 //! | [`scenario`] | RON schema, map importers, validation errors |
+//! | [`serve`] | the robots behind TCP for external pilots (the study's protocol) |
 //! | [`metrics`], [`trace`] | outcome, coverage bookkeeping, event log and hash |
 //! | [`report`], [`picture`], [`experiment`], [`sweep`] | tables, CSV, pictures and plots; compare and sweep runs |
 //!
@@ -55,6 +56,7 @@ pub mod picture;
 pub mod pilot;
 pub mod report;
 pub mod scenario;
+pub mod serve;
 pub mod strategy;
 pub mod sweep;
 pub mod trace;

@@ -1,0 +1,242 @@
+//! `essaim serve` as an external pilot meets it: the handshake, orders in
+//! the pilot's frame, framing by headers, hostile input, a second pilot
+//! replacing the first; then small pilot processes exploring a scenario
+//! through the server and its radio relay.
+
+use essaim::Scenario;
+use essaim::serve::{ServeConfig, Server};
+use std::io::{Read, Write};
+use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener, TcpStream};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicU16, Ordering};
+use std::time::{Duration, Instant};
+
+static NEXT: AtomicU16 = AtomicU16::new(0);
+
+/// A base port with `n` free ports after it.
+fn free_ports(n: u16) -> u16 {
+    loop {
+        let base =
+            20_000 + (std::process::id() as u16 % 20_000) + NEXT.fetch_add(n + 3, Ordering::SeqCst);
+        if (0..n).all(|k| TcpListener::bind(("127.0.0.1", base + k)).is_ok()) {
+            return base;
+        }
+    }
+}
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::from_file(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn server(s: &Scenario, cfg: ServeConfig) -> Server {
+    let port = free_ports(s.starts.len() as u16);
+    Server::start(
+        s,
+        ServeConfig {
+            host_base: Some(IpAddr::V4(Ipv4Addr::LOCALHOST)),
+            port,
+            tick_ms: 1,
+            ..cfg
+        },
+    )
+    .unwrap()
+}
+
+struct Pilot {
+    s: TcpStream,
+}
+
+impl Pilot {
+    fn connect(addr: SocketAddr) -> Pilot {
+        let s = TcpStream::connect(addr).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+        // No Nagle: a write goes out when it is made, so "split across
+        // writes" means what it says.
+        s.set_nodelay(true).unwrap();
+        Pilot { s }
+    }
+
+    fn read(&mut self) -> String {
+        let mut buf = [0u8; 2048];
+        let n = self.s.read(&mut buf).unwrap();
+        String::from_utf8_lossy(&buf[..n]).into_owned()
+    }
+
+    /// Reads until `want` answers arrived (they may come in one read).
+    fn read_acks(&mut self, want: usize) -> Vec<String> {
+        let mut text = String::new();
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while text.matches("ROBPILLCH").count() < want && Instant::now() < deadline {
+            text.push_str(&self.read());
+        }
+        text.split("ROBPILLCH")
+            .filter(|t| !t.is_empty())
+            .map(|t| t.trim().trim_start_matches("/roback~").to_string())
+            .collect()
+    }
+
+    fn handshake(&mut self) {
+        assert_eq!(self.read(), "^ ~ app beglch begair endlch endair rmtend");
+        self.s.write_all(b"^app~PIL").unwrap();
+        assert_eq!(self.read(), "ROB");
+        self.s.write_all(b"^begair~PIL").unwrap();
+    }
+
+    fn order(&mut self, o: &str) -> String {
+        self.s
+            .write_all(format!("PILROBLCH/robord~{o}").as_bytes())
+            .unwrap();
+        let a = self.read_acks(1);
+        assert_eq!(a.len(), 1, "one ack per order: {a:?}");
+        a[0].clone()
+    }
+}
+
+#[test]
+fn a_pilot_session_in_the_study_protocol() {
+    // Corridor: robots at (8..11, 1) of a 40x3 map, facing east. In the
+    // pilot's frame (y up) row 1 of 3 is y = 1.
+    let s = scenario("corridor.ron");
+    let srv = server(&s, ServeConfig::default());
+    let mut p = Pilot::connect(srv.addrs()[3]);
+    p.handshake();
+    assert_eq!(p.order("init:11,1,0"), "init:11,1,0");
+    // Turn left twice (west), then back east with a relative -180.
+    assert_eq!(p.order("turn:90"), "turned:90");
+    assert_eq!(p.order("turn:90"), "turned:90");
+    assert_eq!(p.order("turn:-180"), "turned:-180");
+    // East along the corridor: the wall at x = 39 stops it after 27 cells.
+    assert_eq!(p.order("move:100"), "moved:27");
+    assert_eq!(p.order("move:1"), "moved:0");
+    // Back west: robot 2 stands at x = 10, so robot 3 stops next to it.
+    assert_eq!(p.order("move:-100"), "moved:27");
+    assert_eq!(p.order("fly:1"), "order:ignoredbadarg");
+    assert_eq!(p.order("turn:45"), "order:ignoredbadarg");
+    // A message split across writes.
+    p.s.write_all(b"PILROBLCH/robord~tu").unwrap();
+    std::thread::sleep(Duration::from_millis(5));
+    p.s.write_all(b"rn:90").unwrap();
+    assert_eq!(p.read_acks(1), vec!["turned:90"]);
+    // Two messages in one write, then a newline-terminated one: two acks,
+    // then answers end with a newline too.
+    p.s.write_all(b"PILROBLCH/robord~turn:-90PILROBLCH/robord~move:0")
+        .unwrap();
+    assert_eq!(p.read_acks(2), vec!["turned:-90", "moved:0"]);
+    p.s.write_all(b"PILROBLCH/robord~turn:0\n").unwrap();
+    let raw = p.read();
+    assert_eq!(raw, "ROBPILLCH/roback~turned:0\n");
+    // join: to (20, 1) in the pilot's frame.
+    assert_eq!(p.order("join:20,1"), "joined:20,1");
+    let report = srv.finish();
+    assert!(report.outcome.total_distance >= 54);
+}
+
+#[test]
+fn hostile_input_never_blocks_the_other_robots() {
+    let s = scenario("corridor.ron");
+    let srv = server(&s, ServeConfig::default());
+    // Open and close in a loop, and one that stalls mid-handshake.
+    for _ in 0..30 {
+        drop(TcpStream::connect(srv.addrs()[0]).unwrap());
+    }
+    let _stalled = TcpStream::connect(srv.addrs()[1]).unwrap();
+    // Robot 2: binary junk, an over-long message, half a message that stalls.
+    let mut bad = Pilot::connect(srv.addrs()[2]);
+    bad.handshake();
+    bad.s
+        .write_all(&[
+            0xff, 0x00, 0x07, 0x13, 0x80, 0x81, b'\n', 0xfe, 0xfd, 0xfc, 0xfb, 0xfa, 0xf9, 0xf8,
+            0xf7,
+        ])
+        .unwrap();
+    let mut long = b"PILROBLCH/robord~move:1".to_vec();
+    long.extend(std::iter::repeat_n(b'7', 5000));
+    bad.s.write_all(&long).unwrap();
+    bad.s.write_all(b"PILROBLCH/robord~mo").unwrap();
+    // Meanwhile robot 3's pilot is served normally.
+    let mut good = Pilot::connect(srv.addrs()[3]);
+    good.handshake();
+    assert_eq!(good.order("move:2"), "moved:2");
+    // The stalled half message is answered once the stream is quiet.
+    assert_eq!(bad.read_acks(1), vec!["order:ignoredbadarg"]);
+    // And robot 2 still works.
+    assert_eq!(bad.order("turn:90"), "turned:90");
+    let report = srv.finish();
+    assert!(report.junk >= 2, "junk logged: {}", report.junk);
+}
+
+#[test]
+fn a_second_pilot_replaces_the_first() {
+    let s = scenario("corridor.ron");
+    let srv = server(&s, ServeConfig::default());
+    let mut first = Pilot::connect(srv.addrs()[0]);
+    first.handshake();
+    assert_eq!(first.order("turn:90"), "turned:90");
+    let mut second = Pilot::connect(srv.addrs()[0]);
+    second.handshake();
+    // The first connection is closed by the server.
+    let mut buf = [0u8; 16];
+    let n = first.s.read(&mut buf).unwrap_or(0);
+    assert_eq!(n, 0, "the first pilot's connection is closed");
+    assert_eq!(second.order("turn:-90"), "turned:-90");
+    drop(srv.finish());
+}
+
+#[test]
+fn pilot_processes_explore_a_scenario_through_the_radio() {
+    // The test pilot is this crate's example, built next to the tests.
+    let exe = std::env::current_exe().unwrap();
+    let pilot = exe
+        .parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .join("examples")
+        .join("test_pilot");
+    assert!(
+        pilot.exists(),
+        "build the example first: {}",
+        pilot.display()
+    );
+    let s = scenario("t_junction.ron");
+    let trace = std::env::temp_dir().join(format!("essaim-serve-{}.jsonl", std::process::id()));
+    let cfg = ServeConfig {
+        pilot: Some(format!(
+            "{} --ident={{id}} --nbNode={{n}} --x={{x}} --y={{y}} --host={{host}} --port={{port}}",
+            pilot.display()
+        )),
+        idle_exit: Some(Duration::from_millis(700)),
+        trace: Some(trace.clone()),
+        ..Default::default()
+    };
+    let srv = server(&s, cfg);
+    let never = AtomicBool::new(false);
+    srv.wait(&never);
+    let report = srv.finish();
+    assert_eq!(
+        report.outcome.explored_fraction, 1.0,
+        "{:?}",
+        report.outcome
+    );
+    assert!(report.outcome.messages_sent > 0, "the pilots talked");
+    assert!(
+        report.outcome.messages_delivered > 0,
+        "and heard each other"
+    );
+    let text = std::fs::read_to_string(&trace).unwrap();
+    for event in [
+        "\"connect\"",
+        "\"order\"",
+        "\"ack\"",
+        "\"radio\"",
+        "\"end\"",
+    ] {
+        assert!(text.contains(event), "trace has {event}");
+    }
+    std::fs::remove_file(trace).ok();
+}
