@@ -474,6 +474,12 @@ fn serve(
         .map_err(|e| format!("cannot catch Ctrl-C: {e}"))?;
     server.wait(&stop);
     let report = server.finish();
+    if report.junk > 0 {
+        eprintln!(
+            "{} malformed or over-long inputs were ignored (see --trace)",
+            report.junk
+        );
+    }
     print!("{}", report::outcome_table(&report.outcome));
     if let Some(p) = png {
         picture::save_run_png(&s.grid, &report.finished, &p).map_err(|e| e.to_string())?;

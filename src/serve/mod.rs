@@ -382,14 +382,18 @@ fn connection(core: Arc<Core>, r: usize, epoch: u64, mut stream: TcpStream) {
         for f in frames {
             let reply = match f {
                 Frame::Message(m) => {
+                    {
+                        let mut s = core.shared.lock().expect("no panic holds the lock");
+                        s.orders += 1;
+                        s.last_activity = Some(Instant::now());
+                        core.log(&mut s, "order", Some(r), &m);
+                    }
                     let reply = match protocol::parse_order(&m) {
                         Ok(o) => core.execute(r, o),
                         Err(_) => protocol::IGNORED.to_string(),
                     };
                     let mut s = core.shared.lock().expect("no panic holds the lock");
-                    s.orders += 1;
                     s.last_activity = Some(Instant::now());
-                    core.log(&mut s, "order", Some(r), &m);
                     core.log(&mut s, "ack", Some(r), &reply);
                     Some(reply)
                 }
