@@ -13,7 +13,7 @@
 
 pub mod octile;
 
-use crate::geom::{Cell, Dims, Heading};
+use crate::geom::{Cell, Dims, Heading, Movement};
 use crate::map::LocalMap;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -35,6 +35,11 @@ const AVOIDED: Cost = Cost::MAX - 1;
 pub struct CostModel {
     pub step: Cost,
     pub frontier_step: Cost,
+    /// 4- or 8-connected steps; set from the scenario's `movement`. With
+    /// 8-connected movement costs are in units of 1/70 of a step (see
+    /// [`STRAIGHT_UNITS`]).
+    #[serde(skip)]
+    pub movement: Movement,
 }
 
 impl Default for CostModel {
@@ -42,9 +47,18 @@ impl Default for CostModel {
         CostModel {
             step: 1,
             frontier_step: 1,
+            movement: Movement::Four,
         }
     }
 }
+
+/// With 8-connected movement, a straight step costs this many units per
+/// unit of `step`, a diagonal one [`DIAGONAL_UNITS`]: 99/70 = 1.41429, within
+/// 0.003% of √2, so that costs stay integers and a wavefront stays a bucket
+/// queue. (`cost::octile` has the exact costs.)
+pub const STRAIGHT_UNITS: Cost = 70;
+/// See [`STRAIGHT_UNITS`].
+pub const DIAGONAL_UNITS: Cost = 99;
 
 impl CostModel {
     #[inline]
@@ -55,8 +69,66 @@ impl CostModel {
             self.step
         }
     }
+
     fn min_weight(&self) -> Cost {
         self.step.min(self.frontier_step)
+    }
+
+    fn max_step(&self) -> Cost {
+        let w = self.step.max(self.frontier_step);
+        if self.movement == Movement::Eight {
+            w * DIAGONAL_UNITS
+        } else {
+            w
+        }
+    }
+
+    /// The cost of stepping from `from` onto `to` (4- or 8-neighbours).
+    #[inline]
+    fn step_cost(&self, map: &LocalMap, from: Cell, to: Cell) -> Cost {
+        let w = self.weight(map, to);
+        match self.movement {
+            Movement::Four => w,
+            Movement::Eight if from.x != to.x && from.y != to.y => w * DIAGONAL_UNITS,
+            Movement::Eight => w * STRAIGHT_UNITS,
+        }
+    }
+
+    /// The cells one step from `c` that a robot may enter: known free, and
+    /// for a diagonal step both cells beside it known free.
+    fn steps<'m>(&self, map: &'m LocalMap, c: Cell) -> impl Iterator<Item = Cell> + 'm {
+        let dims = map.dims();
+        let headings: &'static [Heading] = if self.movement == Movement::Eight {
+            &Heading::ALL8
+        } else {
+            &Heading::ORTHOGONAL
+        };
+        headings.iter().filter_map(move |&h| {
+            let n = c.step(h, dims)?;
+            if !map.is_passable_index(dims.index(n)) {
+                return None;
+            }
+            if h.is_diagonal() {
+                let a = Cell::new(n.x, c.y);
+                let b = Cell::new(c.x, n.y);
+                if !map.is_passable_index(dims.index(a)) || !map.is_passable_index(dims.index(b)) {
+                    return None;
+                }
+            }
+            Some(n)
+        })
+    }
+
+    /// A lower bound of the cost from `a` to `b` (for A*).
+    fn heuristic(&self, a: Cell, b: Cell) -> Cost {
+        let (dx, dy) = (a.x.abs_diff(b.x), a.y.abs_diff(b.y));
+        let w = self.min_weight();
+        match self.movement {
+            Movement::Four => (dx + dy) * w,
+            Movement::Eight => {
+                ((dx.max(dy) - dx.min(dy)) * STRAIGHT_UNITS + dx.min(dy) * DIAGONAL_UNITS) * w
+            }
+        }
     }
 }
 
@@ -133,7 +205,7 @@ impl DistanceField {
                 self.touched.push(i as u32);
             }
         }
-        let nb = (model.step.max(model.frontier_step) as usize + 1).max(2);
+        let nb = (model.max_step() as usize + 1).max(2);
         self.buckets.resize_with(nb, Vec::new);
         for b in &mut self.buckets {
             b.clear();
@@ -168,12 +240,9 @@ impl DistanceField {
                 if found.is_some() {
                     continue;
                 }
-                for (_, n) in dims.neighbours4(c) {
+                for n in model.steps(map, c) {
                     let j = dims.index(n);
-                    if !map.is_passable_index(j) {
-                        continue;
-                    }
-                    let nd = d + model.weight(map, n);
+                    let nd = d + model.step_cost(map, c, n);
                     if nd < self.dist[j] && self.dist[j] != AVOIDED {
                         if self.dist[j] == UNREACHABLE {
                             self.touched.push(j as u32);
@@ -225,13 +294,12 @@ impl DistanceField {
         let mut path = vec![target];
         let mut c = target;
         while c != self.source {
-            let w = model.weight(map, c);
-            let prev = self
-                .dims
-                .neighbours4(c)
-                .map(|(_, n)| n)
-                .find(|&n| self.cost(n) != UNREACHABLE && self.cost(n) + w == d)?;
-            d -= w;
+            // A step is allowed both ways, so the cells one step from `c`
+            // are its possible predecessors.
+            let prev = model.steps(map, c).find(|&n| {
+                self.cost(n) != UNREACHABLE && self.cost(n) + model.step_cost(map, n, c) == d
+            })?;
+            d -= model.step_cost(map, prev, c);
             c = prev;
             path.push(c);
         }
@@ -304,8 +372,7 @@ impl AStar {
             self.generation = 1;
         }
         let generation = self.generation;
-        let hw = model.min_weight();
-        let h = |c: Cell| c.manhattan(to) * hw;
+        let h = |c: Cell| model.heuristic(c, to);
         let (s, t) = (dims.index(from), dims.index(to));
         self.heap.clear();
         self.g[s] = 0;
@@ -319,12 +386,10 @@ impl AStar {
             if i == t {
                 return Some(g);
             }
-            for (_, n) in dims.neighbours4(dims.cell(i)) {
+            let c = dims.cell(i);
+            for n in model.steps(map, c) {
                 let j = dims.index(n);
-                if !map.is_passable_index(j) {
-                    continue;
-                }
-                let ng = g + model.weight(map, n);
+                let ng = g + model.step_cost(map, c, n);
                 if self.stamp[j] != generation || ng < self.g[j] {
                     self.stamp[j] = generation;
                     self.g[j] = ng;
@@ -641,6 +706,7 @@ mod tests {
         let model = CostModel {
             step: 3,
             frontier_step: 1,
+            ..CostModel::default()
         };
         let robots = [Cell::new(0, 0), Cell::new(0, 2)];
         let fr = m.frontier_cells();

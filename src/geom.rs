@@ -86,23 +86,44 @@ impl Dims {
     /// The fixed order matters: every search that breaks ties by visiting
     /// order is deterministic because of it.
     pub fn neighbours4(self, c: Cell) -> impl Iterator<Item = (Heading, Cell)> {
-        Heading::ALL
+        Heading::ORTHOGONAL
             .into_iter()
             .filter_map(move |h| c.step(h, self).map(|n| (h, n)))
     }
 }
 
-/// A compass heading. North is towards row 0.
+/// A compass heading. North is towards row 0. The diagonal headings are
+/// used only with 8-connected movement.
+///
+/// Declared orthogonal first so that the four original headings keep their
+/// discriminants (0..=3), and with them every trace hash of 4-connected
+/// runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub enum Heading {
     N,
     E,
     S,
     W,
+    NE,
+    SE,
+    SW,
+    NW,
 }
 
 impl Heading {
-    pub const ALL: [Heading; 4] = [Heading::N, Heading::E, Heading::S, Heading::W];
+    /// The four orthogonal headings, in the order N, E, S, W.
+    pub const ORTHOGONAL: [Heading; 4] = [Heading::N, Heading::E, Heading::S, Heading::W];
+    /// All eight, orthogonal first.
+    pub const ALL8: [Heading; 8] = [
+        Heading::N,
+        Heading::E,
+        Heading::S,
+        Heading::W,
+        Heading::NE,
+        Heading::SE,
+        Heading::SW,
+        Heading::NW,
+    ];
 
     /// (dx, dy) of one step; y grows downwards.
     pub const fn delta(self) -> (i32, i32) {
@@ -111,24 +132,50 @@ impl Heading {
             Heading::E => (1, 0),
             Heading::S => (0, 1),
             Heading::W => (-1, 0),
+            Heading::NE => (1, -1),
+            Heading::SE => (1, 1),
+            Heading::SW => (-1, 1),
+            Heading::NW => (-1, -1),
         }
     }
 
-    /// Number of quarter turns from `self` to `to`, 0..=2 (a U-turn is 2).
+    pub const fn is_diagonal(self) -> bool {
+        matches!(self, Heading::NE | Heading::SE | Heading::SW | Heading::NW)
+    }
+
+    /// Position on the compass in eighths, clockwise from north.
+    const fn compass(self) -> i32 {
+        match self {
+            Heading::N => 0,
+            Heading::NE => 1,
+            Heading::E => 2,
+            Heading::SE => 3,
+            Heading::S => 4,
+            Heading::SW => 5,
+            Heading::W => 6,
+            Heading::NW => 7,
+        }
+    }
+
+    /// Eighths of a turn from `self` to `to`, 0..=4 (a U-turn is 4).
+    pub fn eighth_turns(self, to: Heading) -> u32 {
+        let d = (to.compass() - self.compass()).rem_euclid(8) as u32;
+        d.min(8 - d)
+    }
+
+    /// Number of quarter turns from `self` to `to`, 0..=2, rounded up for
+    /// a 45° turn.
     pub fn quarter_turns(self, to: Heading) -> u32 {
-        let d = (to as i32 - self as i32).rem_euclid(4) as u32;
-        d.min(4 - d)
+        self.eighth_turns(to).div_ceil(2)
     }
 
-    /// The heading of a unit step from `a` to its 4-neighbour `b`.
+    /// The heading of a unit step from `a` to its (8-)neighbour `b`.
     pub fn between(a: Cell, b: Cell) -> Option<Heading> {
-        match (b.x as i64 - a.x as i64, b.y as i64 - a.y as i64) {
-            (0, -1) => Some(Heading::N),
-            (1, 0) => Some(Heading::E),
-            (0, 1) => Some(Heading::S),
-            (-1, 0) => Some(Heading::W),
-            _ => None,
-        }
+        let d = (b.x as i64 - a.x as i64, b.y as i64 - a.y as i64);
+        Heading::ALL8.into_iter().find(|h| {
+            let (dx, dy) = h.delta();
+            (dx as i64, dy as i64) == d
+        })
     }
 
     pub fn as_char(self) -> char {
@@ -137,8 +184,23 @@ impl Heading {
             Heading::E => 'E',
             Heading::S => 'S',
             Heading::W => 'W',
+            Heading::NE => '9',
+            Heading::SE => '3',
+            Heading::SW => '1',
+            Heading::NW => '7',
         }
     }
+}
+
+/// How robots move: to the four orthogonal neighbours, or to all eight
+/// (a diagonal step needs both orthogonal cells beside it free: no corner
+/// cutting).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Movement {
+    #[default]
+    Four,
+    Eight,
 }
 
 /// Where a robot stands and which way it faces.
@@ -252,6 +314,17 @@ mod tests {
             Cell::new(2, 1),
             walls(&[(2, 0)])
         ));
+    }
+
+    #[test]
+    fn diagonals() {
+        assert_eq!(
+            Heading::between(Cell::new(1, 1), Cell::new(2, 0)),
+            Some(Heading::NE)
+        );
+        assert_eq!(Heading::N.eighth_turns(Heading::SW), 3);
+        assert_eq!(Heading::N.quarter_turns(Heading::NE), 1);
+        assert_eq!(Heading::E.quarter_turns(Heading::W), 2);
     }
 
     #[test]

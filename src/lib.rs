@@ -140,7 +140,11 @@ impl<'a> Simulation<'a> {
             SensorModel::LineOfSight => Box::new(LineOfSightSensor::new(s.sensor.radius)),
             SensorModel::Bump => Box::new(BumpSensor),
         };
-        let world = World::new(s.grid.clone(), &s.starts, sensor, s.body);
+        let world = World::with_movement(s.grid.clone(), &s.starts, sensor, s.body, s.movement);
+        let costs = cost::CostModel {
+            movement: s.movement,
+            ..s.costs
+        };
         let cfg = PilotConfig {
             redecide: s.redecide,
             targets: s.targets,
@@ -170,7 +174,7 @@ impl<'a> Simulation<'a> {
                     ),
                     (self.factory)(r),
                     Box::new(DeltaBroadcast::default()),
-                    s.costs,
+                    costs,
                     robot_stream(s.seed, r),
                     cfg,
                 )) as Box<dyn Controller>

@@ -7,7 +7,7 @@
 
 use crate::body::{Ack, Observation, Order, StopReason};
 use crate::cost::Leg;
-use crate::geom::{Cell, Dims, Heading, Pose, line_of_sight};
+use crate::geom::{Cell, Dims, Heading, Movement, Pose, line_of_sight};
 use crate::map::CellState;
 use serde::{Deserialize, Serialize};
 
@@ -243,8 +243,13 @@ impl Sensor for BumpSensor {
 pub struct BodyTiming {
     /// Ticks per cell step (default 1).
     pub move_ticks: u64,
-    /// Ticks per quarter turn (default 1; a U-turn takes two).
+    /// Ticks per quarter turn (default 1; a U-turn takes two, a 45° turn of
+    /// 8-connected movement rounds up to one).
     pub turn_ticks: u64,
+    /// Ticks per diagonal step with 8-connected movement (default: the
+    /// least whole number not below √2 · move_ticks, so 2 for the default
+    /// move_ticks of 1).
+    pub diagonal_ticks: Option<u64>,
 }
 
 impl Default for BodyTiming {
@@ -252,7 +257,28 @@ impl Default for BodyTiming {
         BodyTiming {
             move_ticks: 1,
             turn_ticks: 1,
+            diagonal_ticks: None,
         }
+    }
+}
+
+impl BodyTiming {
+    /// Ticks for a diagonal step.
+    pub fn diagonal(&self) -> u64 {
+        self.diagonal_ticks.unwrap_or_else(|| {
+            // Smallest t with t² >= 2·m², in integers.
+            let m = self.move_ticks;
+            let mut t = (m as f64 * std::f64::consts::SQRT_2) as u64;
+            while t * t < 2 * m * m {
+                t += 1;
+            }
+            t
+        })
+    }
+
+    /// Ticks to turn `eighths` eighths of a turn.
+    pub fn turn(&self, eighths: u32) -> u64 {
+        (eighths as u64 * self.turn_ticks).div_ceil(2)
     }
 }
 
@@ -305,12 +331,24 @@ pub struct World {
     occupant: Vec<u32>,
     sensor: Box<dyn Sensor>,
     timing: BodyTiming,
+    movement: Movement,
 }
 
 impl World {
     /// A world with robots at `starts` (validated by the scenario: free,
     /// distinct, inside the grid).
     pub fn new(grid: Grid, starts: &[Pose], sensor: Box<dyn Sensor>, timing: BodyTiming) -> Self {
+        World::with_movement(grid, starts, sensor, timing, Movement::Four)
+    }
+
+    /// A world whose bodies move 4- or 8-connected.
+    pub fn with_movement(
+        grid: Grid,
+        starts: &[Pose],
+        sensor: Box<dyn Sensor>,
+        timing: BodyTiming,
+        movement: Movement,
+    ) -> Self {
         let mut occupant = vec![NOBODY; grid.dims().len()];
         for (r, p) in starts.iter().enumerate() {
             occupant[grid.dims().index(p.cell)] = r as u32;
@@ -332,6 +370,7 @@ impl World {
             occupant,
             sensor,
             timing,
+            movement,
         }
     }
 
@@ -397,13 +436,20 @@ impl World {
                 out.observation = Some(self.observe(SenseEvent::Start(pose)));
             }
             Order::Turn { heading } => {
-                let q = self.bodies[r].pose.heading.quarter_turns(heading) as u64;
-                if q == 0 {
+                if heading.is_diagonal() && self.movement == Movement::Four {
+                    out.acks.push(Ack::Refused);
+                    return out;
+                }
+                let t = self
+                    .timing
+                    .turn(self.bodies[r].pose.heading.eighth_turns(heading));
+                if t == 0 {
+                    self.bodies[r].pose.heading = heading;
                     out.acks.push(Ack::Turned { heading });
                 } else {
                     self.bodies[r].task = Some(Task::Turn { heading });
-                    out.wake_in = Some(q * self.timing.turn_ticks);
-                    self.bodies[r].busy_ticks += q * self.timing.turn_ticks;
+                    out.wake_in = Some(t);
+                    self.bodies[r].busy_ticks += t;
                 }
             }
             Order::Move { cells } => {
@@ -525,8 +571,7 @@ impl World {
                         return;
                     };
                     if leg.heading != b.pose.heading && *leg_done == 0 {
-                        let q = b.pose.heading.quarter_turns(leg.heading) as u64;
-                        let t = q * self.timing.turn_ticks;
+                        let t = self.timing.turn(b.pose.heading.eighth_turns(leg.heading));
                         b.busy_ticks += t;
                         if t > 0 {
                             out.wake_in = Some(t);
@@ -540,22 +585,40 @@ impl World {
             }
         };
         let here = self.bodies[r].pose.cell;
-        let ahead = here.step(heading, self.grid.dims());
-        let blocked = match ahead {
-            None => Some(StopReason::Obstacle),
-            Some(c) if self.grid.is_obstacle(c) => Some(StopReason::Obstacle),
-            Some(c) if self.occupant[self.grid.dims().index(c)] != NOBODY => {
+        let dims = self.grid.dims();
+        let ahead = here.step(heading, dims);
+        let check = |c: Cell| {
+            if self.grid.is_obstacle(c) {
+                Some(StopReason::Obstacle)
+            } else if self.occupant[dims.index(c)] != NOBODY {
                 Some(StopReason::Robot)
+            } else {
+                None
             }
-            Some(_) => None,
+        };
+        // The cell that stops the step, if any: the one ahead, or for a
+        // diagonal step one of the two beside it (no corner cutting, no
+        // squeezing between two robots).
+        let (blocked, into) = match ahead {
+            None => (Some(StopReason::Obstacle), None),
+            Some(c) => {
+                let (dx, dy) = heading.delta();
+                let sides = if heading.is_diagonal() {
+                    let a = Cell::new((here.x as i64 + dx as i64) as u32, here.y);
+                    let b = Cell::new(here.x, (here.y as i64 + dy as i64) as u32);
+                    vec![a, b]
+                } else {
+                    Vec::new()
+                };
+                std::iter::once(c)
+                    .chain(sides)
+                    .find_map(|x| check(x).map(|why| (Some(why), Some(x))))
+                    .unwrap_or((None, Some(c)))
+            }
         };
         if let Some(by) = blocked {
             let pose = self.bodies[r].pose;
-            let obs = self.observe(SenseEvent::Bumped {
-                pose,
-                into: ahead,
-                by,
-            });
+            let obs = self.observe(SenseEvent::Bumped { pose, into, by });
             if !obs.cells.is_empty() {
                 match &mut out.observation {
                     Some(o) => o.cells.extend(obs.cells),
@@ -565,11 +628,16 @@ impl World {
             self.finish(r, by, out);
             return;
         }
-        let next = ahead.expect("not blocked, so inside the grid");
-        self.occupant[self.grid.dims().index(next)] = r as u32;
+        let Some(next) = ahead else { return };
+        let ticks = if heading.is_diagonal() {
+            self.timing.diagonal()
+        } else {
+            self.timing.move_ticks
+        };
+        self.occupant[dims.index(next)] = r as u32;
         self.bodies[r].entering = Some(next);
-        self.bodies[r].busy_ticks += self.timing.move_ticks;
-        out.wake_in = Some(self.timing.move_ticks);
+        self.bodies[r].busy_ticks += ticks;
+        out.wake_in = Some(ticks);
     }
 
     fn finish(&mut self, r: usize, stop: StopReason, out: &mut BodyOutput) {
@@ -734,6 +802,95 @@ mod tests {
                 },
                 Ack::Stopped
             ]
+        );
+    }
+
+    #[test]
+    fn diagonal_steps_need_both_side_cells_and_take_longer() {
+        let g = grid(&["...", ".#.", "..."]);
+        let eight = |p| {
+            World::with_movement(
+                g.clone(),
+                &[p],
+                Box::new(BumpSensor),
+                BodyTiming::default(),
+                Movement::Eight,
+            )
+        };
+        // (0, 0) -> (1, 1) is into the wall itself.
+        let mut w = eight(pose(0, 2, Heading::NE));
+        assert_eq!(
+            drive(&mut w, 0, Order::Move { cells: 1 }),
+            vec![Ack::Moved {
+                asked: 1,
+                done: 0,
+                stop: StopReason::Obstacle
+            }]
+        );
+        // (0, 1) -> (1, 0) would cut the wall's corner: refused by the body.
+        let mut w = eight(pose(0, 1, Heading::NE));
+        assert_eq!(
+            drive(&mut w, 0, Order::Move { cells: 1 }),
+            vec![Ack::Moved {
+                asked: 1,
+                done: 0,
+                stop: StopReason::Obstacle
+            }]
+        );
+        // Along the open top-right: (1, 0) -> (2, 1) cuts (1, 1)? No: the
+        // cells beside that step are (2, 0) and (1, 1): (1, 1) is the wall.
+        let mut w = eight(pose(1, 0, Heading::SE));
+        assert_eq!(
+            drive(&mut w, 0, Order::Move { cells: 1 }),
+            vec![Ack::Moved {
+                asked: 1,
+                done: 0,
+                stop: StopReason::Obstacle
+            }]
+        );
+        // An open diagonal: two ticks by default (ceil of sqrt 2).
+        let g2 = grid(&["..", ".."]);
+        let mut w = World::with_movement(
+            g2,
+            &[pose(0, 1, Heading::NE)],
+            Box::new(BumpSensor),
+            BodyTiming::default(),
+            Movement::Eight,
+        );
+        assert_eq!(
+            drive(&mut w, 0, Order::Move { cells: 1 }),
+            vec![Ack::Moved {
+                asked: 1,
+                done: 1,
+                stop: StopReason::Done
+            }]
+        );
+        assert_eq!(w.pose(0).cell, Cell::new(1, 0));
+        assert_eq!(w.busy_ticks(0), 2);
+        // A 4-connected body refuses to face a diagonal.
+        let mut w = World::new(
+            grid(&[".."]),
+            &[pose(0, 0, Heading::E)],
+            Box::new(BumpSensor),
+            BodyTiming::default(),
+        );
+        assert_eq!(
+            drive(
+                &mut w,
+                0,
+                Order::Turn {
+                    heading: Heading::NE
+                }
+            ),
+            vec![Ack::Refused]
+        );
+        assert_eq!(
+            BodyTiming {
+                move_ticks: 5,
+                ..Default::default()
+            }
+            .diagonal(),
+            8
         );
     }
 

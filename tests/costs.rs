@@ -31,11 +31,13 @@ fn model() -> impl Strategy<Value = CostModel> {
         Just(CostModel::default()),
         Just(CostModel {
             step: 2,
-            frontier_step: 1
+            frontier_step: 1,
+            ..CostModel::default()
         }),
         Just(CostModel {
             step: 3,
-            frontier_step: 5
+            frontier_step: 5,
+            ..CostModel::default()
         })
     ]
 }
@@ -109,6 +111,39 @@ proptest! {
         let blocked = |c: Cell| walls[(c.y * 10 + c.x) as usize];
         let (a, b) = (Cell::new(ax, ay), Cell::new(bx, by));
         prop_assert_eq!(line_of_sight(a, b, blocked), line_of_sight(b, a, blocked));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// 8-connected fields price a path 70 a straight step and 99 a diagonal
+    /// one: on these maps that is exactly 70 s + 99 d of the true octile
+    /// optimum s + d·√2, and the per-pair A* agrees.
+    #[test]
+    fn eight_connected_fields_follow_the_exact_octile_costs(m in known_map(15, 12), pick in any::<prop::sample::Index>()) {
+        use essaim::cost::octile::OctileField;
+        use essaim::geom::Movement;
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let src = free[pick.index(free.len())];
+        let model = CostModel { movement: Movement::Eight, ..CostModel::default() };
+        let mut f = DistanceField::new(m.dims());
+        f.compute(&m, model, src, &[]);
+        let mut exact = OctileField::new(m.dims());
+        exact.compute(&m, src);
+        let mut a = AStar::new(m.dims());
+        for &t in &free {
+            match exact.cost(t) {
+                None => prop_assert_eq!(f.cost(t), UNREACHABLE),
+                Some(o) => {
+                    prop_assert_eq!(f.cost(t), 70 * o.straight + 99 * o.diagonal);
+                    prop_assert_eq!(a.cost(&m, model, src, t), Some(f.cost(t)));
+                    let p = f.path_to(&m, model, t).unwrap();
+                    prop_assert_eq!(p.len() as u32, o.straight + o.diagonal + 1);
+                }
+            }
+        }
     }
 }
 

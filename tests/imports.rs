@@ -112,6 +112,7 @@ fn image_maps_run_as_scenarios() {
         "ros_turtlebot3.ron",
         "png_lse_arena.ron",
         "movingai_maze.ron",
+        "maze_eight.ron",
     ] {
         let s = Scenario::from_file(
             Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -171,3 +171,30 @@ fn auction_robots_talk_over_the_radio() {
     assert_eq!(strategy_messages("nearest"), 0);
     assert_eq!(strategy_messages("minpos"), 0);
 }
+
+#[test]
+fn eight_connected_movement_completes_every_shipped_scenario() {
+    for name in common::SHIPPED {
+        for strategy in ["nearest", "minpos"] {
+            let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
+            s.set_strategy(strategy).unwrap();
+            s.movement = essaim::geom::Movement::Eight;
+            let mut t = Vec::new();
+            let o = Simulation::new(&s)
+                .unwrap()
+                .with_trace(&mut t)
+                .run()
+                .outcome;
+            assert!(
+                o.completed && o.explored_fraction == 1.0,
+                "{name} {strategy}: {:?}",
+                o.reason
+            );
+            // Robots really step diagonally where the map allows.
+            if *name == "open.ron" {
+                let diagonal_turns = t.iter().any(|e| matches!(e, essaim::trace::TraceEvent::Ack { ack: essaim::body::Ack::Turned { heading }, .. } if heading.is_diagonal()));
+                assert!(diagonal_turns, "{name}: no diagonal heading used");
+            }
+        }
+    }
+}

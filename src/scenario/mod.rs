@@ -20,7 +20,7 @@
 //! Every field but `map` and `robots` has a default; see [`ScenarioFile`].
 
 use crate::cost::CostModel;
-use crate::geom::{Cell, Heading, Pose};
+use crate::geom::{Cell, Heading, Movement, Pose};
 use crate::pilot::Redecide;
 use crate::strategy::{self, Targets};
 use crate::world::{BodyTiming, Grid};
@@ -157,6 +157,9 @@ pub struct ScenarioFile {
     pub redecide: Redecide,
     #[serde(default)]
     pub targets: Targets,
+    /// 4- or 8-connected movement for robots and costs.
+    #[serde(default)]
+    pub movement: Movement,
     #[serde(default)]
     pub costs: CostModel,
     #[serde(default)]
@@ -231,6 +234,7 @@ pub struct Scenario {
     pub strategy: String,
     pub redecide: Redecide,
     pub targets: Targets,
+    pub movement: Movement,
     pub costs: CostModel,
     pub body: BodyTiming,
     pub traffic: TrafficSpec,
@@ -318,6 +322,7 @@ impl Scenario {
             strategy: file.strategy.clone(),
             redecide: file.redecide,
             targets: file.targets,
+            movement: file.movement,
             costs: file.costs,
             body: file.body,
             traffic: file.traffic,
@@ -375,6 +380,7 @@ impl Scenario {
             strategy: default_strategy(),
             redecide: Redecide::default(),
             targets: Targets::default(),
+            movement: Movement::default(),
             costs: CostModel::default(),
             body: BodyTiming::default(),
             traffic: TrafficSpec::default(),

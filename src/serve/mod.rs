@@ -522,11 +522,12 @@ impl Server {
             SensorModel::LineOfSight => Box::new(LineOfSightSensor::new(scenario.sensor.radius)),
             SensorModel::Bump => Box::new(BumpSensor),
         };
-        let world = World::new(
+        let world = World::with_movement(
             scenario.grid.clone(),
             &scenario.starts,
             sensor,
             scenario.body,
+            scenario.movement,
         );
         let starts: Vec<Cell> = scenario.starts.iter().map(|p| p.cell).collect();
         let (reachable, total) = scenario.grid.reachable_from(&starts);

@@ -218,9 +218,13 @@ pub fn from_pilot(x: i64, y: i64, dims: Dims) -> Option<Cell> {
 pub fn heading_degrees(h: Heading) -> i64 {
     match h {
         Heading::E => 0,
+        Heading::NE => 45,
         Heading::N => 90,
+        Heading::NW => 135,
         Heading::W => 180,
+        Heading::SW => 225,
         Heading::S => 270,
+        Heading::SE => 315,
     }
 }
 
@@ -230,13 +234,18 @@ pub fn turned(h: Heading, degrees: i64) -> Heading {
     degrees_heading(heading_degrees(h) + degrees)
 }
 
-/// The compass heading of an angle (a multiple of 90, any sign).
+/// The compass heading of an angle (a multiple of 45, any sign; other
+/// angles round down to one).
 pub fn degrees_heading(d: i64) -> Heading {
-    match d.rem_euclid(360) {
+    match d.rem_euclid(360) / 45 {
         0 => Heading::E,
-        90 => Heading::N,
-        180 => Heading::W,
-        _ => Heading::S,
+        1 => Heading::NE,
+        2 => Heading::N,
+        3 => Heading::NW,
+        4 => Heading::W,
+        5 => Heading::SW,
+        6 => Heading::S,
+        _ => Heading::SE,
     }
 }
 
