@@ -170,6 +170,7 @@ pub struct Engine<'a> {
     messages_sent: u64,
     messages_delivered: u64,
     bytes_sent: u64,
+    messages_dropped: u64,
     last_activity: Vec<Tick>,
     outbox: Outbox,
     scratch_rx: Vec<Reception>,
@@ -223,6 +224,7 @@ impl<'a> Engine<'a> {
             messages_sent: 0,
             messages_delivered: 0,
             bytes_sent: 0,
+            messages_dropped: 0,
             last_activity: vec![0; n],
             outbox: Outbox::default(),
             scratch_rx: Vec::new(),
@@ -494,6 +496,7 @@ impl<'a> Engine<'a> {
         );
         self.messages_sent += 1;
         self.bytes_sent += bytes as u64;
+        self.messages_dropped += lost as u64;
         self.trace(TraceEvent::Send {
             tick: now,
             robot: r as RobotId,
@@ -550,6 +553,9 @@ impl<'a> Engine<'a> {
             messages_sent: self.messages_sent,
             messages_delivered: self.messages_delivered,
             bytes_sent: self.bytes_sent,
+            messages_dropped: self.messages_dropped,
+            duplicates_received: self.pilots.iter().map(|p| p.counters().duplicates).sum(),
+            final_divergence: self.snapshot(self.now).divergence,
             overlap_cells: self.coverage.overlap_cells,
             events: self.events,
             trace_hash: format!("{:016x}", self.hasher.finish()),

@@ -68,7 +68,7 @@ pub use scenario::{Scenario, ScenarioError};
 
 use engine::{Engine, RunLabels, robot_stream};
 use map::LocalMap;
-use net::{DeltaBroadcast, RobotId, UnitDisk};
+use net::{DeltaBroadcast, RobotId};
 use pilot::{Controller, Explorer, PilotConfig};
 use scenario::SensorModel;
 use strategy::Strategy;
@@ -180,10 +180,7 @@ impl<'a> Simulation<'a> {
                 )) as Box<dyn Controller>
             })
             .collect();
-        let channel = Box::new(UnitDisk {
-            range: s.comm.range,
-            latency: s.comm.latency,
-        });
+        let channel = Box::new(s.comm.radio());
         let labels = RunLabels {
             scenario: s.name.clone(),
             strategy: self.strategy_name.clone(),

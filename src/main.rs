@@ -61,6 +61,12 @@ struct Overrides {
     /// Bare image maps (ROS .yaml, .png): pixels per cell side; a cell is an obstacle if any pixel in it is.
     #[arg(long, value_name = "K")]
     cell_size: Option<u32>,
+    /// Radio: lose each reception with probability P (constant loss).
+    #[arg(long, value_name = "P")]
+    loss: Option<f64>,
+    /// Radio range in cells.
+    #[arg(long, value_name = "R")]
+    range: Option<f64>,
 }
 
 /// Files a run can write besides its outcome.
@@ -257,6 +263,15 @@ fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     if let Some(seed) = o.seed {
         s.seed = seed;
     }
+    if o.loss.is_some() || o.range.is_some() {
+        if let Some(p) = o.loss {
+            s.comm.loss = essaim::net::Loss::Constant(p);
+        }
+        if let Some(r) = o.range {
+            s.comm.range = r;
+        }
+        s.recheck().map_err(|e| e.to_string())?;
+    }
     Ok(s)
 }
 
@@ -325,6 +340,8 @@ fn compare(
         robots,
         start,
         cell_size: None,
+        loss: None,
+        range: None,
     };
     let s = load(scenario, &o)?;
     let names: Vec<String> = strategies.unwrap_or_else(|| {

@@ -74,6 +74,14 @@ pub struct Outcome {
     /// Receptions (one broadcast heard by three robots counts three).
     pub messages_delivered: u64,
     pub bytes_sent: u64,
+    /// Receptions lost by the channel (in range, but lost to walls, loss,
+    /// bandwidth or a blackout).
+    pub messages_dropped: u64,
+    /// Receptions that carried map cells but taught the receiver nothing.
+    pub duplicates_received: u64,
+    /// When the run ended: mean over robots of the fraction of the cells the
+    /// swarm knows that the robot does not (0: every map is the union).
+    pub final_divergence: f64,
     /// Cells observed by more than one robot (duplicated sensing effort).
     pub overlap_cells: u64,
     /// Events in the trace.

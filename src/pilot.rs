@@ -82,6 +82,8 @@ pub struct PilotCounters {
     pub target_changes: u64,
     pub messages_received: u64,
     pub yields: u64,
+    /// Messages with map cells that taught this robot nothing.
+    pub duplicates: u64,
 }
 
 /// A robot controller. The engine owns one per robot.
@@ -721,6 +723,10 @@ impl Explorer {
     fn on_message(&mut self, now: Tick, msg: &Message, out: &mut Outbox) {
         self.counters.messages_received += 1;
         let learnt = self.protocol.incoming(msg, &mut self.map);
+        let crate::net::Payload::Delta(d) = &msg.payload;
+        if learnt == 0 && !d.is_empty() {
+            self.counters.duplicates += 1;
+        }
         let belief = PeerBelief {
             id: msg.from,
             cell: msg.position,

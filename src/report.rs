@@ -54,8 +54,15 @@ pub fn outcome_table(o: &Outcome) -> String {
         (
             "messages",
             format!(
-                "{} sent, {} delivered, {} bytes",
-                o.messages_sent, o.messages_delivered, o.bytes_sent
+                "{} sent, {} delivered, {} dropped, {} bytes",
+                o.messages_sent, o.messages_delivered, o.messages_dropped, o.bytes_sent
+            ),
+        ),
+        (
+            "divergence",
+            format!(
+                "{:.3} at the end ({} duplicate receptions)",
+                o.final_divergence, o.duplicates_received
             ),
         ),
         (

@@ -16,7 +16,9 @@
 pub mod channel;
 pub mod protocol;
 
-pub use channel::{Channel, Reception, Transmission, UnitDisk};
+pub use channel::{
+    Blackout, Channel, LineOfSight, Loss, Overflow, Radio, Reception, Transmission, UnitDisk,
+};
 pub use protocol::{DeltaBroadcast, Protocol};
 
 use crate::geom::Cell;

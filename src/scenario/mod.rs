@@ -21,6 +21,7 @@
 
 use crate::cost::CostModel;
 use crate::geom::{Cell, Heading, Movement, Pose};
+use crate::net::channel::{Blackout, LineOfSight, Loss, Overflow, Radio};
 use crate::pilot::Redecide;
 use crate::strategy::{self, Targets};
 use crate::world::{BodyTiming, Grid};
@@ -79,15 +80,28 @@ impl Default for SensorSpec {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CommSpec {
     /// Cells, Euclidean (default 10).
     pub range: f64,
     /// Ticks from broadcast to reception (default 1).
     pub latency: u64,
+    /// Extra latency drawn in `0..=jitter` ticks per reception (default 0).
+    pub jitter: u64,
     /// Minimum ticks between two broadcasts of one robot (default 1).
     pub period: u64,
+    /// Walls and the radio: `ignore` (default), `block`, `attenuate(p)`.
+    pub line_of_sight: LineOfSight,
+    /// `none` (default), `constant(p)`, `ramp(r0)`,
+    /// `gilbert_elliott(good_to_bad: .., bad_to_good: .., loss_good: .., loss_bad: ..)`.
+    pub loss: Loss,
+    /// Bytes a robot may send per tick (default: no limit).
+    pub bandwidth: Option<u64>,
+    /// Beyond the bandwidth: `queue` (default) or `drop`.
+    pub overflow: Overflow,
+    /// Robots or areas that hear nothing for a while.
+    pub blackouts: Vec<Blackout>,
 }
 
 impl Default for CommSpec {
@@ -95,8 +109,72 @@ impl Default for CommSpec {
         CommSpec {
             range: 10.0,
             latency: 1,
+            jitter: 0,
             period: 1,
+            line_of_sight: LineOfSight::Ignore,
+            loss: Loss::None,
+            bandwidth: None,
+            overflow: Overflow::Queue,
+            blackouts: Vec::new(),
         }
+    }
+}
+
+impl CommSpec {
+    /// The channel these settings describe.
+    pub fn radio(&self) -> Radio {
+        let mut r = Radio::new(self.range, self.latency);
+        r.jitter = self.jitter;
+        r.line_of_sight = self.line_of_sight;
+        r.loss = self.loss;
+        r.bandwidth = self.bandwidth;
+        r.overflow = self.overflow;
+        r.blackouts = self.blackouts.clone();
+        r
+    }
+
+    fn check(&self) -> Result<(), String> {
+        let p = |v: f64, what: &str| {
+            if (0.0..=1.0).contains(&v) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "comm.{what} is {v}; expected a probability in 0..1"
+                ))
+            }
+        };
+        match self.loss {
+            Loss::None => {}
+            Loss::Constant(q) => p(q, "loss")?,
+            Loss::Ramp(r0) => {
+                if !(r0 >= 0.0 && r0 <= self.range) {
+                    return Err(format!(
+                        "comm.loss: ramp({r0}) needs 0 <= r0 <= range ({})",
+                        self.range
+                    ));
+                }
+            }
+            Loss::GilbertElliott {
+                good_to_bad,
+                bad_to_good,
+                loss_good,
+                loss_bad,
+            } => {
+                p(good_to_bad, "loss.good_to_bad")?;
+                p(bad_to_good, "loss.bad_to_good")?;
+                p(loss_good, "loss.loss_good")?;
+                p(loss_bad, "loss.loss_bad")?;
+            }
+        }
+        if let LineOfSight::Attenuate(a) = self.line_of_sight {
+            p(a, "line_of_sight attenuation")?;
+        }
+        if self.bandwidth == Some(0) {
+            return Err(
+                "comm.bandwidth is 0; expected bytes per tick, at least 1 (or None)".into(),
+            );
+        }
+        Ok(())
     }
 }
 
@@ -318,7 +396,7 @@ impl Scenario {
             robots: file.robots.clone(),
             starts: Vec::new(),
             sensor: file.sensor,
-            comm: file.comm,
+            comm: file.comm.clone(),
             strategy: file.strategy.clone(),
             redecide: file.redecide,
             targets: file.targets,
@@ -398,6 +476,11 @@ impl Scenario {
         self.check()
     }
 
+    /// Checks the scenario again after a change to its public fields.
+    pub fn recheck(&mut self) -> Result<(), ScenarioError> {
+        self.check()
+    }
+
     /// Replaces the strategy, checking the name.
     pub fn set_strategy(&mut self, name: &str) -> Result<(), ScenarioError> {
         strategy::by_name(name).map_err(|source| ScenarioError::Strategy {
@@ -461,6 +544,7 @@ impl Scenario {
                 self.comm.range
             )));
         }
+        self.comm.check().map_err(|m| self.invalid(m))?;
         if self.comm.period == 0 {
             return Err(
                 self.invalid("comm.period is 0; expected at least 1 tick between broadcasts")

@@ -1,0 +1,240 @@
+//! The lossy radio: each channel part on its own (line of sight, loss
+//! models, jitter, bandwidth, blackouts), then whole runs under loss.
+
+mod common;
+
+use essaim::geom::{Cell, Dims};
+use essaim::net::channel::{
+    Blackout, Channel, LineOfSight, Loss, Overflow, Radio, Reception, Transmission,
+};
+use essaim::world::Grid;
+use essaim::{Scenario, Simulation};
+
+fn open_grid(w: u32, h: u32) -> Grid {
+    Grid::from_cells(Dims::new(w, h), &vec![false; (w * h) as usize])
+}
+
+fn tx(tick: u64, at: Cell, bytes: usize) -> Transmission {
+    Transmission {
+        tick,
+        from: 0,
+        at,
+        bytes,
+    }
+}
+
+/// Sends `n` messages from robot 0 at (0, 0) to robot 1 at `to`; returns
+/// how many arrived.
+fn delivered(radio: &mut Radio, grid: &Grid, to: Cell, n: u64) -> (u64, Vec<Reception>) {
+    let mut rng = essaim::engine::channel_stream(7);
+    let mut all = Vec::new();
+    for t in 0..n {
+        let mut out = Vec::new();
+        radio.transmit(
+            &tx(t, Cell::new(0, 0), 20),
+            &[(1, to)],
+            grid,
+            &mut rng,
+            &mut out,
+        );
+        all.extend(out);
+    }
+    (all.len() as u64, all)
+}
+
+#[test]
+fn constant_loss_loses_its_share() {
+    let g = open_grid(20, 1);
+    let mut r = Radio::new(10.0, 1);
+    r.loss = Loss::Constant(0.3);
+    let (got, _) = delivered(&mut r, &g, Cell::new(5, 0), 10_000);
+    let lost = 1.0 - got as f64 / 10_000.0;
+    assert!((lost - 0.3).abs() < 0.02, "lost {lost}");
+}
+
+#[test]
+fn ramp_is_certain_up_to_r0_and_fades_to_the_range() {
+    let g = open_grid(20, 1);
+    let mut r = Radio::new(10.0, 1);
+    r.loss = Loss::Ramp(4.0);
+    assert_eq!(delivered(&mut r, &g, Cell::new(4, 0), 500).0, 500);
+    let mid = delivered(&mut r, &g, Cell::new(7, 0), 4000).0 as f64 / 4000.0;
+    assert!((mid - 0.5).abs() < 0.04, "at 7 of (4..10): {mid}");
+    assert_eq!(
+        delivered(&mut r, &g, Cell::new(11, 0), 100).0,
+        0,
+        "out of range"
+    );
+}
+
+#[test]
+fn gilbert_elliott_loss_comes_in_bursts() {
+    let g = open_grid(20, 1);
+    let mut r = Radio::new(10.0, 1);
+    r.loss = Loss::GilbertElliott {
+        good_to_bad: 0.05,
+        bad_to_good: 0.2,
+        loss_good: 0.0,
+        loss_bad: 0.9,
+    };
+    let mut rng = essaim::engine::channel_stream(3);
+    let n = 20_000;
+    let mut lost = Vec::new();
+    for t in 0..n {
+        let mut out = Vec::new();
+        r.transmit(
+            &tx(t, Cell::new(0, 0), 20),
+            &[(1, Cell::new(3, 0))],
+            &g,
+            &mut rng,
+            &mut out,
+        );
+        lost.push(out.is_empty());
+    }
+    // Stationary: bad 0.05 / (0.05 + 0.2) = 0.2 of the time, losing 0.9.
+    let rate = lost.iter().filter(|&&l| l).count() as f64 / n as f64;
+    assert!((rate - 0.18).abs() < 0.03, "loss rate {rate}");
+    // Bursty: a loss follows a loss far more often than the mean rate.
+    let after: Vec<bool> = lost.windows(2).filter(|w| w[0]).map(|w| w[1]).collect();
+    let p = after.iter().filter(|&&l| l).count() as f64 / after.len() as f64;
+    assert!(p > 0.6, "P(loss | loss) = {p}");
+}
+
+#[test]
+fn walls_block_or_attenuate() {
+    let mut cells = vec![false; 7];
+    cells[3] = true;
+    let g = Grid::from_cells(Dims::new(7, 1), &cells);
+    let mut r = Radio::new(10.0, 1);
+    assert_eq!(
+        delivered(&mut r, &g, Cell::new(6, 0), 100).0,
+        100,
+        "walls ignored by default"
+    );
+    r.line_of_sight = LineOfSight::Block;
+    assert_eq!(delivered(&mut r, &g, Cell::new(6, 0), 100).0, 0);
+    assert_eq!(delivered(&mut r, &g, Cell::new(2, 0), 100).0, 100);
+    r.line_of_sight = LineOfSight::Attenuate(0.5);
+    let half = delivered(&mut r, &g, Cell::new(6, 0), 4000).0 as f64 / 4000.0;
+    assert!((half - 0.5).abs() < 0.04, "one wall at 0.5: {half}");
+}
+
+#[test]
+fn jitter_spreads_the_latency() {
+    let g = open_grid(20, 1);
+    let mut r = Radio::new(10.0, 2);
+    r.jitter = 3;
+    let (_, rx) = delivered(&mut r, &g, Cell::new(1, 0), 400);
+    let delays: std::collections::BTreeSet<u64> = rx.iter().map(|x| x.delay).collect();
+    assert_eq!(delays.into_iter().collect::<Vec<_>>(), vec![2, 3, 4, 5]);
+}
+
+#[test]
+fn bandwidth_queues_or_drops() {
+    let g = open_grid(20, 1);
+    let mut rng = essaim::engine::channel_stream(1);
+    let mut r = Radio::new(10.0, 1);
+    r.bandwidth = Some(30);
+    // Three 20-byte messages in one tick: 60 bytes at 30 a tick.
+    let mut delays = Vec::new();
+    for _ in 0..3 {
+        let mut out = Vec::new();
+        r.transmit(
+            &tx(5, Cell::new(0, 0), 20),
+            &[(1, Cell::new(1, 0))],
+            &g,
+            &mut rng,
+            &mut out,
+        );
+        delays.push(out[0].delay);
+    }
+    assert_eq!(
+        delays,
+        vec![1, 2, 2],
+        "the second message finishes in the next tick"
+    );
+    r.overflow = Overflow::Drop;
+    let mut out = Vec::new();
+    let lost = r.transmit(
+        &tx(9, Cell::new(0, 0), 40),
+        &[(1, Cell::new(1, 0))],
+        &g,
+        &mut rng,
+        &mut out,
+    );
+    assert_eq!(
+        (out.len(), lost),
+        (0, 1),
+        "a message over the cap is dropped"
+    );
+}
+
+#[test]
+fn blackouts_silence_a_robot_or_an_area() {
+    let g = open_grid(20, 3);
+    let mut r = Radio::new(10.0, 1);
+    r.blackouts = vec![
+        Blackout::Robot {
+            robot: 1,
+            from: 10,
+            to: 19,
+        },
+        Blackout::Area {
+            rect: (5, 2, 9, 2),
+            from: 0,
+            to: 100,
+        },
+    ];
+    let mut rng = essaim::engine::channel_stream(1);
+    let mut heard = Vec::new();
+    for t in 0..30 {
+        let mut out = Vec::new();
+        r.transmit(
+            &tx(t, Cell::new(0, 0), 10),
+            &[(1, Cell::new(2, 0)), (2, Cell::new(6, 2))],
+            &g,
+            &mut rng,
+            &mut out,
+        );
+        heard.push(out.iter().map(|x| x.to).collect::<Vec<_>>());
+    }
+    // Robot 1 hears ticks sent 0..=8 and 19.. (delivered one tick later);
+    // robot 2, in the dark area, never.
+    for (t, h) in heard.iter().enumerate() {
+        assert_eq!(h.contains(&1), !(9..=18).contains(&t), "tick {t}");
+        assert!(!h.contains(&2));
+    }
+}
+
+#[test]
+fn runs_complete_and_stay_deterministic_under_loss() {
+    for name in common::SHIPPED {
+        for loss in [0.3, 0.7] {
+            let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
+            s.comm.loss = Loss::Constant(loss);
+            s.recheck().unwrap();
+            let a = Simulation::new(&s).unwrap().run().outcome;
+            let b = Simulation::new(&s).unwrap().run().outcome;
+            assert!(
+                a.completed && a.explored_fraction == 1.0,
+                "{name} at {loss}: {:?}",
+                a.reason
+            );
+            assert_eq!(a.trace_hash, b.trace_hash);
+            let n = (a.messages_delivered + a.messages_dropped) as f64;
+            if n > 200.0 {
+                let rate = a.messages_dropped as f64 / n;
+                assert!(
+                    (rate - loss).abs() < 0.06,
+                    "{name}: dropped {rate} at {loss}"
+                );
+            }
+            s.seed += 1;
+            let c = Simulation::new(&s).unwrap().run().outcome;
+            assert_ne!(
+                a.trace_hash, c.trace_hash,
+                "{name}: the loss draws follow the seed"
+            );
+        }
+    }
+}
