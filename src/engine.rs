@@ -165,6 +165,8 @@ pub struct Engine<'a> {
     probes: Vec<Box<dyn Probe + 'a>>,
     next_sample: Vec<Tick>,
     last_sample: Vec<Option<Tick>>,
+    settle_ticks: Tick,
+    quiet_since: Option<Tick>,
     paths: Vec<Vec<crate::geom::Cell>>,
     labels: RunLabels,
     messages_sent: u64,
@@ -219,6 +221,8 @@ impl<'a> Engine<'a> {
             probes: Vec::new(),
             next_sample: Vec::new(),
             last_sample: Vec::new(),
+            settle_ticks: 0,
+            quiet_since: None,
             paths: (0..n).map(|r| vec![world_cells[r]]).collect(),
             labels,
             messages_sent: 0,
@@ -238,6 +242,13 @@ impl<'a> Engine<'a> {
         for &i in cells {
             self.coverage.prior(i);
         }
+        self
+    }
+
+    /// Keeps the radio running `ticks` after every robot has stopped, then
+    /// ends the run (0: run until nothing is scheduled).
+    pub fn with_settle(mut self, ticks: Tick) -> Self {
+        self.settle_ticks = ticks;
         self
     }
 
@@ -296,6 +307,23 @@ impl<'a> Engine<'a> {
             // Time moves on: the state at every sampled tick before this
             // event is the state now.
             if entry.tick > self.now {
+                if self.settle_ticks > 0 {
+                    let quiet = self.pilots.iter().all(|p| p.is_done())
+                        && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r));
+                    if !quiet {
+                        self.quiet_since = None;
+                    } else if self.quiet_since.is_none() {
+                        self.quiet_since = Some(self.now);
+                    }
+                    if let Some(t0) = self.quiet_since
+                        && entry.tick > t0 + self.settle_ticks
+                    {
+                        let end = (t0 + self.settle_ticks).max(self.now);
+                        self.sample_until(end);
+                        self.now = end;
+                        break EndReason::Complete;
+                    }
+                }
                 self.sample_until(entry.tick - 1);
             }
             if entry.tick != self.now {
@@ -470,9 +498,7 @@ impl<'a> Engine<'a> {
     fn broadcast(&mut self, r: usize, msg: Message) {
         let now = self.now;
         let bytes = msg.wire_size();
-        let cells = match &msg.payload {
-            crate::net::Payload::Delta(d) => d.len() as u32,
-        };
+        let cells = msg.payload.cells() as u32;
         self.scratch_others.clear();
         for k in 0..self.world.robot_count() {
             if k != r {

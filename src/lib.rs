@@ -68,7 +68,7 @@ pub use scenario::{Scenario, ScenarioError};
 
 use engine::{Engine, RunLabels, robot_stream};
 use map::LocalMap;
-use net::{DeltaBroadcast, RobotId};
+use net::RobotId;
 use pilot::{Controller, Explorer, PilotConfig};
 use scenario::SensorModel;
 use strategy::Strategy;
@@ -173,7 +173,7 @@ impl<'a> Simulation<'a> {
                         }),
                     ),
                     (self.factory)(r),
-                    Box::new(DeltaBroadcast::default()),
+                    s.comm.protocol.build(r),
                     costs,
                     robot_stream(s.seed, r),
                     cfg,
@@ -186,8 +186,9 @@ impl<'a> Simulation<'a> {
             strategy: self.strategy_name.clone(),
             seed: s.seed,
         };
-        let mut engine =
-            Engine::new(world, pilots, channel, s.seed, s.max_ticks, labels).with_prior(&prior);
+        let mut engine = Engine::new(world, pilots, channel, s.seed, s.max_ticks, labels)
+            .with_prior(&prior)
+            .with_settle(s.comm.settle_ticks);
         if let Some(sink) = self.sink {
             engine = engine.with_trace(sink);
         }

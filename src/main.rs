@@ -67,6 +67,12 @@ struct Overrides {
     /// Radio range in cells.
     #[arg(long, value_name = "R")]
     range: Option<f64>,
+    /// Dissemination protocol: delta, full, buffer, radius, anti-entropy (default parameters).
+    #[arg(long, value_name = "NAME")]
+    protocol: Option<String>,
+    /// Ticks the radio keeps running once every robot has stopped.
+    #[arg(long, value_name = "N")]
+    settle_ticks: Option<u64>,
 }
 
 /// Files a run can write besides its outcome.
@@ -263,7 +269,17 @@ fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     if let Some(seed) = o.seed {
         s.seed = seed;
     }
-    if o.loss.is_some() || o.range.is_some() {
+    if let Some(p) = &o.protocol {
+        s.comm.protocol = essaim::net::ProtocolSpec::by_name(p)?;
+        if s.comm.protocol.periodic() && o.settle_ticks.is_none() && s.comm.settle_ticks == 0 {
+            // A periodic protocol never falls silent: give it time to settle.
+            s.comm.settle_ticks = 200;
+        }
+    }
+    if let Some(t) = o.settle_ticks {
+        s.comm.settle_ticks = t;
+    }
+    if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {
         if let Some(p) = o.loss {
             s.comm.loss = essaim::net::Loss::Constant(p);
         }
@@ -342,6 +358,8 @@ fn compare(
         cell_size: None,
         loss: None,
         range: None,
+        protocol: None,
+        settle_ticks: None,
     };
     let s = load(scenario, &o)?;
     let names: Vec<String> = strategies.unwrap_or_else(|| {

@@ -258,6 +258,15 @@ impl LocalMap {
         Delta { cells }
     }
 
+    /// The cell (flat index) of the robot's latest own observation.
+    pub fn last_own_change(&self) -> Option<usize> {
+        self.log
+            .iter()
+            .rev()
+            .find(|&&e| e & FROM_PEER == 0)
+            .map(|&e| (e & !FROM_PEER) as usize)
+    }
+
     /// Has the robot's own sensing changed anything since `mark`?
     pub fn has_own_changes_since(&self, mark: Mark) -> bool {
         self.log[mark.0.min(self.log.len())..]

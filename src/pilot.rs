@@ -156,9 +156,10 @@ const TIMER_BROADCAST: u64 = 0;
 const TIMER_WAIT: u64 = 1;
 const TIMER_REDECIDE: u64 = 2;
 const TIMER_STRATEGY: u64 = 3;
+const TIMER_HEARTBEAT: u64 = 4;
 
 fn token(kind: u64, epoch: u64) -> u64 {
-    kind | (epoch << 2)
+    kind | (epoch << 3)
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -229,6 +230,8 @@ pub struct Explorer {
     strategy_out: Vec<StrategyMessage>,
     /// Tick of the strategy wakeup asked for, if any.
     strategy_timer: Option<Tick>,
+    /// The protocol's heartbeat asks for a broadcast even without news.
+    force_broadcast: bool,
     counters: PilotCounters,
 }
 
@@ -277,6 +280,7 @@ impl Explorer {
             frontiers: Vec::new(),
             strategy_out: Vec::new(),
             strategy_timer: None,
+            force_broadcast: false,
             counters: PilotCounters::default(),
         }
     }
@@ -545,6 +549,9 @@ impl Explorer {
             Ack::Init { pose } => {
                 self.pose = Some(pose);
                 self.pending = None;
+                if let Some(h) = self.protocol.heartbeat() {
+                    out.timers.push((h.max(1), token(TIMER_HEARTBEAT, 0)));
+                }
                 self.act(now, "start", out);
             }
             Ack::Turned { heading } => {
@@ -722,9 +729,8 @@ impl Explorer {
 
     fn on_message(&mut self, now: Tick, msg: &Message, out: &mut Outbox) {
         self.counters.messages_received += 1;
-        let learnt = self.protocol.incoming(msg, &mut self.map);
-        let crate::net::Payload::Delta(d) = &msg.payload;
-        if learnt == 0 && !d.is_empty() {
+        let learnt = self.protocol.incoming(msg, &mut self.map, now);
+        if learnt == 0 && msg.payload.cells() > 0 {
             self.counters.duplicates += 1;
         }
         let belief = PeerBelief {
@@ -759,12 +765,12 @@ impl Explorer {
     }
 
     fn on_timer(&mut self, now: Tick, tok: u64, out: &mut Outbox) {
-        match tok & 0b11 {
+        match tok & 0b111 {
             TIMER_BROADCAST => {
                 self.broadcast_timer = false;
                 self.maybe_broadcast(now, out);
             }
-            TIMER_WAIT if tok >> 2 == self.wait_epoch && self.waiting => {
+            TIMER_WAIT if tok >> 3 == self.wait_epoch && self.waiting => {
                 self.waiting = false;
                 self.act(now, "retry", out);
             }
@@ -777,7 +783,14 @@ impl Explorer {
                 }
                 self.ensure_redecide_timer(out);
             }
-            TIMER_STRATEGY if self.strategy_timer == Some(tok >> 2) => {
+            TIMER_HEARTBEAT => {
+                self.force_broadcast = true;
+                self.maybe_broadcast(now, out);
+                if let Some(h) = self.protocol.heartbeat() {
+                    out.timers.push((h.max(1), token(TIMER_HEARTBEAT, 0)));
+                }
+            }
+            TIMER_STRATEGY if self.strategy_timer == Some(tok >> 3) => {
                 self.strategy_timer = None;
                 if self.pending == Some(Pending::Move) {
                     self.reconsider_while_moving(now, true, out);
@@ -793,7 +806,8 @@ impl Explorer {
 
     fn maybe_broadcast(&mut self, now: Tick, out: &mut Outbox) {
         let Some(pose) = self.pose else { return };
-        let news = self.protocol.has_news(&self.map)
+        let news = std::mem::take(&mut self.force_broadcast)
+            || self.protocol.has_news(&self.map, now)
             || self.sent_pose != Some(pose.cell)
             || self.sent_intention != self.target
             || self.blocked_flag.is_some()
@@ -819,7 +833,7 @@ impl Explorer {
             position: pose.cell,
             intention: self.target,
             blocked_by: self.blocked_flag.take(),
-            payload: self.protocol.outgoing(&self.map),
+            payload: self.protocol.outgoing(&self.map, now),
             strategy: std::mem::take(&mut self.strategy_out),
         };
         self.seq += 1;
@@ -931,7 +945,9 @@ mod tests {
             }
         ));
         assert_eq!(out.broadcasts.len(), 1, "first news goes out at once");
-        let Payload::Delta(d) = &out.broadcasts[0].payload;
+        let Payload::Delta(d) = &out.broadcasts[0].payload else {
+            panic!("delta payload")
+        };
         assert_eq!(d.len(), 3);
     }
 

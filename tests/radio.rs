@@ -238,3 +238,242 @@ fn runs_complete_and_stay_deterministic_under_loss() {
         }
     }
 }
+
+/// Cells where a robot's map differs from the union of all maps.
+fn residual(run: &essaim::Finished) -> Vec<usize> {
+    let union = run.union_map();
+    let dims = union.dims();
+    run.maps
+        .iter()
+        .map(|m| {
+            (0..dims.len())
+                .filter(|&i| m.get_index(i) != union.get_index(i))
+                .count()
+        })
+        .collect()
+}
+
+fn partitioned(protocol: essaim::net::ProtocolSpec, loss: f64) -> Scenario {
+    let mut s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+    s.comm.protocol = protocol;
+    s.comm.loss = Loss::Constant(loss);
+    // Radio silence everywhere for the first 120 ticks: a partition that
+    // heals while the robots are still exploring.
+    s.comm.blackouts = vec![Blackout::Area {
+        rect: (0, 0, 32, 24),
+        from: 0,
+        to: 120,
+    }];
+    s.comm.settle_ticks = 400;
+    s.recheck().unwrap();
+    s
+}
+
+#[test]
+fn exploration_after_a_partition_converges_with_full_and_anti_entropy() {
+    use essaim::net::ProtocolSpec;
+    for protocol in [
+        ProtocolSpec::Full { period: 10 },
+        ProtocolSpec::AntiEntropy { period: 10 },
+    ] {
+        for loss in [0.0, 0.3, 0.7] {
+            let s = partitioned(protocol, loss);
+            let run = Simulation::new(&s).unwrap().run();
+            assert!(
+                run.outcome.completed,
+                "{protocol:?} {loss}: {:?}",
+                run.outcome.reason
+            );
+            assert_eq!(
+                residual(&run),
+                vec![0; 4],
+                "{protocol:?} at loss {loss}: every map is the union"
+            );
+            assert_eq!(run.outcome.final_divergence, 0.0);
+            assert!(
+                run.outcome.messages_dropped > 0,
+                "the partition dropped messages"
+            );
+        }
+    }
+}
+
+#[test]
+fn exploration_after_a_partition_completes_with_delta_buffer_and_radius() {
+    // Exploring robots each end up seeing the whole area, so their maps
+    // agree whatever the protocol; the protocol-level test below is the one
+    // that tells the protocols apart.
+    use essaim::net::ProtocolSpec;
+    for protocol in [
+        ProtocolSpec::Delta,
+        ProtocolSpec::Buffer { k: 5 },
+        ProtocolSpec::Radius { radius: 4 },
+    ] {
+        for loss in [0.0, 0.3, 0.7] {
+            let s = partitioned(protocol, loss);
+            let run = Simulation::new(&s).unwrap().run();
+            assert!(
+                run.outcome.completed && run.outcome.explored_fraction == 1.0,
+                "{protocol:?} {loss}"
+            );
+            println!(
+                "{protocol:?} loss {loss}: differing cells per robot {:?}, final_divergence {:.5}",
+                residual(&run),
+                run.outcome.final_divergence
+            );
+            let d = run.outcome.final_divergence;
+            assert!((0.0..=1.0).contains(&d));
+        }
+    }
+}
+
+#[test]
+fn the_action_buffer_skips_stamps_it_applied() {
+    use essaim::map::{CellState, Delta, LocalMap};
+    use essaim::net::{ActionBuffer, Message, Payload, Protocol};
+    let dims = Dims::new(4, 1);
+    let mut sender_map = LocalMap::new(dims);
+    let mut sender = ActionBuffer::new(0, 2);
+    let mut receiver = ActionBuffer::new(1, 2);
+    let mut recv_map = LocalMap::new(dims);
+    let msg = |p: Payload| Message {
+        from: 0,
+        seq: 0,
+        position: Cell::new(0, 0),
+        intention: None,
+        blocked_by: None,
+        payload: p,
+        strategy: vec![],
+    };
+    let mut payloads = Vec::new();
+    for x in 0..3 {
+        sender_map.observe(Cell::new(x, 0), CellState::Free);
+        payloads.push(sender.outgoing(&sender_map, x as u64));
+    }
+    // Each payload carries the last two deltas.
+    let Payload::Log(l) = &payloads[2] else {
+        panic!()
+    };
+    assert_eq!(
+        l.entries.iter().map(|e| e.seq).collect::<Vec<_>>(),
+        vec![1, 2]
+    );
+    // Lose the first message: the second still carries delta 0? No (k = 2
+    // keeps 0 and 1), so message 1 repairs it; message 2 adds only delta 2.
+    assert_eq!(
+        receiver.incoming(&msg(payloads[1].clone()), &mut recv_map, 1),
+        2
+    );
+    assert_eq!(
+        receiver.incoming(&msg(payloads[2].clone()), &mut recv_map, 2),
+        1
+    );
+    assert_eq!(
+        receiver.incoming(&msg(payloads[2].clone()), &mut recv_map, 3),
+        0,
+        "duplicates skipped"
+    );
+    assert_eq!(recv_map, sender_map);
+    let _ = Delta::default();
+}
+
+/// Protocols alone, without exploration: four robots observe disjoint
+/// random cells during the first 40 ticks, while the team is split in two
+/// halves that cannot hear each other until tick 80; every message is lost
+/// with probability `loss`. After 600 ticks, does every map equal the union?
+fn protocol_residual(spec: essaim::net::ProtocolSpec, loss: f64, seed: u64) -> usize {
+    use essaim::map::{CellState, LocalMap};
+    use essaim::net::{Message, Protocol};
+    use rand::{RngExt, SeedableRng};
+    let dims = Dims::new(16, 16);
+    let n = 4u32;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut maps: Vec<LocalMap> = (0..n).map(|_| LocalMap::new(dims)).collect();
+    let mut protos: Vec<Box<dyn Protocol>> = (0..n).map(|r| spec.build(r)).collect();
+    let heartbeat: Vec<Option<u64>> = protos.iter().map(|p| p.heartbeat()).collect();
+    for t in 0..600u64 {
+        if t < 40 {
+            for (r, m) in maps.iter_mut().enumerate() {
+                for _ in 0..3 {
+                    let i = rng.random_range(0..dims.len() / 4) * 4 + r;
+                    let st = if rng.random_range(0..4) == 0 {
+                        CellState::Obstacle
+                    } else {
+                        CellState::Free
+                    };
+                    m.observe(dims.cell(i), st);
+                }
+            }
+        }
+        for from in 0..n as usize {
+            let beat = heartbeat[from].is_some_and(|h| t % h == 0);
+            if !(protos[from].has_news(&maps[from], t) || beat) {
+                continue;
+            }
+            let payload = protos[from].outgoing(&maps[from], t);
+            let msg = Message {
+                from: from as u32,
+                seq: 0,
+                position: Cell::new(0, 0),
+                intention: None,
+                blocked_by: None,
+                payload,
+                strategy: vec![],
+            };
+            for to in 0..n as usize {
+                let split = t < 80 && (from < 2) != (to < 2);
+                let lost = rng.random::<f64>() < loss;
+                if to != from && !split && !lost {
+                    protos[to].incoming(&msg, &mut maps[to], t);
+                }
+            }
+        }
+    }
+    let mut union = LocalMap::new(dims);
+    for m in &maps {
+        union.merge(m);
+    }
+    maps.iter()
+        .map(|m| {
+            (0..dims.len())
+                .filter(|&i| m.get_index(i) != union.get_index(i))
+                .count()
+        })
+        .sum()
+}
+
+#[test]
+fn full_and_anti_entropy_always_converge_buffer_radius_and_delta_may_not() {
+    use essaim::net::ProtocolSpec;
+    for seed in 1..=3 {
+        for loss in [0.0, 0.3, 0.7] {
+            for spec in [
+                ProtocolSpec::Full { period: 10 },
+                ProtocolSpec::AntiEntropy { period: 10 },
+            ] {
+                assert_eq!(
+                    protocol_residual(spec, loss, seed),
+                    0,
+                    "{spec:?} at loss {loss}, seed {seed}"
+                );
+            }
+        }
+    }
+    // The others lose what was said across the partition for good.
+    let mut lost = Vec::new();
+    for spec in [
+        ProtocolSpec::Delta,
+        ProtocolSpec::Buffer { k: 5 },
+        ProtocolSpec::Radius { radius: 4 },
+    ] {
+        for loss in [0.0, 0.3, 0.7] {
+            let r = protocol_residual(spec, loss, 1);
+            println!("{spec:?} at loss {loss}: {r} cells missing over all maps");
+            lost.push(r);
+        }
+    }
+    assert!(
+        lost.iter().all(|&r| r > 0),
+        "the partition costs them cells: {lost:?}"
+    );
+}

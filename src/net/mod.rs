@@ -19,7 +19,9 @@ pub mod protocol;
 pub use channel::{
     Blackout, Channel, LineOfSight, Loss, Overflow, Radio, Reception, Transmission, UnitDisk,
 };
-pub use protocol::{DeltaBroadcast, Protocol};
+pub use protocol::{
+    ActionBuffer, AntiEntropy, DeltaBroadcast, FullMap, Protocol, ProtocolSpec, RadiusMap,
+};
 
 use crate::geom::Cell;
 use crate::map::Delta;
@@ -68,6 +70,35 @@ impl StrategyMessage {
 pub enum Payload {
     /// Map cells, applied by the lattice join.
     Delta(Delta),
+    /// Numbered deltas and bookkeeping, for the protocols that repair
+    /// losses (action buffer, anti-entropy).
+    Log(LogPayload),
+}
+
+/// One numbered delta: the `seq`-th batch of cells `origin` observed.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct LogEntry {
+    pub origin: RobotId,
+    pub seq: u32,
+    pub delta: Delta,
+}
+
+/// Numbered deltas, and the sender's version vector: for each origin, the
+/// number of its deltas the sender holds without a gap.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct LogPayload {
+    pub entries: Vec<LogEntry>,
+    pub vector: Vec<(RobotId, u32)>,
+}
+
+impl Payload {
+    /// Every map cell the payload carries.
+    pub fn cells(&self) -> usize {
+        match self {
+            Payload::Delta(d) => d.len(),
+            Payload::Log(l) => l.entries.iter().map(|e| e.delta.len()).sum(),
+        }
+    }
 }
 
 impl Message {
@@ -102,9 +133,21 @@ impl Message {
 }
 
 impl Payload {
+    /// Delta: count (4) and 4 bytes a cell. Log: entry count (2), each
+    /// entry origin (2), seq (4), cell count (4), cells (4 each); then the
+    /// vector: count (2), 6 bytes an origin.
     pub fn wire_size(&self) -> usize {
         match self {
             Payload::Delta(d) => 4 + 4 * d.len(),
+            Payload::Log(l) => {
+                2 + l
+                    .entries
+                    .iter()
+                    .map(|e| 2 + 4 + 4 + 4 * e.delta.len())
+                    .sum::<usize>()
+                    + 2
+                    + 6 * l.vector.len()
+            }
         }
     }
 }

@@ -4,22 +4,29 @@
 //! A protocol lives inside one pilot and sees only that pilot's map and the
 //! messages it received.
 
-use super::{Message, Payload, RobotId};
+use super::{LogEntry, LogPayload, Message, Payload, RobotId};
 use crate::geom::Cell;
+use crate::map::Delta;
 use crate::map::{CellState, LocalMap, Mark};
+use serde::{Deserialize, Serialize};
 
 /// A dissemination protocol. Implement it to change what robots say about
 /// their maps; the pilot calls it, the engine never does.
 pub trait Protocol: Send {
     fn name(&self) -> &'static str;
     /// Does the robot have map news worth a broadcast?
-    fn has_news(&self, map: &LocalMap) -> bool;
+    fn has_news(&self, map: &LocalMap, now: u64) -> bool;
     /// The map part of the next broadcast (called once per broadcast).
-    fn outgoing(&mut self, map: &LocalMap) -> Payload;
+    fn outgoing(&mut self, map: &LocalMap, now: u64) -> Payload;
     /// Applies a received message's payload; returns the number of cells
     /// learnt. The whole message is given so that a protocol can react to
     /// the sender's state (its position, its intention).
-    fn incoming(&mut self, msg: &Message, map: &mut LocalMap) -> usize;
+    fn incoming(&mut self, msg: &Message, map: &mut LocalMap, now: u64) -> usize;
+    /// Broadcast at least every this many ticks, news or not (periodic full
+    /// maps, version-vector heartbeats). `None`: only on news.
+    fn heartbeat(&self) -> Option<u64> {
+        None
+    }
 }
 
 /// Each broadcast carries the cells the robot learnt since its previous
@@ -117,7 +124,7 @@ impl Protocol for DeltaBroadcast {
         "delta"
     }
 
-    fn has_news(&self, map: &LocalMap) -> bool {
+    fn has_news(&self, map: &LocalMap, _now: u64) -> bool {
         if self.relay {
             map.mark() != self.sent_up_to || !self.corrections.is_empty()
         } else {
@@ -125,7 +132,7 @@ impl Protocol for DeltaBroadcast {
         }
     }
 
-    fn outgoing(&mut self, map: &LocalMap) -> Payload {
+    fn outgoing(&mut self, map: &LocalMap, _now: u64) -> Payload {
         let mut d = map.delta_since(self.sent_up_to, !self.relay);
         self.sent_up_to = map.mark();
         let dims = map.dims();
@@ -147,14 +154,377 @@ impl Protocol for DeltaBroadcast {
         Payload::Delta(d)
     }
 
-    fn incoming(&mut self, msg: &Message, map: &mut LocalMap) -> usize {
-        let learnt = match &msg.payload {
-            Payload::Delta(d) => map.apply(d),
-        };
+    fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
+        let learnt = apply_payload(&msg.payload, map);
         if let Some(t) = msg.intention {
             self.note_intention(msg.from, t, map);
         }
         learnt
+    }
+}
+
+/// Applies whatever map cells a payload carries (every protocol accepts
+/// every payload kind, so mixed teams still share maps).
+fn apply_payload(p: &Payload, map: &mut LocalMap) -> usize {
+    match p {
+        Payload::Delta(d) => map.apply(d),
+        Payload::Log(l) => l.entries.iter().map(|e| map.apply(&e.delta)).sum(),
+    }
+}
+
+/// Which protocol a scenario uses (`comm.protocol`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProtocolSpec {
+    /// [`DeltaBroadcast`]: what was learnt since the last broadcast,
+    /// forwarded once, with intention repair (the default).
+    #[default]
+    Delta,
+    /// [`FullMap`]: the whole map every `period` ticks.
+    Full { period: u64 },
+    /// [`ActionBuffer`]: the robot's last `k` numbered deltas, every
+    /// broadcast (the study's action buffer, 7.2).
+    Buffer { k: usize },
+    /// [`RadiusMap`]: the known cells within `radius` of the sender.
+    Radius { radius: u32 },
+    /// [`AntiEntropy`]: numbered deltas, version vectors every `period`
+    /// ticks, and exactly the missing deltas sent to whoever lacks them.
+    AntiEntropy { period: u64 },
+}
+
+impl ProtocolSpec {
+    /// The names the CLI accepts.
+    pub const NAMES: [&'static str; 5] = ["delta", "full", "buffer", "radius", "anti-entropy"];
+
+    /// A protocol by CLI name, with default parameters.
+    pub fn by_name(name: &str) -> Result<ProtocolSpec, String> {
+        match name {
+            "delta" => Ok(ProtocolSpec::Delta),
+            "full" => Ok(ProtocolSpec::Full { period: 10 }),
+            "buffer" => Ok(ProtocolSpec::Buffer { k: 5 }),
+            "radius" => Ok(ProtocolSpec::Radius { radius: 4 }),
+            "anti-entropy" => Ok(ProtocolSpec::AntiEntropy { period: 10 }),
+            _ => Err(format!(
+                "unknown protocol `{name}`; valid protocols: {}",
+                Self::NAMES.join(", ")
+            )),
+        }
+    }
+
+    /// Does it broadcast periodically (so that runs end by `settle_ticks`)?
+    pub fn periodic(&self) -> bool {
+        matches!(
+            self,
+            ProtocolSpec::Full { .. } | ProtocolSpec::AntiEntropy { .. }
+        )
+    }
+
+    /// A fresh protocol for robot `me`.
+    pub fn build(&self, me: RobotId) -> Box<dyn Protocol> {
+        match *self {
+            ProtocolSpec::Delta => Box::new(DeltaBroadcast::default()),
+            ProtocolSpec::Full { period } => Box::new(FullMap {
+                period: period.max(1),
+                sent_version: None,
+            }),
+            ProtocolSpec::Buffer { k } => Box::new(ActionBuffer::new(me, k.max(1))),
+            ProtocolSpec::Radius { radius } => Box::new(RadiusMap {
+                radius,
+                sent_version: None,
+            }),
+            ProtocolSpec::AntiEntropy { period } => Box::new(AntiEntropy::new(me, period.max(1))),
+        }
+    }
+}
+
+/// The whole known map, every `period` ticks (and on news): heavy, but any
+/// robot that hears any later message catches up completely.
+#[derive(Clone, Debug)]
+pub struct FullMap {
+    pub period: u64,
+    sent_version: Option<usize>,
+}
+
+impl Protocol for FullMap {
+    fn name(&self) -> &'static str {
+        "full"
+    }
+    fn has_news(&self, map: &LocalMap, _now: u64) -> bool {
+        self.sent_version != Some(map.version())
+    }
+    fn outgoing(&mut self, map: &LocalMap, _now: u64) -> Payload {
+        self.sent_version = Some(map.version());
+        Payload::Delta(map.full_delta())
+    }
+    fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
+        apply_payload(&msg.payload, map)
+    }
+    fn heartbeat(&self) -> Option<u64> {
+        Some(self.period)
+    }
+}
+
+/// The known cells within `radius` cells (Chebyshev) of the robot, on news:
+/// a short disconnection is healed by the next message; what lies farther
+/// is never repeated.
+#[derive(Clone, Debug)]
+pub struct RadiusMap {
+    pub radius: u32,
+    sent_version: Option<usize>,
+}
+
+impl Protocol for RadiusMap {
+    fn name(&self) -> &'static str {
+        "radius"
+    }
+    fn has_news(&self, map: &LocalMap, _now: u64) -> bool {
+        self.sent_version != Some(map.version())
+    }
+    fn outgoing(&mut self, map: &LocalMap, _now: u64) -> Payload {
+        self.sent_version = Some(map.version());
+        // The robot's own cell is the last it observed itself; the pilot
+        // sends its position with every message, but the protocol only has
+        // the map, so it centres on the last own change.
+        let dims = map.dims();
+        let centre = map
+            .last_own_change()
+            .map(|i| dims.cell(i))
+            .unwrap_or(Cell::new(0, 0));
+        let r = self.radius as i64;
+        let mut cells = Vec::new();
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (x, y) = (centre.x as i64 + dx, centre.y as i64 + dy);
+                if x < 0 || y < 0 || x >= dims.width as i64 || y >= dims.height as i64 {
+                    continue;
+                }
+                let c = Cell::new(x as u32, y as u32);
+                let st = map.get(c);
+                if st.is_known() {
+                    cells.push((dims.index(c) as u32, st));
+                }
+            }
+        }
+        Payload::Delta(Delta { cells })
+    }
+    fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
+        apply_payload(&msg.payload, map)
+    }
+}
+
+/// The study's action buffer (7.2): each broadcast carries the robot's last
+/// `k` deltas of its own observations, numbered; a receiver applies the
+/// numbers it has not applied yet. Redundancy heals isolated losses; a
+/// delta lost `k` times in a row, or sent while nobody listened, is lost.
+#[derive(Clone, Debug)]
+pub struct ActionBuffer {
+    me: RobotId,
+    k: usize,
+    next_seq: u32,
+    sent_up_to: Mark,
+    buffer: std::collections::VecDeque<LogEntry>,
+    /// Numbers applied, per origin (sorted by origin).
+    applied: Vec<(RobotId, std::collections::BTreeSet<u32>)>,
+}
+
+impl ActionBuffer {
+    pub fn new(me: RobotId, k: usize) -> Self {
+        ActionBuffer {
+            me,
+            k,
+            next_seq: 0,
+            sent_up_to: Mark::default(),
+            buffer: Default::default(),
+            applied: Vec::new(),
+        }
+    }
+}
+
+impl Protocol for ActionBuffer {
+    fn name(&self) -> &'static str {
+        "buffer"
+    }
+    fn has_news(&self, map: &LocalMap, _now: u64) -> bool {
+        map.has_own_changes_since(self.sent_up_to)
+    }
+    fn outgoing(&mut self, map: &LocalMap, _now: u64) -> Payload {
+        let d = map.delta_since(self.sent_up_to, true);
+        self.sent_up_to = map.mark();
+        if !d.is_empty() {
+            self.buffer.push_back(LogEntry {
+                origin: self.me,
+                seq: self.next_seq,
+                delta: d,
+            });
+            self.next_seq += 1;
+            while self.buffer.len() > self.k {
+                self.buffer.pop_front();
+            }
+        }
+        Payload::Log(LogPayload {
+            entries: self.buffer.iter().cloned().collect(),
+            vector: Vec::new(),
+        })
+    }
+    fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
+        let Payload::Log(l) = &msg.payload else {
+            return apply_payload(&msg.payload, map);
+        };
+        let mut learnt = 0;
+        for e in &l.entries {
+            let k = match self.applied.binary_search_by_key(&e.origin, |a| a.0) {
+                Ok(k) => k,
+                Err(k) => {
+                    self.applied.insert(k, (e.origin, Default::default()));
+                    k
+                }
+            };
+            // Stamps already applied are skipped without looking at cells.
+            if self.applied[k].1.insert(e.seq) {
+                learnt += map.apply(&e.delta);
+            }
+        }
+        learnt
+    }
+}
+
+/// Anti-entropy over delta-state CRDTs (Almeida et al. 2018): every delta a
+/// robot observes is numbered and kept, by every robot that learns it;
+/// every broadcast carries the sender's version vector (how many deltas of
+/// each origin it holds, without a gap), and a robot that hears a
+/// neighbour lacking deltas it holds sends exactly those. Heartbeats every
+/// `period` ticks keep vectors flowing, so that a robot heard again after a
+/// partition catches up, and every map converges to the union once robots
+/// can hear each other.
+#[derive(Clone, Debug)]
+pub struct AntiEntropy {
+    me: RobotId,
+    pub period: u64,
+    sent_up_to: Mark,
+    /// Deltas held, per origin, by sequence number (sorted by origin).
+    log: Vec<(RobotId, Vec<Option<Delta>>)>,
+    /// Entries owed to neighbours that lack them, sent next.
+    owed: Vec<(RobotId, u32)>,
+    /// What each neighbour was last heard to hold (sorted by neighbour).
+    heard: Vec<(RobotId, Vec<(RobotId, u32)>)>,
+}
+
+impl AntiEntropy {
+    pub fn new(me: RobotId, period: u64) -> Self {
+        AntiEntropy {
+            me,
+            period,
+            sent_up_to: Mark::default(),
+            log: Vec::new(),
+            owed: Vec::new(),
+            heard: Vec::new(),
+        }
+    }
+
+    fn slot(&mut self, origin: RobotId) -> &mut Vec<Option<Delta>> {
+        let k = match self.log.binary_search_by_key(&origin, |e| e.0) {
+            Ok(k) => k,
+            Err(k) => {
+                self.log.insert(k, (origin, Vec::new()));
+                k
+            }
+        };
+        &mut self.log[k].1
+    }
+
+    /// Deltas held from `origin` without a gap.
+    fn contiguous(v: &[Option<Delta>]) -> u32 {
+        v.iter().take_while(|d| d.is_some()).count() as u32
+    }
+
+    fn vector(&self) -> Vec<(RobotId, u32)> {
+        self.log
+            .iter()
+            .map(|(o, v)| (*o, Self::contiguous(v)))
+            .collect()
+    }
+}
+
+/// At most this many owed entries go out in one message, so that a long
+/// catch-up is spread over several broadcasts.
+const MAX_OWED_PER_MESSAGE: usize = 64;
+
+impl Protocol for AntiEntropy {
+    fn name(&self) -> &'static str {
+        "anti-entropy"
+    }
+    fn has_news(&self, map: &LocalMap, _now: u64) -> bool {
+        map.has_own_changes_since(self.sent_up_to) || !self.owed.is_empty()
+    }
+    fn outgoing(&mut self, map: &LocalMap, _now: u64) -> Payload {
+        let d = map.delta_since(self.sent_up_to, true);
+        self.sent_up_to = map.mark();
+        let me = self.me;
+        let mut entries = Vec::new();
+        if !d.is_empty() {
+            let v = self.slot(me);
+            let seq = v.len() as u32;
+            v.push(Some(d.clone()));
+            entries.push(LogEntry {
+                origin: me,
+                seq,
+                delta: d,
+            });
+        }
+        self.owed.sort_unstable();
+        self.owed.dedup();
+        let take = self.owed.len().min(MAX_OWED_PER_MESSAGE);
+        for (origin, seq) in self.owed.drain(..take) {
+            if let Ok(k) = self.log.binary_search_by_key(&origin, |e| e.0)
+                && let Some(Some(delta)) = self.log[k].1.get(seq as usize)
+                && !entries
+                    .iter()
+                    .any(|e: &LogEntry| e.origin == origin && e.seq == seq)
+            {
+                entries.push(LogEntry {
+                    origin,
+                    seq,
+                    delta: delta.clone(),
+                });
+            }
+        }
+        Payload::Log(LogPayload {
+            entries,
+            vector: self.vector(),
+        })
+    }
+    fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
+        let Payload::Log(l) = &msg.payload else {
+            return apply_payload(&msg.payload, map);
+        };
+        let mut learnt = 0;
+        for e in &l.entries {
+            let v = self.slot(e.origin);
+            if v.len() <= e.seq as usize {
+                v.resize(e.seq as usize + 1, None);
+            }
+            if v[e.seq as usize].is_none() {
+                v[e.seq as usize] = Some(e.delta.clone());
+                learnt += map.apply(&e.delta);
+            }
+        }
+        // What does the sender lack that this robot holds? Owe it.
+        let theirs = &l.vector;
+        for (origin, v) in &self.log {
+            let have = Self::contiguous(v);
+            let they = theirs.iter().find(|t| t.0 == *origin).map_or(0, |t| t.1);
+            for seq in they..have {
+                self.owed.push((*origin, seq));
+            }
+        }
+        match self.heard.binary_search_by_key(&msg.from, |h| h.0) {
+            Ok(k) => self.heard[k].1 = theirs.clone(),
+            Err(k) => self.heard.insert(k, (msg.from, theirs.clone())),
+        }
+        learnt
+    }
+    fn heartbeat(&self) -> Option<u64> {
+        Some(self.period)
     }
 }
 
@@ -183,19 +553,33 @@ mod tests {
             mine.observe(Cell::new(x, 0), CellState::Free);
         }
         let mut p = DeltaBroadcast::default();
-        let _ = p.outgoing(&mine);
-        assert!(!p.has_news(&mine));
+        let _ = p.outgoing(&mine, 0);
+        assert!(!p.has_news(&mine, 0));
         // Robot 3 heads for (4, 0), which this robot knows is no frontier:
         // once may be a crossing message, twice is stale news.
-        p.incoming(&msg(3, Some(Cell::new(4, 0)), Delta::default()), &mut mine);
-        assert!(!p.has_news(&mine));
-        p.incoming(&msg(3, Some(Cell::new(4, 0)), Delta::default()), &mut mine);
-        assert!(p.has_news(&mine));
-        let Payload::Delta(d) = p.outgoing(&mine);
+        p.incoming(
+            &msg(3, Some(Cell::new(4, 0)), Delta::default()),
+            &mut mine,
+            0,
+        );
+        assert!(!p.has_news(&mine, 0));
+        p.incoming(
+            &msg(3, Some(Cell::new(4, 0)), Delta::default()),
+            &mut mine,
+            0,
+        );
+        assert!(p.has_news(&mine, 0));
+        let Payload::Delta(d) = p.outgoing(&mine, 0) else {
+            panic!("delta payload")
+        };
         let cells: Vec<u32> = d.cells.iter().map(|c| c.0).collect();
         assert_eq!(cells, vec![2, 3, 4, 5]);
         // The same stale target again: no second answer.
-        p.incoming(&msg(3, Some(Cell::new(4, 0)), Delta::default()), &mut mine);
-        assert!(!p.has_news(&mine));
+        p.incoming(
+            &msg(3, Some(Cell::new(4, 0)), Delta::default()),
+            &mut mine,
+            0,
+        );
+        assert!(!p.has_news(&mine, 0));
     }
 }

@@ -21,6 +21,7 @@
 
 use crate::cost::CostModel;
 use crate::geom::{Cell, Heading, Movement, Pose};
+use crate::net::ProtocolSpec;
 use crate::net::channel::{Blackout, LineOfSight, Loss, Overflow, Radio};
 use crate::pilot::Redecide;
 use crate::strategy::{self, Targets};
@@ -102,6 +103,12 @@ pub struct CommSpec {
     pub overflow: Overflow,
     /// Robots or areas that hear nothing for a while.
     pub blackouts: Vec<Blackout>,
+    /// What robots put in their messages: `delta` (default), `full(period:
+    /// k)`, `buffer(k: n)`, `radius(radius: r)`, `anti_entropy(period: k)`.
+    pub protocol: ProtocolSpec,
+    /// Ticks the radio keeps running once every robot has stopped (needed by
+    /// the periodic protocols, which never fall silent; default 0).
+    pub settle_ticks: u64,
 }
 
 impl Default for CommSpec {
@@ -116,6 +123,8 @@ impl Default for CommSpec {
             bandwidth: None,
             overflow: Overflow::Queue,
             blackouts: Vec::new(),
+            protocol: ProtocolSpec::Delta,
+            settle_ticks: 0,
         }
     }
 }
@@ -168,6 +177,12 @@ impl CommSpec {
         }
         if let LineOfSight::Attenuate(a) = self.line_of_sight {
             p(a, "line_of_sight attenuation")?;
+        }
+        if self.protocol.periodic() && self.settle_ticks == 0 {
+            return Err(format!(
+                "comm.protocol {:?} broadcasts periodically, so a run only ends after comm.settle_ticks; set it to at least 1 (e.g. settle_ticks: 200, or --settle-ticks 200)",
+                self.protocol
+            ));
         }
         if self.bandwidth == Some(0) {
             return Err(
