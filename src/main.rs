@@ -136,6 +136,15 @@ enum Command {
         /// Write a coverage plot, one line per strategy (mean over the seeds), to FILE (.png or .svg).
         #[arg(long, value_name = "FILE")]
         plot: Option<PathBuf>,
+        /// Compare dissemination protocols instead (comma-separated: delta, full, buffer, radius, anti-entropy).
+        #[arg(long, value_delimiter = ',')]
+        protocols: Option<Vec<String>>,
+        /// Constant loss rates to compare, e.g. 0,0.3,0.7 (with --protocols, or alone).
+        #[arg(long, value_delimiter = ',')]
+        loss: Option<Vec<f64>>,
+        /// Ticks the radio keeps running once every robot stopped (default 200 for periodic protocols).
+        #[arg(long)]
+        settle_ticks: Option<u64>,
     },
     /// List the strategies, one line each.
     Strategies,
@@ -336,6 +345,136 @@ fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
         anim.save_gif(p, 80).map_err(|e| e.to_string())?;
     }
     Ok(run)
+}
+
+/// `compare --protocols ... --loss ...`: makespan, bytes and final
+/// divergence per (protocol, loss) over the seeds, with the scenario's
+/// strategy.
+#[allow(clippy::too_many_arguments)]
+fn compare_radio(
+    scenario: &Path,
+    protocols: Option<Vec<String>>,
+    losses: Option<Vec<f64>>,
+    settle_ticks: Option<u64>,
+    seeds: u64,
+    robots: Option<usize>,
+    start: Option<Cell>,
+    format: TableFormat,
+) -> Result<(), String> {
+    use essaim::experiment::{Stat, plus_minus};
+    use essaim::net::{Loss, ProtocolSpec};
+    if seeds == 0 {
+        return Err("--seeds must be at least 1".to_string());
+    }
+    let o = Overrides {
+        strategy: None,
+        seed: None,
+        robots,
+        start,
+        cell_size: None,
+        loss: None,
+        range: None,
+        protocol: None,
+        settle_ticks: None,
+    };
+    let base = load(scenario, &o)?;
+    let names = protocols.unwrap_or_else(|| vec!["delta".to_string()]);
+    let specs: Vec<ProtocolSpec> = names
+        .iter()
+        .map(|n| ProtocolSpec::by_name(n))
+        .collect::<Result<_, _>>()?;
+    let losses = losses.unwrap_or_else(|| vec![0.0]);
+    let mut rows = Vec::new();
+    for (name, spec) in names.iter().zip(&specs) {
+        for &loss in &losses {
+            let mut s = base.clone();
+            s.comm.protocol = *spec;
+            s.comm.loss = Loss::Constant(loss);
+            s.comm.settle_ticks = settle_ticks.unwrap_or(if spec.periodic() {
+                200
+            } else {
+                s.comm.settle_ticks
+            });
+            s.recheck().map_err(|e| e.to_string())?;
+            let runs = experiment::run_all(&s, std::slice::from_ref(&s.strategy), seeds)
+                .map_err(|e| e.to_string())?;
+            let stat = |f: &dyn Fn(&essaim::Outcome) -> Option<f64>| {
+                Stat::of(&runs.iter().filter_map(f).collect::<Vec<_>>())
+            };
+            rows.push(serde_json::json!({
+                "protocol": name,
+                "loss": loss,
+                "runs": runs.len(),
+                "completed": runs.iter().filter(|o| o.completed).count(),
+                "makespan_mean": stat(&|o| o.makespan_ticks.map(|t| t as f64)).mean,
+                "makespan_ci95": stat(&|o| o.makespan_ticks.map(|t| t as f64)).ci95,
+                "finished_mean": stat(&|o| Some(o.finished_ticks as f64)).mean,
+                "bytes_mean": stat(&|o| Some(o.bytes_sent as f64)).mean,
+                "dropped_mean": stat(&|o| Some(o.messages_dropped as f64)).mean,
+                "divergence_mean": stat(&|o| Some(o.final_divergence)).mean,
+            }));
+        }
+    }
+    match format {
+        TableFormat::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
+        ),
+        TableFormat::Csv => {
+            println!(
+                "protocol,loss,runs,completed,makespan_mean,makespan_ci95,finished_mean,bytes_mean,dropped_mean,divergence_mean"
+            );
+            for r in &rows {
+                println!(
+                    "{},{},{},{},{:.3},{:.3},{:.3},{:.1},{:.1},{:.6}",
+                    r["protocol"].as_str().unwrap_or(""),
+                    r["loss"],
+                    r["runs"],
+                    r["completed"],
+                    r["makespan_mean"].as_f64().unwrap_or(f64::NAN),
+                    r["makespan_ci95"].as_f64().unwrap_or(f64::NAN),
+                    r["finished_mean"].as_f64().unwrap_or(f64::NAN),
+                    r["bytes_mean"].as_f64().unwrap_or(f64::NAN),
+                    r["dropped_mean"].as_f64().unwrap_or(f64::NAN),
+                    r["divergence_mean"].as_f64().unwrap_or(f64::NAN)
+                );
+            }
+        }
+        TableFormat::Table => {
+            println!(
+                "{} ({} robots, {}), seeds 1..={seeds}",
+                base.name,
+                base.starts.len(),
+                base.strategy
+            );
+            println!(
+                "{:<13} {:>5} {:>5} {:>16} {:>10} {:>12} {:>10} {:>11}",
+                "protocol",
+                "loss",
+                "done",
+                "makespan",
+                "finished",
+                "bytes",
+                "dropped",
+                "divergence"
+            );
+            for r in &rows {
+                let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+                println!(
+                    "{:<13} {:>5} {:>5} {:>16} {:>10.1} {:>12.0} {:>10.0} {:>11.5}",
+                    r["protocol"].as_str().unwrap_or(""),
+                    r["loss"],
+                    format!("{}/{}", r["completed"], r["runs"]),
+                    plus_minus(f("makespan_mean"), f("makespan_ci95")),
+                    f("finished_mean"),
+                    f("bytes_mean"),
+                    f("dropped_mean"),
+                    f("divergence_mean")
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 fn compare(
@@ -567,15 +706,33 @@ fn main() -> ExitCode {
             start,
             format,
             plot,
-        }) => compare(
-            &scenario,
-            strategies,
-            seeds,
-            robots,
-            start,
-            format,
-            plot.as_deref(),
-        ),
+            protocols,
+            loss,
+            settle_ticks,
+        }) => {
+            if protocols.is_some() || loss.is_some() {
+                compare_radio(
+                    &scenario,
+                    protocols,
+                    loss,
+                    settle_ticks,
+                    seeds,
+                    robots,
+                    start,
+                    format,
+                )
+            } else {
+                compare(
+                    &scenario,
+                    strategies,
+                    seeds,
+                    robots,
+                    start,
+                    format,
+                    plot.as_deref(),
+                )
+            }
+        }
         Some(Command::Sweep {
             sweep: file,
             out,

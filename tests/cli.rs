@@ -267,3 +267,34 @@ fn compare_rejects_an_unknown_strategy_listing_the_valid_ones() {
         "{err}"
     );
 }
+
+#[test]
+fn compare_protocols_and_loss() {
+    let o = essaim(&[
+        "compare",
+        "scenarios/t_junction.ron",
+        "--protocols",
+        "delta,anti-entropy",
+        "--loss",
+        "0,0.5",
+        "--seeds",
+        "2",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    assert_eq!(rows[3]["protocol"], "anti-entropy");
+    assert_eq!(rows[3]["loss"], 0.5);
+    assert!(rows[3]["dropped_mean"].as_f64().unwrap() > 0.0);
+    let bad = essaim(&[
+        "compare",
+        "scenarios/t_junction.ron",
+        "--protocols",
+        "smoke-signals",
+    ]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(stderr(&bad).contains("valid protocols: delta, full, buffer, radius, anti-entropy"));
+}
