@@ -58,6 +58,8 @@ enum Event {
     Ack(usize, Ack),
     Deliver(usize, Arc<Message>),
     Timer(usize, u64),
+    /// The robot fails: it stops where it stands and never acts again.
+    Crash(usize),
 }
 
 struct Entry {
@@ -167,6 +169,7 @@ pub struct Engine<'a> {
     last_sample: Vec<Option<Tick>>,
     settle_ticks: Tick,
     quiet_since: Option<Tick>,
+    crashed: Vec<bool>,
     paths: Vec<Vec<crate::geom::Cell>>,
     labels: RunLabels,
     messages_sent: u64,
@@ -223,6 +226,7 @@ impl<'a> Engine<'a> {
             last_sample: Vec::new(),
             settle_ticks: 0,
             quiet_since: None,
+            crashed: vec![false; n],
             paths: (0..n).map(|r| vec![world_cells[r]]).collect(),
             labels,
             messages_sent: 0,
@@ -243,6 +247,25 @@ impl<'a> Engine<'a> {
             self.coverage.prior(i);
         }
         self
+    }
+
+    /// Robot `r` crashes at tick `at`.
+    pub fn with_crash(mut self, r: usize, at: Tick) -> Self {
+        let e = Entry {
+            tick: at,
+            seq: self.next_seq,
+            event: Event::Crash(r),
+        };
+        self.next_seq += 1;
+        self.queue.push(e);
+        self
+    }
+
+    fn all_done(&self) -> bool {
+        self.pilots
+            .iter()
+            .enumerate()
+            .all(|(r, p)| self.crashed[r] || p.is_done())
     }
 
     /// Keeps the radio running `ticks` after every robot has stopped, then
@@ -293,7 +316,7 @@ impl<'a> Engine<'a> {
         let cap = MAX_EVENTS_PER_TICK_PER_ROBOT * self.pilots.len().max(1) as u64;
         let reason = loop {
             let Some(entry) = self.queue.pop() else {
-                break if self.pilots.iter().all(|p| p.is_done()) {
+                break if self.all_done() {
                     EndReason::Complete
                 } else {
                     EndReason::Stalled
@@ -308,7 +331,7 @@ impl<'a> Engine<'a> {
             // event is the state now.
             if entry.tick > self.now {
                 if self.settle_ticks > 0 {
-                    let quiet = self.pilots.iter().all(|p| p.is_done())
+                    let quiet = self.all_done()
                         && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r));
                     if !quiet {
                         self.quiet_since = None;
@@ -374,9 +397,16 @@ impl<'a> Engine<'a> {
 
     fn snapshot(&self, tick: Tick) -> Snapshot<'_> {
         let union = self.coverage.known_total().max(1) as f64;
-        let n = self.pilots.len().max(1) as f64;
-        let divergence = self
+        // Crashed robots' maps are frozen; divergence is over the others.
+        let alive: Vec<&Box<dyn Controller>> = self
             .pilots
+            .iter()
+            .enumerate()
+            .filter(|(r, _)| !self.crashed[*r])
+            .map(|(_, p)| p)
+            .collect();
+        let n = (alive.len().max(1)) as f64;
+        let divergence = alive
             .iter()
             .map(|p| 1.0 - (p.map().known_count() as f64 / union).min(1.0))
             .sum::<f64>()
@@ -399,7 +429,28 @@ impl<'a> Engine<'a> {
 
     fn dispatch(&mut self, event: Event) {
         let now = self.now;
+        let robot = match &event {
+            Event::Start(r)
+            | Event::Wake(r)
+            | Event::Observe(r, _)
+            | Event::Ack(r, _)
+            | Event::Deliver(r, _)
+            | Event::Timer(r, _) => *r,
+            Event::Crash(r) => *r,
+        };
+        if self.crashed[robot] {
+            return; // a crashed robot neither moves, hears nor answers
+        }
         match event {
+            Event::Crash(r) => {
+                self.crashed[r] = true;
+                self.world.crash(r);
+                self.trace(TraceEvent::Note {
+                    tick: now,
+                    robot: r as RobotId,
+                    note: crate::pilot::Note::Crashed,
+                });
+            }
             Event::Start(r) => self.deliver_to_pilot(r, Input::Start),
             Event::Wake(r) => {
                 let out = self.world.wake(r);

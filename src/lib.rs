@@ -189,6 +189,10 @@ impl<'a> Simulation<'a> {
         let mut engine = Engine::new(world, pilots, channel, s.seed, s.max_ticks, labels)
             .with_prior(&prior)
             .with_settle(s.comm.settle_ticks);
+        for f in &s.faults {
+            let scenario::Fault::Crash { robot, at } = *f;
+            engine = engine.with_crash(robot, at);
+        }
         if let Some(sink) = self.sink {
             engine = engine.with_trace(sink);
         }

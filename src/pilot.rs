@@ -53,6 +53,8 @@ pub enum Note {
     },
     /// The robot steps aside for `for_robot`, who is blocked by it.
     Yield { for_robot: RobotId, to: Cell },
+    /// The robot failed (a scenario fault): it does nothing from now on.
+    Crashed,
 }
 
 /// What a controller asks for in answer to one input.

@@ -491,6 +491,17 @@ impl World {
         c == (target.x as i64, target.y as i64)
     }
 
+    /// Robot `r` fails: whatever it was doing stops; it stays where it
+    /// stands (a step in progress is abandoned, its cell freed), an
+    /// obstacle to the others.
+    pub fn crash(&mut self, r: usize) {
+        if let Some(c) = self.bodies[r].entering.take() {
+            self.occupant[self.grid.dims().index(c)] = NOBODY;
+        }
+        self.bodies[r].task = None;
+        self.bodies[r].stop_requested = false;
+    }
+
     /// A timer set by a [`BodyOutput::wake_in`] fired for robot `r`.
     pub fn wake(&mut self, r: usize) -> BodyOutput {
         let mut out = BodyOutput::default();

@@ -198,3 +198,98 @@ fn eight_connected_movement_completes_every_shipped_scenario() {
         }
     }
 }
+
+/// Goes to the reachable frontier farthest from the robot: sends robots
+/// past each other on purpose.
+struct Farthest;
+impl essaim::strategy::Strategy for Farthest {
+    fn name(&self) -> &str {
+        "farthest"
+    }
+    fn decide(
+        &mut self,
+        ctx: &mut essaim::strategy::DecisionContext<'_>,
+    ) -> Option<essaim::strategy::Decision> {
+        let field = ctx.costs.field(ctx.map, ctx.position);
+        ctx.frontiers
+            .iter()
+            .map(|&f| essaim::strategy::Decision {
+                target: f,
+                cost: field.cost(f),
+            })
+            .filter(|d| d.cost != essaim::cost::UNREACHABLE)
+            .max_by_key(|d| (d.cost, std::cmp::Reverse((d.target.y, d.target.x))))
+    }
+}
+
+#[test]
+fn head_on_in_a_one_cell_corridor_one_robot_makes_way() {
+    // Two robots that must swap ends of a one-cell corridor with a single
+    // side pocket: without a yield rule they would face each other forever.
+    let rows = [
+        "################",
+        "#######.########",
+        "#..............#",
+        "################",
+    ];
+    let text = format!(
+        "Scenario(map: Inline({rows:?}), robots: At([(3, 2), (12, 2)]), known: [(2, 0, 13, 3)], max_ticks: 2000)"
+    );
+    let s = Scenario::from_ron(&text, "head-on", ".".as_ref()).unwrap();
+    let mut t = Vec::new();
+    let run = Simulation::new(&s)
+        .unwrap()
+        .with_strategy("farthest", |_| Box::new(Farthest))
+        .with_trace(&mut t)
+        .run();
+    let o = &run.outcome;
+    assert!(o.completed, "{:?}", o.reason);
+    assert_eq!(o.explored_fraction, 1.0);
+    let yields: Vec<_> = t
+        .iter()
+        .filter_map(|e| match e {
+            essaim::trace::TraceEvent::Note {
+                robot,
+                note: essaim::pilot::Note::Yield { to, .. },
+                ..
+            } => Some((*robot, *to)),
+            _ => None,
+        })
+        .collect();
+    assert!(!yields.is_empty(), "someone stepped aside");
+    // The deterministic rule: the robot with the larger id gives way.
+    assert!(yields.iter().all(|&(r, _)| r == 1), "{yields:?}");
+    // Both ends were reached, by someone.
+    let all: Vec<_> = run.paths.iter().flatten().collect();
+    assert!(
+        all.contains(&&essaim::geom::Cell::new(1, 2))
+            && all.contains(&&essaim::geom::Cell::new(14, 2))
+    );
+}
+
+#[test]
+fn survivors_complete_the_exploration_after_a_crash() {
+    for strategy in ["nearest", "minpos"] {
+        let mut s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+        s.set_strategy(strategy).unwrap();
+        s.faults = vec![essaim::scenario::Fault::Crash { robot: 1, at: 40 }];
+        s.recheck().unwrap();
+        let mut t = Vec::new();
+        let run = Simulation::new(&s).unwrap().with_trace(&mut t).run();
+        let o = &run.outcome;
+        assert!(o.completed, "{strategy}: {:?}", o.reason);
+        assert_eq!(o.explored_fraction, 1.0, "{strategy}");
+        // Robot 1 did nothing after tick 40.
+        let late = t.iter().any(|e| match e {
+            essaim::trace::TraceEvent::Order { tick, robot: 1, .. }
+            | essaim::trace::TraceEvent::Send { tick, robot: 1, .. } => *tick > 40,
+            _ => false,
+        });
+        assert!(!late, "{strategy}: the crashed robot acted");
+        assert!(o.per_robot[1].distance <= 40);
+        assert_eq!(
+            o.final_divergence, 0.0,
+            "the survivors' maps are the union of what they know"
+        );
+    }
+}

@@ -270,6 +270,17 @@ pub struct ScenarioFile {
     /// How an image map (ROS `.yaml`, `.png`) becomes cells.
     #[serde(default)]
     pub map_import: ImportOptions,
+    /// Failures to inject, e.g. `[Crash(robot: 1, at: 50)]`.
+    #[serde(default)]
+    pub faults: Vec<Fault>,
+}
+
+/// A failure injected into a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Fault {
+    /// Robot `robot` stops for good at tick `at`: it neither moves, senses,
+    /// sends nor hears, and stays where it stands as an obstacle.
+    Crash { robot: usize, at: u64 },
 }
 
 /// Everything that can be wrong with a scenario. The message always says
@@ -335,6 +346,7 @@ pub struct Scenario {
     pub max_ticks: u64,
     /// Prior knowledge: rectangles every robot knows from the start.
     pub known: Vec<(u32, u32, u32, u32)>,
+    pub faults: Vec<Fault>,
 }
 
 fn read(path: &Path) -> Result<String, ScenarioError> {
@@ -422,6 +434,7 @@ impl Scenario {
             seed: file.seed,
             max_ticks: file.max_ticks,
             known: file.known.clone(),
+            faults: file.faults.clone(),
         };
         s.check()?;
         Ok(s)
@@ -480,6 +493,7 @@ impl Scenario {
             seed: default_seed(),
             max_ticks: default_max_ticks(),
             known: Vec::new(),
+            faults: Vec::new(),
         };
         s.check()?;
         Ok(s)
@@ -576,6 +590,18 @@ impl Scenario {
                 return Err(self.invalid(format!(
                     "known: ({x0}, {y0}, {x1}, {y1}) is not a rectangle inside the {}x{} map; expected (x0, y0, x1, y1) with x0 <= x1 < width and y0 <= y1 < height",
                     dims.width, dims.height
+                )));
+            }
+        }
+        for f in &self.faults {
+            let Fault::Crash { robot, .. } = *f;
+            let n = match &self.robots {
+                RobotsSpec::At(v) => v.len(),
+                RobotsSpec::Around { count, .. } => *count,
+            };
+            if robot >= n {
+                return Err(self.invalid(format!(
+                    "faults: Crash(robot: {robot}, ..) but the scenario has {n} robots (0..{n})"
                 )));
             }
         }
