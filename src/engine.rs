@@ -34,11 +34,19 @@ use std::sync::Arc;
 
 const STREAM_ROBOT: u64 = 1 << 32;
 const STREAM_CHANNEL: u64 = 2 << 32;
+const STREAM_FAULTS: u64 = 3 << 32;
 
 /// Robot `r`'s random stream for a run seeded with `seed`.
 pub fn robot_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(STREAM_ROBOT | r as u64);
+    rng
+}
+
+/// The fault injector's random stream for a run seeded with `seed`.
+pub fn fault_stream(seed: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(STREAM_FAULTS);
     rng
 }
 
@@ -170,6 +178,8 @@ pub struct Engine<'a> {
     settle_ticks: Tick,
     quiet_since: Option<Tick>,
     crashed: Vec<bool>,
+    ack_loss: f64,
+    fault_rng: ChaCha8Rng,
     paths: Vec<Vec<crate::geom::Cell>>,
     labels: RunLabels,
     messages_sent: u64,
@@ -227,6 +237,8 @@ impl<'a> Engine<'a> {
             settle_ticks: 0,
             quiet_since: None,
             crashed: vec![false; n],
+            ack_loss: 0.0,
+            fault_rng: fault_stream(seed),
             paths: (0..n).map(|r| vec![world_cells[r]]).collect(),
             labels,
             messages_sent: 0,
@@ -246,6 +258,12 @@ impl<'a> Engine<'a> {
         for &i in cells {
             self.coverage.prior(i);
         }
+        self
+    }
+
+    /// Every body acknowledgement is lost with probability `p`.
+    pub fn with_ack_loss(mut self, p: f64) -> Self {
+        self.ack_loss = p;
         self
     }
 
@@ -475,6 +493,17 @@ impl<'a> Engine<'a> {
                 self.deliver_to_pilot(r, Input::Observation(&obs));
             }
             Event::Ack(r, ack) => {
+                if self.ack_loss > 0.0 {
+                    use rand::RngExt;
+                    let u: f64 = self.fault_rng.random();
+                    if u < self.ack_loss {
+                        self.trace(TraceEvent::AckLost {
+                            tick: now,
+                            robot: r as RobotId,
+                        });
+                        return;
+                    }
+                }
                 self.last_activity[r] = now;
                 self.trace(TraceEvent::Ack {
                     tick: now,

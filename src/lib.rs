@@ -154,6 +154,8 @@ impl<'a> Simulation<'a> {
             blocked_retries: s.traffic.blocked_retries,
             avoid_ticks: s.traffic.avoid_ticks,
             peer_fresh_ticks: s.traffic.peer_fresh_ticks,
+            body: s.body,
+            ack_timeout: s.traffic.ack_timeout,
         };
         let prior = s.prior_cells();
         let pilots: Vec<Box<dyn Controller>> = (0..s.starts.len() as RobotId)
@@ -190,8 +192,10 @@ impl<'a> Simulation<'a> {
             .with_prior(&prior)
             .with_settle(s.comm.settle_ticks);
         for f in &s.faults {
-            let scenario::Fault::Crash { robot, at } = *f;
-            engine = engine.with_crash(robot, at);
+            match *f {
+                scenario::Fault::Crash { robot, at } => engine = engine.with_crash(robot, at),
+                scenario::Fault::AckLoss(p) => engine = engine.with_ack_loss(p),
+            }
         }
         if let Some(sink) = self.sink {
             engine = engine.with_trace(sink);

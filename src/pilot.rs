@@ -55,6 +55,9 @@ pub enum Note {
     Yield { for_robot: RobotId, to: Cell },
     /// The robot failed (a scenario fault): it does nothing from now on.
     Crashed,
+    /// An order went unanswered past its deadline: the pilot asks its body
+    /// where it is (`init`) and starts again from the answer.
+    Requery,
 }
 
 /// What a controller asks for in answer to one input.
@@ -86,6 +89,8 @@ pub struct PilotCounters {
     pub yields: u64,
     /// Messages with map cells that taught this robot nothing.
     pub duplicates: u64,
+    /// Times an answer did not come in time and the body was asked again.
+    pub requeries: u64,
 }
 
 /// A robot controller. The engine owns one per robot.
@@ -137,6 +142,11 @@ pub struct PilotConfig {
     /// A peer heard within this many ticks is assumed to still stand where
     /// it said (used when choosing where to step aside).
     pub peer_fresh_ticks: Tick,
+    /// The body's nominal timing, to know how long an order should take.
+    pub body: crate::world::BodyTiming,
+    /// Ticks beyond an order's expected duration before the pilot stops
+    /// waiting for its answer.
+    pub ack_timeout: Tick,
 }
 
 impl Default for PilotConfig {
@@ -150,6 +160,8 @@ impl Default for PilotConfig {
             blocked_retries: 3,
             avoid_ticks: 20,
             peer_fresh_ticks: 5,
+            body: crate::world::BodyTiming::default(),
+            ack_timeout: 10,
         }
     }
 }
@@ -159,6 +171,8 @@ const TIMER_WAIT: u64 = 1;
 const TIMER_REDECIDE: u64 = 2;
 const TIMER_STRATEGY: u64 = 3;
 const TIMER_HEARTBEAT: u64 = 4;
+const TIMER_ACK: u64 = 5;
+const TIMER_REQUERY: u64 = 6;
 
 fn token(kind: u64, epoch: u64) -> u64 {
     kind | (epoch << 3)
@@ -234,6 +248,10 @@ pub struct Explorer {
     strategy_timer: Option<Tick>,
     /// The protocol's heartbeat asks for a broadcast even without news.
     force_broadcast: bool,
+    /// Numbers the orders, so that a late deadline timer is recognised.
+    order_epoch: u64,
+    /// An answer was lost: waiting for the body to say where it is.
+    requery: bool,
     counters: PilotCounters,
 }
 
@@ -283,6 +301,8 @@ impl Explorer {
             strategy_out: Vec::new(),
             strategy_timer: None,
             force_broadcast: false,
+            order_epoch: 0,
+            requery: false,
             counters: PilotCounters::default(),
         }
     }
@@ -301,6 +321,24 @@ impl Explorer {
     }
 
     fn send(&mut self, order: Order, out: &mut Outbox) {
+        // A body that never answers must not block the pilot (the study's
+        // deadlock): every order gets a deadline, after which the pilot asks
+        // its body where it stands.
+        let b = self.cfg.body;
+        let expected = match &order {
+            Order::Init | Order::Stop => b.move_ticks.max(b.diagonal()),
+            Order::Turn { .. } => 2 * b.turn_ticks,
+            Order::Move { cells } => *cells as u64 * b.move_ticks.max(b.diagonal()),
+            Order::Join { legs, .. } => {
+                legs.iter().map(|l| l.cells as u64).sum::<u64>() * b.move_ticks.max(b.diagonal())
+                    + 2 * b.turn_ticks * legs.len() as u64
+            }
+        };
+        self.order_epoch += 1;
+        out.timers.push((
+            expected + self.cfg.ack_timeout,
+            token(TIMER_ACK, self.order_epoch),
+        ));
         self.pending = match order {
             Order::Init => Some(Pending::Init),
             Order::Turn { .. } => Some(Pending::Turn),
@@ -547,7 +585,23 @@ impl Explorer {
     }
 
     fn on_ack(&mut self, now: Tick, ack: &Ack, out: &mut Outbox) {
+        if self.requery && !matches!(ack, Ack::Init { .. } | Ack::Refused) {
+            return; // a late answer to the order given up on: the Init answer will tell
+        }
+        // An answer lifts the deadline, unless a Stop is still to be
+        // answered (the interrupted order's answer comes first).
+        if !self.stopping || matches!(ack, Ack::Stopped) {
+            self.order_epoch += 1;
+        }
         match *ack {
+            Ack::Init { pose } if self.requery => {
+                self.requery = false;
+                self.pose = Some(pose);
+                self.pending = None;
+                self.move_origin = None;
+                self.legs.clear();
+                self.act(now, "requeried", out);
+            }
             Ack::Init { pose } => {
                 self.pose = Some(pose);
                 self.pending = None;
@@ -613,9 +667,18 @@ impl Explorer {
                 self.act(now, "joined", out);
             }
             Ack::Stopped => {
+                // The body is idle now, whatever became of the answer to the
+                // interrupted order (observations told us where we are).
                 self.stopping = false;
+                self.pending = None;
+                self.move_origin = None;
                 self.legs.clear();
                 self.act(now, "target changed", out);
+            }
+            Ack::Refused if self.requery => {
+                // Still busy with the order whose answer was lost: ask again.
+                self.pending = None;
+                self.requery_soon(out);
             }
             Ack::Refused => {
                 self.pending = None;
@@ -624,6 +687,29 @@ impl Explorer {
                 self.wait(d, out);
             }
         }
+    }
+
+    fn requery_soon(&mut self, out: &mut Outbox) {
+        self.wait_epoch += 1;
+        out.timers.push((
+            self.cfg.blocked_wait.max(1),
+            token(TIMER_REQUERY, self.wait_epoch),
+        ));
+    }
+
+    /// No answer in time: ask the body where it is, and start again from
+    /// its answer.
+    fn on_ack_timeout(&mut self, now: Tick, out: &mut Outbox) {
+        let _ = now;
+        if self.pending.is_none() && !self.stopping {
+            return;
+        }
+        self.counters.requeries += 1;
+        out.notes.push(Note::Requery);
+        self.requery = true;
+        self.stopping = false;
+        self.legs.clear();
+        self.send(Order::Init, out);
     }
 
     fn on_blocked_by_robot(&mut self, now: Tick, out: &mut Outbox) {
@@ -784,6 +870,10 @@ impl Explorer {
                     self.act(now, "periodic", out);
                 }
                 self.ensure_redecide_timer(out);
+            }
+            TIMER_ACK if tok >> 3 == self.order_epoch => self.on_ack_timeout(now, out),
+            TIMER_REQUERY if tok >> 3 == self.wait_epoch && self.requery => {
+                self.send(Order::Init, out)
             }
             TIMER_HEARTBEAT => {
                 self.force_broadcast = true;

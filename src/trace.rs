@@ -63,6 +63,8 @@ pub enum TraceEvent {
         tick: u64,
         reason: crate::metrics::EndReason,
     },
+    /// A body's acknowledgement was lost (fault injection).
+    AckLost { tick: u64, robot: RobotId },
 }
 
 /// Receives every event of a run, in order.

@@ -293,3 +293,44 @@ fn survivors_complete_the_exploration_after_a_crash() {
         );
     }
 }
+
+#[test]
+fn lost_acknowledgements_never_block_a_pilot() {
+    // The study's deadlock: a pilot waiting forever for an answer that was
+    // lost. With a deadline per order it asks its body where it is instead.
+    for strategy in ["nearest", "minpos"] {
+        let mut s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+        s.set_strategy(strategy).unwrap();
+        s.faults = vec![essaim::scenario::Fault::AckLoss(0.2)];
+        s.recheck().unwrap();
+        let mut t = Vec::new();
+        let o = Simulation::new(&s)
+            .unwrap()
+            .with_trace(&mut t)
+            .run()
+            .outcome;
+        assert!(o.completed, "{strategy}: {:?}", o.reason);
+        assert_eq!(o.explored_fraction, 1.0);
+        let lost = t
+            .iter()
+            .filter(|e| matches!(e, essaim::trace::TraceEvent::AckLost { .. }))
+            .count();
+        let requeries = t
+            .iter()
+            .filter(|e| {
+                matches!(
+                    e,
+                    essaim::trace::TraceEvent::Note {
+                        note: essaim::pilot::Note::Requery,
+                        ..
+                    }
+                )
+            })
+            .count();
+        assert!(lost > 50, "{strategy}: {lost} acks lost");
+        assert!(
+            requeries >= lost / 2,
+            "{strategy}: {requeries} requeries for {lost} lost acks"
+        );
+    }
+}

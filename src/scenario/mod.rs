@@ -201,6 +201,9 @@ pub struct TrafficSpec {
     pub blocked_retries: u32,
     pub avoid_ticks: u64,
     pub peer_fresh_ticks: u64,
+    /// Ticks past an order's expected duration before a pilot gives up on
+    /// its answer and asks its body where it is (default 10).
+    pub ack_timeout: u64,
 }
 
 impl Default for TrafficSpec {
@@ -211,6 +214,7 @@ impl Default for TrafficSpec {
             blocked_retries: p.blocked_retries,
             avoid_ticks: p.avoid_ticks,
             peer_fresh_ticks: p.peer_fresh_ticks,
+            ack_timeout: p.ack_timeout,
         }
     }
 }
@@ -276,11 +280,14 @@ pub struct ScenarioFile {
 }
 
 /// A failure injected into a run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Fault {
     /// Robot `robot` stops for good at tick `at`: it neither moves, senses,
     /// sends nor hears, and stays where it stands as an obstacle.
     Crash { robot: usize, at: u64 },
+    /// Every acknowledgement from a body to its pilot is lost with
+    /// probability `p` (drawn from the run's fault stream).
+    AckLoss(f64),
 }
 
 /// Everything that can be wrong with a scenario. The message always says
@@ -594,15 +601,22 @@ impl Scenario {
             }
         }
         for f in &self.faults {
-            let Fault::Crash { robot, .. } = *f;
             let n = match &self.robots {
                 RobotsSpec::At(v) => v.len(),
                 RobotsSpec::Around { count, .. } => *count,
             };
-            if robot >= n {
-                return Err(self.invalid(format!(
-                    "faults: Crash(robot: {robot}, ..) but the scenario has {n} robots (0..{n})"
-                )));
+            match *f {
+                Fault::Crash { robot, .. } if robot >= n => {
+                    return Err(self.invalid(format!(
+                        "faults: Crash(robot: {robot}, ..) but the scenario has {n} robots (0..{n})"
+                    )));
+                }
+                Fault::AckLoss(p) if !(0.0..1.0).contains(&p) => {
+                    return Err(self.invalid(format!(
+                        "faults: AckLoss({p}); expected a probability in 0..1 (1 would lose every answer)"
+                    )));
+                }
+                _ => {}
             }
         }
         if let Redecide::Every(0) = self.redecide {
