@@ -40,6 +40,12 @@ pub struct SweepFile {
     pub strategies: Vec<String>,
     #[serde(default)]
     pub robots: Vec<usize>,
+    /// Dissemination protocols by name (`[]` = each scenario's own).
+    #[serde(default)]
+    pub protocols: Vec<String>,
+    /// Constant loss rates (`[]` = each scenario's own channel).
+    #[serde(default)]
+    pub loss: Vec<f64>,
     pub seeds: u64,
 }
 
@@ -52,6 +58,10 @@ pub struct Job {
     pub strategy: String,
     /// `None`: the scenario's own robots.
     pub robots: Option<usize>,
+    /// `None`: the scenario's own protocol.
+    pub protocol: Option<String>,
+    /// `None`: the scenario's own channel.
+    pub loss: Option<f64>,
     pub seed: u64,
 }
 
@@ -107,6 +117,15 @@ impl Sweep {
         for s in &file.strategies {
             strategy::by_name(s).map_err(|e| invalid(e.to_string()))?;
         }
+        for p in &file.protocols {
+            crate::net::ProtocolSpec::by_name(p).map_err(invalid)?;
+        }
+        if let Some(l) = file.loss.iter().find(|l| !(0.0..=1.0).contains(*l)) {
+            return Err(invalid(format!(
+                "loss lists {l}; expected probabilities in 0..1"
+            )));
+        }
+
         if let Some(0) = file.robots.iter().copied().find(|&r| r == 0) {
             return Err(invalid(
                 "robots lists 0; every count must be at least 1".into(),
@@ -132,6 +151,16 @@ impl Sweep {
             }
             scenarios.push(s);
         }
+        let protocols: Vec<Option<String>> = if file.protocols.is_empty() {
+            vec![None]
+        } else {
+            file.protocols.iter().cloned().map(Some).collect()
+        };
+        let losses: Vec<Option<f64>> = if file.loss.is_empty() {
+            vec![None]
+        } else {
+            file.loss.iter().map(|&l| Some(l)).collect()
+        };
         let robots: Vec<Option<usize>> = if file.robots.is_empty() {
             vec![None]
         } else {
@@ -141,14 +170,20 @@ impl Sweep {
         for sc in 0..scenarios.len() {
             for st in &file.strategies {
                 for &r in &robots {
-                    for seed in 1..=file.seeds {
-                        jobs.push(Job {
-                            index: jobs.len(),
-                            scenario: sc,
-                            strategy: st.clone(),
-                            robots: r,
-                            seed,
-                        });
+                    for pr in &protocols {
+                        for &loss in &losses {
+                            for seed in 1..=file.seeds {
+                                jobs.push(Job {
+                                    index: jobs.len(),
+                                    scenario: sc,
+                                    strategy: st.clone(),
+                                    robots: r,
+                                    protocol: pr.clone(),
+                                    loss,
+                                    seed,
+                                });
+                            }
+                        }
                     }
                 }
             }
@@ -169,8 +204,58 @@ impl Sweep {
             })
             .expect("robot counts were checked when the sweep was read");
         }
+        if let Some(p) = &job.protocol {
+            s.comm.protocol = crate::net::ProtocolSpec::by_name(p).expect("protocols were checked");
+            if s.comm.protocol.periodic() && s.comm.settle_ticks == 0 {
+                s.comm.settle_ticks = 200;
+            }
+        }
+        if let Some(l) = job.loss {
+            s.comm.loss = crate::net::Loss::Constant(l);
+        }
         s
     }
+
+    /// The key of a job's row: what identifies a run across files.
+    pub fn key_of(&self, j: &Job) -> String {
+        let s = &self.scenarios[j.scenario];
+        let protocol = j
+            .protocol
+            .clone()
+            .unwrap_or_else(|| protocol_name(&s.comm.protocol));
+        run_key(
+            &s.name,
+            &j.strategy,
+            j.robots.unwrap_or(s.starts.len()),
+            &protocol,
+            j.loss,
+            j.seed,
+        )
+    }
+}
+
+fn protocol_name(p: &crate::net::ProtocolSpec) -> String {
+    use crate::net::ProtocolSpec;
+    match p {
+        ProtocolSpec::Delta => "delta",
+        ProtocolSpec::Full { .. } => "full",
+        ProtocolSpec::Buffer { .. } => "buffer",
+        ProtocolSpec::Radius { .. } => "radius",
+        ProtocolSpec::AntiEntropy { .. } => "anti-entropy",
+    }
+    .to_string()
+}
+
+fn run_key(
+    scenario: &str,
+    strategy: &str,
+    robots: usize,
+    protocol: &str,
+    loss: Option<f64>,
+    seed: u64,
+) -> String {
+    let loss = loss.map_or(String::new(), |l| format!("{l}"));
+    format!("{scenario}\t{strategy}\t{robots}\t{protocol}\t{loss}\t{seed}")
 }
 
 /// One line of `results.csv`: the job's parameters, then the outcome.
@@ -182,6 +267,10 @@ pub struct Row {
     pub scenario: String,
     pub strategy: String,
     pub robots: usize,
+    pub protocol: String,
+    /// The constant loss rate swept, empty when the scenario's own channel
+    /// was used.
+    pub loss: Option<f64>,
     pub seed: u64,
     pub completed: bool,
     pub reason: String,
@@ -205,12 +294,18 @@ pub struct Row {
 }
 
 impl Row {
-    fn of(job: usize, o: &Outcome) -> Row {
+    fn of(sweep: &Sweep, job: &Job, o: &Outcome) -> Row {
+        let s = &sweep.scenarios[job.scenario];
         Row {
-            job,
+            job: job.index,
             scenario: o.scenario.clone(),
             strategy: o.strategy.clone(),
             robots: o.robots,
+            protocol: job
+                .protocol
+                .clone()
+                .unwrap_or_else(|| protocol_name(&s.comm.protocol)),
+            loss: job.loss,
             seed: o.seed,
             completed: o.completed,
             reason: o.reason.to_string(),
@@ -235,11 +330,13 @@ impl Row {
     }
 
     /// The configuration and seed that identify a run.
-    pub fn key(&self) -> (String, String, usize, u64) {
-        (
-            self.scenario.clone(),
-            self.strategy.clone(),
+    pub fn key(&self) -> String {
+        run_key(
+            &self.scenario,
+            &self.strategy,
             self.robots,
+            &self.protocol,
+            self.loss,
             self.seed,
         )
     }
@@ -286,6 +383,8 @@ pub struct SummaryRow {
     pub scenario: String,
     pub strategy: String,
     pub robots: usize,
+    pub protocol: String,
+    pub loss: Option<f64>,
     pub runs: usize,
     pub completed: usize,
     pub makespan_mean: f64,
@@ -301,10 +400,19 @@ pub struct SummaryRow {
 /// Mean and 95% CI per (scenario, strategy, robots), in the order the
 /// configurations first appear in `rows`.
 pub fn summarise(rows: &[Row]) -> Vec<SummaryRow> {
-    let mut order: Vec<(String, String, usize)> = Vec::new();
-    let mut groups: BTreeMap<(String, String, usize), Vec<&Row>> = BTreeMap::new();
+    // The configuration: everything but the seed. The loss is a key by its
+    // text, so that floats never decide an ordering.
+    type Config = (String, String, usize, String, String);
+    let mut order: Vec<Config> = Vec::new();
+    let mut groups: BTreeMap<Config, Vec<&Row>> = BTreeMap::new();
     for r in rows {
-        let k = (r.scenario.clone(), r.strategy.clone(), r.robots);
+        let k = (
+            r.scenario.clone(),
+            r.strategy.clone(),
+            r.robots,
+            r.protocol.clone(),
+            r.loss.map_or(String::new(), |l| format!("{l}")),
+        );
         if !groups.contains_key(&k) {
             order.push(k.clone());
         }
@@ -325,6 +433,8 @@ pub fn summarise(rows: &[Row]) -> Vec<SummaryRow> {
                 scenario: k.0,
                 strategy: k.1,
                 robots: k.2,
+                protocol: k.3,
+                loss: g[0].loss,
                 runs: g.len(),
                 completed: g.iter().filter(|r| r.completed).count(),
                 makespan_mean: m.mean,
@@ -352,21 +462,33 @@ pub fn write_summary(path: &Path, rows: &[SummaryRow]) -> Result<(), SweepError>
 /// The summary as an aligned table.
 pub fn summary_table(rows: &[SummaryRow]) -> String {
     let mut s = format!(
-        "{:<16} {:<14} {:>6} {:>5} {:>5} {:>16} {:>18} {:>18}\n",
-        "scenario", "strategy", "robots", "runs", "done", "makespan", "distance", "messages"
+        "{:<16} {:<14} {:>6} {:<13} {:>5} {:>5} {:>5} {:>16} {:>18} {:>14}\n",
+        "scenario",
+        "strategy",
+        "robots",
+        "protocol",
+        "loss",
+        "runs",
+        "done",
+        "makespan",
+        "distance",
+        "bytes"
     );
     let pm = crate::experiment::plus_minus;
     for r in rows {
+        let loss = r.loss.map_or("-".to_string(), |l| format!("{l}"));
         s.push_str(&format!(
-            "{:<16} {:<14} {:>6} {:>5} {:>5} {:>16} {:>18} {:>18}\n",
+            "{:<16} {:<14} {:>6} {:<13} {:>5} {:>5} {:>5} {:>16} {:>18} {:>14.0}\n",
             r.scenario,
             r.strategy,
             r.robots,
+            r.protocol,
+            loss,
             r.runs,
             r.completed,
             pm(r.makespan_mean, r.makespan_ci95),
             pm(r.distance_mean, r.distance_ci95),
-            pm(r.messages_mean, r.messages_ci95)
+            r.bytes_mean
         ));
     }
     s
@@ -428,15 +550,7 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
         write_rows(&results, &existing)?;
     }
     let done: std::collections::BTreeSet<_> = existing.iter().map(Row::key).collect();
-    let key_of = |j: &Job| {
-        let s = &sweep.scenarios[j.scenario];
-        (
-            s.name.clone(),
-            j.strategy.clone(),
-            j.robots.unwrap_or(s.starts.len()),
-            j.seed,
-        )
-    };
+    let key_of = |j: &Job| sweep.key_of(j);
     let mine: Vec<&Job> = sweep
         .jobs
         .iter()
@@ -467,7 +581,7 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
                 .expect("strategies were checked")
                 .run()
                 .outcome;
-            let row = Row::of(j.index, &o);
+            let row = Row::of(sweep, j, &o);
             let mut g = sink.lock().expect("no panics while holding the lock");
             if let Err(e) =
                 g.0.serialize(&row)
@@ -511,16 +625,9 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
 /// Orders rows by the sweep's job order (rows of other configurations, left
 /// by an older sweep file, go last in their own order), without duplicates.
 fn sort_rows(rows: Vec<Row>, sweep: &Sweep) -> Vec<Row> {
-    let mut rank: BTreeMap<(String, String, usize, u64), usize> = BTreeMap::new();
+    let mut rank: BTreeMap<String, usize> = BTreeMap::new();
     for j in &sweep.jobs {
-        let s = &sweep.scenarios[j.scenario];
-        rank.entry((
-            s.name.clone(),
-            j.strategy.clone(),
-            j.robots.unwrap_or(s.starts.len()),
-            j.seed,
-        ))
-        .or_insert(j.index);
+        rank.entry(sweep.key_of(j)).or_insert(j.index);
     }
     let mut seen = std::collections::BTreeSet::new();
     let mut keyed: Vec<(usize, usize, Row)> = rows

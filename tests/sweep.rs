@@ -136,3 +136,39 @@ fn bad_sweeps_say_what_is_wrong() {
     );
     std::fs::remove_dir_all(base).ok();
 }
+
+#[test]
+fn protocols_and_loss_are_swept_too() {
+    let base = tmp("radio");
+    std::fs::create_dir_all(&base).unwrap();
+    let scen = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join("t_junction.ron");
+    let text = format!(
+        "Sweep(scenarios: [{scen:?}], strategies: [\"nearest\"], protocols: [\"delta\", \"anti-entropy\"], loss: [0.0, 0.5], seeds: 2)"
+    );
+    let p = base.join("s.ron");
+    std::fs::write(&p, text).unwrap();
+    let sw = Sweep::from_file(&p).unwrap();
+    assert_eq!(sw.jobs.len(), 8);
+    let a = sweep::run(&sw, &opts(base.join("a"), 1, None)).unwrap();
+    sweep::run(&sw, &opts(base.join("b"), 2, None)).unwrap();
+    assert_eq!(
+        read(&base.join("a/results.csv")),
+        read(&base.join("b/results.csv"))
+    );
+    assert_eq!(a.summary.len(), 4, "one line per (protocol, loss)");
+    assert!(
+        a.rows
+            .iter()
+            .any(|r| r.protocol == "anti-entropy" && r.loss == Some(0.5) && r.messages_dropped > 0)
+    );
+    std::fs::write(&p, "Sweep(scenarios: [\"x.ron\"], strategies: [\"nearest\"], protocols: [\"pigeon\"], seeds: 1)").unwrap();
+    assert!(
+        Sweep::from_file(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("unknown protocol `pigeon`")
+    );
+    std::fs::remove_dir_all(base).ok();
+}
