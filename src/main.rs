@@ -44,7 +44,7 @@ enum TableFormat {
     Csv,
 }
 
-#[derive(clap::Args)]
+#[derive(clap::Args, Default)]
 struct Overrides {
     /// Strategy to use instead of the scenario's (see the list in the error for a wrong name).
     #[arg(long)]
@@ -367,15 +367,9 @@ fn compare_radio(
         return Err("--seeds must be at least 1".to_string());
     }
     let o = Overrides {
-        strategy: None,
-        seed: None,
         robots,
         start,
-        cell_size: None,
-        loss: None,
-        range: None,
-        protocol: None,
-        settle_ticks: None,
+        ..Overrides::default()
     };
     let base = load(scenario, &o)?;
     let names = protocols.unwrap_or_else(|| vec!["delta".to_string()]);
@@ -490,15 +484,9 @@ fn compare(
         return Err("--seeds must be at least 1".to_string());
     }
     let o = Overrides {
-        strategy: None,
-        seed: None,
         robots,
         start,
-        cell_size: None,
-        loss: None,
-        range: None,
-        protocol: None,
-        settle_ticks: None,
+        ..Overrides::default()
     };
     let s = load(scenario, &o)?;
     let names: Vec<String> = strategies.unwrap_or_else(|| {
