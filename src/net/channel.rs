@@ -277,20 +277,24 @@ impl Channel for Radio {
             range: self.range,
             latency: self.latency,
         };
-        let in_range: Vec<(RobotId, Cell)> = others
-            .iter()
-            .copied()
-            .filter(|&(_, c)| disk.in_range(tx.at, c))
-            .collect();
-        if in_range.is_empty() {
+        // Filtered twice rather than collected: this runs for every
+        // broadcast, and the count is all the bandwidth check needs.
+        let in_range = || {
+            others
+                .iter()
+                .copied()
+                .filter(|&(_, c)| disk.in_range(tx.at, c))
+        };
+        let reach = in_range().count();
+        if reach == 0 {
             return 0;
         }
         let Some(wait) = self.bandwidth_delay(tx) else {
-            return in_range.len();
+            return reach;
         };
         let n = others.len() + 1;
         let mut lost = 0;
-        for (to, at) in in_range {
+        for (to, at) in in_range() {
             let mut p = 1.0;
             match self.line_of_sight {
                 LineOfSight::Ignore => {}

@@ -46,15 +46,19 @@ impl Default for ImportOptions {
     }
 }
 
-fn map_error(path: &Path, line: usize, message: String) -> ScenarioError {
+/// An error at `line` of the map file or text named `origin`.
+fn map_error_in(origin: &str, line: usize, message: String) -> ScenarioError {
     ScenarioError::Map {
-        path: path.display().to_string(),
+        path: origin.to_string(),
         line,
         message,
         inline: false,
     }
 }
 
+fn map_error(path: &Path, line: usize, message: String) -> ScenarioError {
+    map_error_in(&path.display().to_string(), line, message)
+}
 /// Loads a map file by extension: `.map` (Moving AI), `.yaml` (ROS
 /// map_server), `.png`, anything else as ASCII rows.
 pub fn load_map_file(path: &Path) -> Result<Grid, ScenarioError> {
@@ -250,12 +254,7 @@ pub fn parse_ascii<'a>(
     while rows.last().is_some_and(|r| r.trim().is_empty()) {
         rows.pop();
     }
-    let map_err = |line: usize, message: String| ScenarioError::Map {
-        path: origin.to_string(),
-        line,
-        message,
-        inline: false,
-    };
+    let map_err = |line: usize, message: String| map_error_in(origin, line, message);
     if rows.is_empty() {
         return Err(map_err(first_line, "the map has no rows".into()));
     }
@@ -298,12 +297,7 @@ pub fn parse_ascii<'a>(
 /// Parses a Moving AI `.map` file (`type`, `height`, `width`, `map` header;
 /// `.`, `G`, `S` free; `@`, `O`, `T`, `W` obstacles; LF or CRLF).
 pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
-    let map_err = |line: usize, message: String| ScenarioError::Map {
-        path: origin.to_string(),
-        line,
-        message,
-        inline: false,
-    };
+    let map_err = |line: usize, message: String| map_error_in(origin, line, message);
     let mut lines = text
         .lines()
         .map(|l| l.strip_suffix('\r').unwrap_or(l))
@@ -413,12 +407,7 @@ pub struct ScenLine {
 /// Parses a Moving AI `.scen` file (`version 1`, then tab-separated bucket,
 /// map, width, height, start x, start y, goal x, goal y, optimal length).
 pub fn parse_scen(text: &str, origin: &str) -> Result<Vec<ScenLine>, ScenarioError> {
-    let err = |line: usize, message: String| ScenarioError::Map {
-        path: origin.to_string(),
-        line,
-        message,
-        inline: false,
-    };
+    let err = |line: usize, message: String| map_error_in(origin, line, message);
     let mut lines = text
         .lines()
         .map(|l| l.strip_suffix('\r').unwrap_or(l))
