@@ -175,7 +175,7 @@ impl<'a> Simulation<'a> {
                         }),
                     ),
                     (self.factory)(r),
-                    s.comm.protocol.build(r),
+                    s.comm.protocol.build(r, s.starts.len() as u32),
                     costs,
                     robot_stream(s.seed, r),
                     cfg,

@@ -840,6 +840,9 @@ impl Explorer {
                 target: msg.intention,
             });
         }
+        if self.protocol.wants_reply(now) {
+            self.maybe_broadcast(now, out);
+        }
         let strategy_changed = self.strategy_messages(now, msg, out);
         if (learnt > 0 || strategy_changed) && self.cfg.redecide != Redecide::OnArrival {
             self.reconsider_while_moving(now, strategy_changed, out);

@@ -235,15 +235,7 @@ impl Sweep {
 }
 
 fn protocol_name(p: &crate::net::ProtocolSpec) -> String {
-    use crate::net::ProtocolSpec;
-    match p {
-        ProtocolSpec::Delta => "delta",
-        ProtocolSpec::Full { .. } => "full",
-        ProtocolSpec::Buffer { .. } => "buffer",
-        ProtocolSpec::Radius { .. } => "radius",
-        ProtocolSpec::AntiEntropy { .. } => "anti-entropy",
-    }
-    .to_string()
+    p.name().to_string()
 }
 
 fn run_key(

@@ -270,11 +270,13 @@ fn partitioned(protocol: essaim::net::ProtocolSpec, loss: f64) -> Scenario {
 }
 
 #[test]
-fn exploration_after_a_partition_converges_with_full_and_anti_entropy() {
+fn exploration_after_a_partition_converges_with_full_anti_entropy_nack_and_ack() {
     use essaim::net::ProtocolSpec;
     for protocol in [
         ProtocolSpec::Full { period: 10 },
         ProtocolSpec::AntiEntropy { period: 10 },
+        ProtocolSpec::by_name("nack").unwrap(),
+        ProtocolSpec::by_name("ack").unwrap(),
     ] {
         for loss in [0.0, 0.3, 0.7] {
             let s = partitioned(protocol, loss);
@@ -389,7 +391,7 @@ fn protocol_residual(spec: essaim::net::ProtocolSpec, loss: f64, seed: u64) -> u
     let n = 4u32;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut maps: Vec<LocalMap> = (0..n).map(|_| LocalMap::new(dims)).collect();
-    let mut protos: Vec<Box<dyn Protocol>> = (0..n).map(|r| spec.build(r)).collect();
+    let mut protos: Vec<Box<dyn Protocol>> = (0..n).map(|r| spec.build(r, n)).collect();
     let heartbeat: Vec<Option<u64>> = protos.iter().map(|p| p.heartbeat()).collect();
     for t in 0..600u64 {
         if t < 40 {
@@ -443,13 +445,15 @@ fn protocol_residual(spec: essaim::net::ProtocolSpec, loss: f64, seed: u64) -> u
 }
 
 #[test]
-fn full_and_anti_entropy_always_converge_buffer_radius_and_delta_may_not() {
+fn full_anti_entropy_nack_and_ack_always_converge_buffer_radius_and_delta_may_not() {
     use essaim::net::ProtocolSpec;
     for seed in 1..=3 {
         for loss in [0.0, 0.3, 0.7] {
             for spec in [
                 ProtocolSpec::Full { period: 10 },
                 ProtocolSpec::AntiEntropy { period: 10 },
+                ProtocolSpec::by_name("nack").unwrap(),
+                ProtocolSpec::by_name("ack").unwrap(),
             ] {
                 assert_eq!(
                     protocol_residual(spec, loss, seed),

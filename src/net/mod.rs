@@ -20,7 +20,8 @@ pub use channel::{
     Blackout, Channel, LineOfSight, Loss, Overflow, Radio, Reception, Transmission, UnitDisk,
 };
 pub use protocol::{
-    ActionBuffer, AntiEntropy, DeltaBroadcast, FullMap, Protocol, ProtocolSpec, RadiusMap,
+    AckAll, ActionBuffer, AntiEntropy, DeltaBroadcast, FullMap, Nack, Protocol, ProtocolSpec,
+    RadiusMap,
 };
 
 use crate::geom::Cell;
@@ -83,12 +84,24 @@ pub struct LogEntry {
     pub delta: Delta,
 }
 
-/// Numbered deltas, and the sender's version vector: for each origin, the
-/// number of its deltas the sender holds without a gap.
+/// Numbered deltas, the sender's version vector, and the numbers it asks
+/// for. What the vector counts depends on the protocol: deltas held
+/// without a gap (anti-entropy, ack: a cumulative acknowledgement), or
+/// deltas known to exist (nack: one past the highest number seen).
 #[derive(Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct LogPayload {
     pub entries: Vec<LogEntry>,
     pub vector: Vec<(RobotId, u32)>,
+    /// Deltas the sender lacks and asks whoever holds them to send (nack).
+    pub requests: Vec<SeqRange>,
+}
+
+/// Deltas `first .. first + count` of `origin`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct SeqRange {
+    pub origin: RobotId,
+    pub first: u32,
+    pub count: u32,
 }
 
 impl Payload {
@@ -135,7 +148,8 @@ impl Message {
 impl Payload {
     /// Delta: count (4) and 4 bytes a cell. Log: entry count (2), each
     /// entry origin (2), seq (4), cell count (4), cells (4 each); then the
-    /// vector: count (2), 6 bytes an origin.
+    /// vector: count (2), 6 bytes an origin; then the requests: count (2),
+    /// 10 bytes a range.
     pub fn wire_size(&self) -> usize {
         match self {
             Payload::Delta(d) => 4 + 4 * d.len(),
@@ -147,6 +161,8 @@ impl Payload {
                     .sum::<usize>()
                     + 2
                     + 6 * l.vector.len()
+                    + 2
+                    + 10 * l.requests.len()
             }
         }
     }

@@ -10,6 +10,13 @@ use crate::map::Delta;
 use crate::map::{CellState, LocalMap, Mark};
 use serde::{Deserialize, Serialize};
 
+mod ack;
+mod nack;
+mod seqset;
+
+pub use ack::AckAll;
+pub use nack::Nack;
+
 /// A dissemination protocol. Implement it to change what robots say about
 /// their maps; the pilot calls it, the engine never does.
 pub trait Protocol: Send {
@@ -26,6 +33,12 @@ pub trait Protocol: Send {
     /// maps, version-vector heartbeats). `None`: only on news.
     fn heartbeat(&self) -> Option<u64> {
         None
+    }
+    /// Did a received message leave something to answer soon (a request,
+    /// an acknowledgement owed)? The pilot then broadcasts without waiting
+    /// for its next own event (still no faster than its broadcast period).
+    fn wants_reply(&self, _now: u64) -> bool {
+        false
     }
 }
 
@@ -190,11 +203,50 @@ pub enum ProtocolSpec {
     /// [`AntiEntropy`]: numbered deltas, version vectors every `period`
     /// ticks, and exactly the missing deltas sent to whoever lacks them.
     AntiEntropy { period: u64 },
+    /// [`Nack`]: numbered deltas; a robot that sees a gap asks for the
+    /// missing numbers, and whoever holds them among the last `history`
+    /// deltas of that origin answers; unanswered requests are asked again
+    /// after `timeout` ticks; vectors every `period` ticks.
+    Nack {
+        #[serde(default = "default_period")]
+        period: u64,
+        #[serde(default = "default_history")]
+        history: usize,
+        #[serde(default = "default_timeout")]
+        timeout: u64,
+    },
+    /// [`AckAll`]: numbered deltas kept by their origin until every
+    /// teammate acknowledged them, resent every `timeout` ticks;
+    /// acknowledgements at least every `period` ticks.
+    Ack {
+        #[serde(default = "default_period")]
+        period: u64,
+        #[serde(default = "default_timeout")]
+        timeout: u64,
+    },
+}
+
+fn default_period() -> u64 {
+    10
+}
+fn default_history() -> usize {
+    256
+}
+fn default_timeout() -> u64 {
+    20
 }
 
 impl ProtocolSpec {
     /// The names the CLI accepts.
-    pub const NAMES: [&'static str; 5] = ["delta", "full", "buffer", "radius", "anti-entropy"];
+    pub const NAMES: [&'static str; 7] = [
+        "delta",
+        "full",
+        "buffer",
+        "radius",
+        "nack",
+        "ack",
+        "anti-entropy",
+    ];
 
     /// A protocol by CLI name, with default parameters.
     pub fn by_name(name: &str) -> Result<ProtocolSpec, String> {
@@ -204,6 +256,15 @@ impl ProtocolSpec {
             "buffer" => Ok(ProtocolSpec::Buffer { k: 5 }),
             "radius" => Ok(ProtocolSpec::Radius { radius: 4 }),
             "anti-entropy" => Ok(ProtocolSpec::AntiEntropy { period: 10 }),
+            "nack" => Ok(ProtocolSpec::Nack {
+                period: default_period(),
+                history: default_history(),
+                timeout: default_timeout(),
+            }),
+            "ack" => Ok(ProtocolSpec::Ack {
+                period: default_period(),
+                timeout: default_timeout(),
+            }),
             _ => Err(format!(
                 "unknown protocol `{name}`; valid protocols: {}",
                 Self::NAMES.join(", ")
@@ -211,16 +272,33 @@ impl ProtocolSpec {
         }
     }
 
+    /// The CLI name of the protocol.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ProtocolSpec::Delta => "delta",
+            ProtocolSpec::Full { .. } => "full",
+            ProtocolSpec::Buffer { .. } => "buffer",
+            ProtocolSpec::Radius { .. } => "radius",
+            ProtocolSpec::AntiEntropy { .. } => "anti-entropy",
+            ProtocolSpec::Nack { .. } => "nack",
+            ProtocolSpec::Ack { .. } => "ack",
+        }
+    }
+
     /// Does it broadcast periodically (so that runs end by `settle_ticks`)?
     pub fn periodic(&self) -> bool {
         matches!(
             self,
-            ProtocolSpec::Full { .. } | ProtocolSpec::AntiEntropy { .. }
+            ProtocolSpec::Full { .. }
+                | ProtocolSpec::AntiEntropy { .. }
+                | ProtocolSpec::Nack { .. }
+                | ProtocolSpec::Ack { .. }
         )
     }
 
-    /// A fresh protocol for robot `me`.
-    pub fn build(&self, me: RobotId) -> Box<dyn Protocol> {
+    /// A fresh protocol for robot `me` of a team of `team` robots (ids
+    /// `0..team`).
+    pub fn build(&self, me: RobotId, team: u32) -> Box<dyn Protocol> {
         match *self {
             ProtocolSpec::Delta => Box::new(DeltaBroadcast::default()),
             ProtocolSpec::Full { period } => Box::new(FullMap {
@@ -233,6 +311,14 @@ impl ProtocolSpec {
                 sent_version: None,
             }),
             ProtocolSpec::AntiEntropy { period } => Box::new(AntiEntropy::new(me, period.max(1))),
+            ProtocolSpec::Nack {
+                period,
+                history,
+                timeout,
+            } => Box::new(Nack::new(me, period, history, timeout)),
+            ProtocolSpec::Ack { period, timeout } => {
+                Box::new(AckAll::new(me, team, period, timeout))
+            }
         }
     }
 }
@@ -364,6 +450,7 @@ impl Protocol for ActionBuffer {
         Payload::Log(LogPayload {
             entries: self.buffer.iter().cloned().collect(),
             vector: Vec::new(),
+            requests: Vec::new(),
         })
     }
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
@@ -445,9 +532,9 @@ impl AntiEntropy {
     }
 }
 
-/// At most this many owed entries go out in one message, so that a long
-/// catch-up is spread over several broadcasts.
-const MAX_OWED_PER_MESSAGE: usize = 64;
+/// At most this many repaired entries go out in one message (anti-entropy,
+/// nack, ack), so that a long catch-up is spread over several broadcasts.
+const MAX_ENTRIES_PER_MESSAGE: usize = 64;
 
 impl Protocol for AntiEntropy {
     fn name(&self) -> &'static str {
@@ -473,7 +560,7 @@ impl Protocol for AntiEntropy {
         }
         self.owed.sort_unstable();
         self.owed.dedup();
-        let take = self.owed.len().min(MAX_OWED_PER_MESSAGE);
+        let take = self.owed.len().min(MAX_ENTRIES_PER_MESSAGE);
         for (origin, seq) in self.owed.drain(..take) {
             if let Ok(k) = self.log.binary_search_by_key(&origin, |e| e.0)
                 && let Some(Some(delta)) = self.log[k].1.get(seq as usize)
@@ -491,6 +578,7 @@ impl Protocol for AntiEntropy {
         Payload::Log(LogPayload {
             entries,
             vector: self.vector(),
+            requests: Vec::new(),
         })
     }
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {

@@ -1,0 +1,61 @@
+//! Which numbered deltas of one origin a robot holds.
+
+/// A set of sequence numbers `0..`, as a bitset, with the count held
+/// without a gap kept up to date (the cumulative acknowledgement and the
+/// start of the gap scan).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct SeqSet {
+    bits: Vec<u64>,
+    contiguous: u32,
+}
+
+impl SeqSet {
+    pub(crate) fn contains(&self, seq: u32) -> bool {
+        let (w, b) = (seq as usize / 64, seq % 64);
+        self.bits.get(w).is_some_and(|x| x >> b & 1 == 1)
+    }
+
+    /// Adds `seq`; false if it was already there.
+    pub(crate) fn insert(&mut self, seq: u32) -> bool {
+        let (w, b) = (seq as usize / 64, seq % 64);
+        if self.bits.len() <= w {
+            self.bits.resize(w + 1, 0);
+        }
+        if self.bits[w] >> b & 1 == 1 {
+            return false;
+        }
+        self.bits[w] |= 1 << b;
+        while self.contains(self.contiguous) {
+            self.contiguous += 1;
+        }
+        true
+    }
+
+    /// How many numbers from 0 are held without a gap.
+    pub(crate) fn contiguous(&self) -> u32 {
+        self.contiguous
+    }
+
+    /// The numbers below `end` that are missing, in increasing order.
+    pub(crate) fn missing_below(&self, end: u32) -> impl Iterator<Item = u32> + '_ {
+        (self.contiguous..end).filter(|&s| !self.contains(s))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn contiguous_count_follows_the_gaps() {
+        let mut s = SeqSet::default();
+        assert!(s.insert(1));
+        assert!(s.insert(70));
+        assert_eq!(s.contiguous(), 0);
+        assert!(s.insert(0));
+        assert!(!s.insert(0));
+        assert_eq!(s.contiguous(), 2);
+        assert_eq!(s.missing_below(72).take(3).collect::<Vec<_>>(), [2, 3, 4]);
+        assert_eq!(s.missing_below(72).count(), 72 - 2 - 1);
+    }
+}
