@@ -187,6 +187,10 @@ pub struct Engine<'a> {
     bytes_sent: u64,
     messages_dropped: u64,
     last_activity: Vec<Tick>,
+    /// Divergence summed over the ticks before the swarm knew the whole
+    /// area, and how many ticks that was.
+    divergence_area: f64,
+    divergence_ticks: u64,
     outbox: Outbox,
     scratch_rx: Vec<Reception>,
     scratch_others: Vec<(RobotId, crate::geom::Cell)>,
@@ -246,6 +250,8 @@ impl<'a> Engine<'a> {
             bytes_sent: 0,
             messages_dropped: 0,
             last_activity: vec![0; n],
+            divergence_area: 0.0,
+            divergence_ticks: 0,
             outbox: Outbox::default(),
             scratch_rx: Vec::new(),
             scratch_others: Vec::new(),
@@ -341,6 +347,7 @@ impl<'a> Engine<'a> {
                 };
             };
             if entry.tick > self.max_ticks {
+                self.accumulate_divergence(self.max_ticks + 1);
                 self.sample_until(self.max_ticks);
                 self.now = self.max_ticks;
                 break EndReason::MaxTicks;
@@ -348,6 +355,7 @@ impl<'a> Engine<'a> {
             // Time moves on: the state at every sampled tick before this
             // event is the state now.
             if entry.tick > self.now {
+                self.accumulate_divergence(entry.tick);
                 if self.settle_ticks > 0 {
                     let quiet = self.all_done()
                         && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r));
@@ -413,22 +421,33 @@ impl<'a> Engine<'a> {
         self.probes = probes;
     }
 
-    fn snapshot(&self, tick: Tick) -> Snapshot<'_> {
+    /// Mean over robots of the fraction of the swarm's known cells that the
+    /// robot does not know. Crashed robots' maps are frozen; divergence is
+    /// over the others.
+    fn divergence(&self) -> f64 {
         let union = self.coverage.known_total().max(1) as f64;
-        // Crashed robots' maps are frozen; divergence is over the others.
-        let alive: Vec<&Box<dyn Controller>> = self
-            .pilots
-            .iter()
-            .enumerate()
-            .filter(|(r, _)| !self.crashed[*r])
-            .map(|(_, p)| p)
-            .collect();
-        let n = (alive.len().max(1)) as f64;
-        let divergence = alive
-            .iter()
-            .map(|p| 1.0 - (p.map().known_count() as f64 / union).min(1.0))
-            .sum::<f64>()
-            / n;
+        let (mut sum, mut n) = (0.0, 0usize);
+        for (r, p) in self.pilots.iter().enumerate() {
+            if !self.crashed[r] {
+                sum += 1.0 - (p.map().known_count() as f64 / union).min(1.0);
+                n += 1;
+            }
+        }
+        sum / n.max(1) as f64
+    }
+
+    /// Adds the divergence of ticks `now..until` to the running mean, while
+    /// the swarm does not know the whole area yet.
+    fn accumulate_divergence(&mut self, until: Tick) {
+        if self.coverage.makespan.is_none() && until > self.now {
+            let ticks = until - self.now;
+            self.divergence_area += self.divergence() * ticks as f64;
+            self.divergence_ticks += ticks;
+        }
+    }
+
+    fn snapshot(&self, tick: Tick) -> Snapshot<'_> {
+        let divergence = self.divergence();
         Snapshot {
             tick,
             grid: self.world.grid(),
@@ -661,7 +680,12 @@ impl<'a> Engine<'a> {
             bytes_sent: self.bytes_sent,
             messages_dropped: self.messages_dropped,
             duplicates_received: self.pilots.iter().map(|p| p.counters().duplicates).sum(),
-            final_divergence: self.snapshot(self.now).divergence,
+            final_divergence: self.divergence(),
+            mean_divergence: if self.divergence_ticks == 0 {
+                self.divergence()
+            } else {
+                self.divergence_area / self.divergence_ticks as f64
+            },
             overlap_cells: self.coverage.overlap_cells,
             events: self.events,
             trace_hash: format!("{:016x}", self.hasher.finish()),

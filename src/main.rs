@@ -405,7 +405,8 @@ fn compare_radio(
                 "finished_mean": stat(&|o| Some(o.finished_ticks as f64)).mean,
                 "bytes_mean": stat(&|o| Some(o.bytes_sent as f64)).mean,
                 "dropped_mean": stat(&|o| Some(o.messages_dropped as f64)).mean,
-                "divergence_mean": stat(&|o| Some(o.final_divergence)).mean,
+                "final_divergence": stat(&|o| Some(o.final_divergence)).mean,
+                "mean_divergence": stat(&|o| Some(o.mean_divergence)).mean,
             }));
         }
     }
@@ -416,11 +417,11 @@ fn compare_radio(
         ),
         TableFormat::Csv => {
             println!(
-                "protocol,loss,runs,completed,makespan_mean,makespan_ci95,finished_mean,bytes_mean,dropped_mean,divergence_mean"
+                "protocol,loss,runs,completed,makespan_mean,makespan_ci95,finished_mean,bytes_mean,dropped_mean,final_divergence,mean_divergence"
             );
             for r in &rows {
                 println!(
-                    "{},{},{},{},{:.3},{:.3},{:.3},{:.1},{:.1},{:.6}",
+                    "{},{},{},{},{:.3},{:.3},{:.3},{:.1},{:.1},{:.6},{:.6}",
                     r["protocol"].as_str().unwrap_or(""),
                     r["loss"],
                     r["runs"],
@@ -430,7 +431,8 @@ fn compare_radio(
                     r["finished_mean"].as_f64().unwrap_or(f64::NAN),
                     r["bytes_mean"].as_f64().unwrap_or(f64::NAN),
                     r["dropped_mean"].as_f64().unwrap_or(f64::NAN),
-                    r["divergence_mean"].as_f64().unwrap_or(f64::NAN)
+                    r["final_divergence"].as_f64().unwrap_or(f64::NAN),
+                    r["mean_divergence"].as_f64().unwrap_or(f64::NAN)
                 );
             }
         }
@@ -442,7 +444,7 @@ fn compare_radio(
                 base.strategy
             );
             println!(
-                "{:<13} {:>5} {:>5} {:>16} {:>10} {:>12} {:>10} {:>11}",
+                "{:<13} {:>5} {:>5} {:>16} {:>10} {:>12} {:>10} {:>9} {:>9}",
                 "protocol",
                 "loss",
                 "done",
@@ -450,12 +452,13 @@ fn compare_radio(
                 "finished",
                 "bytes",
                 "dropped",
-                "divergence"
+                "final div",
+                "mean div"
             );
             for r in &rows {
                 let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
                 println!(
-                    "{:<13} {:>5} {:>5} {:>16} {:>10.1} {:>12.0} {:>10.0} {:>11.5}",
+                    "{:<13} {:>5} {:>5} {:>16} {:>10.1} {:>12.0} {:>10.0} {:>9.5} {:>9.5}",
                     r["protocol"].as_str().unwrap_or(""),
                     r["loss"],
                     format!("{}/{}", r["completed"], r["runs"]),
@@ -463,7 +466,8 @@ fn compare_radio(
                     f("finished_mean"),
                     f("bytes_mean"),
                     f("dropped_mean"),
-                    f("divergence_mean")
+                    f("final_divergence"),
+                    f("mean_divergence")
                 );
             }
         }

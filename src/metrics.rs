@@ -82,6 +82,11 @@ pub struct Outcome {
     /// When the run ended: mean over robots of the fraction of the cells the
     /// swarm knows that the robot does not (0: every map is the union).
     pub final_divergence: f64,
+    /// The same fraction averaged over every tick before the swarm knew
+    /// the whole area (to the end if it never did): how far behind the
+    /// swarm a robot's map was while it explored. This is where protocols
+    /// differ, since robots that finish exploring know the area anyway.
+    pub mean_divergence: f64,
     /// Cells observed by more than one robot (duplicated sensing effort).
     pub overlap_cells: u64,
     /// Events in the trace.

@@ -61,8 +61,8 @@ pub fn outcome_table(o: &Outcome) -> String {
         (
             "divergence",
             format!(
-                "{:.3} at the end ({} duplicate receptions)",
-                o.final_divergence, o.duplicates_received
+                "{:.3} at the end, {:.3} on average while exploring ({} duplicate receptions)",
+                o.final_divergence, o.mean_divergence, o.duplicates_received
             ),
         ),
         (

@@ -824,6 +824,7 @@ impl Server {
             messages_dropped: 0,
             duplicates_received: 0,
             final_divergence: 0.0,
+            mean_divergence: 0.0,
             overlap_cells: 0,
             events: s.orders,
             trace_hash: format!("{:016x}", s.hasher.finish()),
