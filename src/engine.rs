@@ -64,7 +64,8 @@ enum Event {
     Wake(usize),
     Observe(usize, Observation),
     Ack(usize, Ack),
-    Deliver(usize, Arc<Message>),
+    /// A reception; the relay may broadcast it again this many more hops.
+    Deliver(usize, Arc<Message>, u8),
     Timer(usize, u64),
     /// The robot fails: it stops where it stands and never acts again.
     Crash(usize),
@@ -183,6 +184,11 @@ pub struct Engine<'a> {
     paths: Vec<Vec<crate::geom::Cell>>,
     labels: RunLabels,
     messages_sent: u64,
+    messages_relayed: u64,
+    relay_hops: u8,
+    /// Per robot, the (origin, sequence number) of every message it has
+    /// heard or sent, when the relay is on.
+    relay_seen: Vec<Heard>,
     messages_delivered: u64,
     bytes_sent: u64,
     messages_dropped: u64,
@@ -194,6 +200,31 @@ pub struct Engine<'a> {
     outbox: Outbox,
     scratch_rx: Vec<Reception>,
     scratch_others: Vec<(RobotId, crate::geom::Cell)>,
+}
+
+/// Which messages a robot has heard, per origin, as bitsets over sequence
+/// numbers (they grow by one per broadcast, so a bitset stays dense).
+#[derive(Default)]
+struct Heard {
+    by_origin: Vec<Vec<u64>>,
+}
+
+impl Heard {
+    /// Records (origin, seq); false if it was already there.
+    fn insert(&mut self, origin: RobotId, seq: u32) -> bool {
+        let o = origin as usize;
+        if self.by_origin.len() <= o {
+            self.by_origin.resize(o + 1, Vec::new());
+        }
+        let bits = &mut self.by_origin[o];
+        let (w, b) = (seq as usize / 64, seq % 64);
+        if bits.len() <= w {
+            bits.resize(w + 1, 0);
+        }
+        let fresh = bits[w] >> b & 1 == 0;
+        bits[w] |= 1 << b;
+        fresh
+    }
 }
 
 /// A single tick may hold at most this many events per robot: beyond, the
@@ -246,6 +277,9 @@ impl<'a> Engine<'a> {
             paths: (0..n).map(|r| vec![world_cells[r]]).collect(),
             labels,
             messages_sent: 0,
+            messages_relayed: 0,
+            relay_hops: 0,
+            relay_seen: Vec::new(),
             messages_delivered: 0,
             bytes_sent: 0,
             messages_dropped: 0,
@@ -296,6 +330,15 @@ impl<'a> Engine<'a> {
     /// ends the run (0: run until nothing is scheduled).
     pub fn with_settle(mut self, ticks: Tick) -> Self {
         self.settle_ticks = ticks;
+        self
+    }
+
+    /// Multi-hop relay: each robot broadcasts again, once, every message
+    /// it hears for the first time, up to `hops` times along a path (0:
+    /// off). Copies are recognised by (origin, sequence number).
+    pub fn with_relay(mut self, hops: u8) -> Self {
+        self.relay_hops = hops;
+        self.relay_seen = (0..self.pilots.len()).map(|_| Heard::default()).collect();
         self
     }
 
@@ -471,7 +514,7 @@ impl<'a> Engine<'a> {
             | Event::Wake(r)
             | Event::Observe(r, _)
             | Event::Ack(r, _)
-            | Event::Deliver(r, _)
+            | Event::Deliver(r, _, _)
             | Event::Timer(r, _) => *r,
             Event::Crash(r) => *r,
         };
@@ -531,7 +574,17 @@ impl<'a> Engine<'a> {
                 });
                 self.deliver_to_pilot(r, Input::Ack(&ack));
             }
-            Event::Deliver(r, msg) => {
+            Event::Deliver(r, msg, hops_left) => {
+                if self.relay_hops > 0 {
+                    // Flooding: the first copy of a message is handed up and
+                    // sent on; later copies die here.
+                    if !self.relay_seen[r].insert(msg.from, msg.seq) {
+                        return;
+                    }
+                    if hops_left > 0 {
+                        self.transmit(r, Arc::clone(&msg), hops_left - 1);
+                    }
+                }
                 self.messages_delivered += 1;
                 self.trace(TraceEvent::Receive {
                     tick: now,
@@ -595,6 +648,15 @@ impl<'a> Engine<'a> {
     }
 
     fn broadcast(&mut self, r: usize, msg: Message) {
+        if self.relay_hops > 0 {
+            self.relay_seen[r].insert(msg.from, msg.seq);
+        }
+        self.transmit(r, Arc::new(msg), self.relay_hops);
+    }
+
+    /// Puts `msg` on the air from robot `r`'s true cell: its own broadcast,
+    /// or a relayed copy of someone else's (`msg.from != r`).
+    fn transmit(&mut self, r: usize, msg: Arc<Message>, hops_left: u8) {
         let now = self.now;
         let bytes = msg.wire_size();
         let cells = msg.payload.cells() as u32;
@@ -619,23 +681,38 @@ impl<'a> Engine<'a> {
             &mut self.channel_rng,
             &mut self.scratch_rx,
         );
-        self.messages_sent += 1;
         self.bytes_sent += bytes as u64;
         self.messages_dropped += lost as u64;
-        self.trace(TraceEvent::Send {
-            tick: now,
-            robot: r as RobotId,
-            seq: msg.seq,
-            bytes: bytes as u32,
-            cells,
-            strategy_messages: msg.strategy.len() as u32,
-            receivers: self.scratch_rx.len() as u32,
-            lost: lost as u32,
-        });
-        let msg = Arc::new(msg);
+        if msg.from as usize == r {
+            self.messages_sent += 1;
+            self.trace(TraceEvent::Send {
+                tick: now,
+                robot: r as RobotId,
+                seq: msg.seq,
+                bytes: bytes as u32,
+                cells,
+                strategy_messages: msg.strategy.len() as u32,
+                receivers: self.scratch_rx.len() as u32,
+                lost: lost as u32,
+            });
+        } else {
+            self.messages_relayed += 1;
+            self.trace(TraceEvent::Relay {
+                tick: now,
+                robot: r as RobotId,
+                origin: msg.from,
+                seq: msg.seq,
+                hops_left,
+                receivers: self.scratch_rx.len() as u32,
+                lost: lost as u32,
+            });
+        }
         let rx = std::mem::take(&mut self.scratch_rx);
         for rec in &rx {
-            self.schedule(rec.delay, Event::Deliver(rec.to as usize, Arc::clone(&msg)));
+            self.schedule(
+                rec.delay,
+                Event::Deliver(rec.to as usize, Arc::clone(&msg), hops_left),
+            );
         }
         self.scratch_rx = rx;
     }
@@ -676,6 +753,7 @@ impl<'a> Engine<'a> {
             decisions: sum(|r| r.decisions),
             target_changes: sum(|r| r.target_changes),
             messages_sent: self.messages_sent,
+            messages_relayed: self.messages_relayed,
             messages_delivered: self.messages_delivered,
             bytes_sent: self.bytes_sent,
             messages_dropped: self.messages_dropped,

@@ -190,7 +190,8 @@ impl<'a> Simulation<'a> {
         };
         let mut engine = Engine::new(world, pilots, channel, s.seed, s.max_ticks, labels)
             .with_prior(&prior)
-            .with_settle(s.comm.settle_ticks);
+            .with_settle(s.comm.settle_ticks)
+            .with_relay(s.comm.relay_hops);
         for f in &s.faults {
             match *f {
                 scenario::Fault::Crash { robot, at } => engine = engine.with_crash(robot, at),

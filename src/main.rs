@@ -67,12 +67,15 @@ struct Overrides {
     /// Radio range in cells.
     #[arg(long, value_name = "R")]
     range: Option<f64>,
-    /// Dissemination protocol: delta, full, buffer, radius, anti-entropy (default parameters).
+    /// Dissemination protocol: delta, full, buffer, radius, nack, ack, anti-entropy (default parameters).
     #[arg(long, value_name = "NAME")]
     protocol: Option<String>,
     /// Ticks the radio keeps running once every robot has stopped.
     #[arg(long, value_name = "N")]
     settle_ticks: Option<u64>,
+    /// Multi-hop relay: robots broadcast again each message they hear first, up to N hops (0: off).
+    #[arg(long, value_name = "N")]
+    relay_hops: Option<u8>,
 }
 
 /// Files a run can write besides its outcome.
@@ -136,8 +139,8 @@ enum Command {
         /// Write a coverage plot, one line per strategy (mean over the seeds), to FILE (.png or .svg).
         #[arg(long, value_name = "FILE")]
         plot: Option<PathBuf>,
-        /// Compare dissemination protocols instead (comma-separated: delta, full, buffer, radius, anti-entropy).
-        #[arg(long, value_delimiter = ',')]
+        /// Compare dissemination protocols instead (comma-separated: delta, full, buffer, radius, nack, ack, anti-entropy).
+        #[arg(long, visible_alias = "protocol", value_delimiter = ',')]
         protocols: Option<Vec<String>>,
         /// Constant loss rates to compare, e.g. 0,0.3,0.7 (with --protocols, or alone).
         #[arg(long, value_delimiter = ',')]
@@ -145,6 +148,12 @@ enum Command {
         /// Ticks the radio keeps running once every robot stopped (default 200 for periodic protocols).
         #[arg(long)]
         settle_ticks: Option<u64>,
+        /// Radio range in cells.
+        #[arg(long, value_name = "R")]
+        range: Option<f64>,
+        /// Multi-hop relay up to N hops (0: off).
+        #[arg(long, value_name = "N")]
+        relay_hops: Option<u8>,
     },
     /// List the strategies, one line each.
     Strategies,
@@ -288,6 +297,9 @@ fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     if let Some(t) = o.settle_ticks {
         s.comm.settle_ticks = t;
     }
+    if let Some(h) = o.relay_hops {
+        s.comm.relay_hops = h;
+    }
     if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {
         if let Some(p) = o.loss {
             s.comm.loss = essaim::net::Loss::Constant(p);
@@ -357,8 +369,7 @@ fn compare_radio(
     losses: Option<Vec<f64>>,
     settle_ticks: Option<u64>,
     seeds: u64,
-    robots: Option<usize>,
-    start: Option<Cell>,
+    o: &Overrides,
     format: TableFormat,
 ) -> Result<(), String> {
     use essaim::experiment::{Stat, plus_minus};
@@ -366,12 +377,7 @@ fn compare_radio(
     if seeds == 0 {
         return Err("--seeds must be at least 1".to_string());
     }
-    let o = Overrides {
-        robots,
-        start,
-        ..Overrides::default()
-    };
-    let base = load(scenario, &o)?;
+    let base = load(scenario, o)?;
     let names = protocols.unwrap_or_else(|| vec!["delta".to_string()]);
     let specs: Vec<ProtocolSpec> = names
         .iter()
@@ -479,20 +485,14 @@ fn compare(
     scenario: &Path,
     strategies: Option<Vec<String>>,
     seeds: u64,
-    robots: Option<usize>,
-    start: Option<Cell>,
+    o: &Overrides,
     format: TableFormat,
     plot: Option<&Path>,
 ) -> Result<(), String> {
     if seeds == 0 {
         return Err("--seeds must be at least 1".to_string());
     }
-    let o = Overrides {
-        robots,
-        start,
-        ..Overrides::default()
-    };
-    let s = load(scenario, &o)?;
+    let s = load(scenario, o)?;
     let names: Vec<String> = strategies.unwrap_or_else(|| {
         essaim::strategy::names()
             .into_iter()
@@ -701,28 +701,20 @@ fn main() -> ExitCode {
             protocols,
             loss,
             settle_ticks,
+            range,
+            relay_hops,
         }) => {
+            let o = Overrides {
+                robots,
+                start,
+                range,
+                relay_hops,
+                ..Overrides::default()
+            };
             if protocols.is_some() || loss.is_some() {
-                compare_radio(
-                    &scenario,
-                    protocols,
-                    loss,
-                    settle_ticks,
-                    seeds,
-                    robots,
-                    start,
-                    format,
-                )
+                compare_radio(&scenario, protocols, loss, settle_ticks, seeds, &o, format)
             } else {
-                compare(
-                    &scenario,
-                    strategies,
-                    seeds,
-                    robots,
-                    start,
-                    format,
-                    plot.as_deref(),
-                )
+                compare(&scenario, strategies, seeds, &o, format, plot.as_deref())
             }
         }
         Some(Command::Sweep {

@@ -71,6 +71,9 @@ pub struct Outcome {
     pub decisions: u64,
     pub target_changes: u64,
     pub messages_sent: u64,
+    /// Copies broadcast again by the multi-hop relay (`comm.relay_hops`);
+    /// their bytes are in `bytes_sent`.
+    pub messages_relayed: u64,
     /// Receptions (one broadcast heard by three robots counts three).
     pub messages_delivered: u64,
     pub bytes_sent: u64,

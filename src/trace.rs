@@ -44,6 +44,18 @@ pub enum TraceEvent {
         receivers: u32,
         lost: u32,
     },
+    /// A robot broadcast again a message it heard for the first time
+    /// (multi-hop relay): whose message, how many hops it may still make,
+    /// how many robots will hear this copy and how many the channel lost.
+    Relay {
+        tick: u64,
+        robot: RobotId,
+        origin: RobotId,
+        seq: u32,
+        hops_left: u8,
+        receivers: u32,
+        lost: u32,
+    },
     /// A robot received a broadcast.
     Receive {
         tick: u64,

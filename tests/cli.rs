@@ -296,5 +296,8 @@ fn compare_protocols_and_loss() {
         "smoke-signals",
     ]);
     assert_eq!(bad.status.code(), Some(1));
-    assert!(stderr(&bad).contains("valid protocols: delta, full, buffer, radius, nack, ack, anti-entropy"));
+    assert!(
+        stderr(&bad)
+            .contains("valid protocols: delta, full, buffer, radius, nack, ack, anti-entropy")
+    );
 }

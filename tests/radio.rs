@@ -481,3 +481,75 @@ fn full_anti_entropy_nack_and_ack_always_converge_buffer_radius_and_delta_may_no
         "the partition costs them cells: {lost:?}"
     );
 }
+
+/// Four robots in a row two cells apart, each hearing only its neighbours
+/// (range 2), with the map known from the start so that nobody moves.
+fn pockets(relay_hops: u8) -> Scenario {
+    let text = format!(
+        "Scenario(
+            name: \"pockets\",
+            map: Inline([
+                \"#########\",
+                \"#.#.#.#.#\",
+                \"#.......#\",
+                \"#########\",
+            ]),
+            robots: At([(1, 1), (3, 1), (5, 1), (7, 1)]),
+            known: [(0, 0, 8, 3)],
+            comm: (range: 2.0, relay_hops: {relay_hops}),
+        )"
+    );
+    Scenario::from_ron(&text, "pockets", std::path::Path::new(".")).unwrap()
+}
+
+/// (robot, origin) of every reception.
+fn receptions(s: &Scenario) -> (essaim::Outcome, Vec<(u32, u32, u32)>) {
+    use essaim::trace::TraceEvent;
+    let mut t = Vec::new();
+    let o = Simulation::new(s).unwrap().with_trace(&mut t).run().outcome;
+    let rx = t
+        .iter()
+        .filter_map(|e| match *e {
+            TraceEvent::Receive {
+                robot, from, seq, ..
+            } => Some((robot, from, seq)),
+            _ => None,
+        })
+        .collect();
+    (o, rx)
+}
+
+#[test]
+fn multi_hop_relay_floods_up_to_the_hop_limit_and_hands_up_each_message_once() {
+    let heard_from = |rx: &[(u32, u32, u32)], robot: u32| {
+        let mut v: Vec<u32> = rx.iter().filter(|r| r.0 == robot).map(|r| r.1).collect();
+        v.sort();
+        v.dedup();
+        v
+    };
+    let (o, rx) = receptions(&pockets(0));
+    assert!(o.completed);
+    assert_eq!(o.messages_relayed, 0);
+    assert_eq!(heard_from(&rx, 3), vec![2], "no relay: neighbours only");
+    let (o1, rx) = receptions(&pockets(1));
+    assert_eq!(heard_from(&rx, 3), vec![1, 2], "one hop more");
+    assert!(o1.messages_relayed > 0);
+    assert!(o1.bytes_sent > o.bytes_sent, "relayed copies cost bytes");
+    let (_, rx) = receptions(&pockets(2));
+    assert_eq!(heard_from(&rx, 3), vec![0, 1, 2], "robot 0 reaches robot 3");
+    assert_eq!(heard_from(&rx, 0), vec![1, 2, 3]);
+    // Robot 1 hears robot 0's message directly and again relayed by robot
+    // 2 (which got it from 1): only the first copy is handed up.
+    let mut keys = rx.clone();
+    keys.sort();
+    let n = keys.len();
+    keys.dedup();
+    assert_eq!(keys.len(), n, "each (robot, origin, seq) handed up once");
+    // The relay never sends a robot's own message back to it.
+    assert!(rx.iter().all(|r| r.0 != r.1));
+    // Deterministic.
+    assert_eq!(
+        receptions(&pockets(2)).0.trace_hash,
+        receptions(&pockets(2)).0.trace_hash
+    );
+}

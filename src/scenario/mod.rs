@@ -104,11 +104,17 @@ pub struct CommSpec {
     /// Robots or areas that hear nothing for a while.
     pub blackouts: Vec<Blackout>,
     /// What robots put in their messages: `delta` (default), `full(period:
-    /// k)`, `buffer(k: n)`, `radius(radius: r)`, `anti_entropy(period: k)`.
+    /// k)`, `buffer(k: n)`, `radius(radius: r)`, `nack(period: k, history:
+    /// x, timeout: t)`, `ack(period: k, timeout: t)`, `anti_entropy(period:
+    /// k)`.
     pub protocol: ProtocolSpec,
     /// Ticks the radio keeps running once every robot has stopped (needed by
     /// the periodic protocols, which never fall silent; default 0).
     pub settle_ticks: u64,
+    /// Multi-hop relay (flooding): a robot that hears a message for the
+    /// first time (by origin and sequence number) broadcasts it again, up
+    /// to this many times along a path (default 0: off).
+    pub relay_hops: u8,
 }
 
 impl Default for CommSpec {
@@ -125,6 +131,7 @@ impl Default for CommSpec {
             blackouts: Vec::new(),
             protocol: ProtocolSpec::Delta,
             settle_ticks: 0,
+            relay_hops: 0,
         }
     }
 }

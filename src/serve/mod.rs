@@ -819,6 +819,7 @@ impl Server {
             decisions: 0,
             target_changes: 0,
             messages_sent: s.relayed,
+            messages_relayed: 0,
             messages_delivered: s.delivered,
             bytes_sent: 0,
             messages_dropped: 0,
