@@ -156,6 +156,7 @@ impl<'a> Simulation<'a> {
             peer_fresh_ticks: s.traffic.peer_fresh_ticks,
             body: s.body,
             ack_timeout: s.traffic.ack_timeout,
+            isolation: s.isolation,
         };
         let prior = s.prior_cells();
         let pilots: Vec<Box<dyn Controller>> = (0..s.starts.len() as RobotId)

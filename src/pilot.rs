@@ -58,6 +58,17 @@ pub enum Note {
     /// An order went unanswered past its deadline: the pilot asks its body
     /// where it is (`init`) and starts again from the answer.
     Requery,
+    /// Nobody heard for `silent_ticks`: the robot heads for `toward`, where
+    /// it last heard of robot `peer` (the nearest of those it knows).
+    Isolated {
+        peer: RobotId,
+        toward: Cell,
+        silent_ticks: Tick,
+    },
+    /// The isolation is over: the robot heard someone (`heard`), or reached
+    /// the place it headed for and found nobody there. It explores again,
+    /// and waits `next_after` silent ticks before the next return.
+    Rejoined { heard: bool, next_after: Tick },
 }
 
 /// What a controller asks for in answer to one input.
@@ -147,6 +158,37 @@ pub struct PilotConfig {
     /// Ticks beyond an order's expected duration before the pilot stops
     /// waiting for its answer.
     pub ack_timeout: Tick,
+    /// Heading back to the others when cut off (off by default).
+    pub isolation: Isolation,
+}
+
+/// What an exploring robot does when it has heard nobody for a while (the
+/// study's section 10): after `ticks` silent ticks it heads for the last
+/// known position of the nearest robot it has heard of (nearest by path on
+/// its own map), and explores again as soon as it hears anyone, or when it
+/// gets there and finds nobody.
+///
+/// Hysteresis: each return multiplies the silence that triggers the next
+/// one by `backoff`, so that a robot working at the edge of the radio range
+/// (out of range a few steps, back in range a few steps) cannot flip
+/// between exploring and returning more than a logarithmic number of times
+/// in a run. A robot with no frontier left (done) stays where it is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Isolation {
+    /// Silent ticks before a robot heads back (0: never).
+    pub ticks: Tick,
+    /// Factor applied to `ticks` after each return (1: no hysteresis).
+    pub backoff: u32,
+}
+
+impl Default for Isolation {
+    fn default() -> Self {
+        Isolation {
+            ticks: 0,
+            backoff: 2,
+        }
+    }
 }
 
 impl Default for PilotConfig {
@@ -162,6 +204,7 @@ impl Default for PilotConfig {
             peer_fresh_ticks: 5,
             body: crate::world::BodyTiming::default(),
             ack_timeout: 10,
+            isolation: Isolation::default(),
         }
     }
 }
@@ -173,6 +216,7 @@ const TIMER_STRATEGY: u64 = 3;
 const TIMER_HEARTBEAT: u64 = 4;
 const TIMER_ACK: u64 = 5;
 const TIMER_REQUERY: u64 = 6;
+const TIMER_ISOLATION: u64 = 7;
 
 fn token(kind: u64, epoch: u64) -> u64 {
     kind | (epoch << 3)
@@ -252,6 +296,13 @@ pub struct Explorer {
     order_epoch: u64,
     /// An answer was lost: waiting for the body to say where it is.
     requery: bool,
+    /// The last tick a message arrived (or the start).
+    last_heard: Tick,
+    /// Silent ticks that trigger the next return (grows by the backoff).
+    isolation_after: Tick,
+    isolation_timer: bool,
+    /// Heading back to this cell, where a peer was last heard of.
+    rejoining: Option<Cell>,
     counters: PilotCounters,
 }
 
@@ -303,7 +354,111 @@ impl Explorer {
             force_broadcast: false,
             order_epoch: 0,
             requery: false,
+            last_heard: 0,
+            isolation_after: cfg.isolation.ticks,
+            isolation_timer: false,
+            rejoining: None,
             counters: PilotCounters::default(),
+        }
+    }
+
+    /// True while the robot is heading back to the others.
+    pub fn is_rejoining(&self) -> bool {
+        self.rejoining.is_some()
+    }
+
+    /// Keeps one isolation timer pending while the robot explores, for the
+    /// tick at which its silence would trigger a return.
+    fn ensure_isolation_timer(&mut self, now: Tick, out: &mut Outbox) {
+        if self.isolation_after == 0 || self.isolation_timer || self.done {
+            return;
+        }
+        let due = self.last_heard.saturating_add(self.isolation_after);
+        self.isolation_timer = true;
+        out.timers
+            .push((due.saturating_sub(now).max(1), token(TIMER_ISOLATION, 0)));
+    }
+
+    fn on_isolation_timer(&mut self, now: Tick, out: &mut Outbox) {
+        self.isolation_timer = false;
+        if self.done || self.rejoining.is_some() {
+            return;
+        }
+        if now < self.last_heard.saturating_add(self.isolation_after) {
+            self.ensure_isolation_timer(now, out); // heard someone since
+            return;
+        }
+        if self.pending == Some(Pending::Move) {
+            if !self.stopping {
+                self.send(Order::Stop, out); // decided again once stopped
+            }
+        } else if self.pending.is_none() && !self.stopping && !self.waiting {
+            self.legs.clear();
+            self.act(now, "isolated", out);
+        }
+    }
+
+    /// Ends a return: the next one needs `backoff` times more silence.
+    fn end_isolation(&mut self, now: Tick, heard: bool, out: &mut Outbox) {
+        self.rejoining = None;
+        self.last_heard = now;
+        let iso = self.cfg.isolation;
+        self.isolation_after = self
+            .isolation_after
+            .saturating_mul(iso.backoff.max(1) as Tick);
+        out.notes.push(Note::Rejoined {
+            heard,
+            next_after: self.isolation_after,
+        });
+        self.ensure_isolation_timer(now, out);
+    }
+
+    /// Plans the way back to the others if the robot has been cut off long
+    /// enough. Returns true if it is heading back (legs planned).
+    fn rejoin_plan(&mut self, now: Tick, here: Cell, out: &mut Outbox) -> bool {
+        if self.isolation_after == 0 {
+            return false;
+        }
+        let goal = match self.rejoining {
+            Some(g) if g == here => {
+                self.end_isolation(now, false, out);
+                return false;
+            }
+            Some(g) => g,
+            None => {
+                if now < self.last_heard.saturating_add(self.isolation_after)
+                    || self.frontiers.is_empty()
+                {
+                    return false;
+                }
+                let field = self.costs.field(&self.map, here);
+                let Some((peer, cell)) = self
+                    .peers
+                    .iter()
+                    .filter(|p| p.cell != here && field.cost(p.cell) != crate::cost::UNREACHABLE)
+                    .min_by_key(|p| (field.cost(p.cell), p.id))
+                    .map(|p| (p.id, p.cell))
+                else {
+                    return false;
+                };
+                out.notes.push(Note::Isolated {
+                    peer,
+                    toward: cell,
+                    silent_ticks: now - self.last_heard,
+                });
+                self.rejoining = Some(cell);
+                cell
+            }
+        };
+        match self.costs.path(&self.map, here, goal) {
+            Some(path) => {
+                self.legs.extend(condense(&path).unwrap_or_default());
+                !self.legs.is_empty()
+            }
+            None => {
+                self.end_isolation(now, false, out);
+                false
+            }
         }
     }
 
@@ -408,6 +563,15 @@ impl Explorer {
             self.costs.set_avoid(Vec::new());
         }
         self.refresh_candidates(pose.cell);
+        self.legs.clear();
+        if self.rejoin_plan(now, pose.cell, out) {
+            // Heading back: no target, so that the strategies of the others
+            // do not count this robot on a frontier.
+            self.target = None;
+            self.done = false;
+            self.maybe_broadcast(now, out);
+            return;
+        }
         let decision = self.with_strategy(now, pose.cell, |strategy, ctx| strategy.decide(ctx));
         self.schedule_strategy_wakeup(now, out);
         self.counters.decisions += 1;
@@ -467,6 +631,7 @@ impl Explorer {
             }
         }
         self.ensure_redecide_timer(out);
+        self.ensure_isolation_timer(now, out);
         self.maybe_broadcast(now, out);
     }
 
@@ -561,7 +726,7 @@ impl Explorer {
     /// During a move: would the strategy now pick another target? If so,
     /// stop the body; the decision is taken again once it has stopped.
     fn reconsider_while_moving(&mut self, now: Tick, every_step: bool, out: &mut Outbox) {
-        if self.pending != Some(Pending::Move) || self.stopping {
+        if self.pending != Some(Pending::Move) || self.stopping || self.rejoining.is_some() {
             return;
         }
         let gone = self.target.is_some_and(|t| !self.map.is_frontier(t));
@@ -831,6 +996,18 @@ impl Explorer {
             Ok(k) => self.peers[k] = belief,
             Err(k) => self.peers.insert(k, belief),
         }
+        self.last_heard = now;
+        if self.rejoining.is_some() {
+            self.end_isolation(now, true, out);
+            if self.pending == Some(Pending::Move) {
+                if !self.stopping {
+                    self.send(Order::Stop, out);
+                }
+            } else {
+                self.legs.clear();
+                self.act(now, "rejoined", out);
+            }
+        }
         if let (Some(b), Some(pose)) = (msg.blocked_by, self.pose)
             && b == pose.cell
         {
@@ -875,6 +1052,7 @@ impl Explorer {
                 self.ensure_redecide_timer(out);
             }
             TIMER_ACK if tok >> 3 == self.order_epoch => self.on_ack_timeout(now, out),
+            TIMER_ISOLATION => self.on_isolation_timer(now, out),
             TIMER_REQUERY if tok >> 3 == self.wait_epoch && self.requery => {
                 self.send(Order::Init, out)
             }

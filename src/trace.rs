@@ -44,18 +44,6 @@ pub enum TraceEvent {
         receivers: u32,
         lost: u32,
     },
-    /// A robot broadcast again a message it heard for the first time
-    /// (multi-hop relay): whose message, how many hops it may still make,
-    /// how many robots will hear this copy and how many the channel lost.
-    Relay {
-        tick: u64,
-        robot: RobotId,
-        origin: RobotId,
-        seq: u32,
-        hops_left: u8,
-        receivers: u32,
-        lost: u32,
-    },
     /// A robot received a broadcast.
     Receive {
         tick: u64,
@@ -77,6 +65,20 @@ pub enum TraceEvent {
     },
     /// A body's acknowledgement was lost (fault injection).
     AckLost { tick: u64, robot: RobotId },
+    // New variants go last: the derived hash includes each variant's
+    // index, and trace hashes must not change for runs that never use them.
+    /// A robot broadcast again a message it heard for the first time
+    /// (multi-hop relay): whose message, how many hops it may still make,
+    /// how many robots will hear this copy and how many the channel lost.
+    Relay {
+        tick: u64,
+        robot: RobotId,
+        origin: RobotId,
+        seq: u32,
+        hops_left: u8,
+        receivers: u32,
+        lost: u32,
+    },
 }
 
 /// Receives every event of a run, in order.

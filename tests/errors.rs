@@ -111,6 +111,18 @@ fn error_messages() {
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), sensor: (radius: 0.5))"
             )),
         ),
+        (
+            "isolation backoff of 0",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), isolation: (ticks: 5, backoff: 0))"
+            )),
+        ),
+        (
+            "unknown protocol parameter",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (protocol: nack(histroy: 5)))"
+            )),
+        ),
     ];
     let body: String = cases
         .iter()

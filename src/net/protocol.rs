@@ -187,7 +187,7 @@ fn apply_payload(p: &Payload, map: &mut LocalMap) -> usize {
 
 /// Which protocol a scenario uses (`comm.protocol`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ProtocolSpec {
     /// [`DeltaBroadcast`]: what was learnt since the last broadcast,
     /// forwarded once, with intention repair (the default).

@@ -23,7 +23,7 @@ use crate::cost::CostModel;
 use crate::geom::{Cell, Heading, Movement, Pose};
 use crate::net::ProtocolSpec;
 use crate::net::channel::{Blackout, LineOfSight, Loss, Overflow, Radio};
-use crate::pilot::Redecide;
+use crate::pilot::{Isolation, Redecide};
 use crate::strategy::{self, Targets};
 use crate::world::{BodyTiming, Grid};
 use serde::{Deserialize, Serialize};
@@ -187,8 +187,8 @@ impl CommSpec {
         }
         if self.protocol.periodic() && self.settle_ticks == 0 {
             return Err(format!(
-                "comm.protocol {:?} broadcasts periodically, so a run only ends after comm.settle_ticks; set it to at least 1 (e.g. settle_ticks: 200, or --settle-ticks 200)",
-                self.protocol
+                "comm.protocol `{}` broadcasts periodically, so a run only ends after comm.settle_ticks; set it to at least 1 (e.g. settle_ticks: 200, or --settle-ticks 200)",
+                self.protocol.name()
             ));
         }
         if self.bandwidth == Some(0) {
@@ -270,6 +270,10 @@ pub struct ScenarioFile {
     pub body: BodyTiming,
     #[serde(default)]
     pub traffic: TrafficSpec,
+    /// Heading back to the others when cut off, e.g. `(ticks: 40, backoff:
+    /// 2)`. Default: off.
+    #[serde(default)]
+    pub isolation: Isolation,
     #[serde(default = "default_seed")]
     pub seed: u64,
     #[serde(default = "default_max_ticks")]
@@ -356,6 +360,7 @@ pub struct Scenario {
     pub costs: CostModel,
     pub body: BodyTiming,
     pub traffic: TrafficSpec,
+    pub isolation: Isolation,
     pub seed: u64,
     pub max_ticks: u64,
     /// Prior knowledge: rectangles every robot knows from the start.
@@ -445,6 +450,7 @@ impl Scenario {
             costs: file.costs,
             body: file.body,
             traffic: file.traffic,
+            isolation: file.isolation,
             seed: file.seed,
             max_ticks: file.max_ticks,
             known: file.known.clone(),
@@ -504,6 +510,7 @@ impl Scenario {
             costs: CostModel::default(),
             body: BodyTiming::default(),
             traffic: TrafficSpec::default(),
+            isolation: Isolation::default(),
             seed: default_seed(),
             max_ticks: default_max_ticks(),
             known: Vec::new(),
@@ -592,6 +599,11 @@ impl Scenario {
             return Err(
                 self.invalid("comm.period is 0; expected at least 1 tick between broadcasts")
             );
+        }
+        if self.isolation.ticks > 0 && self.isolation.backoff == 0 {
+            return Err(self.invalid(
+                "isolation.backoff is 0; expected at least 1 (1: no hysteresis, 2: each return doubles the silence before the next)",
+            ));
         }
         if self.costs.step == 0 || self.costs.frontier_step == 0 {
             return Err(self.invalid("costs.step and costs.frontier_step must be at least 1"));
