@@ -175,3 +175,16 @@ fn isolation_runs_are_deterministic() {
     let b = run(&border("greedy", 2)).outcome.trace_hash;
     assert_eq!(a, b);
 }
+
+#[test]
+fn the_border_run_matches_its_snapshot() {
+    let s = Scenario::from_file(common::scenario_path("border.ron")).unwrap();
+    let run = Simulation::new(&s).unwrap().run();
+    let o = &run.outcome;
+    let body = format!(
+        "{}\n{}",
+        essaim::report::ascii_map(&run),
+        serde_json::to_string_pretty(o).unwrap()
+    );
+    common::snapshots().bind(|| insta::assert_snapshot!("border", body));
+}

@@ -553,3 +553,28 @@ fn multi_hop_relay_floods_up_to_the_hop_limit_and_hands_up_each_message_once() {
         receptions(&pockets(2)).0.trace_hash
     );
 }
+
+#[test]
+fn every_protocol_runs_with_every_strategy() {
+    use essaim::net::ProtocolSpec;
+    for scenario in ["t_junction.ron", "rooms.ron"] {
+        for name in ProtocolSpec::NAMES {
+            for strategy in essaim::strategy::names() {
+                let mut s = Scenario::from_file(common::scenario_path(scenario)).unwrap();
+                s.set_strategy(strategy).unwrap();
+                s.comm.protocol = ProtocolSpec::by_name(name).unwrap();
+                s.comm.loss = Loss::Constant(0.3);
+                s.comm.settle_ticks = 50;
+                s.recheck().unwrap();
+                let o = Simulation::new(&s).unwrap().run().outcome;
+                assert!(
+                    o.completed && o.explored_fraction == 1.0,
+                    "{scenario} {name} {strategy}: {:?}, explored {}",
+                    o.reason,
+                    o.explored_fraction
+                );
+                assert!(o.bytes_sent > 0 && o.messages_dropped > 0);
+            }
+        }
+    }
+}
