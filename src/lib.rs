@@ -76,6 +76,7 @@ use trace::TraceSink;
 use world::{BumpSensor, LineOfSightSensor, Sensor, World};
 
 type Factory = Box<dyn Fn(RobotId) -> Box<dyn Strategy>>;
+type ProtocolFactory = Box<dyn Fn(RobotId, u32) -> Box<dyn net::Protocol>>;
 
 /// One run of a scenario, configured before it starts.
 ///
@@ -93,6 +94,9 @@ pub struct Simulation<'a> {
     factory: Factory,
     sink: Option<Box<dyn TraceSink + 'a>>,
     probes: Vec<Box<dyn engine::Probe + 'a>>,
+    protocol: Option<ProtocolFactory>,
+    channel: Option<Box<dyn net::Channel>>,
+    sensor: Option<Box<dyn Sensor>>,
 }
 
 impl<'a> Simulation<'a> {
@@ -105,6 +109,9 @@ impl<'a> Simulation<'a> {
             factory: Box::new(move |_| f()),
             sink: None,
             probes: Vec::new(),
+            protocol: None,
+            channel: None,
+            sensor: None,
         })
     }
 
@@ -116,6 +123,43 @@ impl<'a> Simulation<'a> {
     ) -> Self {
         self.strategy_name = name.into();
         self.factory = Box::new(make);
+        self
+    }
+
+    /// Uses a dissemination protocol of your own instead of the scenario's
+    /// `comm.protocol`: `make(robot, team_size)` builds one for each robot.
+    /// A protocol with a [`heartbeat`](net::Protocol::heartbeat) never falls
+    /// silent: give the scenario a `comm.settle_ticks` so that runs end.
+    ///
+    /// ```
+    /// # use essaim::{Scenario, Simulation};
+    /// # let scenario = Scenario::from_ron(r#"Scenario(map: Inline(["....", "...."]), robots: At([(0, 0), (3, 1)]))"#, "doc", ".".as_ref()).unwrap();
+    /// use essaim::net::{DeltaBroadcast, Protocol};
+    /// // Robots that forward nothing they heard: only their own cells.
+    /// let run = Simulation::new(&scenario)?
+    ///     .with_protocol(|_, _| Box::new(DeltaBroadcast::own_only()) as Box<dyn Protocol>)
+    ///     .run();
+    /// assert!(run.outcome.completed);
+    /// # Ok::<(), essaim::strategy::UnknownStrategy>(())
+    /// ```
+    pub fn with_protocol(
+        mut self,
+        make: impl Fn(RobotId, u32) -> Box<dyn net::Protocol> + 'static,
+    ) -> Self {
+        self.protocol = Some(Box::new(make));
+        self
+    }
+
+    /// Uses a channel model of your own instead of the scenario's `comm`
+    /// radio (the relay, `comm.relay_hops`, still applies on top).
+    pub fn with_channel(mut self, channel: Box<dyn net::Channel>) -> Self {
+        self.channel = Some(channel);
+        self
+    }
+
+    /// Uses a sensor of your own instead of the scenario's `sensor`.
+    pub fn with_sensor(mut self, sensor: Box<dyn Sensor>) -> Self {
+        self.sensor = Some(sensor);
         self
     }
 
@@ -134,11 +178,12 @@ impl<'a> Simulation<'a> {
     }
 
     /// Runs to the end.
-    pub fn run(self) -> Finished {
+    pub fn run(mut self) -> Finished {
         let s = self.scenario;
-        let sensor: Box<dyn Sensor> = match s.sensor.model {
-            SensorModel::LineOfSight => Box::new(LineOfSightSensor::new(s.sensor.radius)),
-            SensorModel::Bump => Box::new(BumpSensor),
+        let sensor: Box<dyn Sensor> = match (self.sensor.take(), s.sensor.model) {
+            (Some(custom), _) => custom,
+            (None, SensorModel::LineOfSight) => Box::new(LineOfSightSensor::new(s.sensor.radius)),
+            (None, SensorModel::Bump) => Box::new(BumpSensor),
         };
         let world = World::with_movement(s.grid.clone(), &s.starts, sensor, s.body, s.movement);
         let costs = cost::CostModel {
@@ -159,6 +204,11 @@ impl<'a> Simulation<'a> {
             isolation: s.isolation,
         };
         let prior = s.prior_cells();
+        let team = s.starts.len() as u32;
+        let protocol = |r: RobotId| match &self.protocol {
+            Some(make) => make(r, team),
+            None => s.comm.protocol.build(r, team),
+        };
         let pilots: Vec<Box<dyn Controller>> = (0..s.starts.len() as RobotId)
             .map(|r| {
                 Box::new(Explorer::new(
@@ -176,14 +226,17 @@ impl<'a> Simulation<'a> {
                         }),
                     ),
                     (self.factory)(r),
-                    s.comm.protocol.build(r, s.starts.len() as u32),
+                    protocol(r),
                     costs,
                     robot_stream(s.seed, r),
                     cfg,
                 )) as Box<dyn Controller>
             })
             .collect();
-        let channel = Box::new(s.comm.radio());
+        let channel: Box<dyn net::Channel> = match self.channel.take() {
+            Some(c) => c,
+            None => Box::new(s.comm.radio()),
+        };
         let labels = RunLabels {
             scenario: s.name.clone(),
             strategy: self.strategy_name.clone(),

@@ -3,11 +3,15 @@
 //!
 //! * [`Message`] and [`Payload`]: the wire vocabulary, each with a defined
 //!   [`wire_size`](Message::wire_size).
-//! * [`channel`]: channel models, which decide who hears a broadcast and when
-//!   (range now; loss, line of sight, jitter and bandwidth slot in behind the
-//!   [`Channel`] trait).
+//! * [`channel`]: channel models, which decide who hears a broadcast and when:
+//!   [`UnitDisk`], and [`Radio`] (range, line of sight, loss, jitter,
+//!   bandwidth, blackouts), behind the [`Channel`] trait. Multi-hop relay
+//!   (flooding) is the engine's: it re-sends a first copy through the same
+//!   channel.
 //! * [`protocol`]: dissemination protocols, which decide what map knowledge a
-//!   message carries and how a receiver applies it.
+//!   message carries and how a receiver applies it: [`DeltaBroadcast`],
+//!   [`FullMap`], [`ActionBuffer`], [`RadiusMap`], [`Nack`], [`AckAll`],
+//!   [`AntiEntropy`], behind the [`Protocol`] trait.
 //!
 //! A channel sees true positions (the engine hands them over: physics, not
 //! knowledge); a protocol runs inside a pilot and sees only that pilot's map.
