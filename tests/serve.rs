@@ -187,6 +187,47 @@ fn a_second_pilot_replaces_the_first() {
     drop(srv.finish());
 }
 
+/// The test pilot, this crate's example, built next to the tests.
+fn test_pilot() -> std::path::PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let pilot = exe
+        .parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .join("examples")
+        .join("test_pilot");
+    assert!(
+        pilot.exists(),
+        "build the example first: {}",
+        pilot.display()
+    );
+    pilot
+}
+
+#[test]
+fn the_scenario_radio_model_applies_to_served_pilots() {
+    let mut s = scenario("t_junction.ron");
+    s.comm.loss = essaim::net::Loss::Constant(1.0);
+    s.recheck().unwrap();
+    let cfg = ServeConfig {
+        pilot: Some(format!(
+            "{} --ident={{id}} --nbNode={{n}} --x={{x}} --y={{y}} --host={{host}} --port={{port}}",
+            test_pilot().display()
+        )),
+        idle_exit: Some(Duration::from_millis(700)),
+        ..Default::default()
+    };
+    let srv = server(&s, cfg);
+    let never = AtomicBool::new(false);
+    srv.wait(&never);
+    let o = srv.finish().outcome;
+    assert!(o.messages_sent > 0, "the pilots talked");
+    assert_eq!(o.messages_delivered, 0, "a radio that loses everything");
+    assert!(o.messages_dropped > 0);
+    assert_eq!(o.explored_fraction, 1.0, "each pilot explored alone");
+}
+
 #[test]
 fn pilot_processes_explore_a_scenario_through_the_radio() {
     // The test pilot is this crate's example, built next to the tests.

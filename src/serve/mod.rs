@@ -3,8 +3,8 @@
 //!
 //! ```text
 //!  pilot 0 ──TCP 127.0.0.1:4646──▶ body 0 ┐            ┌─ stdout ─▶ radio relay ─▶ stdin of the
-//!  pilot 1 ──TCP 127.0.0.2:4646──▶ body 1 ├─ world ─── │            (range, latency   other pilots
-//!  ...                                     ┘ (shared)   └─ from the scenario, true positions)
+//!  pilot 1 ──TCP 127.0.0.2:4646──▶ body 1 ├─ world ─── │            (the scenario's   other pilots
+//!  ...                                     ┘ (shared)   └─ radio model, true positions)
 //! ```
 //!
 //! Owns the listeners, one thread per connection, the shared world (the
@@ -21,7 +21,7 @@ use crate::engine::Finished;
 use crate::geom::{Cell, Heading, Pose};
 use crate::map::{CellState, LocalMap};
 use crate::metrics::{EndReason, Outcome, RobotOutcome};
-use crate::net::UnitDisk;
+use crate::net::{Channel, Reception, RobotId, Transmission};
 use crate::scenario::{Scenario, SensorModel};
 use crate::world::{BodyOutput, BumpSensor, LineOfSightSensor, Sensor, World};
 use protocol::{Frame, Framer, WireOrder};
@@ -122,6 +122,8 @@ struct Shared {
     paths: Vec<Vec<Cell>>,
     orders: u64,
     relayed: u64,
+    /// Receptions the radio model lost (loss, walls, blackouts, bandwidth).
+    dropped: u64,
     delivered: u64,
     junk: u64,
     connected: Vec<bool>,
@@ -551,6 +553,7 @@ impl Server {
             paths: starts.iter().map(|&c| vec![c]).collect(),
             orders: 0,
             relayed: 0,
+            dropped: 0,
             delivered: 0,
             junk: 0,
             connected: vec![false; n],
@@ -657,38 +660,55 @@ impl Server {
                 }
             }
         }));
-        let channel = UnitDisk {
-            range: self.scenario.comm.range,
-            latency: self.scenario.comm.latency,
-        };
+        // The scenario's whole radio model (range, line of sight, loss,
+        // jitter, bandwidth, blackouts), drawing from the channel stream of
+        // the scenario's seed; a served run is still not deterministic,
+        // since lines arrive when the pilots' processes write them.
+        let radio = Arc::new(Mutex::new((
+            self.scenario.comm.radio(),
+            crate::engine::channel_stream(self.scenario.seed),
+        )));
         let seq = Arc::new(AtomicU64::new(0));
         for (k, out) in stdouts.into_iter().enumerate() {
             let Some(out) = out else { continue };
             let core = Arc::clone(&self.core);
             let tx = tx.clone();
             let seq = Arc::clone(&seq);
+            let radio = Arc::clone(&radio);
             self.threads.push(std::thread::spawn(move || {
                 let reader = BufReader::new(out);
                 for line in reader.lines() {
                     let Ok(line) = line else { break };
                     let line: String = line.chars().take(protocol::MAX_MESSAGE).collect();
-                    let receivers: Vec<usize> = {
+                    let receptions: Vec<Reception> = {
                         let mut s = core.shared.lock().expect("no panic holds the lock");
                         s.relayed += 1;
                         s.last_activity = Some(Instant::now());
                         core.log(&mut s, "radio", Some(k), &line);
-                        let from = s.world.pose(k).cell;
-                        (0..s.world.robot_count())
-                            .filter(|&j| j != k && channel.in_range(from, s.world.pose(j).cell))
-                            .collect()
+                        let others: Vec<(RobotId, Cell)> = (0..s.world.robot_count())
+                            .filter(|&j| j != k)
+                            .map(|j| (j as RobotId, s.world.pose(j).cell))
+                            .collect();
+                        let tx = Transmission {
+                            tick: core.tick(),
+                            from: k as RobotId,
+                            at: s.world.pose(k).cell,
+                            bytes: line.len() + 1,
+                        };
+                        let mut out = Vec::new();
+                        let mut r = radio.lock().expect("no panic holds the lock");
+                        let (radio, rng) = &mut *r;
+                        let lost = radio.transmit(&tx, &others, s.world.grid(), rng, &mut out);
+                        s.dropped += lost as u64;
+                        out
                     };
-                    let due =
-                        Instant::now() + Duration::from_millis(channel.latency * core.cfg.tick_ms);
-                    for to in receivers {
+                    for rec in receptions {
+                        let due =
+                            Instant::now() + Duration::from_millis(rec.delay * core.cfg.tick_ms);
                         let _ = tx.send(Pending {
                             due,
                             seq: seq.fetch_add(1, Ordering::SeqCst),
-                            to,
+                            to: rec.to as usize,
                             line: line.clone(),
                         });
                     }
@@ -822,7 +842,7 @@ impl Server {
             messages_relayed: 0,
             messages_delivered: s.delivered,
             bytes_sent: 0,
-            messages_dropped: 0,
+            messages_dropped: s.dropped,
             duplicates_received: 0,
             final_divergence: 0.0,
             mean_divergence: 0.0,
