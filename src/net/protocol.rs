@@ -488,12 +488,42 @@ pub struct AntiEntropy {
     me: RobotId,
     pub period: u64,
     sent_up_to: Mark,
-    /// Deltas held, per origin, by sequence number (sorted by origin).
-    log: Vec<(RobotId, Vec<Option<Delta>>)>,
-    /// Entries owed to neighbours that lack them, sent next.
-    owed: Vec<(RobotId, u32)>,
-    /// What each neighbour was last heard to hold (sorted by neighbour).
-    heard: Vec<(RobotId, Vec<(RobotId, u32)>)>,
+    /// Deltas held, per origin (sorted by origin).
+    log: Vec<(RobotId, OriginLog)>,
+    /// Per origin (sorted), the numbers `from..to` owed to neighbours that
+    /// lack them: the union of what every neighbour heard lacks, which is
+    /// one interval since every gap ends at what this robot holds.
+    owed: Vec<(RobotId, u32, u32)>,
+}
+
+/// One origin's deltas held by a robot, by sequence number.
+#[derive(Clone, Debug, Default)]
+struct OriginLog {
+    deltas: Vec<Option<Delta>>,
+    /// How many from 0 are held without a gap (kept up to date rather than
+    /// counted, since every message carries it).
+    contiguous: u32,
+}
+
+impl OriginLog {
+    fn insert(&mut self, seq: u32, d: &Delta) -> bool {
+        let i = seq as usize;
+        if self.deltas.len() <= i {
+            self.deltas.resize(i + 1, None);
+        }
+        if self.deltas[i].is_some() {
+            return false;
+        }
+        self.deltas[i] = Some(d.clone());
+        while self
+            .deltas
+            .get(self.contiguous as usize)
+            .is_some_and(|d| d.is_some())
+        {
+            self.contiguous += 1;
+        }
+        true
+    }
 }
 
 impl AntiEntropy {
@@ -504,31 +534,22 @@ impl AntiEntropy {
             sent_up_to: Mark::default(),
             log: Vec::new(),
             owed: Vec::new(),
-            heard: Vec::new(),
         }
     }
 
-    fn slot(&mut self, origin: RobotId) -> &mut Vec<Option<Delta>> {
+    fn slot(&mut self, origin: RobotId) -> &mut OriginLog {
         let k = match self.log.binary_search_by_key(&origin, |e| e.0) {
             Ok(k) => k,
             Err(k) => {
-                self.log.insert(k, (origin, Vec::new()));
+                self.log.insert(k, (origin, OriginLog::default()));
                 k
             }
         };
         &mut self.log[k].1
     }
 
-    /// Deltas held from `origin` without a gap.
-    fn contiguous(v: &[Option<Delta>]) -> u32 {
-        v.iter().take_while(|d| d.is_some()).count() as u32
-    }
-
     fn vector(&self) -> Vec<(RobotId, u32)> {
-        self.log
-            .iter()
-            .map(|(o, v)| (*o, Self::contiguous(v)))
-            .collect()
+        self.log.iter().map(|(o, l)| (*o, l.contiguous)).collect()
     }
 }
 
@@ -548,33 +569,43 @@ impl Protocol for AntiEntropy {
         self.sent_up_to = map.mark();
         let me = self.me;
         let mut entries = Vec::new();
+        let mut own_seq = None;
         if !d.is_empty() {
-            let v = self.slot(me);
-            let seq = v.len() as u32;
-            v.push(Some(d.clone()));
+            let own = self.slot(me);
+            let seq = own.deltas.len() as u32;
+            own.insert(seq, &d);
+            own_seq = Some(seq);
             entries.push(LogEntry {
                 origin: me,
                 seq,
                 delta: d,
             });
         }
-        self.owed.sort_unstable();
-        self.owed.dedup();
-        let take = self.owed.len().min(MAX_ENTRIES_PER_MESSAGE);
-        for (origin, seq) in self.owed.drain(..take) {
-            if let Ok(k) = self.log.binary_search_by_key(&origin, |e| e.0)
-                && let Some(Some(delta)) = self.log[k].1.get(seq as usize)
-                && !entries
-                    .iter()
-                    .any(|e: &LogEntry| e.origin == origin && e.seq == seq)
-            {
-                entries.push(LogEntry {
-                    origin,
-                    seq,
-                    delta: delta.clone(),
-                });
+        // Owed entries in (origin, seq) order, up to the cap; what is left
+        // waits for the next message.
+        let mut budget = MAX_ENTRIES_PER_MESSAGE;
+        for (origin, from, to) in self.owed.iter_mut() {
+            let Ok(k) = self.log.binary_search_by_key(origin, |e| e.0) else {
+                *from = *to;
+                continue;
+            };
+            while *from < *to && budget > 0 {
+                let seq = *from;
+                *from += 1;
+                if *origin == me && own_seq == Some(seq) {
+                    continue; // already in this message
+                }
+                if let Some(Some(delta)) = self.log[k].1.deltas.get(seq as usize) {
+                    entries.push(LogEntry {
+                        origin: *origin,
+                        seq,
+                        delta: delta.clone(),
+                    });
+                    budget -= 1;
+                }
             }
         }
+        self.owed.retain(|&(_, from, to)| from < to);
         Payload::Log(LogPayload {
             entries,
             vector: self.vector(),
@@ -587,27 +618,26 @@ impl Protocol for AntiEntropy {
         };
         let mut learnt = 0;
         for e in &l.entries {
-            let v = self.slot(e.origin);
-            if v.len() <= e.seq as usize {
-                v.resize(e.seq as usize + 1, None);
-            }
-            if v[e.seq as usize].is_none() {
-                v[e.seq as usize] = Some(e.delta.clone());
+            if self.slot(e.origin).insert(e.seq, &e.delta) {
                 learnt += map.apply(&e.delta);
             }
         }
         // What does the sender lack that this robot holds? Owe it.
         let theirs = &l.vector;
-        for (origin, v) in &self.log {
-            let have = Self::contiguous(v);
+        for (origin, log) in &self.log {
+            let have = log.contiguous;
             let they = theirs.iter().find(|t| t.0 == *origin).map_or(0, |t| t.1);
-            for seq in they..have {
-                self.owed.push((*origin, seq));
+            if they >= have {
+                continue;
             }
-        }
-        match self.heard.binary_search_by_key(&msg.from, |h| h.0) {
-            Ok(k) => self.heard[k].1 = theirs.clone(),
-            Err(k) => self.heard.insert(k, (msg.from, theirs.clone())),
+            match self.owed.binary_search_by_key(origin, |o| o.0) {
+                Ok(k) => {
+                    let o = &mut self.owed[k];
+                    o.1 = o.1.min(they);
+                    o.2 = o.2.max(have);
+                }
+                Err(k) => self.owed.insert(k, (*origin, they, have)),
+            }
         }
         learnt
     }

@@ -4,7 +4,7 @@ use super::seqset::SeqSet;
 use super::{MAX_ENTRIES_PER_MESSAGE, Protocol, apply_payload};
 use crate::map::{Delta, LocalMap, Mark};
 use crate::net::{LogEntry, LogPayload, Message, Payload, RobotId, SeqRange};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
 /// At most this many missing numbers are asked for in one message, and a
 /// received request is read up to this many numbers per range, so that a
@@ -44,6 +44,16 @@ pub struct Nack {
     /// Requests to forward, and when each was last forwarded.
     forward: BTreeSet<(RobotId, u32)>,
     forwarded_at: BTreeMap<(RobotId, u32), u64>,
+    /// (tick, origin, seq): when an asked, still missing number may be
+    /// asked again, so that checking for due requests does not scan every
+    /// gap (a robot far behind lacks thousands). Every retry is scheduled
+    /// `timeout` after the current tick, so pushing at the back keeps the
+    /// queue in time order; entries made stale by a later schedule or by
+    /// the delta's arrival are skipped when they reach the front. (A
+    /// B-tree here cost 60% of a Berlin run with 8 robots: `essaim run
+    /// tests/data/movingai/Berlin_1_256.map --robots 8 --protocol nack
+    /// --loss 0.3`.)
+    retries: VecDeque<(u64, RobotId, u32)>,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -53,9 +63,38 @@ struct Origin {
     seen: u32,
     /// The last `history` deltas held, by number.
     history: BTreeMap<u32, Delta>,
-    /// When each missing number was last asked for (by this robot, or by
-    /// another robot this one heard).
-    asked: BTreeMap<u32, u64>,
+    /// Every missing number below this has been asked for (by this robot,
+    /// or by another robot this one heard); at and above, up to `seen`,
+    /// the first is missing and never asked: a request is due now.
+    asked_below: u32,
+    /// When each asked, still missing number may be asked again, by
+    /// number (`NEVER`: not asked).
+    retry_at: Vec<u64>,
+}
+
+const NEVER: u64 = u64::MAX;
+
+impl Origin {
+    fn retry_at(&self, seq: u32) -> u64 {
+        self.retry_at.get(seq as usize).copied().unwrap_or(NEVER)
+    }
+
+    fn set_retry(&mut self, seq: u32, at: u64) {
+        let i = seq as usize;
+        if self.retry_at.len() <= i {
+            self.retry_at.resize(i + 1, NEVER);
+        }
+        self.retry_at[i] = at;
+    }
+
+    /// Moves `asked_below` past numbers held or already asked for.
+    fn normalize(&mut self) {
+        while self.asked_below < self.seen
+            && (self.held.contains(self.asked_below) || self.retry_at(self.asked_below) != NEVER)
+        {
+            self.asked_below += 1;
+        }
+    }
 }
 
 impl Nack {
@@ -70,6 +109,34 @@ impl Nack {
             owed: BTreeSet::new(),
             forward: BTreeSet::new(),
             forwarded_at: BTreeMap::new(),
+            retries: VecDeque::new(),
+        }
+    }
+
+    /// Number `seq` of `origin` may be asked (again) at `at`.
+    fn schedule_retry(&mut self, origin: RobotId, seq: u32, at: u64) {
+        let st = self.origins.entry(origin).or_default();
+        st.set_retry(seq, at);
+        self.retries.push_back((at, origin, seq));
+        st.normalize();
+    }
+
+    /// Is this queued retry still the one in force, for a delta still
+    /// missing?
+    fn live(&self, &(t, o, seq): &(u64, RobotId, u32)) -> bool {
+        self.origins
+            .get(&o)
+            .is_some_and(|st| st.retry_at(seq) == t && !st.held.contains(seq))
+    }
+
+    /// Drops stale retries from the front, so that the front is the next
+    /// retry really due.
+    fn clean_front(&mut self) {
+        while let Some(r) = self.retries.front() {
+            if self.live(r) {
+                break;
+            }
+            self.retries.pop_front();
         }
     }
 
@@ -80,52 +147,60 @@ impl Nack {
         }
     }
 
-    fn due(&self, asked: Option<&u64>, now: u64) -> bool {
-        asked.is_none_or(|&t| now >= t + self.timeout)
-    }
-
     fn request_due(&self, now: u64) -> bool {
-        self.origins.iter().any(|(&o, st)| {
-            o != self.me
-                && st
-                    .held
-                    .missing_below(st.seen)
-                    .any(|s| self.due(st.asked.get(&s), now))
-        })
+        self.retries.front().is_some_and(|r| r.0 <= now)
+            || self
+                .origins
+                .iter()
+                .any(|(&o, st)| o != self.me && st.asked_below < st.seen)
     }
 
-    /// Builds the requests of the next message and stamps them as asked.
+    /// Builds the requests of the next message: numbers whose retry is due,
+    /// then numbers never asked for; stamps them with their next retry.
     fn requests(&mut self, now: u64) -> Vec<SeqRange> {
-        let mut ranges: Vec<SeqRange> = Vec::new();
-        let mut push = |origin: RobotId, s: u32| match ranges.last_mut() {
-            Some(r) if r.origin == origin && r.first + r.count == s => r.count += 1,
-            _ => ranges.push(SeqRange {
-                origin,
-                first: s,
-                count: 1,
-            }),
-        };
-        let mut budget = MAX_REQUESTED_PER_MESSAGE;
-        let (me, timeout) = (self.me, self.timeout);
-        for (&o, st) in self.origins.iter_mut() {
-            if o == me {
-                continue;
+        let mut asks: Vec<(RobotId, u32)> = Vec::new();
+        let budget = MAX_REQUESTED_PER_MESSAGE as usize;
+        while asks.len() < budget {
+            self.clean_front();
+            let Some(&(t, o, seq)) = self.retries.front() else {
+                break;
+            };
+            if t > now {
+                break;
             }
-            let due: Vec<u32> = st
-                .held
-                .missing_below(st.seen)
-                .filter(|s| st.asked.get(s).is_none_or(|&t| now >= t + timeout))
-                .take(budget as usize)
-                .collect();
-            budget -= due.len() as u32;
-            for s in due {
-                st.asked.insert(s, now);
-                push(o, s);
+            self.retries.pop_front();
+            asks.push((o, seq));
+            self.schedule_retry(o, seq, now + self.timeout);
+        }
+        let me = self.me;
+        let origins: Vec<RobotId> = self.origins.keys().copied().filter(|&o| o != me).collect();
+        for o in origins {
+            loop {
+                let st = &self.origins[&o];
+                if asks.len() >= budget || st.asked_below >= st.seen {
+                    break;
+                }
+                let seq = st.asked_below;
+                asks.push((o, seq));
+                self.schedule_retry(o, seq, now + self.timeout);
             }
         }
-        for (o, s) in std::mem::take(&mut self.forward) {
-            self.forwarded_at.insert((o, s), now);
-            push(o, s);
+        for (o, seq) in std::mem::take(&mut self.forward) {
+            self.forwarded_at.insert((o, seq), now);
+            asks.push((o, seq));
+        }
+        asks.sort_unstable();
+        asks.dedup();
+        let mut ranges: Vec<SeqRange> = Vec::new();
+        for (origin, seq) in asks {
+            match ranges.last_mut() {
+                Some(r) if r.origin == origin && r.first + r.count == seq => r.count += 1,
+                _ => ranges.push(SeqRange {
+                    origin,
+                    first: seq,
+                    count: 1,
+                }),
+            }
         }
         ranges
     }
@@ -174,6 +249,7 @@ impl Protocol for Nack {
             }
         }
         let requests = self.requests(now);
+        self.clean_front();
         Payload::Log(LogPayload {
             entries,
             vector: self
@@ -202,14 +278,16 @@ impl Protocol for Nack {
             }
             if st.held.insert(e.seq) {
                 learnt += map.apply(&e.delta);
-                st.asked.remove(&e.seq);
+                st.set_retry(e.seq, NEVER);
                 Self::keep(history, st, e.seq, e.delta.clone());
             }
+            st.normalize();
         }
         for &(o, n) in &l.vector {
             if o != me {
                 let st = self.origins.entry(o).or_default();
                 st.seen = st.seen.max(n);
+                st.normalize();
             }
         }
         for r in &l.requests {
@@ -219,8 +297,10 @@ impl Protocol for Nack {
             let st = self.origins.entry(r.origin).or_default();
             if r.origin != me {
                 st.seen = st.seen.max(end);
+                st.normalize();
             }
             for s in r.first..end {
+                let st = &self.origins[&r.origin];
                 if st.history.contains_key(&s) {
                     self.owed.insert((r.origin, s));
                 } else if st.held.contains(s) {
@@ -231,13 +311,16 @@ impl Protocol for Nack {
                     if !recent {
                         self.forward.insert((r.origin, s));
                     }
-                } else if r.origin != me {
-                    // Missing here too: the request just heard asks for
-                    // both of us.
-                    st.asked.insert(s, now);
+                } else if r.origin != me && st.retry_at(s) == NEVER {
+                    // Missing here too and not asked yet: the request just
+                    // heard asks for both of us. (One already asked keeps
+                    // its retry time: postponing every number of every
+                    // request heard costs more than the rare extra ask.)
+                    self.schedule_retry(r.origin, s, now + self.timeout);
                 }
             }
         }
+        self.clean_front();
         learnt
     }
 

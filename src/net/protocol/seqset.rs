@@ -1,8 +1,7 @@
 //! Which numbered deltas of one origin a robot holds.
 
 /// A set of sequence numbers `0..`, as a bitset, with the count held
-/// without a gap kept up to date (the cumulative acknowledgement and the
-/// start of the gap scan).
+/// without a gap kept up to date (the cumulative acknowledgement).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SeqSet {
     bits: Vec<u64>,
@@ -35,11 +34,6 @@ impl SeqSet {
     pub(crate) fn contiguous(&self) -> u32 {
         self.contiguous
     }
-
-    /// The numbers below `end` that are missing, in increasing order.
-    pub(crate) fn missing_below(&self, end: u32) -> impl Iterator<Item = u32> + '_ {
-        (self.contiguous..end).filter(|&s| !self.contains(s))
-    }
 }
 
 #[cfg(test)]
@@ -55,7 +49,6 @@ mod tests {
         assert!(s.insert(0));
         assert!(!s.insert(0));
         assert_eq!(s.contiguous(), 2);
-        assert_eq!(s.missing_below(72).take(3).collect::<Vec<_>>(), [2, 3, 4]);
-        assert_eq!(s.missing_below(72).count(), 72 - 2 - 1);
+        assert!(s.contains(70) && !s.contains(69) && !s.contains(2));
     }
 }
