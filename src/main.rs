@@ -76,6 +76,9 @@ struct Overrides {
     /// Multi-hop relay: robots broadcast again each message they hear first, up to N hops (0: off).
     #[arg(long, value_name = "N")]
     relay_hops: Option<u8>,
+    /// Isolation: after T silent ticks a robot heads back to the others (0: off; backoff from the scenario, default 2).
+    #[arg(long, value_name = "T")]
+    isolation_ticks: Option<u64>,
 }
 
 /// Files a run can write besides its outcome.
@@ -154,6 +157,9 @@ enum Command {
         /// Multi-hop relay up to N hops (0: off).
         #[arg(long, value_name = "N")]
         relay_hops: Option<u8>,
+        /// Isolation: after T silent ticks a robot heads back to the others (0: off).
+        #[arg(long, value_name = "T")]
+        isolation_ticks: Option<u64>,
     },
     /// List the strategies, one line each.
     Strategies,
@@ -299,6 +305,9 @@ fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if let Some(h) = o.relay_hops {
         s.comm.relay_hops = h;
+    }
+    if let Some(t) = o.isolation_ticks {
+        s.isolation.ticks = t;
     }
     if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {
         if let Some(p) = o.loss {
@@ -703,12 +712,14 @@ fn main() -> ExitCode {
             settle_ticks,
             range,
             relay_hops,
+            isolation_ticks,
         }) => {
             let o = Overrides {
                 robots,
                 start,
                 range,
                 relay_hops,
+                isolation_ticks,
                 ..Overrides::default()
             };
             if protocols.is_some() || loss.is_some() {
