@@ -301,3 +301,43 @@ fn compare_protocols_and_loss() {
             .contains("valid protocols: delta, full, buffer, radius, nack, ack, anti-entropy")
     );
 }
+
+#[test]
+fn radio_and_isolation_flags() {
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", "scenarios/border.ron", "--format", "json"];
+        args.extend_from_slice(extra);
+        let o = essaim(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()
+    };
+    // The file turns isolation on; --isolation-ticks 0 turns it off, and
+    // the robots then explore their arms without coming back.
+    let on = run(&[]);
+    let off = run(&["--isolation-ticks", "0"]);
+    assert!(on["makespan_ticks"].as_u64() > off["makespan_ticks"].as_u64());
+    let relayed = run(&["--relay-hops", "2", "--range", "6"]);
+    assert!(relayed["messages_relayed"].as_u64().unwrap() > 0);
+    assert_eq!(off["messages_relayed"], 0);
+    // --protocol (one) is --protocols with one name.
+    let o = essaim(&[
+        "compare",
+        "scenarios/t_junction.ron",
+        "--protocol",
+        "nack",
+        "--loss",
+        "0.3",
+        "--seeds",
+        "2",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0]["protocol"], "nack");
+    for key in ["final_divergence", "mean_divergence", "bytes_mean"] {
+        assert!(rows[0][key].is_number(), "{key}");
+    }
+}
