@@ -1,6 +1,7 @@
 //! The local map is a state-based CRDT: merge is commutative, associative
 //! and idempotent, and deltas applied in any order, with duplicates, give
-//! the same map.
+//! the same map; so do the messages of the protocols that number deltas
+//! (nack, ack, anti-entropy, buffer).
 
 use essaim::geom::{Cell, Dims};
 use essaim::map::{CellState, Delta, LocalMap, Mark};
@@ -98,5 +99,61 @@ proptest! {
                 && DIMS.neighbours4(c).any(|(_, n)| a.get(n) == CellState::Unknown))
             .collect();
         prop_assert_eq!(a.frontier_cells(), scan);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The protocols that number their deltas apply what they receive
+    /// whatever the order and however many copies arrive: every message a
+    /// sender produced, delivered shuffled with duplicates, leaves the
+    /// receiver with the sender's map.
+    #[test]
+    fn numbered_protocols_accept_any_order_and_duplicates(
+        cells in prop::collection::vec((0u32..9, 0u32..7, state()), 1..40),
+        perm in prop::collection::vec(any::<prop::sample::Index>(), 0..60),
+        protocol in 0usize..4,
+    ) {
+        use essaim::net::{Message, Payload, ProtocolSpec};
+        let spec = [
+            ProtocolSpec::by_name("nack").unwrap(),
+            ProtocolSpec::by_name("ack").unwrap(),
+            ProtocolSpec::by_name("anti-entropy").unwrap(),
+            ProtocolSpec::Buffer { k: 1 },
+        ][protocol];
+        let mut sender = spec.build(0, 2);
+        let mut receiver = spec.build(1, 2);
+        let mut sent_map = LocalMap::new(DIMS);
+        let mut payloads: Vec<Payload> = Vec::new();
+        for (t, &(x, y, st)) in cells.iter().enumerate() {
+            sent_map.observe(Cell::new(x, y), st);
+            if sender.has_news(&sent_map, t as u64) {
+                payloads.push(sender.outgoing(&sent_map, t as u64));
+            }
+        }
+        let mut order: Vec<usize> = (0..payloads.len()).collect();
+        // Shuffle by the drawn indices, then add duplicates.
+        for (k, ix) in perm.iter().enumerate() {
+            let n = order.len();
+            if n > 1 {
+                order.swap(k % n, ix.index(n));
+            }
+        }
+        order.extend(perm.iter().map(|ix| ix.index(payloads.len())));
+        let mut got = LocalMap::new(DIMS);
+        for (t, k) in order.into_iter().enumerate() {
+            let msg = Message {
+                from: 0,
+                seq: k as u32,
+                position: Cell::new(0, 0),
+                intention: None,
+                blocked_by: None,
+                payload: payloads[k].clone(),
+                strategy: vec![],
+            };
+            receiver.incoming(&msg, &mut got, 1000 + t as u64);
+        }
+        prop_assert_eq!(got, sent_map);
     }
 }
