@@ -53,10 +53,21 @@ pub fn outcome_table(o: &Outcome) -> String {
         ),
         (
             "messages",
-            format!(
-                "{} sent, {} delivered, {} dropped, {} bytes",
-                o.messages_sent, o.messages_delivered, o.messages_dropped, o.bytes_sent
-            ),
+            if o.messages_relayed > 0 {
+                format!(
+                    "{} sent, {} relayed, {} delivered, {} dropped, {} bytes",
+                    o.messages_sent,
+                    o.messages_relayed,
+                    o.messages_delivered,
+                    o.messages_dropped,
+                    o.bytes_sent
+                )
+            } else {
+                format!(
+                    "{} sent, {} delivered, {} dropped, {} bytes",
+                    o.messages_sent, o.messages_delivered, o.messages_dropped, o.bytes_sent
+                )
+            },
         ),
         (
             "divergence",
