@@ -43,6 +43,14 @@
 //! A pilot is handed only its own acknowledgements, observations, received
 //! messages and timers (see [`pilot::Input`]), so a strategy cannot read the
 //! true world or another robot's state: the types do not reach them.
+//!
+//! ## Plug in your own
+//!
+//! Strategies ([`Simulation::with_strategy`]), dissemination protocols
+//! ([`Simulation::with_protocol`]), channel models
+//! ([`Simulation::with_channel`]) and sensors ([`Simulation::with_sensor`])
+//! are traits; the engine does not change. `examples/custom_strategy.rs`
+//! and `examples/custom_protocol.rs` are complete ones.
 
 pub mod body;
 pub mod cost;
