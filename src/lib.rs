@@ -33,7 +33,7 @@
 //! | [`map`] | the cell lattice, bit-packed local map (CRDT), deltas, frontiers |
 //! | [`pilot`] | per-robot controllers: beliefs, re-decision, plans → orders |
 //! | [`cost`] | distance fields, A*, the naive per-pair reference, the cost oracle |
-//! | [`strategy`] | the [`Strategy`](strategy::Strategy) trait and the name registry |
+//! | [`strategy`] | the [`Strategy`] trait and the name registry |
 //! | [`net`] | messages, channel models, dissemination protocols |
 //! | [`scenario`] | RON schema, map importers, validation errors |
 //! | [`serve`] | the robots behind TCP for external pilots (the study's protocol) |
