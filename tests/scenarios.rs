@@ -222,6 +222,24 @@ impl essaim::strategy::Strategy for Farthest {
     }
 }
 
+/// Always heads for one cell, until it stands on it.
+struct Corner(essaim::geom::Cell);
+impl essaim::strategy::Strategy for Corner {
+    fn name(&self) -> &str {
+        "corner"
+    }
+    fn decide(
+        &mut self,
+        ctx: &mut essaim::strategy::DecisionContext<'_>,
+    ) -> Option<essaim::strategy::Decision> {
+        let field = ctx.costs.field(ctx.map, ctx.position);
+        (ctx.position != self.0).then(|| essaim::strategy::Decision {
+            target: self.0,
+            cost: field.cost(self.0),
+        })
+    }
+}
+
 #[test]
 fn head_on_in_a_one_cell_corridor_one_robot_makes_way() {
     // Two robots that must swap ends of a one-cell corridor with a single
@@ -333,4 +351,75 @@ fn lost_acknowledgements_never_block_a_pilot() {
             "{strategy}: {requeries} requeries for {lost} lost acks"
         );
     }
+}
+
+#[test]
+fn a_robot_blocked_by_one_that_never_moves_plans_around_after_a_bounded_wait() {
+    // A ring corridor; robot 1 crashes at tick 0 on robot 0's way east, so
+    // it never answers a request to make way. Robot 0 must wait a bounded
+    // time, then go round the other side.
+    let rows = [
+        "#########",
+        "#.......#",
+        "#.#####.#",
+        "#.......#",
+        "#########",
+    ];
+    let text = format!(
+        "Scenario(map: Inline({rows:?}), robots: At([(1, 1), (2, 1)]), known: [(0, 0, 8, 4)], faults: [Crash(robot: 1, at: 0)], max_ticks: 2000)"
+    );
+    let s = Scenario::from_ron(&text, "ring", ".".as_ref()).unwrap();
+    let mut t = Vec::new();
+    // Robot 0 heads for the far corner (7, 1): the short way is through
+    // robot 1.
+    let run = Simulation::new(&s)
+        .unwrap()
+        .with_strategy("corner", |_| {
+            Box::new(Corner(essaim::geom::Cell::new(7, 1)))
+        })
+        .with_trace(&mut t)
+        .run();
+    use essaim::body::{Ack, StopReason};
+    use essaim::trace::TraceEvent;
+    let first_block = t
+        .iter()
+        .find_map(|e| match e {
+            TraceEvent::Ack {
+                tick,
+                robot: 0,
+                ack:
+                    Ack::Moved {
+                        stop: StopReason::Robot,
+                        ..
+                    },
+            } => Some(*tick),
+            _ => None,
+        })
+        .expect("robot 0 runs into robot 1");
+    let replan = t
+        .iter()
+        .find_map(|e| match e {
+            TraceEvent::Note {
+                tick,
+                robot: 0,
+                note: essaim::pilot::Note::Decision { cause, .. },
+            } if cause == "blocked: plan around" => Some(*tick),
+            _ => None,
+        })
+        .expect("robot 0 plans around");
+    // blocked_retries (3) waits of at most 2 × blocked_wait (2) ticks each,
+    // plus the moves that ran into the robot again.
+    let cfg = s.traffic;
+    let bound = (cfg.blocked_retries as u64 + 1) * (2 * cfg.blocked_wait + 2);
+    println!("blocked at tick {first_block}, planned around at {replan} (bound {bound})");
+    assert!(
+        replan - first_block <= bound,
+        "re-planned {} ticks after the first block (bound {bound})",
+        replan - first_block
+    );
+    assert!(
+        run.paths[0].contains(&essaim::geom::Cell::new(7, 1)),
+        "it got there the long way"
+    );
+    assert!(run.paths[0].contains(&essaim::geom::Cell::new(4, 3)));
 }
