@@ -38,6 +38,9 @@ pub struct AckAll {
 }
 
 impl AckAll {
+    /// Robot `me`'s protocol in a team of robots `0..team`:
+    /// acknowledgements at least every `period` ticks, own deltas resent
+    /// after `timeout` ticks without everyone's acknowledgement.
     pub fn new(me: RobotId, team: u32, period: u64, timeout: u64) -> Self {
         AckAll {
             me,

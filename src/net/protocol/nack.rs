@@ -98,6 +98,9 @@ impl Origin {
 }
 
 impl Nack {
+    /// Robot `me`'s protocol: vectors at least every `period` ticks, the
+    /// last `history` deltas of each origin kept for answers, requests
+    /// asked again after `timeout` ticks (each at least 1).
     pub fn new(me: RobotId, period: u64, history: usize, timeout: u64) -> Self {
         Nack {
             me,
