@@ -77,3 +77,38 @@ fn robot_streams_are_independent_of_team_size() {
     assert_eq!(xa, xb);
     assert_ne!(xa, xc);
 }
+
+#[test]
+fn the_whole_radio_stays_deterministic() {
+    // Every random and stateful part at once: loss bursts, jitter, a
+    // bandwidth queue, walls, the relay, a repairing protocol, isolation.
+    use essaim::net::{Loss, ProtocolSpec};
+    for protocol in ["nack", "ack", "anti-entropy"] {
+        let mut s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+        s.comm.protocol = ProtocolSpec::by_name(protocol).unwrap();
+        s.comm.loss = Loss::GilbertElliott {
+            good_to_bad: 0.1,
+            bad_to_good: 0.3,
+            loss_good: 0.05,
+            loss_bad: 0.8,
+        };
+        s.comm.jitter = 2;
+        s.comm.bandwidth = Some(400);
+        s.comm.line_of_sight = essaim::net::LineOfSight::Attenuate(0.3);
+        s.comm.range = 7.0;
+        s.comm.relay_hops = 2;
+        s.comm.settle_ticks = 100;
+        s.isolation.ticks = 25;
+        s.recheck().unwrap();
+        let (a, ha) = trace_of(&s);
+        let (b, hb) = trace_of(&s);
+        if let Some(k) = a.iter().zip(&b).position(|(x, y)| x != y) {
+            panic!(
+                "{protocol}: runs diverge at event {k}: {:?} vs {:?}",
+                a[k], b[k]
+            );
+        }
+        assert_eq!(ha, hb, "{protocol}");
+        assert!(a.iter().any(|e| matches!(e, TraceEvent::Relay { .. })));
+    }
+}
