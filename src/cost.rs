@@ -74,7 +74,7 @@ impl CostModel {
         self.step.min(self.frontier_step)
     }
 
-    fn max_step(&self) -> Cost {
+    pub(crate) fn max_step(&self) -> Cost {
         let w = self.step.max(self.frontier_step);
         if self.movement == Movement::Eight {
             w * DIAGONAL_UNITS
@@ -143,6 +143,9 @@ pub struct DistanceField {
     buckets: Vec<Vec<u32>>,
     /// Cells the last search wrote to.
     touched: Vec<u32>,
+    /// The last search ran out of cells (rather than stopping at a goal or
+    /// a cost limit).
+    exhausted: bool,
 }
 
 impl DistanceField {
@@ -154,13 +157,31 @@ impl DistanceField {
             dist: vec![UNREACHABLE; dims.len()],
             buckets: Vec::new(),
             touched: Vec::new(),
+            exhausted: false,
         }
     }
 
     /// Recomputes the field from `source`, never entering the cells in
     /// `avoid` (e.g. a cell where another robot was found standing).
     pub fn compute(&mut self, map: &LocalMap, model: CostModel, source: Cell, avoid: &[Cell]) {
-        self.search(map, model, source, avoid, |_| false);
+        self.search(map, model, source, avoid, UNREACHABLE - 1, |_| false);
+    }
+
+    /// A wavefront that stops once every cell of cost `limit` or less has
+    /// its final cost; returns true if it ran out of cells first (the field
+    /// is then complete). Cells beyond the limit read [`UNREACHABLE`] or an
+    /// upper bound of their cost above `limit`: read only costs up to
+    /// `limit` from such a field.
+    pub fn compute_within(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        source: Cell,
+        avoid: &[Cell],
+        limit: Cost,
+    ) -> bool {
+        self.search(map, model, source, avoid, limit, |_| false);
+        self.exhausted
     }
 
     /// A wavefront that stops at the cheapest cells satisfying `goal`:
@@ -176,7 +197,7 @@ impl DistanceField {
         avoid: &[Cell],
         goal: impl Fn(Cell) -> bool,
     ) -> Option<(Cell, Cost)> {
-        self.search(map, model, source, avoid, goal)
+        self.search(map, model, source, avoid, UNREACHABLE - 1, goal)
     }
 
     fn search(
@@ -185,6 +206,7 @@ impl DistanceField {
         model: CostModel,
         source: Cell,
         avoid: &[Cell],
+        limit: Cost,
         goal: impl Fn(Cell) -> bool,
     ) -> Option<(Cell, Cost)> {
         let dims = map.dims();
@@ -217,7 +239,11 @@ impl DistanceField {
         let mut pending = 1usize;
         let mut d: Cost = 0;
         let mut found: Option<Cell> = None;
+        self.exhausted = false;
         while pending > 0 {
+            if d > limit {
+                break;
+            }
             let slot = d as usize % nb;
             // Entries are taken from the front of the bucket in insertion
             // order, so equal-cost cells expand deterministically. Every cell
@@ -261,6 +287,7 @@ impl DistanceField {
             }
             d += 1;
         }
+        self.exhausted = pending == 0;
         self.clear_avoided(avoid);
         None
     }
@@ -455,6 +482,9 @@ pub struct CostOracle {
     astar: Option<AStar>,
     /// The last bounded search, valid for (map version, source).
     bounded: Option<(usize, DistanceField)>,
+    /// Fields exact up to a cost limit (limit, complete, field), for this
+    /// map version, by source.
+    within: Vec<(Cost, bool, DistanceField)>,
     /// Wavefronts computed so far (for the trace and benchmarks).
     pub wavefronts: u64,
 }
@@ -471,6 +501,7 @@ impl CostOracle {
             spare: Vec::new(),
             astar: None,
             bounded: None,
+            within: Vec::new(),
             wavefronts: 0,
         }
     }
@@ -496,6 +527,7 @@ impl CostOracle {
 
     fn invalidate(&mut self) {
         self.spare.append(&mut self.fields);
+        self.spare.extend(self.within.drain(..).map(|w| w.2));
         if let Some((v, _)) = &mut self.bounded {
             *v = usize::MAX;
         }
@@ -575,10 +607,85 @@ impl CostOracle {
         m
     }
 
+    /// The robots-by-targets costs up to `limit`: an entry above the limit
+    /// reads [`UNREACHABLE`] unless every field ran out of cells before the
+    /// limit, in which case the matrix is complete (the `bool`). One
+    /// wavefront per robot that stops at the limit: what a strategy that
+    /// looks only at the cheapest pairs (greedy) needs.
+    pub fn matrix_within(
+        &mut self,
+        map: &LocalMap,
+        robots: &[Cell],
+        targets: &[Cell],
+        limit: Cost,
+    ) -> (DMatrix<Cost>, bool) {
+        self.sync(map);
+        let model = self.model;
+        let mut m = DMatrix::from_element(robots.len(), targets.len(), UNREACHABLE);
+        let mut complete = true;
+        for (i, &r) in robots.iter().enumerate() {
+            // A full field, or one already searched at least this far.
+            let (f, lim, done) = if let Some(f) = self.fields.iter().find(|f| f.source() == r) {
+                (f, UNREACHABLE, true)
+            } else {
+                let k = match self
+                    .within
+                    .iter()
+                    .position(|w| w.2.source() == r && (w.0 >= limit || w.1))
+                {
+                    Some(k) => k,
+                    None => {
+                        let mut f = match self.within.iter().position(|w| w.2.source() == r) {
+                            Some(k) => self.within.swap_remove(k).2,
+                            None => {
+                                if self.within.len() >= MAX_CACHED_FIELDS {
+                                    let old = self.within.remove(0);
+                                    self.spare.push(old.2);
+                                }
+                                self.spare
+                                    .pop()
+                                    .unwrap_or_else(|| DistanceField::new(map.dims()))
+                            }
+                        };
+                        let done = f.compute_within(map, model, r, &self.avoid, limit);
+                        self.wavefronts += 1;
+                        self.within.push((limit, done, f));
+                        self.within.len() - 1
+                    }
+                };
+                let w = &self.within[k];
+                (&w.2, w.0, w.1)
+            };
+            complete &= done;
+            for (j, &t) in targets.iter().enumerate() {
+                let c = f.cost(t);
+                m[(i, j)] = if done || c <= lim { c } else { UNREACHABLE };
+            }
+        }
+        if !complete {
+            // The same cut for every robot, so that the pairs present are
+            // exactly the cheapest ones of the whole matrix.
+            for c in m.iter_mut() {
+                if *c > limit {
+                    *c = UNREACHABLE;
+                }
+            }
+        }
+        (m, complete)
+    }
+
     /// The cheapest path from `from` to `to`, both included.
     pub fn path(&mut self, map: &LocalMap, from: Cell, to: Cell) -> Option<Vec<Cell>> {
         let model = self.model;
         self.sync(map);
+        if let Some((lim, done, f)) = self.within.iter().find(|w| w.2.source() == from)
+            && (*done || f.cost(to) <= *lim)
+            && f.cost(to) != UNREACHABLE
+        {
+            // Exact up to its limit, and a downhill walk from a cell within
+            // it only visits cheaper cells.
+            return f.path_to(map, model, to);
+        }
         if let Some((v, f)) = &self.bounded
             && *v == map.version()
             && f.source() == from

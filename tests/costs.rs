@@ -1,6 +1,7 @@
 //! Distance fields give exactly the costs of one A* per (robot, frontier)
-//! pair, on random maps; the bounded nearest search agrees with a full
-//! field; line of sight is symmetric.
+//! pair, on random maps; the bounded nearest search and the cost-limited
+//! matrices (and greedy over them) agree with full fields; line of sight is
+//! symmetric.
 
 use essaim::cost::{
     AStar, CostModel, CostOracle, DistanceField, UNREACHABLE, field_cost_matrix, naive_cost_matrix,
@@ -103,6 +104,46 @@ proptest! {
             let w = |c: Cell| if model.step != model.frontier_step && m.is_frontier(c) { model.frontier_step } else { model.step };
             prop_assert_eq!(p[1..].iter().map(|&c| w(c)).sum::<u32>(), c, "the bounded path costs what the search said");
             prop_assert_eq!(full.cost(t), c);
+        }
+    }
+
+    #[test]
+    fn cost_limited_matrices_hold_exactly_the_cheap_pairs_and_greedy_agrees(
+        m in known_map(16, 12),
+        model in model(),
+        picks in prop::collection::vec(any::<prop::sample::Index>(), 1..6),
+        limit in 0u32..40,
+    ) {
+        use essaim::strategy::assign::{FirstPass, greedy_first_pass, greedy_until};
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let robots: Vec<Cell> = picks.iter().map(|p| free[p.index(free.len())]).collect();
+        let frontiers = m.frontier_cells();
+        let full = field_cost_matrix(&m, model, &robots, &frontiers);
+        let mut oracle = CostOracle::new(model);
+        let (cut, complete) = oracle.matrix_within(&m, &robots, &frontiers, limit);
+        if complete {
+            prop_assert_eq!(&cut, &full);
+        } else {
+            for (c, f) in cut.iter().zip(full.iter()) {
+                prop_assert_eq!(*c, if *f <= limit { *f } else { UNREACHABLE });
+            }
+        }
+        // Whatever the first pass over the cheap pairs assigns is what
+        // greedy over the whole matrix assigns.
+        for me in 0..robots.len() {
+            if let FirstPass::Assigned(j) = greedy_first_pass(&cut, me) {
+                prop_assert_eq!(greedy_until(&full, Some(me))[me], Some(j));
+            }
+        }
+        // A path from a cost-limited field is the full field's path.
+        for (i, &r) in robots.iter().enumerate() {
+            for (j, &t) in frontiers.iter().enumerate() {
+                if cut[(i, j)] != UNREACHABLE {
+                    let mut fresh = CostOracle::new(model);
+                    prop_assert_eq!(oracle.path(&m, r, t), fresh.path(&m, r, t));
+                }
+            }
         }
     }
 

@@ -97,6 +97,54 @@ pub fn greedy_until(c: &DMatrix<Cost>, stop_at: Option<usize>) -> Assignment {
 }
 
 /// Greedy over the whole team.
+/// How the first pass of [`greedy_until`] ends for robot `me` over the
+/// pairs present in `c`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FirstPass {
+    /// `me` got this target in the first pass.
+    Assigned(usize),
+    /// Every target was taken before `me` got one (the full algorithm
+    /// starts a second round).
+    RoundEnded,
+    /// The pairs ran out first: with more pairs, `me` may still be served.
+    NeedMore,
+}
+
+/// The first pass of [`greedy_until`] stopped at `me`. Over a matrix
+/// holding only the pairs up to some cost (the cheapest ones, all of them),
+/// `Assigned` is exactly what `greedy_until` over the whole matrix returns
+/// for `me`, since it takes pairs cheapest first and stops there.
+pub fn greedy_first_pass(c: &DMatrix<Cost>, me: usize) -> FirstPass {
+    let (n, m) = (c.nrows(), c.ncols());
+    let mut pairs: Vec<(Cost, usize, usize)> = Vec::new();
+    for i in 0..n {
+        for j in 0..m {
+            if c[(i, j)] != UNREACHABLE {
+                pairs.push((c[(i, j)], i, j));
+            }
+        }
+    }
+    pairs.sort_unstable();
+    let mut taken = vec![false; n];
+    let mut used = vec![false; m];
+    let mut left = m;
+    for &(_, i, j) in &pairs {
+        if taken[i] || used[j] {
+            continue;
+        }
+        if i == me {
+            return FirstPass::Assigned(j);
+        }
+        taken[i] = true;
+        used[j] = true;
+        left -= 1;
+        if left == 0 {
+            return FirstPass::RoundEnded;
+        }
+    }
+    FirstPass::NeedMore
+}
+
 pub fn greedy(c: &DMatrix<Cost>) -> Assignment {
     greedy_until(c, None)
 }
