@@ -1,7 +1,7 @@
 //! Distance fields give exactly the costs of one A* per (robot, frontier)
 //! pair, on random maps; the bounded nearest search and the cost-limited
-//! matrices (and greedy over them) agree with full fields; line of sight is
-//! symmetric.
+//! matrices (and greedy and MinPos over them) agree with full fields; line
+//! of sight is symmetric.
 
 use essaim::cost::{
     AStar, CostModel, CostOracle, DistanceField, UNREACHABLE, field_cost_matrix, naive_cost_matrix,
@@ -108,7 +108,7 @@ proptest! {
     }
 
     #[test]
-    fn cost_limited_matrices_hold_exactly_the_cheap_pairs_and_greedy_agrees(
+    fn cost_limited_matrices_hold_exactly_the_cheap_pairs_and_greedy_and_minpos_agree(
         m in known_map(16, 12),
         model in model(),
         picks in prop::collection::vec(any::<prop::sample::Index>(), 1..6),
@@ -134,6 +134,13 @@ proptest! {
         for me in 0..robots.len() {
             if let FirstPass::Assigned(j) = greedy_first_pass(&cut, me) {
                 prop_assert_eq!(greedy_until(&full, Some(me))[me], Some(j));
+            }
+        }
+        // MinPos over the cut, when it says it is settled, is MinPos over
+        // the whole matrix.
+        for me in 0..robots.len() {
+            if let Some(j) = essaim::strategy::assign::minpos_row_within(&cut, me) {
+                prop_assert_eq!(j, essaim::strategy::assign::minpos_row(&full, me));
             }
         }
         // A path from a cost-limited field is the full field's path.

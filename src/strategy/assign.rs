@@ -199,6 +199,30 @@ pub fn minpos_row(c: &DMatrix<Cost>, i: usize) -> Option<usize> {
         .min_by_key(|&j| (position(c, i, j), c[(i, j)], j))
 }
 
+/// MinPos for robot `i` over a matrix cut at `limit` (every entry above it
+/// reads [`UNREACHABLE`], the same cut for every robot): `Some(answer)` when
+/// the cut settles it, the same as [`minpos_row`] over the whole matrix;
+/// `None` when a frontier beyond the cut could still do better.
+///
+/// A frontier within the cut for `i` has its exact position (a robot
+/// strictly cheaper than `i` there is within the cut too). One beyond it
+/// costs `i` more than any within, and every robot within the cut for it is
+/// strictly cheaper than `i`: that count bounds its position from below. If
+/// no such bound is below the best position found, the best stands.
+pub fn minpos_row_within(c: &DMatrix<Cost>, i: usize) -> Option<Option<usize>> {
+    let best = (0..c.ncols())
+        .filter(|&j| c[(i, j)] != UNREACHABLE)
+        .min_by_key(|&j| (position(c, i, j), c[(i, j)], j))?;
+    let p = position(c, i, best);
+    let settled = (0..c.ncols()).filter(|&j| c[(i, j)] == UNREACHABLE).all(|j| {
+        (0..c.nrows())
+            .filter(|&k| k != i && c[(k, j)] != UNREACHABLE)
+            .count()
+            >= p
+    });
+    settled.then_some(Some(best))
+}
+
 /// MinPos for every robot.
 pub fn minpos(c: &DMatrix<Cost>) -> Assignment {
     (0..c.nrows()).map(|i| minpos_row(c, i)).collect()
