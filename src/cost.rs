@@ -146,6 +146,9 @@ pub struct DistanceField {
     /// The last search ran out of cells (rather than stopping at a goal or
     /// a cost limit).
     exhausted: bool,
+    /// A search cut at its cost limit: the level it stopped at and the
+    /// entries still queued.
+    paused: Option<(Cost, usize)>,
 }
 
 impl DistanceField {
@@ -158,6 +161,7 @@ impl DistanceField {
             buckets: Vec::new(),
             touched: Vec::new(),
             exhausted: false,
+            paused: None,
         }
     }
 
@@ -220,13 +224,6 @@ impl DistanceField {
             self.dist[i as usize] = UNREACHABLE;
         }
         self.touched.clear();
-        for &a in avoid {
-            if dims.contains(a) && a != source {
-                let i = dims.index(a);
-                self.dist[i] = AVOIDED;
-                self.touched.push(i as u32);
-            }
-        }
         let nb = (model.max_step() as usize + 1).max(2);
         self.buckets.resize_with(nb, Vec::new);
         for b in &mut self.buckets {
@@ -236,12 +233,58 @@ impl DistanceField {
         self.dist[s] = 0;
         self.touched.push(s as u32);
         self.buckets[0].push(s as u32);
-        let mut pending = 1usize;
-        let mut d: Cost = 0;
+        self.expand(map, model, avoid, limit, goal, 0, 1)
+    }
+
+    /// Carries a search paused at its cost limit on to a higher `limit`,
+    /// over the same map, model and avoided cells: the same field as a
+    /// search to `limit` from the start, for the cost of the new cells
+    /// only. Returns true if the field is now complete. A field that is not
+    /// paused (complete, or never cut) is left as it is.
+    pub fn extend_within(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        avoid: &[Cell],
+        limit: Cost,
+    ) -> bool {
+        if let Some((d, pending)) = self.paused.take() {
+            self.expand(map, model, avoid, limit, |_| false, d, pending);
+        }
+        self.exhausted
+    }
+
+    /// The wavefront loop from level `d` with `pending` queued entries.
+    #[allow(clippy::too_many_arguments)]
+    fn expand(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        avoid: &[Cell],
+        limit: Cost,
+        goal: impl Fn(Cell) -> bool,
+        mut d: Cost,
+        mut pending: usize,
+    ) -> Option<(Cell, Cost)> {
+        let dims = map.dims();
+        for &a in avoid {
+            if dims.contains(a) && a != self.source {
+                let i = dims.index(a);
+                if self.dist[i] == UNREACHABLE {
+                    self.dist[i] = AVOIDED;
+                    self.touched.push(i as u32);
+                }
+            }
+        }
+        let nb = self.buckets.len();
         let mut found: Option<Cell> = None;
         self.exhausted = false;
+        self.paused = None;
         while pending > 0 {
             if d > limit {
+                // Cut here: what is queued stays queued, so that
+                // `extend_within` can carry on.
+                self.paused = Some((d, pending));
                 break;
             }
             let slot = d as usize % nb;
@@ -634,24 +677,29 @@ impl CostOracle {
                     .position(|w| w.2.source() == r && (w.0 >= limit || w.1))
                 {
                     Some(k) => k,
-                    None => {
-                        let mut f = match self.within.iter().position(|w| w.2.source() == r) {
-                            Some(k) => self.within.swap_remove(k).2,
-                            None => {
-                                if self.within.len() >= MAX_CACHED_FIELDS {
-                                    let old = self.within.remove(0);
-                                    self.spare.push(old.2);
-                                }
-                                self.spare
-                                    .pop()
-                                    .unwrap_or_else(|| DistanceField::new(map.dims()))
+                    None => match self.within.iter().position(|w| w.2.source() == r) {
+                        Some(k) => {
+                            // Cut lower before: carry the same search on.
+                            let w = &mut self.within[k];
+                            w.1 = w.2.extend_within(map, model, &self.avoid, limit);
+                            w.0 = limit;
+                            k
+                        }
+                        None => {
+                            if self.within.len() >= MAX_CACHED_FIELDS {
+                                let old = self.within.remove(0);
+                                self.spare.push(old.2);
                             }
-                        };
-                        let done = f.compute_within(map, model, r, &self.avoid, limit);
-                        self.wavefronts += 1;
-                        self.within.push((limit, done, f));
-                        self.within.len() - 1
-                    }
+                            let mut f = self
+                                .spare
+                                .pop()
+                                .unwrap_or_else(|| DistanceField::new(map.dims()));
+                            let done = f.compute_within(map, model, r, &self.avoid, limit);
+                            self.wavefronts += 1;
+                            self.within.push((limit, done, f));
+                            self.within.len() - 1
+                        }
+                    },
                 };
                 let w = &self.within[k];
                 (&w.2, w.0, w.1)

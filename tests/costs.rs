@@ -155,6 +155,39 @@ proptest! {
     }
 
     #[test]
+    fn a_cut_search_carried_on_equals_one_cut_higher(
+        m in known_map(16, 12),
+        model in model(),
+        pick in any::<prop::sample::Index>(),
+        l1 in 0u32..30,
+        more in 0u32..30,
+        avoid_pick in any::<prop::sample::Index>(),
+    ) {
+        let free = free_cells(&m);
+        prop_assume!(free.len() > 1);
+        let src = free[pick.index(free.len())];
+        let avoid = [free[avoid_pick.index(free.len())]];
+        let l2 = l1 + more;
+        let mut carried = DistanceField::new(m.dims());
+        carried.compute_within(&m, model, src, &avoid, l1);
+        let done = carried.extend_within(&m, model, &avoid, l2);
+        let mut direct = DistanceField::new(m.dims());
+        let direct_done = direct.compute_within(&m, model, src, &avoid, l2);
+        prop_assert_eq!(done, direct_done);
+        let mut full = DistanceField::new(m.dims());
+        full.compute(&m, model, src, &avoid);
+        for &c in &free {
+            let want = if full.cost(c) <= l2 { full.cost(c) } else { UNREACHABLE };
+            let cut = |f: &DistanceField| if f.cost(c) <= l2 { f.cost(c) } else { UNREACHABLE };
+            prop_assert_eq!(cut(&carried), want);
+            prop_assert_eq!(cut(&direct), want);
+            if done {
+                prop_assert_eq!(carried.cost(c), full.cost(c));
+            }
+        }
+    }
+
+    #[test]
     fn line_of_sight_is_symmetric(walls in prop::collection::vec(any::<bool>(), 100), ax in 0u32..10, ay in 0u32..10, bx in 0u32..10, by in 0u32..10) {
         let blocked = |c: Cell| walls[(c.y * 10 + c.x) as usize];
         let (a, b) = (Cell::new(ax, ay), Cell::new(bx, by));

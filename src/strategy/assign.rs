@@ -214,12 +214,14 @@ pub fn minpos_row_within(c: &DMatrix<Cost>, i: usize) -> Option<Option<usize>> {
         .filter(|&j| c[(i, j)] != UNREACHABLE)
         .min_by_key(|&j| (position(c, i, j), c[(i, j)], j))?;
     let p = position(c, i, best);
-    let settled = (0..c.ncols()).filter(|&j| c[(i, j)] == UNREACHABLE).all(|j| {
-        (0..c.nrows())
-            .filter(|&k| k != i && c[(k, j)] != UNREACHABLE)
-            .count()
-            >= p
-    });
+    let settled = (0..c.ncols())
+        .filter(|&j| c[(i, j)] == UNREACHABLE)
+        .all(|j| {
+            (0..c.nrows())
+                .filter(|&k| k != i && c[(k, j)] != UNREACHABLE)
+                .count()
+                >= p
+        });
     settled.then_some(Some(best))
 }
 
