@@ -59,10 +59,7 @@ impl Protocol for DeltaThenDigest {
     }
 
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
-        match &msg.payload {
-            Payload::Delta(d) => map.apply(d),
-            Payload::Log(l) => l.entries.iter().map(|e| map.apply(&e.delta)).sum(),
-        }
+        msg.payload.apply_to(map)
     }
 
     fn heartbeat(&self) -> Option<u64> {

@@ -21,6 +21,7 @@ use crate::body::{Ack, Observation};
 use crate::geom::{Cell, Pose};
 use crate::map::LocalMap;
 use crate::metrics::{Coverage, EndReason, Outcome, RobotOutcome};
+use crate::net::protocol::seqset::SeqSet;
 use crate::net::{Channel, Message, Reception, RobotId, Transmission};
 use crate::pilot::{Controller, Input, Outbox, Tick};
 use crate::trace::{StableHasher, TraceEvent, TraceSink, hash_event};
@@ -202,11 +203,11 @@ pub struct Engine<'a> {
     scratch_others: Vec<(RobotId, crate::geom::Cell)>,
 }
 
-/// Which messages a robot has heard, per origin, as bitsets over sequence
-/// numbers (they grow by one per broadcast, so a bitset stays dense).
+/// Which messages a robot has heard, per origin (sequence numbers grow by
+/// one per broadcast, so a bitset stays dense).
 #[derive(Default)]
 struct Heard {
-    by_origin: Vec<Vec<u64>>,
+    by_origin: Vec<SeqSet>,
 }
 
 impl Heard {
@@ -214,16 +215,9 @@ impl Heard {
     fn insert(&mut self, origin: RobotId, seq: u32) -> bool {
         let o = origin as usize;
         if self.by_origin.len() <= o {
-            self.by_origin.resize(o + 1, Vec::new());
+            self.by_origin.resize_with(o + 1, SeqSet::default);
         }
-        let bits = &mut self.by_origin[o];
-        let (w, b) = (seq as usize / 64, seq % 64);
-        if bits.len() <= w {
-            bits.resize(w + 1, 0);
-        }
-        let fresh = bits[w] >> b & 1 == 0;
-        bits[w] |= 1 << b;
-        fresh
+        self.by_origin[o].insert(seq)
     }
 }
 
@@ -659,7 +653,6 @@ impl<'a> Engine<'a> {
     fn transmit(&mut self, r: usize, msg: Arc<Message>, hops_left: u8) {
         let now = self.now;
         let bytes = msg.wire_size();
-        let cells = msg.payload.cells() as u32;
         self.scratch_others.clear();
         for k in 0..self.world.robot_count() {
             if k != r {
@@ -690,7 +683,7 @@ impl<'a> Engine<'a> {
                 robot: r as RobotId,
                 seq: msg.seq,
                 bytes: bytes as u32,
-                cells,
+                cells: msg.payload.cells() as u32,
                 strategy_messages: msg.strategy.len() as u32,
                 receivers: self.scratch_rx.len() as u32,
                 lost: lost as u32,

@@ -143,15 +143,7 @@ proptest! {
         order.extend(perm.iter().map(|ix| ix.index(payloads.len())));
         let mut got = LocalMap::new(DIMS);
         for (t, k) in order.into_iter().enumerate() {
-            let msg = Message {
-                from: 0,
-                seq: k as u32,
-                position: Cell::new(0, 0),
-                intention: None,
-                blocked_by: None,
-                payload: payloads[k].clone(),
-                strategy: vec![],
-            };
+            let msg = Message::new(0, k as u32, Cell::new(0, 0), payloads[k].clone());
             receiver.incoming(&msg, &mut got, 1000 + t as u64);
         }
         prop_assert_eq!(got, sent_map);

@@ -338,15 +338,7 @@ fn the_action_buffer_skips_stamps_it_applied() {
     let mut sender = ActionBuffer::new(0, 2);
     let mut receiver = ActionBuffer::new(1, 2);
     let mut recv_map = LocalMap::new(dims);
-    let msg = |p: Payload| Message {
-        from: 0,
-        seq: 0,
-        position: Cell::new(0, 0),
-        intention: None,
-        blocked_by: None,
-        payload: p,
-        strategy: vec![],
-    };
+    let msg = |p: Payload| Message::new(0, 0, Cell::new(0, 0), p);
     let mut payloads = Vec::new();
     for x in 0..3 {
         sender_map.observe(Cell::new(x, 0), CellState::Free);
@@ -413,15 +405,7 @@ fn protocol_residual(spec: essaim::net::ProtocolSpec, loss: f64, seed: u64) -> u
                 continue;
             }
             let payload = protos[from].outgoing(&maps[from], t);
-            let msg = Message {
-                from: from as u32,
-                seq: 0,
-                position: Cell::new(0, 0),
-                intention: None,
-                blocked_by: None,
-                payload,
-                strategy: vec![],
-            };
+            let msg = Message::new(from as u32, 0, Cell::new(0, 0), payload);
             for to in 0..n as usize {
                 let split = t < 80 && (from < 2) != (to < 2);
                 let lost = rng.random::<f64>() < loss;

@@ -230,20 +230,7 @@ fn the_scenario_radio_model_applies_to_served_pilots() {
 
 #[test]
 fn pilot_processes_explore_a_scenario_through_the_radio() {
-    // The test pilot is this crate's example, built next to the tests.
-    let exe = std::env::current_exe().unwrap();
-    let pilot = exe
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("examples")
-        .join("test_pilot");
-    assert!(
-        pilot.exists(),
-        "build the example first: {}",
-        pilot.display()
-    );
+    let pilot = test_pilot();
     let s = scenario("t_junction.ron");
     let trace = std::env::temp_dir().join(format!("essaim-serve-{}.jsonl", std::process::id()));
     let cfg = ServeConfig {

@@ -109,6 +109,16 @@ pub struct SeqRange {
 }
 
 impl Payload {
+    /// Joins every map cell the payload carries into `map`; returns the
+    /// number of cells that changed. Any protocol can apply any payload
+    /// this way, so mixed teams still share maps.
+    pub fn apply_to(&self, map: &mut crate::map::LocalMap) -> usize {
+        match self {
+            Payload::Delta(d) => map.apply(d),
+            Payload::Log(l) => l.entries.iter().map(|e| map.apply(&e.delta)).sum(),
+        }
+    }
+
     /// Every map cell the payload carries.
     pub fn cells(&self) -> usize {
         match self {
@@ -119,6 +129,20 @@ impl Payload {
 }
 
 impl Message {
+    /// A message carrying only a payload: no intention, no request to make
+    /// way, no strategy messages. What a protocol test needs.
+    pub fn new(from: RobotId, seq: u32, position: Cell, payload: Payload) -> Message {
+        Message {
+            from,
+            seq,
+            position,
+            intention: None,
+            blocked_by: None,
+            payload,
+            strategy: Vec::new(),
+        }
+    }
+
     /// Size in bytes of the message on the wire, with this layout
     /// (little-endian, no padding):
     ///

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 mod ack;
 mod nack;
-mod seqset;
+pub(crate) mod seqset;
 
 pub use ack::AckAll;
 pub use nack::Nack;
@@ -168,20 +168,11 @@ impl Protocol for DeltaBroadcast {
     }
 
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
-        let learnt = apply_payload(&msg.payload, map);
+        let learnt = msg.payload.apply_to(map);
         if let Some(t) = msg.intention {
             self.note_intention(msg.from, t, map);
         }
         learnt
-    }
-}
-
-/// Applies whatever map cells a payload carries (every protocol accepts
-/// every payload kind, so mixed teams still share maps).
-fn apply_payload(p: &Payload, map: &mut LocalMap) -> usize {
-    match p {
-        Payload::Delta(d) => map.apply(d),
-        Payload::Log(l) => l.entries.iter().map(|e| map.apply(&e.delta)).sum(),
     }
 }
 
@@ -343,7 +334,7 @@ impl Protocol for FullMap {
         Payload::Delta(map.full_delta())
     }
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
-        apply_payload(&msg.payload, map)
+        msg.payload.apply_to(map)
     }
     fn heartbeat(&self) -> Option<u64> {
         Some(self.period)
@@ -394,7 +385,7 @@ impl Protocol for RadiusMap {
         Payload::Delta(Delta { cells })
     }
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
-        apply_payload(&msg.payload, map)
+        msg.payload.apply_to(map)
     }
 }
 
@@ -455,7 +446,7 @@ impl Protocol for ActionBuffer {
     }
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
         let Payload::Log(l) = &msg.payload else {
-            return apply_payload(&msg.payload, map);
+            return msg.payload.apply_to(map);
         };
         let mut learnt = 0;
         for e in &l.entries {
@@ -614,7 +605,7 @@ impl Protocol for AntiEntropy {
     }
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
         let Payload::Log(l) = &msg.payload else {
-            return apply_payload(&msg.payload, map);
+            return msg.payload.apply_to(map);
         };
         let mut learnt = 0;
         for e in &l.entries {
@@ -653,13 +644,8 @@ mod tests {
 
     fn msg(from: RobotId, intention: Option<Cell>, d: Delta) -> Message {
         Message {
-            from,
-            seq: 0,
-            position: Cell::new(0, 0),
             intention,
-            blocked_by: None,
-            payload: Payload::Delta(d),
-            strategy: Vec::new(),
+            ..Message::new(from, 0, Cell::new(0, 0), Payload::Delta(d))
         }
     }
 

@@ -1,7 +1,6 @@
 //! MinPos (Bautin, Simonin, Charpillet 2012; study 6.7).
 
-use super::{Decision, DecisionContext, Strategy, assign, pick};
-use crate::cost::UNREACHABLE;
+use super::{Cut, Decision, DecisionContext, Strategy, assign};
 
 /// Robot i's *position* for frontier j is the number of known robots
 /// strictly cheaper than it for j; it takes the frontier with the smallest
@@ -16,26 +15,14 @@ impl Strategy for MinPos {
         "minpos"
     }
     fn decide(&mut self, ctx: &mut DecisionContext<'_>) -> Option<Decision> {
-        if ctx.frontiers.is_empty() {
-            return None;
-        }
-        // Fields cut at a cost limit, doubled until the cut settles the
-        // answer (`assign::minpos_row_within`): usually as soon as a
-        // frontier where this robot is first lies within it. The decision
-        // is the one full fields give.
-        let (team, me) = ctx.team();
-        let mut limit = 16 * ctx.costs.model().max_step();
-        loop {
-            let (c, complete) = ctx
-                .costs
-                .matrix_within(ctx.map, &team, ctx.frontiers, limit);
+        // Usually settled as soon as a frontier where this robot is first
+        // lies within the cut (`assign::minpos_row_within`).
+        ctx.decide_on_cut_costs(|c, me, complete| {
             if complete {
-                return pick(ctx, &c, me, assign::minpos_row(&c, me));
+                Cut::Settled(assign::minpos_row(c, me))
+            } else {
+                assign::minpos_row_within(c, me).map_or(Cut::Deeper, Cut::Settled)
             }
-            if let Some(j) = assign::minpos_row_within(&c, me) {
-                return pick(ctx, &c, me, j);
-            }
-            limit = limit.saturating_mul(2).min(UNREACHABLE - 1);
-        }
+        })
     }
 }

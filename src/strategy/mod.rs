@@ -99,6 +99,48 @@ impl DecisionContext<'_> {
         let (team, mine) = self.team();
         (self.costs.matrix(self.map, &team, self.frontiers), mine)
     }
+
+    /// Decides from team costs cut at a limit, for a strategy that can
+    /// often settle on the cheap pairs alone: `settle(costs, my_row,
+    /// complete)` sees the matrix with every entry above the limit read as
+    /// [`UNREACHABLE`](crate::cost::UNREACHABLE) (the whole matrix when
+    /// `complete`, and then it must settle). The limit doubles, the
+    /// searches carrying on, until it settles; [`Cut::Whole`] asks for the
+    /// whole matrix at once. The decision is then the one the whole matrix
+    /// gives, if `settle` is right about what the cut proves.
+    pub fn decide_on_cut_costs(
+        &mut self,
+        mut settle: impl FnMut(&DMatrix<Cost>, usize, bool) -> Cut,
+    ) -> Option<Decision> {
+        use crate::cost::UNREACHABLE;
+        if self.frontiers.is_empty() {
+            return None;
+        }
+        let (team, me) = self.team();
+        let mut limit = 16 * self.costs.model().max_step();
+        loop {
+            let (c, complete) = self
+                .costs
+                .matrix_within(self.map, &team, self.frontiers, limit);
+            limit = match settle(&c, me, complete) {
+                Cut::Settled(j) => return pick(self, &c, me, j),
+                Cut::Deeper => limit.saturating_mul(2).min(UNREACHABLE - 1),
+                Cut::Whole => UNREACHABLE - 1,
+            };
+        }
+    }
+}
+
+/// What a strategy makes of costs cut at a limit
+/// ([`DecisionContext::decide_on_cut_costs`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cut {
+    /// The answer: this robot's target column (`None`: no target).
+    Settled(Option<usize>),
+    /// A dearer pair could still change it: cut higher.
+    Deeper,
+    /// Only the whole matrix will do.
+    Whole,
 }
 
 /// A strategy's choice.

@@ -1,7 +1,7 @@
 //! Positive acknowledgements: the origin resends until everyone has it.
 
 use super::seqset::SeqSet;
-use super::{MAX_ENTRIES_PER_MESSAGE, Protocol, apply_payload};
+use super::{MAX_ENTRIES_PER_MESSAGE, Protocol};
 use crate::map::{Delta, LocalMap, Mark};
 use crate::net::{LogEntry, LogPayload, Message, Payload, RobotId};
 use std::collections::{BTreeMap, VecDeque};
@@ -140,7 +140,7 @@ impl Protocol for AckAll {
 
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
         let Payload::Log(l) = &msg.payload else {
-            return apply_payload(&msg.payload, map);
+            return msg.payload.apply_to(map);
         };
         let mut learnt = 0;
         for e in &l.entries {
@@ -176,15 +176,7 @@ mod tests {
     use crate::map::CellState;
 
     fn msg(from: RobotId, payload: Payload) -> Message {
-        Message {
-            from,
-            seq: 0,
-            position: Cell::new(0, 0),
-            intention: None,
-            blocked_by: None,
-            payload,
-            strategy: Vec::new(),
-        }
+        Message::new(from, 0, Cell::new(0, 0), payload)
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Negative acknowledgements: receivers ask for what they miss.
 
 use super::seqset::SeqSet;
-use super::{MAX_ENTRIES_PER_MESSAGE, Protocol, apply_payload};
+use super::{MAX_ENTRIES_PER_MESSAGE, Protocol};
 use crate::map::{Delta, LocalMap, Mark};
 use crate::net::{LogEntry, LogPayload, Message, Payload, RobotId, SeqRange};
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
@@ -267,7 +267,7 @@ impl Protocol for Nack {
 
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, now: u64) -> usize {
         let Payload::Log(l) = &msg.payload else {
-            return apply_payload(&msg.payload, map);
+            return msg.payload.apply_to(map);
         };
         let (me, history) = (self.me, self.history);
         let mut learnt = 0;
@@ -339,15 +339,7 @@ mod tests {
     use crate::map::CellState;
 
     fn msg(from: RobotId, payload: Payload) -> Message {
-        Message {
-            from,
-            seq: 0,
-            position: Cell::new(0, 0),
-            intention: None,
-            blocked_by: None,
-            payload,
-            strategy: Vec::new(),
-        }
+        Message::new(from, 0, Cell::new(0, 0), payload)
     }
 
     fn log(p: &Payload) -> &LogPayload {
