@@ -1,12 +1,13 @@
 //! The vocabulary between a pilot and its robot body (the study's PIL ↔ ROB
-//! link): orders, acknowledgements and observations.
+//! link): orders, acknowledgements, observations, the straight [`Leg`]s a
+//! plan is condensed into, and the body's nominal [`BodyTiming`].
 //!
-//! Owns message types only. The body's behaviour lives in [`crate::world`];
-//! the pilot's in [`crate::pilot`]. Because a pilot hears of its body only
+//! Owns vocabulary only, and depends on no planner and no world: the body's
+//! behaviour lives in [`crate::world`], the pilot's in [`crate::pilot`], the
+//! planner that makes legs in [`crate::cost`]. Because a pilot hears of its body only
 //! through these types, the same pilot could drive a real robot that speaks
 //! the study's protocol.
 
-use crate::cost::Leg;
 use crate::geom::{Cell, Heading, Pose};
 use crate::map::CellState;
 use serde::{Deserialize, Serialize};
@@ -78,4 +79,56 @@ pub enum Ack {
 pub struct Observation {
     pub pose: Pose,
     pub cells: Vec<(Cell, CellState)>,
+}
+
+/// One straight leg of a condensed path: face `heading`, go `cells` forward.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Leg {
+    pub heading: Heading,
+    pub cells: u32,
+}
+
+/// Timing of a body, in ticks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BodyTiming {
+    /// Ticks per cell step (default 1).
+    pub move_ticks: u64,
+    /// Ticks per quarter turn (default 1; a U-turn takes two, a 45° turn of
+    /// 8-connected movement rounds up to one).
+    pub turn_ticks: u64,
+    /// Ticks per diagonal step with 8-connected movement (default: the
+    /// least whole number not below √2 · move_ticks, so 2 for the default
+    /// move_ticks of 1).
+    pub diagonal_ticks: Option<u64>,
+}
+
+impl Default for BodyTiming {
+    fn default() -> Self {
+        BodyTiming {
+            move_ticks: 1,
+            turn_ticks: 1,
+            diagonal_ticks: None,
+        }
+    }
+}
+
+impl BodyTiming {
+    /// Ticks for a diagonal step.
+    pub fn diagonal(&self) -> u64 {
+        self.diagonal_ticks.unwrap_or_else(|| {
+            // Smallest t with t² >= 2·m², in integers.
+            let m = self.move_ticks;
+            let mut t = (m as f64 * std::f64::consts::SQRT_2) as u64;
+            while t * t < 2 * m * m {
+                t += 1;
+            }
+            t
+        })
+    }
+
+    /// Ticks to turn `eighths` eighths of a turn.
+    pub fn turn(&self, eighths: u32) -> u64 {
+        (eighths as u64 * self.turn_ticks).div_ceil(2)
+    }
 }

@@ -13,6 +13,9 @@
 
 pub mod octile;
 
+/// The straight legs a path is condensed into are the body's vocabulary;
+/// re-exported here, where they used to live.
+pub use crate::body::Leg;
 use crate::geom::{Cell, Dims, Heading, Movement};
 use crate::map::LocalMap;
 use nalgebra::DMatrix;
@@ -755,13 +758,6 @@ impl CostOracle {
         let a = self.astar.get_or_insert_with(|| AStar::new(map.dims()));
         a.path(map, model, from, to)
     }
-}
-
-/// One straight leg of a condensed path: face `heading`, go `cells` forward.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub struct Leg {
-    pub heading: Heading,
-    pub cells: u32,
 }
 
 /// Condenses a 4-connected path into straight legs (the study's `move n`).

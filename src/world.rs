@@ -5,11 +5,12 @@
 //! never see a [`World`] or a [`Grid`]: they learn about it through
 //! [`Observation`]s and [`Ack`]s.
 
-use crate::body::{Ack, Observation, Order, StopReason};
-use crate::cost::Leg;
+/// The body's timing is part of the pilot ↔ body vocabulary; re-exported
+/// here, where scenarios and tests have always found it.
+pub use crate::body::BodyTiming;
+use crate::body::{Ack, Leg, Observation, Order, StopReason};
 use crate::geom::{Cell, Dims, Heading, Movement, Pose, line_of_sight};
 use crate::map::CellState;
-use serde::{Deserialize, Serialize};
 
 /// The ground-truth grid: each cell free or obstacle.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -234,51 +235,6 @@ impl Sensor for BumpSensor {
             } => out.push((c, true_state(grid, c))),
             SenseEvent::Bumped { .. } => {}
         }
-    }
-}
-
-/// Timing of a body, in ticks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct BodyTiming {
-    /// Ticks per cell step (default 1).
-    pub move_ticks: u64,
-    /// Ticks per quarter turn (default 1; a U-turn takes two, a 45° turn of
-    /// 8-connected movement rounds up to one).
-    pub turn_ticks: u64,
-    /// Ticks per diagonal step with 8-connected movement (default: the
-    /// least whole number not below √2 · move_ticks, so 2 for the default
-    /// move_ticks of 1).
-    pub diagonal_ticks: Option<u64>,
-}
-
-impl Default for BodyTiming {
-    fn default() -> Self {
-        BodyTiming {
-            move_ticks: 1,
-            turn_ticks: 1,
-            diagonal_ticks: None,
-        }
-    }
-}
-
-impl BodyTiming {
-    /// Ticks for a diagonal step.
-    pub fn diagonal(&self) -> u64 {
-        self.diagonal_ticks.unwrap_or_else(|| {
-            // Smallest t with t² >= 2·m², in integers.
-            let m = self.move_ticks;
-            let mut t = (m as f64 * std::f64::consts::SQRT_2) as u64;
-            while t * t < 2 * m * m {
-                t += 1;
-            }
-            t
-        })
-    }
-
-    /// Ticks to turn `eighths` eighths of a turn.
-    pub fn turn(&self, eighths: u32) -> u64 {
-        (eighths as u64 * self.turn_ticks).div_ceil(2)
     }
 }
 

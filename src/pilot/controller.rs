@@ -1,0 +1,105 @@
+//! The [`Controller`] trait the engine drives, and what passes through it:
+//! [`Input`]s in, an [`Outbox`] of orders, broadcasts, timers and [`Note`]s
+//! out. Owns these types only; it may not name the world or the engine.
+
+use crate::body::{Ack, Observation, Order};
+use crate::cost::Cost;
+use crate::geom::Cell;
+use crate::map::LocalMap;
+use crate::net::{Message, RobotId};
+use serde::{Deserialize, Serialize};
+
+/// Virtual time, in ticks.
+pub type Tick = u64;
+
+/// One thing that happened to a controller.
+#[derive(Clone, Copy, Debug)]
+pub enum Input<'a> {
+    /// The run begins.
+    Start,
+    /// The body acknowledged an order.
+    Ack(&'a Ack),
+    /// The body's sensor reported.
+    Observation(&'a Observation),
+    /// A broadcast from another robot arrived.
+    Message(&'a Message),
+    /// A timer the controller asked for fired, with the token it gave.
+    Timer(u64),
+}
+
+/// A note for the trace: why the controller did what it did.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Note {
+    /// A strategy call: the target chosen (none if no frontier is reachable),
+    /// the robot's own cost to it, how many candidates there were and what
+    /// prompted the decision.
+    Decision {
+        target: Option<Cell>,
+        cost: Option<Cost>,
+        candidates: usize,
+        cause: String,
+    },
+    /// The robot steps aside for `for_robot`, who is blocked by it.
+    Yield { for_robot: RobotId, to: Cell },
+    /// The robot failed (a scenario fault): it does nothing from now on.
+    Crashed,
+    /// An order went unanswered past its deadline: the pilot asks its body
+    /// where it is (`init`) and starts again from the answer.
+    Requery,
+    /// Nobody heard for `silent_ticks`: the robot heads for `toward`, where
+    /// it last heard of robot `peer` (the nearest of those it knows).
+    Isolated {
+        peer: RobotId,
+        toward: Cell,
+        silent_ticks: Tick,
+    },
+    /// The isolation is over: the robot heard someone (`heard`), or reached
+    /// the place it headed for and found nobody there. It explores again,
+    /// and waits `next_after` silent ticks before the next return.
+    Rejoined { heard: bool, next_after: Tick },
+}
+
+/// What a controller asks for in answer to one input.
+#[derive(Debug, Default)]
+pub struct Outbox {
+    pub orders: Vec<Order>,
+    pub broadcasts: Vec<Message>,
+    /// (delay in ticks, token): the engine hands the token back as
+    /// [`Input::Timer`] after the delay.
+    pub timers: Vec<(Tick, u64)>,
+    pub notes: Vec<Note>,
+}
+
+impl Outbox {
+    pub fn clear(&mut self) {
+        self.orders.clear();
+        self.broadcasts.clear();
+        self.timers.clear();
+        self.notes.clear();
+    }
+}
+
+/// Counters a controller keeps about itself, for the outcome.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PilotCounters {
+    pub decisions: u64,
+    pub target_changes: u64,
+    pub messages_received: u64,
+    pub yields: u64,
+    /// Messages with map cells that taught this robot nothing.
+    pub duplicates: u64,
+    /// Times an answer did not come in time and the body was asked again.
+    pub requeries: u64,
+}
+
+/// A robot controller. The engine owns one per robot.
+pub trait Controller: Send {
+    fn handle(&mut self, now: Tick, input: Input<'_>, out: &mut Outbox);
+    /// True when the controller has nothing left to do (it may wake up again
+    /// if a message teaches it something).
+    fn is_done(&self) -> bool;
+    /// The controller's map, read by the engine for measurements only.
+    fn map(&self) -> &LocalMap;
+    fn counters(&self) -> PilotCounters;
+}

@@ -1,0 +1,249 @@
+//! The explorer's decision loop: when it runs its strategy (start, arrival,
+//! news, re-decision while moving), what the strategy sees, and the plan it
+//! turns the choice into. It may not name the world or the engine.
+
+use super::{
+    Explorer, Note, Outbox, Pending, Redecide, TIMER_REDECIDE, TIMER_STRATEGY, Tick, token,
+};
+use crate::body::{Leg, Observation, Order};
+use crate::cost::condense;
+use crate::geom::Cell;
+use crate::map::CellState;
+use crate::net::Message;
+use crate::strategy::{DecisionContext, Strategy, Targets};
+
+impl Explorer {
+    /// The controller is idle (no order pending): do the next thing.
+    pub(super) fn act(&mut self, now: Tick, cause: &str, out: &mut Outbox) {
+        if self.pending.is_some() || self.stopping || self.pose.is_none() {
+            return;
+        }
+        if let Some(req) = self.yield_request.take()
+            && self.try_yield(now, req, out)
+        {
+            return;
+        }
+        if self.waiting {
+            return;
+        }
+        if self.legs.is_empty() {
+            self.decide(now, cause, out);
+        }
+        self.issue_next(out);
+    }
+
+    /// Runs the strategy and plans a path to its choice.
+    pub(super) fn decide(&mut self, now: Tick, cause: &str, out: &mut Outbox) {
+        let Some(pose) = self.pose else { return };
+        if now >= self.avoid_until && !self.costs.avoided().is_empty() {
+            self.costs.set_avoid(Vec::new());
+        }
+        self.refresh_candidates(pose.cell);
+        self.legs.clear();
+        if self.rejoin_plan(now, pose.cell, out) {
+            // Heading back: no target, so that the strategies of the others
+            // do not count this robot on a frontier.
+            self.target = None;
+            self.done = false;
+            self.maybe_broadcast(now, out);
+            return;
+        }
+        let decision = self.with_strategy(now, pose.cell, |strategy, ctx| strategy.decide(ctx));
+        self.schedule_strategy_wakeup(now, out);
+        self.counters.decisions += 1;
+        let new_target = decision.map(|d| d.target);
+        if new_target != self.target {
+            self.counters.target_changes += 1;
+        }
+        out.notes.push(Note::Decision {
+            target: new_target,
+            cost: decision.map(|d| d.cost),
+            candidates: self.frontiers.len(),
+            cause: cause.to_string(),
+        });
+        self.target = new_target;
+        self.legs.clear();
+        match new_target {
+            None => {
+                if self.costs.avoided().is_empty() {
+                    self.done = true;
+                } else if self.stuck_rounds >= self.cfg.blocked_retries.max(1) {
+                    // Every frontier left lies behind robots that did not
+                    // make way, round after round (e.g. robots parked in a
+                    // dead end): give those frontiers up so the run ends.
+                    self.stuck_rounds = 0;
+                    self.abandoned.extend_from_slice(&self.frontiers);
+                    self.abandoned.sort();
+                    self.abandoned.dedup();
+                    self.done = true;
+                } else {
+                    // Frontiers may lie behind a robot we are avoiding: look
+                    // again once the avoidance has lapsed.
+                    self.stuck_rounds += 1;
+                    let w = self.avoid_until.saturating_sub(now).max(1);
+                    self.wait(w, out);
+                }
+            }
+            Some(t) if t == pose.cell => {
+                // Standing on a frontier the sensor did not clear (a bump
+                // sensor): probe an unknown neighbour by stepping into it.
+                let dims = self.map.dims();
+                if let Some((h, _)) = dims
+                    .neighbours4(t)
+                    .find(|&(_, n)| self.map.get(n) == CellState::Unknown)
+                {
+                    self.legs.push_back(Leg {
+                        heading: h,
+                        cells: 1,
+                    });
+                }
+                self.done = false;
+            }
+            Some(t) => {
+                if let Some(path) = self.costs.path(&self.map, pose.cell, t) {
+                    self.legs.extend(condense(&path).unwrap_or_default());
+                }
+                self.done = false;
+            }
+        }
+        self.ensure_redecide_timer(out);
+        self.ensure_isolation_timer(now, out);
+        self.maybe_broadcast(now, out);
+    }
+
+    /// Calls the strategy with this robot's view: the only place a
+    /// [`DecisionContext`] is built, so every strategy call sees the same
+    /// things.
+    pub(super) fn with_strategy<R>(
+        &mut self,
+        now: Tick,
+        here: Cell,
+        f: impl FnOnce(&mut dyn Strategy, &mut DecisionContext<'_>) -> R,
+    ) -> R {
+        let mut ctx = DecisionContext {
+            me: self.id,
+            tick: now,
+            position: here,
+            map: &self.map,
+            frontiers: &self.frontiers,
+            peers: &self.peers,
+            costs: &mut self.costs,
+            rng: &mut self.rng,
+            current_target: self.target,
+            sensor_radius: self.cfg.sensor_radius,
+            outbox: &mut self.strategy_out,
+        };
+        f(self.strategy.as_mut(), &mut ctx)
+    }
+
+    /// The candidate targets strategies see: frontier cells (minus those
+    /// given up), or one cell per segment, the one nearest this robot.
+    pub(super) fn refresh_candidates(&mut self, here: Cell) {
+        self.frontiers.clear();
+        match self.cfg.targets {
+            Targets::Cells => self.map.frontier_cells_into(&mut self.frontiers),
+            Targets::Segments => {
+                let segments = self.map.frontier_segments();
+                let field = self.costs.field(&self.map, here);
+                for seg in segments {
+                    let best = seg.cells.iter().min_by_key(|c| (field.cost(**c), c.y, c.x));
+                    self.frontiers.extend(best);
+                }
+                self.frontiers.sort_by_key(|c| (c.y, c.x));
+            }
+        }
+        if !self.abandoned.is_empty() {
+            let abandoned = &self.abandoned;
+            self.frontiers
+                .retain(|f| abandoned.binary_search(f).is_err());
+        }
+    }
+
+    /// Asks for a timer at the strategy's next wakeup, if it is earlier
+    /// than the one already asked for.
+    pub(super) fn schedule_strategy_wakeup(&mut self, now: Tick, out: &mut Outbox) {
+        if let Some(t) = self.strategy.next_wakeup()
+            && self.strategy_timer.is_none_or(|p| t < p || p <= now)
+        {
+            let t = t.max(now + 1);
+            self.strategy_timer = Some(t);
+            out.timers.push((t - now, token(TIMER_STRATEGY, t)));
+        }
+    }
+
+    /// Hands the strategy messages of a broadcast to the strategy.
+    pub(super) fn strategy_messages(&mut self, now: Tick, msg: &Message, out: &mut Outbox) -> bool {
+        let Some(pose) = self.pose else { return false };
+        if msg.strategy.is_empty() {
+            return false;
+        }
+        self.refresh_candidates(pose.cell);
+        let mut changed = false;
+        for sm in &msg.strategy {
+            changed |= self.with_strategy(now, pose.cell, |strategy, ctx| {
+                strategy.on_message(ctx, msg.from, sm)
+            });
+        }
+        self.schedule_strategy_wakeup(now, out);
+        self.maybe_broadcast(now, out);
+        changed
+    }
+
+    pub(super) fn ensure_redecide_timer(&mut self, out: &mut Outbox) {
+        if let Redecide::Every(k) = self.cfg.redecide
+            && !self.redecide_timer
+            && !self.done
+        {
+            self.redecide_timer = true;
+            out.timers.push((k.max(1), token(TIMER_REDECIDE, 0)));
+        }
+    }
+
+    /// During a move: would the strategy now pick another target? If so,
+    /// stop the body; the decision is taken again once it has stopped.
+    pub(super) fn reconsider_while_moving(
+        &mut self,
+        now: Tick,
+        every_step: bool,
+        out: &mut Outbox,
+    ) {
+        if self.pending != Some(Pending::Move) || self.stopping || self.rejoining.is_some() {
+            return;
+        }
+        let gone = self.target.is_some_and(|t| !self.map.is_frontier(t));
+        let change = if gone {
+            true
+        } else if every_step {
+            let before = self.target;
+            let legs = std::mem::take(&mut self.legs);
+            self.decide(now, "reconsider", out);
+            let changed = self.target != before;
+            if !changed {
+                self.legs = legs;
+            }
+            changed
+        } else {
+            false
+        };
+        if change {
+            self.send(Order::Stop, out);
+        }
+    }
+
+    pub(super) fn on_observation(&mut self, now: Tick, obs: &Observation, out: &mut Outbox) {
+        if let Some(p) = &mut self.pose {
+            p.cell = obs.pose.cell;
+        }
+        let mut learnt = false;
+        for &(c, s) in &obs.cells {
+            learnt |= self.map.observe(c, s);
+        }
+        self.maybe_broadcast(now, out);
+        if learnt || self.cfg.redecide == Redecide::EveryStep {
+            let every = self.cfg.redecide == Redecide::EveryStep;
+            if self.cfg.redecide != Redecide::OnArrival {
+                self.reconsider_while_moving(now, every, out);
+            }
+        }
+    }
+}

@@ -1,0 +1,251 @@
+//! Per-robot controllers (the study's PIL): the [`Controller`] trait the
+//! engine drives, and [`Explorer`], the frontier explorer built on a
+//! [`Strategy`], a [`Protocol`] and a [`CostOracle`].
+//!
+//! A controller is a state machine driven from outside: the engine hands it
+//! one [`Input`] at a time (an acknowledgement of its body, an observation,
+//! a received message, a timer) and it answers through an [`Outbox`]
+//! (orders, broadcasts, timers, notes for the trace). It holds no reference
+//! to the world or to other controllers, so it can only know what its body
+//! and the radio told it. Nothing under `pilot/` names `world` or `engine`:
+//! the body's timing and vocabulary come from [`crate::body`].
+//!
+//! ## Where the explorer's behaviour lives
+//!
+//! | file | what the pilot does there |
+//! |---|---|
+//! | `controller.rs` | the [`Controller`] trait, [`Input`], [`Outbox`], [`Note`], counters |
+//! | `config.rs` | [`PilotConfig`], the re-decision policy [`Redecide`] |
+//! | `decide.rs` | the decision loop: when to run the strategy, what it sees, the plan it makes; re-deciding while moving |
+//! | `orders.rs` | following a plan: one order at a time, acknowledgements, deadlines and re-queries |
+//! | `traffic.rs` | blocked by a robot (wait, retry, plan around, give up), making way for one |
+//! | `isolation.rs` | [`Isolation`]: heading back to the others after a silence, and rejoining |
+//! | `peers.rs` | what a heard message changes: the map, beliefs of peers, yield and rejoin requests |
+//! | `broadcast.rs` | when the pilot sends, and what a message carries |
+//! | `timers.rs` | timer tokens and where each timer leads |
+//!
+//! One [`Explorer`] state is kept, with its methods spread over these files
+//! by concern (one `impl Explorer` block in each). The concerns share most
+//! of the state (an order in progress matters to traffic, to isolation and
+//! to re-decision alike), so splitting the fields into smaller structs would
+//! only move the coupling into arguments; the fields stay private to this
+//! module and the files see them as its children.
+
+mod broadcast;
+mod config;
+mod controller;
+mod decide;
+mod isolation;
+mod orders;
+mod peers;
+mod timers;
+mod traffic;
+
+#[cfg(test)]
+mod tests;
+
+pub use config::{PilotConfig, Redecide};
+pub use controller::{Controller, Input, Note, Outbox, PilotCounters, Tick};
+pub use isolation::Isolation;
+
+use crate::body::{Leg, Order};
+use crate::cost::{CostModel, CostOracle};
+use crate::geom::{Cell, Pose};
+use crate::map::LocalMap;
+use crate::net::{Protocol, RobotId, StrategyMessage};
+use crate::strategy::{PeerBelief, Strategy};
+use orders::Pending;
+use rand_chacha::ChaCha8Rng;
+use std::collections::VecDeque;
+use timers::{
+    TIMER_ACK, TIMER_BROADCAST, TIMER_HEARTBEAT, TIMER_ISOLATION, TIMER_REDECIDE, TIMER_REQUERY,
+    TIMER_STRATEGY, TIMER_WAIT, token,
+};
+use traffic::{Blocked, YieldRequest};
+
+/// The frontier explorer: keeps its map, decides with its strategy, drives
+/// its body with turn and move orders, and shares its map through its
+/// protocol.
+///
+/// Robots in each other's way: a robot that finds another robot in the cell
+/// ahead says so in its next broadcast (`blocked_by`), waits and tries
+/// again; after a few tries it plans around that cell for a while. A robot
+/// that hears it is in someone's way steps aside to a free neighbour, off
+/// the requester's likely path, unless it is itself blocked by the requester
+/// and has the smaller id (the deterministic priority that settles head-on
+/// meetings). It keeps its target.
+pub struct Explorer {
+    // Who it is and what it is built from.
+    id: RobotId,
+    cfg: PilotConfig,
+    map: LocalMap,
+    strategy: Box<dyn Strategy>,
+    protocol: Box<dyn Protocol>,
+    costs: CostOracle,
+    rng: ChaCha8Rng,
+    counters: PilotCounters,
+
+    // What it believes (decide.rs, peers.rs).
+    pose: Option<Pose>,
+    peers: Vec<PeerBelief>,
+    target: Option<Cell>,
+    /// The candidates strategies see, refreshed before each call.
+    frontiers: Vec<Cell>,
+    /// Frontiers given up on because robots kept blocking the way (sorted).
+    abandoned: Vec<Cell>,
+    /// No frontier left: nothing to do until news arrives.
+    done: bool,
+    redecide_timer: bool,
+    /// Strategy messages waiting for the next broadcast.
+    strategy_out: Vec<StrategyMessage>,
+    /// Tick of the strategy wakeup asked for, if any.
+    strategy_timer: Option<Tick>,
+
+    // Following the plan (orders.rs).
+    legs: VecDeque<Leg>,
+    pending: Option<Pending>,
+    stopping: bool,
+    waiting: bool,
+    wait_epoch: u64,
+    move_origin: Option<Cell>,
+    /// Numbers the orders, so that a late deadline timer is recognised.
+    order_epoch: u64,
+    /// An answer was lost: waiting for the body to say where it is.
+    requery: bool,
+
+    // Traffic (traffic.rs).
+    blocked: Option<Blocked>,
+    /// The cell to name in the next broadcast as "you are in my way".
+    blocked_flag: Option<Cell>,
+    avoid_until: Tick,
+    yield_request: Option<YieldRequest>,
+    after_yield: bool,
+    stuck_rounds: u32,
+
+    // Broadcasting (broadcast.rs).
+    seq: u32,
+    broadcast_timer: bool,
+    last_broadcast: Option<Tick>,
+    sent_pose: Option<Cell>,
+    sent_intention: Option<Cell>,
+    /// The protocol's heartbeat asks for a broadcast even without news.
+    force_broadcast: bool,
+
+    // Isolation (isolation.rs).
+    /// The last tick a message arrived (or the start).
+    last_heard: Tick,
+    /// Silent ticks that trigger the next return (grows by the backoff).
+    isolation_after: Tick,
+    isolation_timer: bool,
+    /// Heading back to this cell, where a peer was last heard of.
+    rejoining: Option<Cell>,
+}
+
+impl Explorer {
+    /// A controller for robot `id` on a map of `map`'s size (all unknown).
+    pub fn new(
+        id: RobotId,
+        map: LocalMap,
+        strategy: Box<dyn Strategy>,
+        protocol: Box<dyn Protocol>,
+        model: CostModel,
+        rng: ChaCha8Rng,
+        cfg: PilotConfig,
+    ) -> Self {
+        Explorer {
+            id,
+            cfg,
+            map,
+            strategy,
+            protocol,
+            costs: CostOracle::new(model),
+            rng,
+            pose: None,
+            peers: Vec::new(),
+            target: None,
+            legs: VecDeque::new(),
+            pending: None,
+            stopping: false,
+            waiting: false,
+            wait_epoch: 0,
+            redecide_timer: false,
+            done: false,
+            blocked: None,
+            blocked_flag: None,
+            avoid_until: 0,
+            yield_request: None,
+            after_yield: false,
+            move_origin: None,
+            abandoned: Vec::new(),
+            stuck_rounds: 0,
+            seq: 0,
+            broadcast_timer: false,
+            last_broadcast: None,
+            sent_pose: None,
+            sent_intention: None,
+            frontiers: Vec::new(),
+            strategy_out: Vec::new(),
+            strategy_timer: None,
+            force_broadcast: false,
+            order_epoch: 0,
+            requery: false,
+            last_heard: 0,
+            isolation_after: cfg.isolation.ticks,
+            isolation_timer: false,
+            rejoining: None,
+            counters: PilotCounters::default(),
+        }
+    }
+
+    /// Where the controller believes its robot is.
+    pub fn pose(&self) -> Option<Pose> {
+        self.pose
+    }
+
+    pub fn target(&self) -> Option<Cell> {
+        self.target
+    }
+
+    pub fn peers(&self) -> &[PeerBelief] {
+        &self.peers
+    }
+}
+
+impl Controller for Explorer {
+    fn handle(&mut self, now: Tick, input: Input<'_>, out: &mut Outbox) {
+        match input {
+            Input::Start => self.send(Order::Init, out),
+            Input::Ack(a) => self.on_ack(now, a, out),
+            Input::Observation(o) => self.on_observation(now, o, out),
+            Input::Message(m) => self.on_message(now, m, out),
+            Input::Timer(t) => self.on_timer(now, t, out),
+        }
+    }
+
+    fn is_done(&self) -> bool {
+        self.done
+            && self.pending.is_none()
+            && !self.stopping
+            && self.legs.is_empty()
+            && !self.waiting
+    }
+
+    fn map(&self) -> &LocalMap {
+        &self.map
+    }
+
+    fn counters(&self) -> PilotCounters {
+        self.counters
+    }
+}
+
+impl std::fmt::Debug for Explorer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Explorer")
+            .field("id", &self.id)
+            .field("pose", &self.pose)
+            .field("target", &self.target)
+            .field("done", &self.done)
+            .finish_non_exhaustive()
+    }
+}
