@@ -1,0 +1,270 @@
+//! `essaim compare`: strategies over seeds 1..N (mean ± 95% CI), or, with
+//! `--protocols`/`--loss`, dissemination protocols and loss rates. Owns this
+//! command's flags and tables; the runs are library calls.
+
+use crate::cli::overrides::{Overrides, load, parse_cell};
+use essaim::experiment;
+use essaim::geom::Cell;
+use essaim::picture::{self, Series};
+use essaim::report::TimeSeries;
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum TableFormat {
+    Table,
+    Json,
+    Csv,
+}
+
+/// Run strategies on one scenario over seeds 1..N and compare makespan, distance and messages (mean ± 95% CI).
+#[derive(clap::Args)]
+pub struct Args {
+    scenario: PathBuf,
+    /// Comma-separated strategy names (default: all; `essaim strategies` lists them).
+    #[arg(long, value_delimiter = ',')]
+    strategies: Option<Vec<String>>,
+    /// Seeds 1..=N.
+    #[arg(long, default_value_t = 10)]
+    seeds: u64,
+    /// Number of robots, placed around --start (or robot 0's start).
+    #[arg(long)]
+    robots: Option<usize>,
+    /// Cell to place the robots around, as X,Y.
+    #[arg(long, value_parser = parse_cell)]
+    start: Option<Cell>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    format: TableFormat,
+    /// Write a coverage plot, one line per strategy (mean over the seeds), to FILE (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Compare dissemination protocols instead (comma-separated: delta, full, buffer, radius, nack, ack, anti-entropy).
+    #[arg(long, visible_alias = "protocol", value_delimiter = ',')]
+    protocols: Option<Vec<String>>,
+    /// Constant loss rates to compare, e.g. 0,0.3,0.7 (with --protocols, or alone).
+    #[arg(long, value_delimiter = ',')]
+    loss: Option<Vec<f64>>,
+    /// Ticks the radio keeps running once every robot stopped (default 200 for periodic protocols).
+    #[arg(long)]
+    settle_ticks: Option<u64>,
+    /// Radio range in cells.
+    #[arg(long, value_name = "R")]
+    range: Option<f64>,
+    /// Multi-hop relay up to N hops (0: off).
+    #[arg(long, value_name = "N")]
+    relay_hops: Option<u8>,
+    /// Isolation: after T silent ticks a robot heads back to the others (0: off).
+    #[arg(long, value_name = "T")]
+    isolation_ticks: Option<u64>,
+}
+
+pub fn exec(a: Args) -> Result<(), String> {
+    let o = Overrides {
+        robots: a.robots,
+        start: a.start,
+        range: a.range,
+        relay_hops: a.relay_hops,
+        isolation_ticks: a.isolation_ticks,
+        ..Overrides::default()
+    };
+    if a.protocols.is_some() || a.loss.is_some() {
+        compare_radio(
+            &a.scenario,
+            a.protocols,
+            a.loss,
+            a.settle_ticks,
+            a.seeds,
+            &o,
+            a.format,
+        )
+    } else {
+        compare(
+            &a.scenario,
+            a.strategies,
+            a.seeds,
+            &o,
+            a.format,
+            a.plot.as_deref(),
+        )
+    }
+}
+
+/// `compare --protocols ... --loss ...`: makespan, bytes and final
+/// divergence per (protocol, loss) over the seeds, with the scenario's
+/// strategy.
+#[allow(clippy::too_many_arguments)]
+fn compare_radio(
+    scenario: &Path,
+    protocols: Option<Vec<String>>,
+    losses: Option<Vec<f64>>,
+    settle_ticks: Option<u64>,
+    seeds: u64,
+    o: &Overrides,
+    format: TableFormat,
+) -> Result<(), String> {
+    use essaim::experiment::{Stat, plus_minus};
+    use essaim::net::{Loss, ProtocolSpec};
+    if seeds == 0 {
+        return Err("--seeds must be at least 1".to_string());
+    }
+    let base = load(scenario, o)?;
+    let names = protocols.unwrap_or_else(|| vec!["delta".to_string()]);
+    let specs: Vec<ProtocolSpec> = names
+        .iter()
+        .map(|n| ProtocolSpec::by_name(n))
+        .collect::<Result<_, _>>()?;
+    let losses = losses.unwrap_or_else(|| vec![0.0]);
+    let mut rows = Vec::new();
+    for (name, spec) in names.iter().zip(&specs) {
+        for &loss in &losses {
+            let mut s = base.clone();
+            s.comm.protocol = *spec;
+            s.comm.loss = Loss::Constant(loss);
+            s.comm.settle_ticks = settle_ticks.unwrap_or(if spec.periodic() {
+                200
+            } else {
+                s.comm.settle_ticks
+            });
+            s.recheck().map_err(|e| e.to_string())?;
+            let runs = experiment::run_all(&s, std::slice::from_ref(&s.strategy), seeds)
+                .map_err(|e| e.to_string())?;
+            let stat = |f: &dyn Fn(&essaim::Outcome) -> Option<f64>| {
+                Stat::of(&runs.iter().filter_map(f).collect::<Vec<_>>())
+            };
+            rows.push(serde_json::json!({
+                "protocol": name,
+                "loss": loss,
+                "runs": runs.len(),
+                "completed": runs.iter().filter(|o| o.completed).count(),
+                "makespan_mean": stat(&|o| o.makespan_ticks.map(|t| t as f64)).mean,
+                "makespan_ci95": stat(&|o| o.makespan_ticks.map(|t| t as f64)).ci95,
+                "finished_mean": stat(&|o| Some(o.finished_ticks as f64)).mean,
+                "bytes_mean": stat(&|o| Some(o.bytes_sent as f64)).mean,
+                "dropped_mean": stat(&|o| Some(o.messages_dropped as f64)).mean,
+                "final_divergence": stat(&|o| Some(o.final_divergence)).mean,
+                "mean_divergence": stat(&|o| Some(o.mean_divergence)).mean,
+            }));
+        }
+    }
+    match format {
+        TableFormat::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
+        ),
+        TableFormat::Csv => {
+            println!(
+                "protocol,loss,runs,completed,makespan_mean,makespan_ci95,finished_mean,bytes_mean,dropped_mean,final_divergence,mean_divergence"
+            );
+            for r in &rows {
+                println!(
+                    "{},{},{},{},{:.3},{:.3},{:.3},{:.1},{:.1},{:.6},{:.6}",
+                    r["protocol"].as_str().unwrap_or(""),
+                    r["loss"],
+                    r["runs"],
+                    r["completed"],
+                    r["makespan_mean"].as_f64().unwrap_or(f64::NAN),
+                    r["makespan_ci95"].as_f64().unwrap_or(f64::NAN),
+                    r["finished_mean"].as_f64().unwrap_or(f64::NAN),
+                    r["bytes_mean"].as_f64().unwrap_or(f64::NAN),
+                    r["dropped_mean"].as_f64().unwrap_or(f64::NAN),
+                    r["final_divergence"].as_f64().unwrap_or(f64::NAN),
+                    r["mean_divergence"].as_f64().unwrap_or(f64::NAN)
+                );
+            }
+        }
+        TableFormat::Table => {
+            println!(
+                "{} ({} robots, {}), seeds 1..={seeds}",
+                base.name,
+                base.starts.len(),
+                base.strategy
+            );
+            println!(
+                "{:<13} {:>5} {:>5} {:>16} {:>10} {:>12} {:>10} {:>9} {:>9}",
+                "protocol",
+                "loss",
+                "done",
+                "makespan",
+                "finished",
+                "bytes",
+                "dropped",
+                "final div",
+                "mean div"
+            );
+            for r in &rows {
+                let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+                println!(
+                    "{:<13} {:>5} {:>5} {:>16} {:>10.1} {:>12.0} {:>10.0} {:>9.5} {:>9.5}",
+                    r["protocol"].as_str().unwrap_or(""),
+                    r["loss"],
+                    format!("{}/{}", r["completed"], r["runs"]),
+                    plus_minus(f("makespan_mean"), f("makespan_ci95")),
+                    f("finished_mean"),
+                    f("bytes_mean"),
+                    f("dropped_mean"),
+                    f("final_divergence"),
+                    f("mean_divergence")
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn compare(
+    scenario: &Path,
+    strategies: Option<Vec<String>>,
+    seeds: u64,
+    o: &Overrides,
+    format: TableFormat,
+    plot: Option<&Path>,
+) -> Result<(), String> {
+    if seeds == 0 {
+        return Err("--seeds must be at least 1".to_string());
+    }
+    let s = load(scenario, o)?;
+    let names: Vec<String> = strategies.unwrap_or_else(|| {
+        essaim::strategy::names()
+            .into_iter()
+            .map(String::from)
+            .collect()
+    });
+    let runs = experiment::run_all_with_series(&s, &names, seeds, plot.is_some())
+        .map_err(|e| e.to_string())?;
+    let outcomes: Vec<_> = runs.iter().map(|r| r.0.clone()).collect();
+    let rows = experiment::summarise(&outcomes, &names);
+    match format {
+        TableFormat::Table => {
+            println!("{} ({} robots), seeds 1..={seeds}", s.name, s.starts.len());
+            print!("{}", experiment::summary_table(&rows));
+        }
+        TableFormat::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
+        ),
+        TableFormat::Csv => print!("{}", experiment::summary_csv(&rows)),
+    }
+    if let Some(p) = plot {
+        let lines: Vec<Series> = names
+            .iter()
+            .map(|n| {
+                let mine: Vec<&TimeSeries> = runs
+                    .iter()
+                    .filter(|r| &r.0.strategy == n)
+                    .filter_map(|r| r.1.as_ref())
+                    .collect();
+                Series {
+                    label: n.clone(),
+                    points: experiment::mean_explored(&mine),
+                }
+            })
+            .collect();
+        let title = format!(
+            "{} ({} robots): explored fraction, mean of {seeds} seeds",
+            s.name,
+            s.starts.len()
+        );
+        picture::coverage_plot(&lines, &title, p).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}

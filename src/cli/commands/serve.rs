@@ -1,0 +1,119 @@
+//! `essaim serve`: the scenario's robot bodies behind TCP for external
+//! pilots, until Ctrl-C or an idle timeout, then the outcome. Owns this
+//! command's flags and printing; the server is [`essaim::serve`].
+
+use crate::cli::overrides::{Overrides, load};
+use essaim::{picture, report};
+use std::path::{Path, PathBuf};
+
+/// Serve the scenario's robot bodies over TCP to external pilots (the study's PIL protocol, port 4646).
+///
+/// Robot k listens on 127.0.0.(k+1):4646 (every 127.x address is loopback on Linux), or on
+/// --host-base with port --port + k. Pilots speak the study's protocol (handshake, then
+/// PILROBLCH/robord~move:d, turn:a, init:x,y,h, join:x,y) in their frame (y up, origin
+/// bottom-left, CCW degrees, 0 = east). With --pilot, one process per robot is started and
+/// their standard-output lines are relayed to the others' standard input through the
+/// scenario's radio (range, latency).
+///
+/// The run is real time, so NOT deterministic: the world, the radio model and the trace
+/// format are the simulator's, but when orders arrive depends on the pilots and the machine.
+#[derive(clap::Args)]
+pub struct Args {
+    scenario: PathBuf,
+    #[command(flatten)]
+    overrides: Overrides,
+    /// Listen on this address, robot k on port --port + k (default: 127.0.0.(k+1):--port).
+    #[arg(long, value_name = "IP")]
+    host_base: Option<std::net::IpAddr>,
+    #[arg(long, default_value_t = 4646)]
+    port: u16,
+    /// Pilot command template, started once per robot after its body listens; {id}, {n}, {x}, {y}
+    /// (start cell in the pilot's frame), {host}, {port} are replaced, e.g.
+    /// "PIL --ident={id} --nbNode={n} --x={x} --y={y}".
+    #[arg(long, value_name = "CMD")]
+    pilot: Option<String>,
+    /// Wall-clock milliseconds per tick (a cell step takes move_ticks ticks).
+    #[arg(long, default_value_t = 5, value_name = "MS")]
+    tick_ms: u64,
+    /// Always end answers with a newline (default: only if the pilot does).
+    #[arg(long)]
+    newline: bool,
+    /// Exit when every pilot has been silent this many seconds (after the first order).
+    #[arg(long, value_name = "SECS")]
+    idle_exit: Option<f64>,
+    /// Write every order, ack and relayed radio line (with wall time and tick) to FILE as JSON lines.
+    #[arg(long, value_name = "FILE")]
+    trace: Option<PathBuf>,
+    /// Write a picture of the end state to FILE (PNG).
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+}
+
+pub fn exec(a: Args) -> Result<(), String> {
+    serve(
+        &a.scenario,
+        &a.overrides,
+        a.host_base,
+        a.port,
+        a.pilot,
+        a.tick_ms,
+        a.newline,
+        a.idle_exit,
+        a.trace,
+        a.png,
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn serve(
+    scenario: &Path,
+    overrides: &Overrides,
+    host_base: Option<std::net::IpAddr>,
+    port: u16,
+    pilot: Option<String>,
+    tick_ms: u64,
+    newline: bool,
+    idle_exit: Option<f64>,
+    trace: Option<PathBuf>,
+    png: Option<PathBuf>,
+) -> Result<(), String> {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let s = load(scenario, overrides)?;
+    if idle_exit.is_some_and(|t| !(t > 0.0 && t.is_finite())) {
+        return Err("--idle-exit must be a positive number of seconds".into());
+    }
+    let cfg = essaim::serve::ServeConfig {
+        host_base,
+        port,
+        tick_ms: tick_ms.max(1),
+        newline: newline.then_some(true),
+        pilot,
+        idle_exit: idle_exit.map(std::time::Duration::from_secs_f64),
+        trace,
+        status: true,
+        ..Default::default()
+    };
+    let server = essaim::serve::Server::start(&s, cfg).map_err(|e| e.to_string())?;
+    for (k, a) in server.addrs().iter().enumerate() {
+        eprintln!("robot {k}: listening on {a}");
+    }
+    eprintln!("real time: this run is not deterministic. Ctrl-C to stop.");
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
+        .map_err(|e| format!("cannot catch Ctrl-C: {e}"))?;
+    server.wait(&stop);
+    let report = server.finish();
+    if report.junk > 0 {
+        eprintln!(
+            "{} malformed or over-long inputs were ignored (see --trace)",
+            report.junk
+        );
+    }
+    print!("{}", report::outcome_table(&report.outcome));
+    if let Some(p) = png {
+        picture::save_run_png(&s.grid, &report.finished, &p).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,13 @@
+//! `essaim strategies`: the registered strategies, one line each. Owns
+//! this listing only.
+
+/// List the strategies, one line each.
+#[derive(clap::Args)]
+pub struct Args {}
+
+pub fn exec(_: Args) -> Result<(), String> {
+    for (name, about, _) in essaim::strategy::REGISTRY {
+        println!("{name:<14} {about}");
+    }
+    Ok(())
+}

@@ -1,0 +1,7 @@
+//! The command line's own code (not part of the library): one file per
+//! command under `commands/`, as cargo keeps `src/bin/cargo/commands/`, and
+//! what several commands share. Only this part of essaim prints.
+
+pub mod commands;
+pub mod outputs;
+pub mod overrides;

@@ -1,0 +1,79 @@
+//! The files a run can write besides its outcome (`--trace`, `--csv`,
+//! `--png`, `--gif`, `--plot`) and the run that writes them. Owns output
+//! paths and their errors; it may not change the scenario.
+
+use essaim::picture::{self, Animation, Series};
+use essaim::report::TimeSeries;
+use essaim::trace::JsonLines;
+use essaim::{Finished, Scenario, Simulation};
+use std::path::{Path, PathBuf};
+
+/// Files a run can write besides its outcome.
+#[derive(clap::Args, Default)]
+pub struct Outputs {
+    /// Write every event (orders, acks, observations, messages, decisions) to FILE as JSON lines.
+    #[arg(long, value_name = "FILE")]
+    pub trace: Option<PathBuf>,
+    /// Write the time series (tick, explored_fraction, messages_sent, bytes_sent, divergence, distance_0..) to FILE as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Write a picture of the end state to FILE (PNG): the true map, explored area, trajectories, robots, frontiers left.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+    /// Write an animation of the run to FILE (GIF), a frame every --every ticks.
+    #[arg(long, value_name = "FILE")]
+    pub gif: Option<PathBuf>,
+    /// Write the coverage plot (explored fraction against ticks) to FILE (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+    /// Sampling period in ticks for --csv, --gif and --plot.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub every: u64,
+}
+
+pub fn write_file(path: &Path, text: &str) -> Result<(), String> {
+    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Runs `s`, writing the outputs asked for.
+pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
+    let mut series = TimeSeries::new(out.every);
+    let mut anim = Animation::new(s.grid.dims(), out.every);
+    let mut sim = Simulation::new(s).map_err(|e| e.to_string())?;
+    if out.csv.is_some() || out.plot.is_some() {
+        sim = sim.with_probe(&mut series);
+    }
+    if out.gif.is_some() {
+        sim = sim.with_probe(&mut anim);
+    }
+    let run = match &out.trace {
+        None => sim.run(),
+        Some(path) => {
+            let file = std::fs::File::create(path)
+                .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+            let mut sink = JsonLines::new(std::io::BufWriter::new(file));
+            let run = sim.with_trace(&mut sink).run();
+            sink.finish()
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            run
+        }
+    };
+    if let Some(p) = &out.csv {
+        write_file(p, &series.to_csv())?;
+    }
+    if let Some(p) = &out.plot {
+        let line = Series {
+            label: format!("{} ({} robots)", run.outcome.strategy, run.outcome.robots),
+            points: series.explored(),
+        };
+        picture::coverage_plot(&[line], &format!("{}: explored fraction", s.name), p)
+            .map_err(|e| e.to_string())?;
+    }
+    if let Some(p) = &out.png {
+        picture::save_run_png(&s.grid, &run, p).map_err(|e| e.to_string())?;
+    }
+    if let Some(p) = &out.gif {
+        anim.save_gif(p, 80).map_err(|e| e.to_string())?;
+    }
+    Ok(run)
+}

@@ -1,0 +1,114 @@
+//! Scenario loading and the overrides every scenario-taking command shares
+//! (`--strategy`, `--seed`, `--robots`, `--start`, `--loss`, ...). Owns how
+//! a command-line flag changes a scenario; it may not run anything.
+
+use essaim::Scenario;
+use essaim::geom::Cell;
+use essaim::scenario::RobotsSpec;
+use std::path::Path;
+
+#[derive(clap::Args, Default)]
+pub struct Overrides {
+    /// Strategy to use instead of the scenario's (see the list in the error for a wrong name).
+    #[arg(long)]
+    pub strategy: Option<String>,
+    /// Seed to use instead of the scenario's.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Number of robots, placed on the free cells nearest --start in BFS order (default 4 for a bare map).
+    #[arg(long)]
+    pub robots: Option<usize>,
+    /// Cell to place the robots around, as X,Y (x = column, y = row from the top; default for a bare map: the first cell of its largest free area).
+    #[arg(long, value_parser = parse_cell)]
+    pub start: Option<Cell>,
+    /// Bare image maps (ROS .yaml, .png): pixels per cell side; a cell is an obstacle if any pixel in it is.
+    #[arg(long, value_name = "K")]
+    pub cell_size: Option<u32>,
+    /// Radio: lose each reception with probability P (constant loss).
+    #[arg(long, value_name = "P")]
+    pub loss: Option<f64>,
+    /// Radio range in cells.
+    #[arg(long, value_name = "R")]
+    pub range: Option<f64>,
+    /// Dissemination protocol: delta, full, buffer, radius, nack, ack, anti-entropy (default parameters).
+    #[arg(long, value_name = "NAME")]
+    pub protocol: Option<String>,
+    /// Ticks the radio keeps running once every robot has stopped.
+    #[arg(long, value_name = "N")]
+    pub settle_ticks: Option<u64>,
+    /// Multi-hop relay: robots broadcast again each message they hear first, up to N hops (0: off).
+    #[arg(long, value_name = "N")]
+    pub relay_hops: Option<u8>,
+    /// Isolation: after T silent ticks a robot heads back to the others (0: off; backoff from the scenario, default 2).
+    #[arg(long, value_name = "T")]
+    pub isolation_ticks: Option<u64>,
+}
+
+pub fn parse_cell(s: &str) -> Result<Cell, String> {
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected X,Y (e.g. 3,4), got {s:?}"))?;
+    let p = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("expected X,Y with whole numbers, got {s:?}"))
+    };
+    Ok(Cell::new(p(x)?, p(y)?))
+}
+
+/// Loads a scenario file (.ron) or a bare map, then applies the overrides.
+pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
+    let is_ron = path.extension().and_then(|e| e.to_str()) == Some("ron");
+    let mut s = if is_ron {
+        let mut s = Scenario::from_file(path).map_err(|e| e.to_string())?;
+        if o.robots.is_some() || o.start.is_some() {
+            let count = o.robots.unwrap_or(s.starts.len());
+            let start = o.start.unwrap_or(s.starts[0].cell);
+            s.set_robots(RobotsSpec::Around {
+                count,
+                start: (start.x, start.y),
+            })
+            .map_err(|e| e.to_string())?;
+        }
+        s
+    } else {
+        let opts = essaim::scenario::ImportOptions {
+            cell_size: o.cell_size.unwrap_or(1),
+            ..Default::default()
+        };
+        Scenario::from_map_file_with(path, o.robots.unwrap_or(4), o.start, opts)
+            .map_err(|e| e.to_string())?
+    };
+    if let Some(name) = &o.strategy {
+        s.set_strategy(name).map_err(|e| e.to_string())?;
+    }
+    if let Some(seed) = o.seed {
+        s.seed = seed;
+    }
+    if let Some(p) = &o.protocol {
+        s.comm.protocol = essaim::net::ProtocolSpec::by_name(p)?;
+        if s.comm.protocol.periodic() && o.settle_ticks.is_none() && s.comm.settle_ticks == 0 {
+            // A periodic protocol never falls silent: give it time to settle.
+            s.comm.settle_ticks = 200;
+        }
+    }
+    if let Some(t) = o.settle_ticks {
+        s.comm.settle_ticks = t;
+    }
+    if let Some(h) = o.relay_hops {
+        s.comm.relay_hops = h;
+    }
+    if let Some(t) = o.isolation_ticks {
+        s.isolation.ticks = t;
+    }
+    if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {
+        if let Some(p) = o.loss {
+            s.comm.loss = essaim::net::Loss::Constant(p);
+        }
+        if let Some(r) = o.range {
+            s.comm.range = r;
+        }
+        s.recheck().map_err(|e| e.to_string())?;
+    }
+    Ok(s)
+}
