@@ -9,7 +9,7 @@
 mod cli;
 
 use clap::{Parser, Subcommand};
-use cli::commands::{compare, run, serve, strategies, sweep, validate};
+use cli::commands::{compare, merge, render, run, serve, strategies, sweep, validate};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -36,9 +36,9 @@ enum Command {
     Strategies(strategies::Args),
     Sweep(sweep::Args),
     Serve(serve::Args),
-    Merge(sweep::MergeArgs),
+    Merge(merge::Args),
     Validate(validate::Args),
-    Render(validate::RenderArgs),
+    Render(render::Args),
 }
 
 fn main() -> ExitCode {
@@ -49,9 +49,9 @@ fn main() -> ExitCode {
         Some(Command::Strategies(a)) => strategies::exec(a),
         Some(Command::Sweep(a)) => sweep::exec(a),
         Some(Command::Serve(a)) => serve::exec(a),
-        Some(Command::Merge(a)) => sweep::exec_merge(a),
+        Some(Command::Merge(a)) => merge::exec(a),
         Some(Command::Validate(a)) => validate::exec(a),
-        Some(Command::Render(a)) => validate::exec_render(a),
+        Some(Command::Render(a)) => render::exec(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

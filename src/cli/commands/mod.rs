@@ -3,6 +3,8 @@
 //! library user would need.
 
 pub mod compare;
+pub mod merge;
+pub mod render;
 pub mod run;
 pub mod serve;
 pub mod strategies;

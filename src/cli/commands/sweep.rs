@@ -1,6 +1,6 @@
-//! `essaim sweep` and `essaim merge`: a sweep file's runs on every core
-//! with a progress bar, resumable and shardable, and the merge of shards.
-//! Owns these commands' flags and printing; the sweep is a library call.
+//! `essaim sweep`: a sweep file's runs on every core with a progress bar,
+//! resumable and shardable. Owns this command's flags and printing; the
+//! sweep is a library call.
 
 use essaim::picture::{self, Series};
 use std::path::{Path, PathBuf};
@@ -33,23 +33,6 @@ pub struct Args {
 
 pub fn exec(a: Args) -> Result<(), String> {
     sweep(&a.sweep, a.out, a.jobs, a.shard, a.quiet, a.plot.as_deref())
-}
-
-/// Merge sweep directories (the shards of one sweep) into --out: results.csv and summary.csv.
-#[derive(clap::Args)]
-pub struct MergeArgs {
-    /// Directories written by `essaim sweep`.
-    #[arg(required = true)]
-    dirs: Vec<PathBuf>,
-    #[arg(long, value_name = "DIR")]
-    out: PathBuf,
-}
-
-pub fn exec_merge(a: MergeArgs) -> Result<(), String> {
-    let r = essaim::sweep::merge(&a.dirs, &a.out).map_err(|e| e.to_string())?;
-    print!("{}", essaim::sweep::summary_table(&r.summary));
-    println!("{} runs merged into {}", r.rows.len(), a.out.display());
-    Ok(())
 }
 
 fn sweep(

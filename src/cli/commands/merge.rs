@@ -1,0 +1,21 @@
+//! `essaim merge`: the shards of one sweep combined into one results.csv
+//! and summary.csv. Owns this command's flags and printing.
+
+use std::path::PathBuf;
+
+/// Merge sweep directories (the shards of one sweep) into --out: results.csv and summary.csv.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Directories written by `essaim sweep`.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+pub fn exec(a: Args) -> Result<(), String> {
+    let r = essaim::sweep::merge(&a.dirs, &a.out).map_err(|e| e.to_string())?;
+    print!("{}", essaim::sweep::summary_table(&r.summary));
+    println!("{} runs merged into {}", r.rows.len(), a.out.display());
+    Ok(())
+}
