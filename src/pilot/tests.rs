@@ -1,7 +1,10 @@
 //! Unit tests of the explorer, fed inputs by hand.
 
 use super::*;
+use crate::body::{Ack, Observation, StopReason};
 use crate::geom::{Dims, Heading};
+use crate::map::CellState;
+use crate::net::Message;
 use crate::net::{DeltaBroadcast, Payload};
 use crate::strategy::Nearest;
 use rand::SeedableRng;

@@ -1,0 +1,164 @@
+//! The pilots' processes and the radio relay between them: each line a
+//! pilot writes on its standard output goes through the scenario's radio
+//! model (from the true positions at send time) and, after the latency, to
+//! the standard input of every pilot that hears it. It may not touch a
+//! pilot's TCP session.
+
+use super::{ServeError, Server, protocol};
+use crate::geom::Cell;
+use crate::net::{Channel, Reception, RobotId, Transmission};
+use std::collections::BinaryHeap;
+use std::io::{BufRead, BufReader, Write};
+use std::process::{ChildStdin, Command, Stdio};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
+
+/// A radio line waiting for its latency.
+#[derive(PartialEq, Eq)]
+struct Pending {
+    due: Instant,
+    seq: u64,
+    to: usize,
+    line: String,
+}
+
+impl Ord for Pending {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        (o.due, o.seq).cmp(&(self.due, self.seq))
+    }
+}
+
+impl PartialOrd for Pending {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl Server {
+    pub(super) fn start_pilots(&mut self, template: &str) -> Result<(), ServeError> {
+        let n = self.scenario.starts.len();
+        let mut stdins: Vec<Arc<Mutex<Option<ChildStdin>>>> = Vec::new();
+        let mut stdouts = Vec::new();
+        for k in 0..n {
+            let (x, y) = protocol::to_pilot(self.scenario.starts[k].cell, self.core.dims);
+            let line = template
+                .replace("{id}", &k.to_string())
+                .replace("{n}", &n.to_string())
+                .replace("{x}", &x.to_string())
+                .replace("{y}", &y.to_string())
+                .replace("{host}", &self.addrs[k].ip().to_string())
+                .replace("{port}", &self.addrs[k].port().to_string());
+            let mut words = line.split_whitespace();
+            let prog = words
+                .next()
+                .ok_or_else(|| ServeError::Invalid("--pilot is empty".into()))?;
+            let mut child = Command::new(prog)
+                .args(words)
+                .env("QT_QPA_PLATFORM", "offscreen")
+                .stdin(Stdio::piped())
+                .stdout(Stdio::piped())
+                .stderr(Stdio::inherit())
+                .spawn()
+                .map_err(|source| ServeError::Pilot {
+                    robot: k,
+                    command: line.clone(),
+                    source,
+                })?;
+            stdins.push(Arc::new(Mutex::new(child.stdin.take())));
+            stdouts.push(child.stdout.take());
+            self.children.push(child);
+        }
+        // The relay: lines wait for the radio latency, then go to the
+        // receivers in range of the sender (true positions at send time).
+        let (tx, rx) = mpsc::channel::<Pending>();
+        let core = Arc::clone(&self.core);
+        let ins = stdins.clone();
+        self.threads.push(std::thread::spawn(move || {
+            let mut heap: BinaryHeap<Pending> = BinaryHeap::new();
+            while !core.stop.load(Ordering::SeqCst) {
+                let wait = heap.peek().map_or(Duration::from_millis(50), |p| {
+                    p.due.saturating_duration_since(Instant::now())
+                });
+                match rx.recv_timeout(wait.min(Duration::from_millis(50))) {
+                    Ok(p) => heap.push(p),
+                    Err(mpsc::RecvTimeoutError::Timeout) => {}
+                    Err(mpsc::RecvTimeoutError::Disconnected) => {
+                        if heap.is_empty() {
+                            break;
+                        }
+                    }
+                }
+                while heap.peek().is_some_and(|p| p.due <= Instant::now()) {
+                    let p = heap.pop().expect("peeked");
+                    if let Ok(mut g) = ins[p.to].lock()
+                        && let Some(stdin) = g.as_mut()
+                    {
+                        let _ = stdin
+                            .write_all(p.line.as_bytes())
+                            .and_then(|_| stdin.write_all(b"\n"));
+                        let _ = stdin.flush();
+                    }
+                    let mut s = core.shared.lock().expect("no panic holds the lock");
+                    s.delivered += 1;
+                }
+            }
+        }));
+        // The scenario's whole radio model (range, line of sight, loss,
+        // jitter, bandwidth, blackouts), drawing from the channel stream of
+        // the scenario's seed; a served run is still not deterministic,
+        // since lines arrive when the pilots' processes write them.
+        let radio = Arc::new(Mutex::new((
+            self.scenario.comm.radio(),
+            crate::engine::channel_stream(self.scenario.seed),
+        )));
+        let seq = Arc::new(AtomicU64::new(0));
+        for (k, out) in stdouts.into_iter().enumerate() {
+            let Some(out) = out else { continue };
+            let core = Arc::clone(&self.core);
+            let tx = tx.clone();
+            let seq = Arc::clone(&seq);
+            let radio = Arc::clone(&radio);
+            self.threads.push(std::thread::spawn(move || {
+                let reader = BufReader::new(out);
+                for line in reader.lines() {
+                    let Ok(line) = line else { break };
+                    let line: String = line.chars().take(protocol::MAX_MESSAGE).collect();
+                    let receptions: Vec<Reception> = {
+                        let mut s = core.shared.lock().expect("no panic holds the lock");
+                        s.relayed += 1;
+                        s.last_activity = Some(Instant::now());
+                        core.log(&mut s, "radio", Some(k), &line);
+                        let others: Vec<(RobotId, Cell)> = (0..s.world.robot_count())
+                            .filter(|&j| j != k)
+                            .map(|j| (j as RobotId, s.world.pose(j).cell))
+                            .collect();
+                        let tx = Transmission {
+                            tick: core.tick(),
+                            from: k as RobotId,
+                            at: s.world.pose(k).cell,
+                            bytes: line.len() + 1,
+                        };
+                        let mut out = Vec::new();
+                        let mut r = radio.lock().expect("no panic holds the lock");
+                        let (radio, rng) = &mut *r;
+                        let lost = radio.transmit(&tx, &others, s.world.grid(), rng, &mut out);
+                        s.dropped += lost as u64;
+                        out
+                    };
+                    for rec in receptions {
+                        let due =
+                            Instant::now() + Duration::from_millis(rec.delay * core.cfg.tick_ms);
+                        let _ = tx.send(Pending {
+                            due,
+                            seq: seq.fetch_add(1, Ordering::SeqCst),
+                            to: rec.to as usize,
+                            line: line.clone(),
+                        });
+                    }
+                }
+            }));
+        }
+        Ok(())
+    }
+}

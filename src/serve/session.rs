@@ -1,0 +1,285 @@
+//! One pilot's connection to one body: the study's handshake, framing of
+//! the orders as they arrive, carrying each order out at the pace of the
+//! clock and answering in the pilot's frame; and the listener that accepts
+//! (and replaces) connections. It may not touch the radio relay.
+
+use super::Core;
+use super::protocol::{self, Frame, Framer, WireOrder};
+use crate::body::{Ack, Leg, Order};
+use crate::geom::Heading;
+use std::io::{Read, Write};
+use std::net::{TcpListener, TcpStream};
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+impl Core {
+    /// Carries out one body order at the pace of the clock; returns the
+    /// acknowledgements.
+    fn drive(&self, r: usize, order: Order) -> Vec<Ack> {
+        let mut acks = Vec::new();
+        let mut out = {
+            let mut s = self.shared.lock().expect("no panic holds the lock");
+            let out = s.world.order(r, order);
+            self.record(&mut s, r, &out);
+            out
+        };
+        loop {
+            acks.append(&mut out.acks);
+            let Some(w) = out.wake_in else { break };
+            std::thread::sleep(Duration::from_millis(w * self.cfg.tick_ms));
+            let mut s = self.shared.lock().expect("no panic holds the lock");
+            out = s.world.wake(r);
+            self.record(&mut s, r, &out);
+        }
+        acks
+    }
+
+    /// Answers one order, in the pilot's frame.
+    fn execute(&self, r: usize, o: WireOrder) -> String {
+        let pose = |me: &Core| {
+            me.shared
+                .lock()
+                .expect("no panic holds the lock")
+                .world
+                .pose(r)
+        };
+        match o {
+            WireOrder::Init { .. } => {
+                // The body stands where the scenario put it; it reports that.
+                let p = pose(self);
+                let (x, y) = protocol::to_pilot(p.cell, self.dims);
+                format!("init:{x},{y},{}", protocol::heading_degrees(p.heading))
+            }
+            WireOrder::Turn { degrees } => {
+                let h = protocol::turned(pose(self).heading, degrees);
+                self.drive(r, Order::Turn { heading: h });
+                format!("turned:{degrees}")
+            }
+            WireOrder::Move { cells } => {
+                if cells < 0 {
+                    let back = protocol::turned(pose(self).heading, 180);
+                    self.drive(r, Order::Turn { heading: back });
+                }
+                let n = cells.unsigned_abs().min(u32::MAX as u64) as u32;
+                let done = self
+                    .drive(r, Order::Move { cells: n })
+                    .iter()
+                    .find_map(|a| match a {
+                        Ack::Moved { done, .. } => Some(*done),
+                        _ => None,
+                    })
+                    .unwrap_or(0);
+                format!("moved:{done}")
+            }
+            WireOrder::Join { x, y } => {
+                let Some(target) = protocol::from_pilot(x, y, self.dims) else {
+                    return protocol::IGNORED.to_string();
+                };
+                let here = pose(self).cell;
+                let mut legs = Vec::new();
+                if target.x != here.x {
+                    legs.push(Leg {
+                        heading: if target.x > here.x {
+                            Heading::E
+                        } else {
+                            Heading::W
+                        },
+                        cells: target.x.abs_diff(here.x),
+                    });
+                }
+                if target.y != here.y {
+                    legs.push(Leg {
+                        heading: if target.y > here.y {
+                            Heading::S
+                        } else {
+                            Heading::N
+                        },
+                        cells: target.y.abs_diff(here.y),
+                    });
+                }
+                let acks = self.drive(r, Order::Join { target, legs });
+                let at = acks
+                    .iter()
+                    .find_map(|a| match a {
+                        Ack::Joined { at, .. } => Some(*at),
+                        _ => None,
+                    })
+                    .unwrap_or(here);
+                let (px, py) = protocol::to_pilot(at, self.dims);
+                format!("joined:{px},{py}")
+            }
+        }
+    }
+}
+
+/// Reads until `expected` arrived (leading whitespace and a trailing
+/// newline allowed), with a deadline. Returns what came after it (a pilot
+/// may send its first order right behind the handshake), or `None` if
+/// something else came.
+fn expect(stream: &mut TcpStream, expected: &str, within: Duration) -> Option<Vec<u8>> {
+    let deadline = Instant::now() + within;
+    let mut got: Vec<u8> = Vec::new();
+    let mut buf = [0u8; 256];
+    let want = expected.as_bytes();
+    while Instant::now() < deadline {
+        let _ = stream.set_read_timeout(Some(Duration::from_millis(50)));
+        match stream.read(&mut buf) {
+            Ok(0) => return None,
+            Ok(n) => {
+                got.extend_from_slice(&buf[..n]);
+                let start = got
+                    .iter()
+                    .position(|b| !b.is_ascii_whitespace())
+                    .unwrap_or(got.len());
+                let body = &got[start..];
+                if body.len() >= want.len() {
+                    if &body[..want.len()] != want {
+                        return None;
+                    }
+                    let mut rest = body[want.len()..].to_vec();
+                    while rest.first().is_some_and(|b| matches!(b, b'\r' | b'\n')) {
+                        rest.remove(0);
+                    }
+                    return Some(rest);
+                }
+                if !want.starts_with(body) {
+                    return None;
+                }
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) => {}
+            Err(_) => return None,
+        }
+    }
+    None
+}
+
+fn connection(core: Arc<Core>, r: usize, epoch: u64, mut stream: TcpStream) {
+    let _ = stream.set_nodelay(true);
+    let rest = (|| {
+        stream.write_all(protocol::HELLO.as_bytes()).ok()?;
+        expect(&mut stream, protocol::APP, Duration::from_secs(5))?;
+        stream.write_all(protocol::FILTER.as_bytes()).ok()?;
+        expect(&mut stream, protocol::SUBSCRIBE, Duration::from_secs(5))
+    })();
+    let ok = rest.is_some();
+    {
+        let mut s = core.shared.lock().expect("no panic holds the lock");
+        let text = if ok {
+            "handshake done"
+        } else {
+            "handshake failed: connection dropped"
+        };
+        core.log(&mut s, "connect", Some(r), text);
+        if ok && core.epochs[r].load(Ordering::SeqCst) == epoch {
+            s.connected[r] = true;
+        }
+    }
+    if !ok {
+        let _ = stream.shutdown(std::net::Shutdown::Both);
+        return;
+    }
+    let gap = Duration::from_millis(core.cfg.frame_gap_ms.max(1));
+    let _ = stream.set_read_timeout(Some(gap));
+    let mut framer = Framer::default();
+    let mut buf = [0u8; 2048];
+    let mut early = framer.push(&rest.unwrap_or_default());
+    loop {
+        if core.epochs[r].load(Ordering::SeqCst) != epoch || core.stop.load(Ordering::SeqCst) {
+            break;
+        }
+        let frames = if !early.is_empty() {
+            std::mem::take(&mut early)
+        } else {
+            match stream.read(&mut buf) {
+                Ok(0) => break,
+                Ok(n) => framer.push(&buf[..n]),
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                    ) =>
+                {
+                    framer.flush().into_iter().collect()
+                }
+                Err(_) => break,
+            }
+        };
+        for f in frames {
+            let reply = match f {
+                Frame::Message(m) => {
+                    {
+                        let mut s = core.shared.lock().expect("no panic holds the lock");
+                        s.orders += 1;
+                        s.last_activity = Some(Instant::now());
+                        core.log(&mut s, "order", Some(r), &m);
+                    }
+                    let reply = match protocol::parse_order(&m) {
+                        Ok(o) => core.execute(r, o),
+                        Err(_) => protocol::IGNORED.to_string(),
+                    };
+                    let mut s = core.shared.lock().expect("no panic holds the lock");
+                    s.last_activity = Some(Instant::now());
+                    core.log(&mut s, "ack", Some(r), &reply);
+                    Some(reply)
+                }
+                Frame::Junk(n) | Frame::TooLong(n) => {
+                    let mut s = core.shared.lock().expect("no panic holds the lock");
+                    s.junk += 1;
+                    core.log(
+                        &mut s,
+                        "junk",
+                        Some(r),
+                        &format!("{n} bytes that are no message, ignored"),
+                    );
+                    None
+                }
+            };
+            if let Some(reply) = reply {
+                let newline = core.cfg.newline.unwrap_or(framer.newline_seen);
+                // One write per acknowledgement: the study's pilot takes any
+                // incoming bytes as the whole answer.
+                if stream
+                    .write_all(protocol::ack(&reply, newline).as_bytes())
+                    .is_err()
+                {
+                    break;
+                }
+            }
+        }
+    }
+    let mut s = core.shared.lock().expect("no panic holds the lock");
+    if core.epochs[r].load(Ordering::SeqCst) == epoch {
+        s.connected[r] = false;
+    }
+    core.log(&mut s, "disconnect", Some(r), "connection closed");
+}
+
+pub(super) fn listener(core: Arc<Core>, r: usize, l: TcpListener) {
+    let _ = l.set_nonblocking(true);
+    while !core.stop.load(Ordering::SeqCst) {
+        match l.accept() {
+            Ok((stream, _)) => {
+                let _ = stream.set_nonblocking(false);
+                let epoch = core.epochs[r].fetch_add(1, Ordering::SeqCst) + 1;
+                // A second pilot replaces the first, as the study's robots do.
+                if let Ok(mut cur) = core.current[r].lock() {
+                    if let Some(old) = cur.take() {
+                        let _ = old.shutdown(std::net::Shutdown::Both);
+                    }
+                    *cur = stream.try_clone().ok();
+                }
+                let c = Arc::clone(&core);
+                std::thread::spawn(move || connection(c, r, epoch, stream));
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                std::thread::sleep(Duration::from_millis(10))
+            }
+            Err(_) => std::thread::sleep(Duration::from_millis(10)),
+        }
+    }
+}
