@@ -1,0 +1,254 @@
+//! Distance fields: one robot's cost to every cell of its map by a
+//! wavefront (Dial's bucket queue), whole, cut at a cost limit and resumed,
+//! or stopped at the first frontier level. Owns the field buffers; it may
+//! not read the true world.
+
+use super::{AVOIDED, Cost, CostModel, UNREACHABLE};
+use crate::geom::{Cell, Dims};
+use crate::map::LocalMap;
+
+/// One robot's cost to every cell of its map, by a wavefront from its cell
+/// through known free cells (Dial's bucket queue, which is a plain BFS when
+/// all steps cost the same).
+#[derive(Clone, Debug)]
+pub struct DistanceField {
+    dims: Dims,
+    source: Cell,
+    dist: Vec<Cost>,
+    buckets: Vec<Vec<u32>>,
+    /// Cells the last search wrote to.
+    touched: Vec<u32>,
+    /// The last search ran out of cells (rather than stopping at a goal or
+    /// a cost limit).
+    exhausted: bool,
+    /// A search cut at its cost limit: the level it stopped at and the
+    /// entries still queued.
+    paused: Option<(Cost, usize)>,
+}
+
+impl DistanceField {
+    /// An empty field for maps of `dims`; fill it with [`compute`](Self::compute).
+    pub fn new(dims: Dims) -> Self {
+        DistanceField {
+            dims,
+            source: Cell::new(0, 0),
+            dist: vec![UNREACHABLE; dims.len()],
+            buckets: Vec::new(),
+            touched: Vec::new(),
+            exhausted: false,
+            paused: None,
+        }
+    }
+
+    /// Recomputes the field from `source`, never entering the cells in
+    /// `avoid` (e.g. a cell where another robot was found standing).
+    pub fn compute(&mut self, map: &LocalMap, model: CostModel, source: Cell, avoid: &[Cell]) {
+        self.search(map, model, source, avoid, UNREACHABLE - 1, |_| false);
+    }
+
+    /// A wavefront that stops once every cell of cost `limit` or less has
+    /// its final cost; returns true if it ran out of cells first (the field
+    /// is then complete). Cells beyond the limit read [`UNREACHABLE`] or an
+    /// upper bound of their cost above `limit`: read only costs up to
+    /// `limit` from such a field.
+    pub fn compute_within(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        source: Cell,
+        avoid: &[Cell],
+        limit: Cost,
+    ) -> bool {
+        self.search(map, model, source, avoid, limit, |_| false);
+        self.exhausted
+    }
+
+    /// A wavefront that stops at the cheapest cells satisfying `goal`:
+    /// returns the first of them in reading order, with its cost. Only the
+    /// cells cheaper than that (and some at equal cost) get a cost; the rest
+    /// read [`UNREACHABLE`]. This is what a nearest-frontier decision needs,
+    /// and it visits only the area closer than the nearest goal.
+    pub fn compute_nearest(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        source: Cell,
+        avoid: &[Cell],
+        goal: impl Fn(Cell) -> bool,
+    ) -> Option<(Cell, Cost)> {
+        self.search(map, model, source, avoid, UNREACHABLE - 1, goal)
+    }
+
+    fn search(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        source: Cell,
+        avoid: &[Cell],
+        limit: Cost,
+        goal: impl Fn(Cell) -> bool,
+    ) -> Option<(Cell, Cost)> {
+        let dims = map.dims();
+        if dims != self.dims {
+            *self = DistanceField::new(dims);
+        }
+        self.source = source;
+        // Reset only what the previous search wrote: a bounded search on a
+        // large map touches a small part of it.
+        for &i in &self.touched {
+            self.dist[i as usize] = UNREACHABLE;
+        }
+        self.touched.clear();
+        let nb = (model.max_step() as usize + 1).max(2);
+        self.buckets.resize_with(nb, Vec::new);
+        for b in &mut self.buckets {
+            b.clear();
+        }
+        let s = dims.index(source);
+        self.dist[s] = 0;
+        self.touched.push(s as u32);
+        self.buckets[0].push(s as u32);
+        self.expand(map, model, avoid, limit, goal, 0, 1)
+    }
+
+    /// Carries a search paused at its cost limit on to a higher `limit`,
+    /// over the same map, model and avoided cells: the same field as a
+    /// search to `limit` from the start, for the cost of the new cells
+    /// only. Returns true if the field is now complete. A field that is not
+    /// paused (complete, or never cut) is left as it is.
+    pub fn extend_within(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        avoid: &[Cell],
+        limit: Cost,
+    ) -> bool {
+        if let Some((d, pending)) = self.paused.take() {
+            self.expand(map, model, avoid, limit, |_| false, d, pending);
+        }
+        self.exhausted
+    }
+
+    /// The wavefront loop from level `d` with `pending` queued entries.
+    #[allow(clippy::too_many_arguments)]
+    fn expand(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        avoid: &[Cell],
+        limit: Cost,
+        goal: impl Fn(Cell) -> bool,
+        mut d: Cost,
+        mut pending: usize,
+    ) -> Option<(Cell, Cost)> {
+        let dims = map.dims();
+        for &a in avoid {
+            if dims.contains(a) && a != self.source {
+                let i = dims.index(a);
+                if self.dist[i] == UNREACHABLE {
+                    self.dist[i] = AVOIDED;
+                    self.touched.push(i as u32);
+                }
+            }
+        }
+        let nb = self.buckets.len();
+        let mut found: Option<Cell> = None;
+        self.exhausted = false;
+        self.paused = None;
+        while pending > 0 {
+            if d > limit {
+                // Cut here: what is queued stays queued, so that
+                // `extend_within` can carry on.
+                self.paused = Some((d, pending));
+                break;
+            }
+            let slot = d as usize % nb;
+            // Entries are taken from the front of the bucket in insertion
+            // order, so equal-cost cells expand deterministically. Every cell
+            // of cost `d` is in this bucket before it is scanned (steps cost
+            // at least 1), so a goal found here is among the cheapest.
+            let mut k = 0;
+            while k < self.buckets[slot].len() {
+                let i = self.buckets[slot][k] as usize;
+                k += 1;
+                if self.dist[i] != d {
+                    continue; // stale entry: reached cheaper later
+                }
+                let c = dims.cell(i);
+                if goal(c) {
+                    if found.is_none_or(|f| (c.y, c.x) < (f.y, f.x)) {
+                        found = Some(c);
+                    }
+                    continue;
+                }
+                if found.is_some() {
+                    continue;
+                }
+                for n in model.steps(map, c) {
+                    let j = dims.index(n);
+                    let nd = d + model.step_cost(map, c, n);
+                    if nd < self.dist[j] && self.dist[j] != AVOIDED {
+                        if self.dist[j] == UNREACHABLE {
+                            self.touched.push(j as u32);
+                        }
+                        self.dist[j] = nd;
+                        self.buckets[nd as usize % nb].push(j as u32);
+                        pending += 1;
+                    }
+                }
+            }
+            pending -= k;
+            self.buckets[slot].clear();
+            if let Some(f) = found {
+                self.clear_avoided(avoid);
+                return Some((f, d));
+            }
+            d += 1;
+        }
+        self.exhausted = pending == 0;
+        self.clear_avoided(avoid);
+        None
+    }
+
+    fn clear_avoided(&mut self, avoid: &[Cell]) {
+        for &a in avoid {
+            if self.dims.contains(a) && self.dist[self.dims.index(a)] == AVOIDED {
+                self.dist[self.dims.index(a)] = UNREACHABLE;
+            }
+        }
+    }
+
+    pub fn source(&self) -> Cell {
+        self.source
+    }
+
+    /// Cost from the source to `c`, [`UNREACHABLE`] if there is no path.
+    #[inline]
+    pub fn cost(&self, c: Cell) -> Cost {
+        self.dist[self.dims.index(c)]
+    }
+
+    /// The cheapest path from the source to `target`, both included, by
+    /// walking the field downhill from the target. Among equal choices the
+    /// first neighbour in N, E, S, W order wins.
+    pub fn path_to(&self, map: &LocalMap, model: CostModel, target: Cell) -> Option<Vec<Cell>> {
+        let mut d = self.cost(target);
+        if d == UNREACHABLE {
+            return None;
+        }
+        let mut path = vec![target];
+        let mut c = target;
+        while c != self.source {
+            // A step is allowed both ways, so the cells one step from `c`
+            // are its possible predecessors.
+            let prev = model.steps(map, c).find(|&n| {
+                self.cost(n) != UNREACHABLE && self.cost(n) + model.step_cost(map, n, c) == d
+            })?;
+            d -= model.step_cost(map, prev, c);
+            c = prev;
+            path.push(c);
+        }
+        path.reverse();
+        Some(path)
+    }
+}

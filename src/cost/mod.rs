@@ -1,0 +1,264 @@
+//! Path costs over a robot's own map: distance fields (wavefronts), A* for a
+//! single path, the naive per-pair reference, and the cost oracle that
+//! strategies query.
+//!
+//! Owns search buffers, reused across calls so that the hot loop allocates
+//! nothing per cell. Reads a [`LocalMap`] only; never the true world.
+//!
+//! | file | owns |
+//! |---|---|
+//! | `mod.rs` | [`Cost`], the step prices of a [`CostModel`], [`condense`] (paths into legs) |
+//! | `field.rs` | [`DistanceField`]: whole, cut and resumed, and nearest-level wavefronts |
+//! | `astar.rs` | [`AStar`] for one path |
+//! | `naive.rs` | the per-pair reference [`naive_cost_matrix`] and [`field_cost_matrix`] |
+//! | `oracle.rs` | [`CostOracle`], the cached interface strategies query |
+//! | `octile.rs` | exact 8-connected costs `a + b√2`, the Moving AI reference |
+//!
+//! Why fields: a decision needs the cost from every robot to every frontier.
+//! One wavefront per robot gives a robot's cost to all cells in one pass,
+//! where the study's algorithm 5 pays one A* per (robot, frontier) pair.
+//! [`naive_cost_matrix`] keeps that method as the reference the tests and the
+//! `costs` benchmark compare against.
+
+mod astar;
+mod field;
+mod naive;
+pub mod octile;
+mod oracle;
+
+pub use astar::AStar;
+pub use field::DistanceField;
+pub use naive::{field_cost_matrix, naive_cost_matrix};
+pub use oracle::CostOracle;
+
+/// The straight legs a path is condensed into are the body's vocabulary;
+/// re-exported here, where they used to live.
+pub use crate::body::Leg;
+use crate::geom::{Cell, Heading, Movement};
+use crate::map::LocalMap;
+use serde::{Deserialize, Serialize};
+
+/// A cost in integer units; [`UNREACHABLE`] when there is no path.
+pub type Cost = u32;
+pub const UNREACHABLE: Cost = Cost::MAX;
+const AVOIDED: Cost = Cost::MAX - 1;
+
+/// The price of one 4-connected step, by the cell stepped onto.
+///
+/// The default is unit steps everywhere, so costs are path lengths in cells.
+/// The study (7.3) makes steps over frontier cells cheaper so that paths sweep
+/// through them: e.g. `step: 2, frontier_step: 1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CostModel {
+    pub step: Cost,
+    pub frontier_step: Cost,
+    /// 4- or 8-connected steps; set from the scenario's `movement`. With
+    /// 8-connected movement costs are in units of 1/70 of a step (see
+    /// [`STRAIGHT_UNITS`]).
+    #[serde(skip)]
+    pub movement: Movement,
+}
+
+impl Default for CostModel {
+    fn default() -> Self {
+        CostModel {
+            step: 1,
+            frontier_step: 1,
+            movement: Movement::Four,
+        }
+    }
+}
+
+/// With 8-connected movement, a straight step costs this many units per
+/// unit of `step`, a diagonal one [`DIAGONAL_UNITS`]: 99/70 = 1.41429, within
+/// 0.003% of √2, so that costs stay integers and a wavefront stays a bucket
+/// queue. (`cost::octile` has the exact costs.)
+pub const STRAIGHT_UNITS: Cost = 70;
+/// See [`STRAIGHT_UNITS`].
+pub const DIAGONAL_UNITS: Cost = 99;
+
+impl CostModel {
+    #[inline]
+    fn weight(&self, map: &LocalMap, c: Cell) -> Cost {
+        if self.frontier_step != self.step && map.is_frontier(c) {
+            self.frontier_step
+        } else {
+            self.step
+        }
+    }
+
+    fn min_weight(&self) -> Cost {
+        self.step.min(self.frontier_step)
+    }
+
+    pub(crate) fn max_step(&self) -> Cost {
+        let w = self.step.max(self.frontier_step);
+        if self.movement == Movement::Eight {
+            w * DIAGONAL_UNITS
+        } else {
+            w
+        }
+    }
+
+    /// The cost of stepping from `from` onto `to` (4- or 8-neighbours).
+    #[inline]
+    fn step_cost(&self, map: &LocalMap, from: Cell, to: Cell) -> Cost {
+        let w = self.weight(map, to);
+        match self.movement {
+            Movement::Four => w,
+            Movement::Eight if from.x != to.x && from.y != to.y => w * DIAGONAL_UNITS,
+            Movement::Eight => w * STRAIGHT_UNITS,
+        }
+    }
+
+    /// The cells one step from `c` that a robot may enter: known free, and
+    /// for a diagonal step both cells beside it known free.
+    fn steps<'m>(&self, map: &'m LocalMap, c: Cell) -> impl Iterator<Item = Cell> + 'm {
+        let dims = map.dims();
+        let headings: &'static [Heading] = if self.movement == Movement::Eight {
+            &Heading::ALL8
+        } else {
+            &Heading::ORTHOGONAL
+        };
+        headings.iter().filter_map(move |&h| {
+            let n = c.step(h, dims)?;
+            if !map.is_passable_index(dims.index(n)) {
+                return None;
+            }
+            if h.is_diagonal() {
+                let a = Cell::new(n.x, c.y);
+                let b = Cell::new(c.x, n.y);
+                if !map.is_passable_index(dims.index(a)) || !map.is_passable_index(dims.index(b)) {
+                    return None;
+                }
+            }
+            Some(n)
+        })
+    }
+
+    /// A lower bound of the cost from `a` to `b` (for A*).
+    fn heuristic(&self, a: Cell, b: Cell) -> Cost {
+        let (dx, dy) = (a.x.abs_diff(b.x), a.y.abs_diff(b.y));
+        let w = self.min_weight();
+        match self.movement {
+            Movement::Four => (dx + dy) * w,
+            Movement::Eight => {
+                ((dx.max(dy) - dx.min(dy)) * STRAIGHT_UNITS + dx.min(dy) * DIAGONAL_UNITS) * w
+            }
+        }
+    }
+}
+
+/// Condenses a 4-connected path into straight legs (the study's `move n`).
+/// Returns `None` if two consecutive cells are not 4-neighbours.
+pub fn condense(path: &[Cell]) -> Option<Vec<Leg>> {
+    let mut legs: Vec<Leg> = Vec::new();
+    for w in path.windows(2) {
+        let h = Heading::between(w[0], w[1])?;
+        match legs.last_mut() {
+            Some(l) if l.heading == h => l.cells += 1,
+            _ => legs.push(Leg {
+                heading: h,
+                cells: 1,
+            }),
+        }
+    }
+    Some(legs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Dims;
+    use crate::map::CellState;
+
+    fn map_from(rows: &[&str]) -> LocalMap {
+        let dims = Dims::new(rows[0].len() as u32, rows.len() as u32);
+        let mut m = LocalMap::new(dims);
+        for (y, r) in rows.iter().enumerate() {
+            for (x, ch) in r.chars().enumerate() {
+                let s = match ch {
+                    '.' => CellState::Free,
+                    '#' => CellState::Obstacle,
+                    _ => continue,
+                };
+                m.observe(Cell::new(x as u32, y as u32), s);
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn field_goes_around_walls() {
+        let m = map_from(&[".#...", ".#.#.", "...#."]);
+        let mut f = DistanceField::new(m.dims());
+        f.compute(&m, CostModel::default(), Cell::new(0, 0), &[]);
+        assert_eq!(f.cost(Cell::new(4, 0)), 8);
+        assert_eq!(f.cost(Cell::new(1, 0)), UNREACHABLE);
+        let p = f
+            .path_to(&m, CostModel::default(), Cell::new(4, 2))
+            .unwrap();
+        assert_eq!(p.len(), 11);
+        assert_eq!(
+            condense(&p).unwrap(),
+            vec![
+                Leg {
+                    heading: Heading::S,
+                    cells: 2
+                },
+                Leg {
+                    heading: Heading::E,
+                    cells: 2
+                },
+                Leg {
+                    heading: Heading::N,
+                    cells: 2
+                },
+                Leg {
+                    heading: Heading::E,
+                    cells: 2
+                },
+                Leg {
+                    heading: Heading::S,
+                    cells: 2
+                },
+            ]
+        );
+    }
+
+    #[test]
+    fn avoided_cells_are_not_entered() {
+        let m = map_from(&["....."]);
+        let mut f = DistanceField::new(m.dims());
+        f.compute(
+            &m,
+            CostModel::default(),
+            Cell::new(0, 0),
+            &[Cell::new(2, 0)],
+        );
+        assert_eq!(f.cost(Cell::new(1, 0)), 1);
+        assert_eq!(f.cost(Cell::new(2, 0)), UNREACHABLE);
+        assert_eq!(f.cost(Cell::new(4, 0)), UNREACHABLE);
+    }
+
+    #[test]
+    fn frontier_discount_matches_astar() {
+        let m = map_from(&["....?", ".##.?", "....?"]);
+        let model = CostModel {
+            step: 3,
+            frontier_step: 1,
+            ..CostModel::default()
+        };
+        let robots = [Cell::new(0, 0), Cell::new(0, 2)];
+        let fr = m.frontier_cells();
+        assert_eq!(
+            field_cost_matrix(&m, model, &robots, &fr),
+            naive_cost_matrix(&m, model, &robots, &fr)
+        );
+        let mut a = AStar::new(m.dims());
+        let (c, p) = a.path(&m, model, Cell::new(0, 0), Cell::new(3, 2)).unwrap();
+        assert_eq!(c, 3 + 3 + 1 + 1 + 1);
+        assert_eq!(p.len(), 6);
+    }
+}
