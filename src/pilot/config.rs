@@ -21,7 +21,7 @@ pub enum Redecide {
     EveryStep,
 }
 
-/// Tunables of an [`Explorer`].
+/// Tunables of an [`Explorer`](super::Explorer).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PilotConfig {
