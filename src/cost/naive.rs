@@ -1,6 +1,7 @@
 //! The study's per-pair method kept as the reference: one A* per (robot,
 //! frontier) pair, and the same matrix from one field per robot, which the
-//! tests and the `costs` benchmark compare. Owns no state.
+//! tests and the `costs` benchmark compare. Owns no state; strategies may
+//! not call it (it is the slow baseline, not a planner).
 
 use super::{AStar, Cost, CostModel, DistanceField, UNREACHABLE};
 use crate::geom::Cell;

@@ -1,4 +1,5 @@
-//! Unit tests of the explorer, fed inputs by hand.
+//! Unit tests of the explorer, fed inputs by hand as the engine would: no
+//! world and no engine, which is the point.
 
 use super::*;
 use crate::body::{Ack, Observation, StopReason};

@@ -1,6 +1,7 @@
 //! `essaim compare`: strategies over seeds 1..N (mean ± 95% CI), or, with
 //! `--protocols`/`--loss`, dissemination protocols and loss rates. Owns this
 //! command's flags and tables; the runs are library calls.
+//! It may hold no logic a library user would need.
 
 use crate::cli::overrides::{Overrides, load, parse_cell};
 use essaim::experiment;

@@ -1,5 +1,6 @@
 //! `essaim merge`: the shards of one sweep combined into one results.csv
 //! and summary.csv. Owns this command's flags and printing.
+//! It may hold no logic a library user would need.
 
 use std::path::PathBuf;
 

@@ -1,5 +1,6 @@
 //! `essaim render`: run a scenario and show the final known map, as ASCII
 //! or a PNG. Owns this command's flags and printing.
+//! It may hold no logic a library user would need.
 
 use crate::cli::outputs::{Outputs, simulate};
 use crate::cli::overrides::{Overrides, load};

@@ -1,6 +1,7 @@
 //! `essaim run` (and `essaim` with no command): one run, its outcome as a
 //! table or JSON, and the files asked for. Owns this command's flags and
 //! printing; the run itself is a library call.
+//! It may hold no logic a library user would need.
 
 use crate::cli::outputs::{Outputs, simulate};
 use crate::cli::overrides::{Overrides, load};

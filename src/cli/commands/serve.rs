@@ -1,6 +1,7 @@
 //! `essaim serve`: the scenario's robot bodies behind TCP for external
 //! pilots, until Ctrl-C or an idle timeout, then the outcome. Owns this
 //! command's flags and printing; the server is [`essaim::serve`].
+//! It may hold no logic a library user would need.
 
 use crate::cli::overrides::{Overrides, load};
 use essaim::{picture, report};

@@ -1,5 +1,6 @@
 //! `essaim strategies`: the registered strategies, one line each. Owns
 //! this listing only.
+//! It may hold no logic a library user would need.
 
 /// List the strategies, one line each.
 #[derive(clap::Args)]

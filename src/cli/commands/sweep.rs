@@ -1,6 +1,7 @@
 //! `essaim sweep`: a sweep file's runs on every core with a progress bar,
 //! resumable and shardable. Owns this command's flags and printing; the
 //! sweep is a library call.
+//! It may hold no logic a library user would need.
 
 use essaim::picture::{self, Series};
 use std::path::{Path, PathBuf};

@@ -1,5 +1,6 @@
 //! `essaim validate`: check a scenario (the same checks as a run) and say
 //! what it holds. Owns this command's flags and printing.
+//! It may hold no logic a library user would need.
 
 use crate::cli::overrides::{Overrides, load};
 use std::path::PathBuf;
