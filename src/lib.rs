@@ -29,16 +29,20 @@
 //! |---|---|
 //! | [`engine`] | event queue, run loop, RNG streams, the true world's mutation |
 //! | [`world`] | ground-truth grid, robot bodies, sensor models |
-//! | [`body`] | orders, acknowledgements, observations (the PIL ↔ ROB vocabulary) |
+//! | [`body`] | orders, acknowledgements, observations, legs, body timing (the PIL ↔ ROB vocabulary) |
 //! | [`map`] | the cell lattice, bit-packed local map (CRDT), deltas, frontiers |
-//! | [`pilot`] | per-robot controllers: beliefs, re-decision, plans → orders |
-//! | [`cost`] | distance fields, A*, the naive per-pair reference, the cost oracle |
+//! | [`pilot`] | per-robot controllers, a file per concern: decisions, orders and acks, traffic, isolation, peers, broadcasts |
+//! | [`cost`] | distance fields, A*, the naive per-pair reference, the cost oracle (a file each) |
 //! | [`strategy`] | the [`Strategy`] trait and the name registry |
 //! | [`net`] | messages, channel models, dissemination protocols |
 //! | [`scenario`] | RON schema, map importers, validation errors |
-//! | [`serve`] | the robots behind TCP for external pilots (the study's protocol) |
+//! | [`serve`] | the robots behind TCP for external pilots: sessions, the pilots' radio relay, the run |
 //! | [`metrics`], [`trace`] | outcome, coverage bookkeeping, event log and hash |
 //! | [`report`], [`picture`], [`experiment`], [`sweep`] | tables, CSV, pictures and plots; compare and sweep runs |
+//!
+//! The `essaim` binary (`src/main.rs`, one file per command under
+//! `src/cli/commands/`) is a thin layer over these: it parses, calls and
+//! prints.
 //!
 //! A pilot is handed only its own acknowledgements, observations, received
 //! messages and timers (see [`pilot::Input`]), so a strategy cannot read the
