@@ -27,6 +27,11 @@ pub struct CostOracle {
     astar: Option<AStar>,
     /// The last bounded search, valid for (map version, source).
     bounded: Option<(usize, DistanceField)>,
+    /// Scratch for paths nothing cached covers (e.g. a peer's way to its
+    /// target, when deciding where to step aside): a search stopped at the
+    /// target's level, kept apart from `bounded` so that it never evicts the
+    /// deciding robot's own search.
+    probe: Option<DistanceField>,
     /// Fields exact up to a cost limit (limit, complete, field), for this
     /// map version, by source.
     within: Vec<(Cost, bool, DistanceField)>,
@@ -46,6 +51,7 @@ impl CostOracle {
             spare: Vec::new(),
             astar: None,
             bounded: None,
+            probe: None,
             within: Vec::new(),
             wavefronts: 0,
         }
@@ -243,7 +249,23 @@ impl CostOracle {
         {
             return f.path_to(map, model, to);
         }
-        self.field(map, from).path_to(map, model, to)
+        if let Some(f) = self.fields.iter().find(|f| f.source() == from) {
+            return f.path_to(map, model, to);
+        }
+        // A search stopped at `to`'s level gives every cell cheaper than
+        // `to` its final cost, and the downhill walk from `to` reads only
+        // those: the same path as over a full field, for the area within
+        // the path's cost (measured: 64 robots on a 512² map spent a third
+        // of the run on full fields for this).
+        let mut f = self
+            .probe
+            .take()
+            .unwrap_or_else(|| DistanceField::new(map.dims()));
+        f.compute_nearest(map, model, from, &self.avoid, |c| c == to);
+        self.wavefronts += 1;
+        let path = f.path_to(map, model, to);
+        self.probe = Some(f);
+        path
     }
 
     /// A single path by A*, for a target no field has been computed for.
