@@ -185,14 +185,30 @@ impl LocalMap {
     }
 
     /// Joins `s` into cell `i`; returns true if the cell changed.
+    ///
+    /// Inlined so that the common case of a merge, a cell already known
+    /// (each new cell reaches a robot once from every teammate that forwards
+    /// it), is one load and a compare in the caller's loop; the change
+    /// itself is out of line. Measured: 64 robots on a 512² map spent 39% of
+    /// a run in this function when it was one out-of-line call per cell.
+    #[inline(always)]
     fn join_index(&mut self, i: usize, s: CellState, from_peer: bool) -> bool {
         let w = i / CELLS_PER_WORD;
         let shift = 2 * (i % CELLS_PER_WORD);
         let old = (self.words[w] >> shift) & 0b11;
-        let new = old | s as u64;
-        if new == old {
+        if old | s as u64 == old {
             return false;
         }
+        self.change_index(i, old, s, from_peer);
+        true
+    }
+
+    /// The slow half of [`join_index`](Self::join_index): the cell changes.
+    #[inline(never)]
+    fn change_index(&mut self, i: usize, old: u64, s: CellState, from_peer: bool) {
+        let w = i / CELLS_PER_WORD;
+        let shift = 2 * (i % CELLS_PER_WORD);
+        let new = old | s as u64;
         self.words[w] |= new << shift;
         if old == 0 {
             self.known_count += 1;
@@ -200,7 +216,6 @@ impl LocalMap {
         self.log
             .push(i as u32 | if from_peer { FROM_PEER } else { 0 });
         self.refresh_frontier_around(i);
-        true
     }
 
     /// Records the robot's own observation of `c`. Returns true if it taught
