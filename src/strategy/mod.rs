@@ -57,7 +57,9 @@ pub struct DecisionContext<'a> {
     pub position: Cell,
     pub map: &'a LocalMap,
     /// Candidate targets, in reading order: every frontier cell of `map`, or
-    /// one cell per frontier segment (see [`Targets`]).
+    /// one cell per frontier segment (see [`Targets`]), less those the robot
+    /// gave up on. Always distinct frontier cells of `map`, without repeats:
+    /// strategies may rely on it (`nearest` does).
     pub frontiers: &'a [Cell],
     /// The other robots this one has heard of, sorted by id.
     pub peers: &'a [PeerBelief],
