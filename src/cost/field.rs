@@ -4,7 +4,7 @@
 //! not read the true world.
 
 use super::{AVOIDED, Cost, CostModel, UNREACHABLE};
-use crate::geom::{Cell, Dims};
+use crate::geom::{Cell, Dims, Movement};
 use crate::map::LocalMap;
 
 /// One robot's cost to every cell of its map, by a wavefront from its cell
@@ -151,6 +151,9 @@ impl DistanceField {
                 }
             }
         }
+        if model.movement == Movement::Four && model.step == model.frontier_step {
+            return self.expand_uniform4(map, model.step, avoid, limit, goal, d, pending);
+        }
         let nb = self.buckets.len();
         let mut found: Option<Cell> = None;
         self.exhausted = false;
@@ -199,6 +202,102 @@ impl DistanceField {
             }
             pending -= k;
             self.buckets[slot].clear();
+            if let Some(f) = found {
+                self.clear_avoided(avoid);
+                return Some((f, d));
+            }
+            d += 1;
+        }
+        self.exhausted = pending == 0;
+        self.clear_avoided(avoid);
+        None
+    }
+
+    /// [`expand`](Self::expand) for 4-connected steps that all cost `w`
+    /// (the default model), with neighbours found by index arithmetic and
+    /// one division per cell instead of the general step iterator.
+    /// Specialised because a benchmark showed it: nearest-frontier searches
+    /// were a third of a 64-robot run on a 512² map, most of it in the
+    /// general loop's per-step overheads. The same levels, the same goal
+    /// test and the same stopping rules as the general loop; the order in
+    /// which cells of one level are expanded differs, which no result
+    /// depends on (every cell of a level is queued before the level is
+    /// scanned, and the goal chosen is the first in reading order).
+    #[allow(clippy::too_many_arguments)]
+    fn expand_uniform4(
+        &mut self,
+        map: &LocalMap,
+        w: Cost,
+        avoid: &[Cell],
+        limit: Cost,
+        goal: impl Fn(Cell) -> bool,
+        mut d: Cost,
+        mut pending: usize,
+    ) -> Option<(Cell, Cost)> {
+        let dims = map.dims();
+        let (width, height) = (dims.width as usize, dims.height as usize);
+        let nb = self.buckets.len();
+        let mut found: Option<Cell> = None;
+        self.exhausted = false;
+        self.paused = None;
+        while pending > 0 {
+            if d > limit {
+                self.paused = Some((d, pending));
+                break;
+            }
+            let slot = d as usize % nb;
+            let next = (d + w) as usize % nb;
+            let mut bucket = std::mem::take(&mut self.buckets[slot]);
+            let mut k = 0;
+            while k < bucket.len() {
+                let i = bucket[k] as usize;
+                k += 1;
+                if self.dist[i] != d {
+                    continue;
+                }
+                let y = i / width;
+                let x = i - y * width;
+                let c = Cell::new(x as u32, y as u32);
+                if goal(c) {
+                    if found.is_none_or(|f| (c.y, c.x) < (f.y, f.x)) {
+                        found = Some(c);
+                    }
+                    continue;
+                }
+                if found.is_some() {
+                    continue;
+                }
+                let nd = d + w;
+                let mut visit = |j: usize, this: &mut Self, pending: &mut usize| {
+                    if map.is_passable_index(j) && nd < this.dist[j] && this.dist[j] != AVOIDED {
+                        if this.dist[j] == UNREACHABLE {
+                            this.touched.push(j as u32);
+                        }
+                        this.dist[j] = nd;
+                        if next == slot {
+                            bucket.push(j as u32);
+                        } else {
+                            this.buckets[next].push(j as u32);
+                        }
+                        *pending += 1;
+                    }
+                };
+                if y > 0 {
+                    visit(i - width, self, &mut pending);
+                }
+                if x + 1 < width {
+                    visit(i + 1, self, &mut pending);
+                }
+                if y + 1 < height {
+                    visit(i + width, self, &mut pending);
+                }
+                if x > 0 {
+                    visit(i - 1, self, &mut pending);
+                }
+            }
+            pending -= k;
+            bucket.clear();
+            self.buckets[slot] = bucket;
             if let Some(f) = found {
                 self.clear_avoided(avoid);
                 return Some((f, d));
