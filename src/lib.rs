@@ -221,28 +221,35 @@ impl<'a> Simulation<'a> {
             Some(make) => make(r, team),
             None => s.comm.protocol.build(r, team),
         };
+        // One pool of field buffers for the whole swarm: the engine runs
+        // one robot at a time, so a decision's fields can be lent and taken
+        // back instead of kept per robot.
+        let pool = cost::FieldPool::new();
         let pilots: Vec<Box<dyn Controller>> = (0..s.starts.len() as RobotId)
             .map(|r| {
-                Box::new(Explorer::new(
-                    r,
-                    LocalMap::with_prior(
-                        s.grid.dims(),
-                        prior.iter().map(|&i| {
-                            let c = s.grid.dims().cell(i);
-                            let st = if s.grid.is_obstacle(c) {
-                                map::CellState::Obstacle
-                            } else {
-                                map::CellState::Free
-                            };
-                            (c, st)
-                        }),
-                    ),
-                    (self.factory)(r),
-                    protocol(r),
-                    costs,
-                    robot_stream(s.seed, r),
-                    cfg,
-                )) as Box<dyn Controller>
+                Box::new(
+                    Explorer::new(
+                        r,
+                        LocalMap::with_prior(
+                            s.grid.dims(),
+                            prior.iter().map(|&i| {
+                                let c = s.grid.dims().cell(i);
+                                let st = if s.grid.is_obstacle(c) {
+                                    map::CellState::Obstacle
+                                } else {
+                                    map::CellState::Free
+                                };
+                                (c, st)
+                            }),
+                        ),
+                        (self.factory)(r),
+                        protocol(r),
+                        costs,
+                        robot_stream(s.seed, r),
+                        cfg,
+                    )
+                    .with_field_pool(pool.clone()),
+                ) as Box<dyn Controller>
             })
             .collect();
         let channel: Box<dyn net::Channel> = match self.channel.take() {

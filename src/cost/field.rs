@@ -317,6 +317,11 @@ impl DistanceField {
         }
     }
 
+    /// The size of the maps this field is for.
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+
     pub fn source(&self) -> Cell {
         self.source
     }

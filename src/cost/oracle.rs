@@ -3,7 +3,8 @@
 //! nearest searches, paths. Owns the caches; it may not read the true world
 //! or another robot's map.
 
-use super::{AStar, Cost, CostModel, DistanceField, UNREACHABLE};
+use super::pool::{Held, Kind, Tag};
+use super::{AStar, Cost, CostModel, DistanceField, FieldPool, UNREACHABLE};
 use crate::geom::Cell;
 use crate::map::LocalMap;
 use nalgebra::DMatrix;
@@ -11,48 +12,55 @@ use nalgebra::DMatrix;
 /// Cost queries a strategy makes during one decision, over the deciding
 /// robot's own map.
 ///
-/// Fields are cached by source cell and dropped when the map changes, so a
-/// coordinated strategy asking for every known robot's costs pays one
-/// wavefront per robot position per map version, and a robot re-deciding
-/// without having learnt anything pays nothing. Cleverer upkeep (bounded
-/// wavefronts from frontier segments, incremental repair) belongs behind this
-/// same interface.
+/// Fields are cached by source cell for one map version, so a coordinated
+/// strategy asking for every known robot's costs pays one wavefront per
+/// robot position per map version, and a robot re-deciding without having
+/// learnt anything pays nothing, as long as the buffers survive. The buffers
+/// come from a [`FieldPool`] shared by the robots of a run
+/// ([`with_pool`](Self::with_pool)) and go back to it at
+/// [`release`](Self::release) (the pilot releases after each input), tagged
+/// so that this oracle finds them again if nobody reused them. What the pool
+/// kept never changes a result, only the time to get it.
 #[derive(Debug)]
 pub struct CostOracle {
     model: CostModel,
+    pool: FieldPool,
+    owner: u64,
     version: Option<usize>,
+    /// Bumped whenever the avoided cells change: part of every tag.
+    avoid_gen: u64,
     avoid: Vec<Cell>,
-    fields: Vec<DistanceField>,
-    spare: Vec<DistanceField>,
+    /// Fields this oracle holds now, all valid for `version` and `avoid`:
+    /// at most one nearest search, and per source at most one full field
+    /// and one cut field.
+    held: Vec<Held>,
     astar: Option<AStar>,
-    /// The last bounded search, valid for (map version, source).
-    bounded: Option<(usize, DistanceField)>,
-    /// Scratch for paths nothing cached covers (e.g. a peer's way to its
-    /// target, when deciding where to step aside): a search stopped at the
-    /// target's level, kept apart from `bounded` so that it never evicts the
-    /// deciding robot's own search.
-    probe: Option<DistanceField>,
-    /// Fields exact up to a cost limit (limit, complete, field), for this
-    /// map version, by source.
-    within: Vec<(Cost, bool, DistanceField)>,
     /// Wavefronts computed so far (for the trace and benchmarks).
     pub wavefronts: u64,
 }
 
+/// Full fields (and, separately, cut fields) one oracle holds at most: the
+/// oldest goes back to the pool beyond this.
 const MAX_CACHED_FIELDS: usize = 64;
 
 impl CostOracle {
+    /// An oracle with a pool of its own.
     pub fn new(model: CostModel) -> Self {
+        CostOracle::with_pool(model, FieldPool::new())
+    }
+
+    /// An oracle drawing its buffers from `pool`, shared with others.
+    pub fn with_pool(model: CostModel, pool: FieldPool) -> Self {
+        let owner = pool.register();
         CostOracle {
             model,
+            pool,
+            owner,
             version: None,
+            avoid_gen: 0,
             avoid: Vec::new(),
-            fields: Vec::new(),
-            spare: Vec::new(),
+            held: Vec::new(),
             astar: None,
-            bounded: None,
-            probe: None,
-            within: Vec::new(),
             wavefronts: 0,
         }
     }
@@ -68,6 +76,7 @@ impl CostOracle {
         avoid.dedup();
         if avoid != self.avoid {
             self.avoid = avoid;
+            self.avoid_gen += 1;
             self.invalidate();
         }
     }
@@ -76,11 +85,69 @@ impl CostOracle {
         &self.avoid
     }
 
+    /// Gives every held field back to the pool, tagged so that this oracle
+    /// can take it back while nobody else has needed a buffer. Call it when
+    /// a decision is over; the oracle works the same without, holding its
+    /// buffers longer.
+    pub fn release(&mut self) {
+        let Some(v) = self.version else {
+            return self.invalidate();
+        };
+        for h in self.held.drain(..) {
+            let tag = Tag {
+                owner: self.owner,
+                version: (v, self.avoid_gen),
+                kind: h.kind,
+            };
+            self.pool.give(Some(tag), h.field);
+        }
+    }
+
+    /// The fields held are stale: back to the pool, as plain buffers.
     fn invalidate(&mut self) {
-        self.spare.append(&mut self.fields);
-        self.spare.extend(self.within.drain(..).map(|w| w.2));
-        if let Some((v, _)) = &mut self.bounded {
-            *v = usize::MAX;
+        for h in self.held.drain(..) {
+            self.pool.give(None, h.field);
+        }
+    }
+
+    fn sync(&mut self, map: &LocalMap) {
+        let v = map.version();
+        if self.version != Some(v) {
+            self.invalidate();
+            self.version = Some(v);
+        }
+    }
+
+    /// The held field from `source` of an accepted kind, taken back from the
+    /// pool if it is there. Call after [`sync`](Self::sync).
+    fn find(&mut self, source: Cell, accept: impl Fn(Kind) -> bool) -> Option<usize> {
+        if let Some(k) = self
+            .held
+            .iter()
+            .position(|h| accept(h.kind) && h.field.source() == source)
+        {
+            return Some(k);
+        }
+        let v = (self.version?, self.avoid_gen);
+        let h = self.pool.reclaim(self.owner, v, source, accept)?;
+        self.held.push(h);
+        Some(self.held.len() - 1)
+    }
+
+    /// Keeps at most `MAX_CACHED_FIELDS` held fields of the kinds accepted,
+    /// giving the oldest back to the pool.
+    fn cap(&mut self, accept: impl Fn(Kind) -> bool) {
+        let n = self.held.iter().filter(|h| accept(h.kind)).count();
+        if n >= MAX_CACHED_FIELDS
+            && let Some(k) = self.held.iter().position(|h| accept(h.kind))
+        {
+            let h = self.held.remove(k);
+            let tag = self.version.map(|v| Tag {
+                owner: self.owner,
+                version: (v, self.avoid_gen),
+                kind: h.kind,
+            });
+            self.pool.give(tag, h.field);
         }
     }
 
@@ -94,8 +161,9 @@ impl CostOracle {
         goal: impl Fn(Cell) -> bool,
     ) -> Option<(Cell, Cost)> {
         self.sync(map);
-        if let Some(f) = self.fields.iter().find(|f| f.source() == from) {
+        if let Some(k) = self.find(from, |k| k == Kind::Full) {
             // A full field is already there: scan it instead of searching.
+            let f = &self.held[k].field;
             let dims = map.dims();
             return (0..dims.len())
                 .map(|i| dims.cell(i))
@@ -103,42 +171,39 @@ impl CostOracle {
                 .min_by_key(|&c| (f.cost(c), c.y, c.x))
                 .map(|c| (c, f.cost(c)));
         }
-        let (_, mut field) = self
-            .bounded
-            .take()
-            .unwrap_or_else(|| (0, DistanceField::new(map.dims())));
+        // One nearest search per oracle: the previous one's buffer, or a
+        // spare.
+        let mut field = match self.held.iter().position(|h| h.kind == Kind::Nearest) {
+            Some(k) => self.held.remove(k).field,
+            None => match self.pool.reclaim_kind(self.owner, Kind::Nearest) {
+                Some(f) if f.dims() == map.dims() => f,
+                _ => self.pool.take(map.dims()),
+            },
+        };
         let r = field.compute_nearest(map, self.model, from, &self.avoid, goal);
         self.wavefronts += 1;
-        self.bounded = Some((map.version(), field));
+        self.held.push(Held {
+            kind: Kind::Nearest,
+            field,
+        });
         r
-    }
-
-    fn sync(&mut self, map: &LocalMap) {
-        let v = map.version();
-        if self.version != Some(v) {
-            self.version = Some(v);
-            self.invalidate();
-        }
     }
 
     /// The distance field from `from` over `map`.
     pub fn field(&mut self, map: &LocalMap, from: Cell) -> &DistanceField {
         self.sync(map);
-        if let Some(k) = self.fields.iter().position(|f| f.source() == from) {
-            return &self.fields[k];
+        if let Some(k) = self.find(from, |k| k == Kind::Full) {
+            return &self.held[k].field;
         }
-        if self.fields.len() >= MAX_CACHED_FIELDS {
-            let old = self.fields.remove(0);
-            self.spare.push(old);
-        }
-        let mut f = self
-            .spare
-            .pop()
-            .unwrap_or_else(|| DistanceField::new(map.dims()));
+        self.cap(|k| k == Kind::Full);
+        let mut f = self.pool.take(map.dims());
         f.compute(map, self.model, from, &self.avoid);
         self.wavefronts += 1;
-        self.fields.push(f);
-        self.fields.last().expect("just pushed")
+        self.held.push(Held {
+            kind: Kind::Full,
+            field: f,
+        });
+        &self.held.last().expect("just pushed").field
     }
 
     /// Cost from `from` to `to`, [`UNREACHABLE`] if none.
@@ -174,47 +239,45 @@ impl CostOracle {
         let model = self.model;
         let mut m = DMatrix::from_element(robots.len(), targets.len(), UNREACHABLE);
         let mut complete = true;
+        let within = |k: Kind| matches!(k, Kind::Within { .. });
         for (i, &r) in robots.iter().enumerate() {
-            // A full field, or one already searched at least this far.
-            let (f, lim, done) = if let Some(f) = self.fields.iter().find(|f| f.source() == r) {
-                (f, UNREACHABLE, true)
-            } else {
-                let k = match self
-                    .within
-                    .iter()
-                    .position(|w| w.2.source() == r && (w.0 >= limit || w.1))
-                {
-                    Some(k) => k,
-                    None => match self.within.iter().position(|w| w.2.source() == r) {
-                        Some(k) => {
-                            // Cut lower before: carry the same search on.
-                            let w = &mut self.within[k];
-                            w.1 = w.2.extend_within(map, model, &self.avoid, limit);
-                            w.0 = limit;
-                            k
+            // A full field, or one already searched at least this far, or
+            // one cut lower before (carried on), or a new cut search.
+            let k = match self.find(r, |k| k == Kind::Full) {
+                Some(k) => k,
+                None => match self.find(r, within) {
+                    Some(k) => {
+                        if let Kind::Within { limit: lim, done } = self.held[k].kind
+                            && !done
+                            && lim < limit
+                        {
+                            let h = &mut self.held[k];
+                            let done = h.field.extend_within(map, model, &self.avoid, limit);
+                            h.kind = Kind::Within { limit, done };
                         }
-                        None => {
-                            if self.within.len() >= MAX_CACHED_FIELDS {
-                                let old = self.within.remove(0);
-                                self.spare.push(old.2);
-                            }
-                            let mut f = self
-                                .spare
-                                .pop()
-                                .unwrap_or_else(|| DistanceField::new(map.dims()));
-                            let done = f.compute_within(map, model, r, &self.avoid, limit);
-                            self.wavefronts += 1;
-                            self.within.push((limit, done, f));
-                            self.within.len() - 1
-                        }
-                    },
-                };
-                let w = &self.within[k];
-                (&w.2, w.0, w.1)
+                        k
+                    }
+                    None => {
+                        self.cap(within);
+                        let mut f = self.pool.take(map.dims());
+                        let done = f.compute_within(map, model, r, &self.avoid, limit);
+                        self.wavefronts += 1;
+                        self.held.push(Held {
+                            kind: Kind::Within { limit, done },
+                            field: f,
+                        });
+                        self.held.len() - 1
+                    }
+                },
+            };
+            let h = &self.held[k];
+            let (lim, done) = match h.kind {
+                Kind::Within { limit, done } => (limit, done),
+                _ => (UNREACHABLE, true),
             };
             complete &= done;
             for (j, &t) in targets.iter().enumerate() {
-                let c = f.cost(t);
+                let c = h.field.cost(t);
                 m[(i, j)] = if done || c <= lim { c } else { UNREACHABLE };
             }
         }
@@ -234,37 +297,35 @@ impl CostOracle {
     pub fn path(&mut self, map: &LocalMap, from: Cell, to: Cell) -> Option<Vec<Cell>> {
         let model = self.model;
         self.sync(map);
-        if let Some((lim, done, f)) = self.within.iter().find(|w| w.2.source() == from)
-            && (*done || f.cost(to) <= *lim)
-            && f.cost(to) != UNREACHABLE
+        if let Some(k) = self.find(from, |k| matches!(k, Kind::Within { .. }))
+            && let Kind::Within { limit, done } = self.held[k].kind
         {
-            // Exact up to its limit, and a downhill walk from a cell within
-            // it only visits cheaper cells.
-            return f.path_to(map, model, to);
+            let f = &self.held[k].field;
+            if (done || f.cost(to) <= limit) && f.cost(to) != UNREACHABLE {
+                // Exact up to its limit, and a downhill walk from a cell
+                // within it only visits cheaper cells.
+                return f.path_to(map, model, to);
+            }
         }
-        if let Some((v, f)) = &self.bounded
-            && *v == map.version()
-            && f.source() == from
-            && f.cost(to) != UNREACHABLE
-        {
-            return f.path_to(map, model, to);
+        if let Some(k) = self.find(from, |k| k == Kind::Nearest) {
+            let f = &self.held[k].field;
+            if f.cost(to) != UNREACHABLE {
+                return f.path_to(map, model, to);
+            }
         }
-        if let Some(f) = self.fields.iter().find(|f| f.source() == from) {
-            return f.path_to(map, model, to);
+        if let Some(k) = self.find(from, |k| k == Kind::Full) {
+            return self.held[k].field.path_to(map, model, to);
         }
         // A search stopped at `to`'s level gives every cell cheaper than
         // `to` its final cost, and the downhill walk from `to` reads only
         // those: the same path as over a full field, for the area within
         // the path's cost (measured: 64 robots on a 512² map spent a third
         // of the run on full fields for this).
-        let mut f = self
-            .probe
-            .take()
-            .unwrap_or_else(|| DistanceField::new(map.dims()));
+        let mut f = self.pool.take(map.dims());
         f.compute_nearest(map, model, from, &self.avoid, |c| c == to);
         self.wavefronts += 1;
         let path = f.path_to(map, model, to);
-        self.probe = Some(f);
+        self.pool.give(None, f);
         path
     }
 

@@ -49,7 +49,7 @@ pub use controller::{Controller, Input, Note, Outbox, PilotCounters, Tick};
 pub use isolation::Isolation;
 
 use crate::body::{Leg, Order};
-use crate::cost::{CostModel, CostOracle};
+use crate::cost::{CostModel, CostOracle, FieldPool};
 use crate::geom::{Cell, Pose};
 use crate::map::LocalMap;
 use crate::net::{Protocol, RobotId, StrategyMessage};
@@ -197,6 +197,14 @@ impl Explorer {
         }
     }
 
+    /// Draws the cost oracle's field buffers from `pool`, shared with the
+    /// other robots of the run (see [`FieldPool`]); decisions are the same
+    /// with or without.
+    pub fn with_field_pool(mut self, pool: FieldPool) -> Self {
+        self.costs = CostOracle::with_pool(self.costs.model(), pool);
+        self
+    }
+
     /// Where the controller believes its robot is.
     pub fn pose(&self) -> Option<Pose> {
         self.pose
@@ -220,6 +228,8 @@ impl Controller for Explorer {
             Input::Message(m) => self.on_message(now, m, out),
             Input::Timer(t) => self.on_timer(now, t, out),
         }
+        // The decision is over: lend the field buffers back to the swarm.
+        self.costs.release();
     }
 
     fn is_done(&self) -> bool {

@@ -27,7 +27,9 @@ impl Strategy for Nearest {
         let all = frontiers.len() == map.frontier_count();
         debug_assert!(
             frontiers.iter().all(|&f| map.is_frontier(f))
-                && frontiers.windows(2).all(|w| (w[0].y, w[0].x) < (w[1].y, w[1].x)),
+                && frontiers
+                    .windows(2)
+                    .all(|w| (w[0].y, w[0].x) < (w[1].y, w[1].x)),
             "candidates must be distinct frontier cells in reading order"
         );
         let (target, cost) = ctx.costs.nearest(map, ctx.position, |c| {

@@ -1,0 +1,162 @@
+//! Distance-field buffers shared by the cost oracles of one simulation, so
+//! that a swarm keeps a few dense fields in all rather than several per
+//! robot. Owns spare buffers and the tags that let an oracle find its own
+//! search again; it may not change what any search computes.
+//!
+//! Why: a field is one `u32` per map cell (1 MiB on a 512² map). Kept per
+//! robot (its last search, its cached fields of peers, their spares), 64
+//! robots held hundreds of MiB, and a coordinated strategy re-deciding every
+//! step (one field per peer per robot) gigabytes. The engine runs one robot
+//! at a time, so the buffers a decision needs can come from one pool and go
+//! back to it afterwards. A buffer goes back *tagged* with its owner, the map
+//! version and what it holds, so that the same oracle can take it back
+//! untouched if nobody needed a buffer since (a cache); if somebody did, the
+//! owner recomputes the same field. Results never depend on what the pool
+//! kept: only the time to get them.
+
+use super::Cost;
+use super::DistanceField;
+use crate::geom::Dims;
+use std::sync::{Arc, Mutex};
+
+/// What a pooled field holds (its source is in the field itself).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Kind {
+    /// Exact costs to every reachable cell.
+    Full,
+    /// A nearest-goal search: exact below the goal's level.
+    Nearest,
+    /// Exact up to `limit` (everything when `done`), resumable.
+    Within { limit: Cost, done: bool },
+}
+
+/// Whose search a pooled buffer holds, and for which map.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Tag {
+    pub(super) owner: u64,
+    /// The owner's map version and avoided-cells generation.
+    pub(super) version: (usize, u64),
+    pub(super) kind: Kind,
+}
+
+/// A field with what it holds.
+#[derive(Clone, Debug)]
+pub(super) struct Held {
+    pub(super) kind: Kind,
+    pub(super) field: DistanceField,
+}
+
+#[derive(Debug, Default)]
+struct Slots {
+    /// Spare buffers, least recently returned first; a tag says what a
+    /// buffer still holds.
+    free: Vec<(Option<Tag>, DistanceField)>,
+    next_owner: u64,
+    /// Spares kept beyond this many are dropped (memory back to the system).
+    keep: usize,
+}
+
+/// A pool of distance-field buffers, shared (cloned) by the oracles of the
+/// robots of one run. Cloning shares the pool; [`FieldPool::new`] makes a
+/// separate one.
+///
+/// ```
+/// use essaim::cost::{CostModel, CostOracle, FieldPool};
+/// let pool = FieldPool::new();
+/// let a = CostOracle::with_pool(CostModel::default(), pool.clone());
+/// let b = CostOracle::with_pool(CostModel::default(), pool.clone());
+/// # let _ = (a, b);
+/// ```
+#[derive(Clone, Debug)]
+pub struct FieldPool(Arc<Mutex<Slots>>);
+
+impl Default for FieldPool {
+    fn default() -> Self {
+        FieldPool::new()
+    }
+}
+
+/// Spares a pool keeps by default: enough for a coordinated strategy's
+/// fields of a large team within one decision.
+const DEFAULT_KEEP: usize = 320;
+
+impl FieldPool {
+    pub fn new() -> Self {
+        FieldPool(Arc::new(Mutex::new(Slots {
+            free: Vec::new(),
+            next_owner: 0,
+            keep: DEFAULT_KEEP,
+        })))
+    }
+
+    fn slots(&self) -> std::sync::MutexGuard<'_, Slots> {
+        // A panic elsewhere cannot leave the slots half-changed (every
+        // change is one push or one remove), so a poisoned lock is usable.
+        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// A new owner id, one per oracle.
+    pub(super) fn register(&self) -> u64 {
+        let mut s = self.slots();
+        s.next_owner += 1;
+        s.next_owner
+    }
+
+    /// The buffer `owner` returned tagged `version`/`kind` from `source`,
+    /// if nobody has taken it since.
+    pub(super) fn reclaim(
+        &self,
+        owner: u64,
+        version: (usize, u64),
+        source: crate::geom::Cell,
+        accept: impl Fn(Kind) -> bool,
+    ) -> Option<Held> {
+        let mut s = self.slots();
+        let k = s.free.iter().rposition(|(t, f)| {
+            t.is_some_and(|t| t.owner == owner && t.version == version && accept(t.kind))
+                && f.source() == source
+        })?;
+        let (t, field) = s.free.remove(k);
+        Some(Held {
+            kind: t.expect("matched a tag").kind,
+            field,
+        })
+    }
+
+    /// Takes back the most recent buffer `owner` returned holding `kind`,
+    /// whatever its map version or source: for a kind an oracle keeps only
+    /// one of.
+    pub(super) fn reclaim_kind(&self, owner: u64, kind: Kind) -> Option<DistanceField> {
+        let mut s = self.slots();
+        let k = s
+            .free
+            .iter()
+            .rposition(|(t, _)| t.is_some_and(|t| t.owner == owner && t.kind == kind))?;
+        Some(s.free.remove(k).1)
+    }
+
+    /// A buffer for a new search on maps of `dims`: the least recently
+    /// returned spare, or a new one.
+    pub(super) fn take(&self, dims: Dims) -> DistanceField {
+        let mut s = self.slots();
+        match s.free.iter().position(|(_, f)| f.dims() == dims) {
+            Some(k) => s.free.remove(k).1,
+            None => DistanceField::new(dims),
+        }
+    }
+
+    /// Gives a buffer back, tagged with what it holds (`None`: nothing
+    /// worth finding again).
+    pub(super) fn give(&self, tag: Option<Tag>, field: DistanceField) {
+        let mut s = self.slots();
+        s.free.push((tag, field));
+        if s.free.len() > s.keep {
+            s.free.remove(0);
+        }
+    }
+
+    /// Spare buffers held now (for tests and measurements).
+    pub fn spares(&self) -> usize {
+        self.slots().free.len()
+    }
+}
