@@ -173,9 +173,10 @@ impl CostOracle {
         }
         // One nearest search per oracle: the previous one's buffer, or a
         // spare.
-        let mut field = match self.held.iter().position(|h| h.kind == Kind::Nearest) {
+        let nearest = |k: Kind| matches!(k, Kind::Nearest { .. });
+        let mut field = match self.held.iter().position(|h| nearest(h.kind)) {
             Some(k) => self.held.remove(k).field,
-            None => match self.pool.reclaim_kind(self.owner, Kind::Nearest) {
+            None => match self.pool.reclaim_kind(self.owner, nearest) {
                 Some(f) if f.dims() == map.dims() => f,
                 _ => self.pool.take(map.dims()),
             },
@@ -183,7 +184,9 @@ impl CostOracle {
         let r = field.compute_nearest(map, self.model, from, &self.avoid, goal);
         self.wavefronts += 1;
         self.held.push(Held {
-            kind: Kind::Nearest,
+            kind: Kind::Nearest {
+                level: r.map_or(UNREACHABLE - 1, |(_, d)| d),
+            },
             field,
         });
         r
@@ -307,9 +310,14 @@ impl CostOracle {
                 return f.path_to(map, model, to);
             }
         }
-        if let Some(k) = self.find(from, |k| k == Kind::Nearest) {
+        if let Some(k) = self.find(from, |k| matches!(k, Kind::Nearest { .. }))
+            && let Kind::Nearest { level } = self.held[k].kind
+        {
+            // Exact up to the goal's level only: beyond it a cell may hold
+            // an upper bound, and a walk from there could leave the cheapest
+            // path.
             let f = &self.held[k].field;
-            if f.cost(to) != UNREACHABLE {
+            if f.cost(to) <= level {
                 return f.path_to(map, model, to);
             }
         }

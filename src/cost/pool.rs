@@ -24,8 +24,9 @@ use std::sync::{Arc, Mutex};
 pub(super) enum Kind {
     /// Exact costs to every reachable cell.
     Full,
-    /// A nearest-goal search: exact below the goal's level.
-    Nearest,
+    /// A nearest-goal search: exact up to `level`, the goal's cost (all of
+    /// it when no goal was reachable).
+    Nearest { level: Cost },
     /// Exact up to `limit` (everything when `done`), resumable.
     Within { limit: Cost, done: bool },
 }
@@ -126,12 +127,16 @@ impl FieldPool {
     /// Takes back the most recent buffer `owner` returned holding `kind`,
     /// whatever its map version or source: for a kind an oracle keeps only
     /// one of.
-    pub(super) fn reclaim_kind(&self, owner: u64, kind: Kind) -> Option<DistanceField> {
+    pub(super) fn reclaim_kind(
+        &self,
+        owner: u64,
+        accept: impl Fn(Kind) -> bool,
+    ) -> Option<DistanceField> {
         let mut s = self.slots();
         let k = s
             .free
             .iter()
-            .rposition(|(t, _)| t.is_some_and(|t| t.owner == owner && t.kind == kind))?;
+            .rposition(|(t, _)| t.is_some_and(|t| t.owner == owner && accept(t.kind)))?;
         Some(s.free.remove(k).1)
     }
 
