@@ -268,31 +268,18 @@ impl DistanceField {
                     continue;
                 }
                 let nd = d + w;
-                let mut visit = |j: usize, this: &mut Self, pending: &mut usize| {
-                    if map.is_passable_index(j) && nd < this.dist[j] && this.dist[j] != AVOIDED {
-                        if this.dist[j] == UNREACHABLE {
-                            this.touched.push(j as u32);
-                        }
-                        this.dist[j] = nd;
-                        if next == slot {
-                            bucket.push(j as u32);
-                        } else {
-                            this.buckets[next].push(j as u32);
-                        }
-                        *pending += 1;
-                    }
-                };
+                let into_current = next == slot;
                 if y > 0 {
-                    visit(i - width, self, &mut pending);
+                    pending += self.relax(map, i - width, nd, next, into_current, &mut bucket);
                 }
                 if x + 1 < width {
-                    visit(i + 1, self, &mut pending);
+                    pending += self.relax(map, i + 1, nd, next, into_current, &mut bucket);
                 }
                 if y + 1 < height {
-                    visit(i + width, self, &mut pending);
+                    pending += self.relax(map, i + width, nd, next, into_current, &mut bucket);
                 }
                 if x > 0 {
-                    visit(i - 1, self, &mut pending);
+                    pending += self.relax(map, i - 1, nd, next, into_current, &mut bucket);
                 }
             }
             pending -= k;
@@ -307,6 +294,36 @@ impl DistanceField {
         self.exhausted = pending == 0;
         self.clear_avoided(avoid);
         None
+    }
+
+    /// One step of [`expand_uniform4`](Self::expand_uniform4) onto cell
+    /// `j` at cost `nd`; returns 1 if `j` was queued. Always inlined: as a
+    /// call it was half of a MinPos run's time.
+    #[inline(always)]
+    fn relax(
+        &mut self,
+        map: &LocalMap,
+        j: usize,
+        nd: Cost,
+        next: usize,
+        into_current: bool,
+        current: &mut Vec<u32>,
+    ) -> usize {
+        let dj = self.dist[j];
+        if nd < dj && dj != AVOIDED && map.is_passable_index(j) {
+            if dj == UNREACHABLE {
+                self.touched.push(j as u32);
+            }
+            self.dist[j] = nd;
+            if into_current {
+                current.push(j as u32);
+            } else {
+                self.buckets[next].push(j as u32);
+            }
+            1
+        } else {
+            0
+        }
     }
 
     fn clear_avoided(&mut self, avoid: &[Cell]) {
