@@ -17,6 +17,8 @@
 //! for the channel: [`robot_stream`], [`channel_stream`]), so adding a robot
 //! or a metric shifts no other robot's draws.
 
+mod queue;
+
 use crate::body::{Ack, Observation};
 use crate::geom::{Cell, Pose};
 use crate::map::LocalMap;
@@ -26,10 +28,9 @@ use crate::net::{Channel, Message, Reception, RobotId, Transmission};
 use crate::pilot::{Controller, Input, Outbox, Tick};
 use crate::trace::{StableHasher, TraceEvent, TraceSink, hash_event};
 use crate::world::World;
+use queue::EventQueue;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 use std::hash::Hasher;
 use std::sync::Arc;
 
@@ -70,31 +71,6 @@ enum Event {
     Timer(usize, u64),
     /// The robot fails: it stops where it stands and never acts again.
     Crash(usize),
-}
-
-struct Entry {
-    tick: Tick,
-    seq: u64,
-    event: Event,
-}
-
-impl PartialEq for Entry {
-    fn eq(&self, o: &Self) -> bool {
-        (self.tick, self.seq) == (o.tick, o.seq)
-    }
-}
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Entry {
-    /// Reversed, so that `BinaryHeap` (a max-heap) pops the earliest tick
-    /// first and, within a tick, the earliest inserted.
-    fn cmp(&self, o: &Self) -> Ordering {
-        (o.tick, o.seq).cmp(&(self.tick, self.seq))
-    }
 }
 
 /// Labels copied into the outcome.
@@ -166,8 +142,7 @@ pub struct Engine<'a> {
     pilots: Vec<Box<dyn Controller>>,
     channel: Box<dyn Channel>,
     channel_rng: ChaCha8Rng,
-    queue: BinaryHeap<Entry>,
-    next_seq: u64,
+    queue: EventQueue<Event>,
     now: Tick,
     max_ticks: Tick,
     coverage: Coverage,
@@ -252,8 +227,7 @@ impl<'a> Engine<'a> {
             pilots,
             channel,
             channel_rng: channel_stream(seed),
-            queue: BinaryHeap::new(),
-            next_seq: 0,
+            queue: EventQueue::default(),
             now: 0,
             max_ticks,
             coverage,
@@ -303,13 +277,7 @@ impl<'a> Engine<'a> {
 
     /// Robot `r` crashes at tick `at`.
     pub fn with_crash(mut self, r: usize, at: Tick) -> Self {
-        let e = Entry {
-            tick: at,
-            seq: self.next_seq,
-            event: Event::Crash(r),
-        };
-        self.next_seq += 1;
-        self.queue.push(e);
+        self.queue.push(at, Event::Crash(r));
         self
     }
 
@@ -351,13 +319,7 @@ impl<'a> Engine<'a> {
     }
 
     fn schedule(&mut self, delay: Tick, event: Event) {
-        let e = Entry {
-            tick: self.now.saturating_add(delay),
-            seq: self.next_seq,
-            event,
-        };
-        self.next_seq += 1;
-        self.queue.push(e);
+        self.queue.push(self.now.saturating_add(delay), event);
     }
 
     fn trace(&mut self, e: TraceEvent) {
@@ -376,14 +338,14 @@ impl<'a> Engine<'a> {
         let mut events_this_tick = 0u64;
         let cap = MAX_EVENTS_PER_TICK_PER_ROBOT * self.pilots.len().max(1) as u64;
         let reason = loop {
-            let Some(entry) = self.queue.pop() else {
+            let Some((tick, event)) = self.queue.pop() else {
                 break if self.all_done() {
                     EndReason::Complete
                 } else {
                     EndReason::Stalled
                 };
             };
-            if entry.tick > self.max_ticks {
+            if tick > self.max_ticks {
                 self.accumulate_divergence(self.max_ticks + 1);
                 self.sample_until(self.max_ticks);
                 self.now = self.max_ticks;
@@ -391,8 +353,8 @@ impl<'a> Engine<'a> {
             }
             // Time moves on: the state at every sampled tick before this
             // event is the state now.
-            if entry.tick > self.now {
-                self.accumulate_divergence(entry.tick);
+            if tick > self.now {
+                self.accumulate_divergence(tick);
                 if self.settle_ticks > 0 {
                     let quiet = self.all_done()
                         && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r));
@@ -402,7 +364,7 @@ impl<'a> Engine<'a> {
                         self.quiet_since = Some(self.now);
                     }
                     if let Some(t0) = self.quiet_since
-                        && entry.tick > t0 + self.settle_ticks
+                        && tick > t0 + self.settle_ticks
                     {
                         let end = (t0 + self.settle_ticks).max(self.now);
                         self.sample_until(end);
@@ -410,17 +372,17 @@ impl<'a> Engine<'a> {
                         break EndReason::Complete;
                     }
                 }
-                self.sample_until(entry.tick - 1);
+                self.sample_until(tick - 1);
             }
-            if entry.tick != self.now {
+            if tick != self.now {
                 events_this_tick = 0;
             }
             events_this_tick += 1;
             if events_this_tick > cap {
                 break EndReason::Stalled;
             }
-            self.now = entry.tick;
-            self.dispatch(entry.event);
+            self.now = tick;
+            self.dispatch(event);
         };
         let end = self.now;
         self.sample_until(end);
