@@ -108,8 +108,14 @@ pub struct LocalMap {
     dims: Dims,
     words: Vec<u64>,
     /// One entry per state change: the cell index, with `FROM_PEER` set when
-    /// a merge caused it.
+    /// a merge caused it. Entries before `log_base` have been forgotten
+    /// ([`forget_before`](Self::forget_before)); positions (marks, versions)
+    /// count them still.
     log: Vec<u32>,
+    log_base: usize,
+    /// The cell of the robot's latest own change (kept apart from the log,
+    /// which may forget it).
+    last_own: Option<u32>,
     frontier: Vec<u64>,
     frontier_count: usize,
     known_count: usize,
@@ -136,6 +142,8 @@ impl LocalMap {
             dims,
             words: vec![0; n.div_ceil(CELLS_PER_WORD)],
             log: Vec::new(),
+            log_base: 0,
+            last_own: None,
             frontier: vec![0; n.div_ceil(64)],
             frontier_count: 0,
             known_count: 0,
@@ -155,6 +163,7 @@ impl LocalMap {
             m.observe(c, s);
         }
         m.log.clear();
+        m.last_own = None;
         m
     }
 
@@ -215,6 +224,9 @@ impl LocalMap {
         }
         self.log
             .push(i as u32 | if from_peer { FROM_PEER } else { 0 });
+        if !from_peer {
+            self.last_own = Some(i as u32);
+        }
         self.refresh_frontier_around(i);
     }
 
@@ -228,12 +240,12 @@ impl LocalMap {
     /// A number that grows whenever the map learns something (the length of
     /// its change log): caches keyed on it are valid while it stands still.
     pub fn version(&self) -> usize {
-        self.log.len()
+        self.log_base + self.log.len()
     }
 
     /// The current end of the change log.
     pub fn mark(&self) -> Mark {
-        Mark(self.log.len())
+        Mark(self.version())
     }
 
     /// Cells that changed since `mark`, with their current state; with
@@ -241,7 +253,7 @@ impl LocalMap {
     /// robot does not echo back what it has just been told).
     pub fn delta_since(&self, mark: Mark, own_only: bool) -> Delta {
         let mut cells: Vec<(u32, CellState)> = Vec::new();
-        let entries = &self.log[mark.0.min(self.log.len())..];
+        let entries = self.log_since(mark);
         for &e in entries {
             if own_only && e & FROM_PEER != 0 {
                 continue;
@@ -275,18 +287,41 @@ impl LocalMap {
 
     /// The cell (flat index) of the robot's latest own observation.
     pub fn last_own_change(&self) -> Option<usize> {
-        self.log
-            .iter()
-            .rev()
-            .find(|&&e| e & FROM_PEER == 0)
-            .map(|&e| (e & !FROM_PEER) as usize)
+        self.last_own.map(|i| i as usize)
+    }
+
+    /// The log entries after `mark`.
+    ///
+    /// # Panics
+    /// If `mark` lies before what the map has forgotten: whoever let it
+    /// forget (see [`forget_before`](Self::forget_before)) promised never
+    /// to ask for it.
+    fn log_since(&self, mark: Mark) -> &[u32] {
+        assert!(
+            mark.0 >= self.log_base,
+            "change log asked from {} but forgotten before {}",
+            mark.0,
+            self.log_base
+        );
+        &self.log[(mark.0 - self.log_base).min(self.log.len())..]
+    }
+
+    /// Lets the map forget its change log before `mark`: nobody will ask
+    /// for a delta from an earlier mark. The log is what deltas are made of
+    /// and grows by one entry per change (1 MiB per robot on a 512² map);
+    /// a protocol that only ever sends what is new since its last broadcast
+    /// needs none of it. Forgets in batches, so that the cost is amortised.
+    pub fn forget_before(&mut self, mark: Mark) {
+        let k = mark.0.saturating_sub(self.log_base).min(self.log.len());
+        if k >= 4096 && 2 * k >= self.log.len() {
+            self.log.drain(..k);
+            self.log_base += k;
+        }
     }
 
     /// Has the robot's own sensing changed anything since `mark`?
     pub fn has_own_changes_since(&self, mark: Mark) -> bool {
-        self.log[mark.0.min(self.log.len())..]
-            .iter()
-            .any(|&e| e & FROM_PEER == 0)
+        self.log_since(mark).iter().any(|&e| e & FROM_PEER == 0)
     }
 
     /// The whole known map as one delta (what a full-state broadcast sends).
@@ -518,5 +553,58 @@ mod tests {
         assert_eq!(segs.len(), 2);
         assert_eq!(segs[0].size(), 3);
         assert_eq!(segs[1].cells, vec![Cell::new(4, 0)]);
+    }
+
+    #[test]
+    fn a_map_that_forgets_its_log_gives_the_same_deltas_and_versions() {
+        let dims = Dims::new(200, 100);
+        let mut a = LocalMap::new(dims);
+        let learn = |m: &mut LocalMap, from: usize, to: usize| {
+            for i in from..to {
+                let s = if i % 7 == 0 {
+                    CellState::Obstacle
+                } else {
+                    CellState::Free
+                };
+                if i % 3 == 0 {
+                    m.observe(dims.cell(i), s);
+                } else {
+                    m.apply(&Delta {
+                        cells: vec![(i as u32, s)],
+                    });
+                }
+            }
+        };
+        learn(&mut a, 0, 9000);
+        let mut b = a.clone();
+        let m = a.mark();
+        a.forget_before(m);
+        assert!(a.log.len() < b.log.len(), "it forgot something");
+        assert_eq!(a.version(), b.version());
+        assert_eq!(a.mark(), b.mark());
+        learn(&mut a, 9000, 12000);
+        learn(&mut b, 9000, 12000);
+        assert_eq!(a.version(), b.version());
+        for own in [false, true] {
+            assert_eq!(a.delta_since(m, own), b.delta_since(m, own));
+        }
+        assert_eq!(a.has_own_changes_since(m), b.has_own_changes_since(m));
+        assert_eq!(a.last_own_change(), b.last_own_change());
+        // Forgetting a little is put off (amortised), and harmless.
+        let m2 = a.mark();
+        a.forget_before(m2);
+        assert_eq!(a.delta_since(m2, false), b.delta_since(m2, false));
+    }
+
+    #[test]
+    #[should_panic(expected = "forgotten")]
+    fn asking_for_a_forgotten_delta_is_a_programming_error() {
+        let dims = Dims::new(100, 100);
+        let mut a = LocalMap::new(dims);
+        for i in 0..9000 {
+            a.observe(dims.cell(i), CellState::Free);
+        }
+        a.forget_before(a.mark());
+        let _ = a.delta_since(Mark::default(), false);
     }
 }

@@ -40,6 +40,14 @@ pub trait Protocol: Send {
     fn wants_reply(&self, _now: u64) -> bool {
         false
     }
+    /// The earliest change-log position of `map` this protocol may still
+    /// read ([`LocalMap::delta_since`], [`LocalMap::has_own_changes_since`]);
+    /// the pilot lets the map forget what lies before (its log is one entry
+    /// per change, a MiB per robot on a 512² map). `None`, the default,
+    /// keeps the whole log, which is always safe.
+    fn needs_log_from(&self, _map: &LocalMap) -> Option<Mark> {
+        None
+    }
 }
 
 /// Each broadcast carries the cells the robot learnt since its previous
@@ -135,6 +143,9 @@ impl DeltaBroadcast {
 impl Protocol for DeltaBroadcast {
     fn name(&self) -> &'static str {
         "delta"
+    }
+    fn needs_log_from(&self, _map: &LocalMap) -> Option<Mark> {
+        Some(self.sent_up_to)
     }
 
     fn has_news(&self, map: &LocalMap, _now: u64) -> bool {
@@ -326,6 +337,9 @@ impl Protocol for FullMap {
     fn name(&self) -> &'static str {
         "full"
     }
+    fn needs_log_from(&self, map: &LocalMap) -> Option<Mark> {
+        Some(map.mark()) // whole maps or the latest own change: no log
+    }
     fn has_news(&self, map: &LocalMap, _now: u64) -> bool {
         self.sent_version != Some(map.version())
     }
@@ -353,6 +367,9 @@ pub struct RadiusMap {
 impl Protocol for RadiusMap {
     fn name(&self) -> &'static str {
         "radius"
+    }
+    fn needs_log_from(&self, map: &LocalMap) -> Option<Mark> {
+        Some(map.mark()) // whole maps or the latest own change: no log
     }
     fn has_news(&self, map: &LocalMap, _now: u64) -> bool {
         self.sent_version != Some(map.version())
@@ -420,6 +437,9 @@ impl ActionBuffer {
 impl Protocol for ActionBuffer {
     fn name(&self) -> &'static str {
         "buffer"
+    }
+    fn needs_log_from(&self, _map: &LocalMap) -> Option<Mark> {
+        Some(self.sent_up_to)
     }
     fn has_news(&self, map: &LocalMap, _now: u64) -> bool {
         map.has_own_changes_since(self.sent_up_to)
@@ -551,6 +571,9 @@ const MAX_ENTRIES_PER_MESSAGE: usize = 64;
 impl Protocol for AntiEntropy {
     fn name(&self) -> &'static str {
         "anti-entropy"
+    }
+    fn needs_log_from(&self, _map: &LocalMap) -> Option<Mark> {
+        Some(self.sent_up_to)
     }
     fn has_news(&self, map: &LocalMap, _now: u64) -> bool {
         map.has_own_changes_since(self.sent_up_to) || !self.owed.is_empty()

@@ -228,8 +228,12 @@ impl Controller for Explorer {
             Input::Message(m) => self.on_message(now, m, out),
             Input::Timer(t) => self.on_timer(now, t, out),
         }
-        // The decision is over: lend the field buffers back to the swarm.
+        // The decision is over: lend the field buffers back to the swarm,
+        // and let the map forget the change log its protocol is done with.
         self.costs.release();
+        if let Some(m) = self.protocol.needs_log_from(&self.map) {
+            self.map.forget_before(m);
+        }
     }
 
     fn is_done(&self) -> bool {

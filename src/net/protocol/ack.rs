@@ -83,6 +83,9 @@ impl Protocol for AckAll {
     fn name(&self) -> &'static str {
         "ack"
     }
+    fn needs_log_from(&self, _map: &LocalMap) -> Option<Mark> {
+        Some(self.sent_up_to)
+    }
 
     fn has_news(&self, map: &LocalMap, now: u64) -> bool {
         map.has_own_changes_since(self.sent_up_to) || self.ack_owed || self.resend_due(now)

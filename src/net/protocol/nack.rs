@@ -213,6 +213,9 @@ impl Protocol for Nack {
     fn name(&self) -> &'static str {
         "nack"
     }
+    fn needs_log_from(&self, _map: &LocalMap) -> Option<Mark> {
+        Some(self.sent_up_to)
+    }
 
     fn has_news(&self, map: &LocalMap, now: u64) -> bool {
         map.has_own_changes_since(self.sent_up_to) || self.wants_reply(now)

@@ -1,0 +1,108 @@
+//! The event queue: events in (tick, insertion) order, first in first out
+//! within a tick. Owns pending events only; it may not look inside them.
+//!
+//! A binary heap of events was 7% of a 64-robot run (every push and pop
+//! moves 64-byte entries along a dozen levels). Events are only ever
+//! inserted in increasing insertion order, so a FIFO bucket per tick keeps
+//! the same order: a bucket's events are in insertion order, and buckets are
+//! taken by tick. The pending ticks are few (delays are short), so a small
+//! ordered map of buckets costs a lookup in a handful of keys.
+
+use super::Tick;
+use std::collections::{BTreeMap, VecDeque};
+
+const MAX_SPARE_BUCKETS: usize = 64;
+const SPARE_CAPACITY: usize = 1024;
+
+/// Events by tick, each tick's in the order they were pushed.
+#[derive(Debug)]
+pub(super) struct EventQueue<E> {
+    buckets: BTreeMap<Tick, VecDeque<E>>,
+    /// Emptied buckets kept for reuse (their allocations).
+    spare: Vec<VecDeque<E>>,
+    len: usize,
+}
+
+impl<E> Default for EventQueue<E> {
+    fn default() -> Self {
+        EventQueue {
+            buckets: BTreeMap::new(),
+            spare: Vec::new(),
+            len: 0,
+        }
+    }
+}
+
+impl<E> EventQueue<E> {
+    /// Adds `event` at `tick`, after every event already there.
+    pub(super) fn push(&mut self, tick: Tick, event: E) {
+        let spare = &mut self.spare;
+        self.buckets
+            .entry(tick)
+            .or_insert_with(|| spare.pop().unwrap_or_default())
+            .push_back(event);
+        self.len += 1;
+    }
+
+    /// The earliest tick's first event.
+    pub(super) fn pop(&mut self) -> Option<(Tick, E)> {
+        let mut first = self.buckets.first_entry()?;
+        let tick = *first.key();
+        let event = first
+            .get_mut()
+            .pop_front()
+            .expect("no empty bucket is kept");
+        if first.get().is_empty() {
+            let mut bucket = first.remove();
+            // Keep a few emptied buckets, none oversized: a burst (every
+            // robot hearing every other at once) must not pin its memory.
+            if self.spare.len() < MAX_SPARE_BUCKETS {
+                bucket.shrink_to(SPARE_CAPACITY);
+                self.spare.push(bucket);
+            }
+        }
+        self.len -= 1;
+        Some((tick, event))
+    }
+
+    #[cfg(test)]
+    pub(super) fn len(&self) -> usize {
+        self.len
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BinaryHeap;
+
+    /// The reference: a heap ordered by (tick, insertion number).
+    #[test]
+    fn pops_in_tick_then_insertion_order_like_a_heap() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut q = EventQueue::default();
+        let mut heap = BinaryHeap::new();
+        let (mut now, mut seq) = (0u64, 0u64);
+        for _ in 0..20_000 {
+            if rng.random_range(0..3) > 0 {
+                let t = now + rng.random_range(0..12);
+                q.push(t, seq);
+                heap.push(std::cmp::Reverse((t, seq)));
+                seq += 1;
+            } else {
+                let a = q.pop();
+                let b = heap.pop().map(|std::cmp::Reverse(x)| x);
+                assert_eq!(a, b);
+                if let Some((t, _)) = a {
+                    now = t;
+                }
+            }
+            assert_eq!(q.len(), heap.len());
+        }
+        while let Some(b) = heap.pop() {
+            assert_eq!(q.pop(), Some(b.0));
+        }
+        assert_eq!(q.pop(), None);
+    }
+}
