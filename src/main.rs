@@ -9,7 +9,7 @@
 mod cli;
 
 use clap::{Parser, Subcommand};
-use cli::commands::{compare, merge, render, run, serve, strategies, sweep, validate};
+use cli::commands::{compare, generate, merge, render, run, serve, strategies, sweep, validate};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -39,6 +39,7 @@ enum Command {
     Merge(merge::Args),
     Validate(validate::Args),
     Render(render::Args),
+    Generate(generate::Args),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +53,7 @@ fn main() -> ExitCode {
         Some(Command::Merge(a)) => merge::exec(a),
         Some(Command::Validate(a)) => validate::exec(a),
         Some(Command::Render(a)) => render::exec(a),
+        Some(Command::Generate(a)) => generate::exec(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

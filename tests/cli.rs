@@ -341,3 +341,32 @@ fn radio_and_isolation_flags() {
         assert!(rows[0][key].is_number(), "{key}");
     }
 }
+
+#[test]
+fn generate_writes_a_map_that_runs_and_is_the_same_for_the_same_seed() {
+    let dir = std::env::temp_dir().join(format!("essaim-generate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("maze.map");
+    let f = file.to_str().unwrap();
+    let o = essaim(&[
+        "generate", "maze", "--width", "41", "--height", "21", "--seed", "5", "--out", f,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("41x21 maze map"), "{}", stderr(&o));
+    let again = essaim(&[
+        "generate", "maze", "--width", "41", "--height", "21", "--seed", "5",
+    ]);
+    assert_eq!(stdout(&again), std::fs::read_to_string(&file).unwrap());
+    let other = essaim(&[
+        "generate", "maze", "--width", "41", "--height", "21", "--seed", "6",
+    ]);
+    assert_ne!(stdout(&other), stdout(&again));
+    let run = essaim(&["run", f, "--robots", "3", "--format", "json"]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&run)).unwrap();
+    assert_eq!(v["completed"], true);
+    let bad = essaim(&["generate", "maze", "--width", "1"]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(stderr(&bad).contains("too small"), "{}", stderr(&bad));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -29,6 +29,7 @@ use crate::world::{BodyTiming, Grid};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+pub mod generate;
 pub mod maps;
 
 pub use maps::{ImportOptions, UnknownPixels, load_map_file, parse_ascii, parse_movingai};

@@ -3,6 +3,7 @@
 //! library user would need.
 
 pub mod compare;
+pub mod generate;
 pub mod merge;
 pub mod render;
 pub mod run;
