@@ -482,20 +482,42 @@ impl Scenario {
     ) -> Result<Scenario, ScenarioError> {
         let path = path.as_ref();
         let grid = maps::load_map_file_with(path, opts)?;
-        let origin = path.display().to_string();
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        Scenario::from_grid(grid, &name, &path.display().to_string(), count, start)
+    }
+
+    /// A scenario on a grid made in code (e.g. by [`generate`]): defaults
+    /// for everything, `count` robots placed around `start` (default: the
+    /// first free cell in reading order). `origin` names it in errors.
+    ///
+    /// ```
+    /// use essaim::scenario::generate::{Kind, MapSpec, generate};
+    /// use essaim::{Scenario, Simulation};
+    /// let grid = generate(&MapSpec { kind: Kind::Maze, width: 15, height: 9, ..MapSpec::default() })?;
+    /// let s = Scenario::from_grid(grid, "maze", "generated", 2, None)?;
+    /// assert!(Simulation::new(&s)?.run().outcome.completed);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn from_grid(
+        grid: Grid,
+        name: &str,
+        origin: &str,
+        count: usize,
+        start: Option<Cell>,
+    ) -> Result<Scenario, ScenarioError> {
         let start = match start {
             Some(c) => c,
             None => first_free(&grid).ok_or_else(|| ScenarioError::Invalid {
-                path: origin.clone(),
+                path: origin.to_string(),
                 message: "the map has no free cell".into(),
             })?,
         };
         let mut s = Scenario {
-            name: path
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-            origin,
+            name: name.to_string(),
+            origin: origin.to_string(),
             grid,
             robots: RobotsSpec::Around {
                 count,
