@@ -21,7 +21,8 @@
 //! `rooms:S`, `maze:S`, `cave:S`, `random:S` (an S×S map from `essaim
 //! generate` with seed 1), or a path to a `.map` file. Other flags:
 //! `--strategy NAME`, `--range R`, `--redecide every_step`, `--start X,Y`
-//! (default 5,5), `--seed N`.
+//! (default 5,5), `--seed N`, `--max-ticks N` (stop there: a cost per tick
+//! of the first N ticks).
 
 use essaim::geom::Cell;
 use essaim::pilot::Redecide;
@@ -38,6 +39,7 @@ struct Options {
     redecide: Option<Redecide>,
     start: Cell,
     seed: u64,
+    max_ticks: Option<u64>,
 }
 
 fn parse() -> Result<Options, String> {
@@ -49,6 +51,7 @@ fn parse() -> Result<Options, String> {
         redecide: None,
         start: Cell::new(5, 5),
         seed: 1,
+        max_ticks: None,
     };
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut k = 0;
@@ -89,6 +92,9 @@ fn parse() -> Result<Options, String> {
                 );
             }
             "--seed" => o.seed = v.parse().map_err(|_| "--seed: not a number")?,
+            "--max-ticks" => {
+                o.max_ticks = Some(v.parse().map_err(|_| "--max-ticks: not a number")?)
+            }
             other => {
                 return Err(format!(
                     "unknown flag {other} (see the doc comment of examples/scale.rs)"
@@ -163,6 +169,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             if let Some(r) = o.redecide {
                 s.redecide = r;
+            }
+            if let Some(t) = o.max_ticks {
+                s.max_ticks = t;
             }
             s.recheck()?;
             let own_peak = reset_peak();
