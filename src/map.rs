@@ -422,11 +422,24 @@ impl LocalMap {
     /// As [`frontier_cells`](Self::frontier_cells), into a reused buffer.
     pub fn frontier_cells_into(&self, out: &mut Vec<Cell>) {
         out.clear();
+        out.reserve(self.frontier_count);
+        // Rows and columns are carried along instead of divided out of each
+        // index: a division per cell made this scan most of a run where
+        // robots re-decide often among thousands of frontier cells.
+        let width = self.dims.width as usize;
+        let (mut row, mut row_start) = (0usize, 0usize);
         for (w, &word) in self.frontier.iter().enumerate() {
+            if word == 0 {
+                continue;
+            }
             let mut bits = word;
             while bits != 0 {
-                let b = bits.trailing_zeros() as usize;
-                out.push(self.dims.cell(w * 64 + b));
+                let i = w * 64 + bits.trailing_zeros() as usize;
+                while i >= row_start + width {
+                    row_start += width;
+                    row += 1;
+                }
+                out.push(Cell::new((i - row_start) as u32, row as u32));
                 bits &= bits - 1;
             }
         }

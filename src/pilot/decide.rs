@@ -139,6 +139,15 @@ impl Explorer {
     /// The candidate targets strategies see: frontier cells (minus those
     /// given up), or one cell per segment, the one nearest this robot.
     pub(super) fn refresh_candidates(&mut self, here: Cell) {
+        // Frontier cells change only with the map, and the cells given up
+        // only grow: with both as they were, the list is as it was. (A robot
+        // waiting for robots to make way re-decides often on an unchanged
+        // map: this scan was 64% of 64 robots on a 512² map at range 10.)
+        let key = (self.map.version(), self.abandoned.len());
+        if self.cfg.targets == Targets::Cells && self.candidates_of == Some(key) {
+            return;
+        }
+        self.candidates_of = (self.cfg.targets == Targets::Cells).then_some(key);
         self.frontiers.clear();
         match self.cfg.targets {
             Targets::Cells => self.map.frontier_cells_into(&mut self.frontiers),

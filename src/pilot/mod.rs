@@ -91,6 +91,8 @@ pub struct Explorer {
     target: Option<Cell>,
     /// The candidates strategies see, refreshed before each call.
     frontiers: Vec<Cell>,
+    /// (map version, cells given up) the frontier cells were listed for.
+    candidates_of: Option<(usize, usize)>,
     /// Frontiers given up on because robots kept blocking the way (sorted).
     abandoned: Vec<Cell>,
     /// No frontier left: nothing to do until news arrives.
@@ -184,6 +186,7 @@ impl Explorer {
             sent_pose: None,
             sent_intention: None,
             frontiers: Vec::new(),
+            candidates_of: None,
             strategy_out: Vec::new(),
             strategy_timer: None,
             force_broadcast: false,
