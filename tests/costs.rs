@@ -39,6 +39,13 @@ fn model() -> impl Strategy<Value = CostModel> {
             step: 3,
             frontier_step: 5,
             ..CostModel::default()
+        }),
+        // Uniform steps of 3: the specialised uniform loop with a weight
+        // other than one.
+        Just(CostModel {
+            step: 3,
+            frontier_step: 3,
+            ..CostModel::default()
         })
     ]
 }
