@@ -117,6 +117,9 @@ pub struct LocalMap {
     /// which may forget it).
     last_own: Option<u32>,
     frontier: Vec<u64>,
+    /// One bit per word of `frontier`: set when that word has a frontier
+    /// cell, so that listing skips the empty stretches 64 words at a time.
+    frontier_words: Vec<u64>,
     frontier_count: usize,
     known_count: usize,
 }
@@ -145,6 +148,7 @@ impl LocalMap {
             log_base: 0,
             last_own: None,
             frontier: vec![0; n.div_ceil(64)],
+            frontier_words: vec![0; n.div_ceil(64).div_ceil(64)],
             frontier_count: 0,
             known_count: 0,
         }
@@ -393,6 +397,12 @@ impl LocalMap {
         let was = self.frontier[w] & b != 0;
         if now != was {
             self.frontier[w] ^= b;
+            let (sw, sb) = (w / 64, 1u64 << (w % 64));
+            if self.frontier[w] != 0 {
+                self.frontier_words[sw] |= sb;
+            } else {
+                self.frontier_words[sw] &= !sb;
+            }
             if now {
                 self.frontier_count += 1;
             } else {
@@ -428,11 +438,18 @@ impl LocalMap {
         // robots re-decide often among thousands of frontier cells.
         let width = self.dims.width as usize;
         let (mut row, mut row_start) = (0usize, 0usize);
-        for (w, &word) in self.frontier.iter().enumerate() {
-            if word == 0 {
-                continue;
-            }
-            let mut bits = word;
+        let words = self.frontier_words.iter().enumerate().flat_map(|(s, &sw)| {
+            let mut b = sw;
+            std::iter::from_fn(move || {
+                (b != 0).then(|| {
+                    let k = b.trailing_zeros() as usize;
+                    b &= b - 1;
+                    s * 64 + k
+                })
+            })
+        });
+        for w in words {
+            let mut bits = self.frontier[w];
             while bits != 0 {
                 let i = w * 64 + bits.trailing_zeros() as usize;
                 while i >= row_start + width {
