@@ -60,6 +60,10 @@ impl CellState {
 
 const CELLS_PER_WORD: usize = 32;
 
+/// Frontier changes kept for [`LocalMap::update_frontier_list`] before it
+/// lists afresh instead (16 KiB a map).
+const FRONTIER_JOURNAL_MAX: usize = 4096;
+
 /// Flag in a change-log entry: the change came from a merge, not from the
 /// robot's own sensing.
 const FROM_PEER: u32 = 1 << 31;
@@ -120,6 +124,10 @@ pub struct LocalMap {
     /// One bit per word of `frontier`: set when that word has a frontier
     /// cell, so that listing skips the empty stretches 64 words at a time.
     frontier_words: Vec<u64>,
+    /// Cells whose frontier bit toggled since the last
+    /// [`update_frontier_list`](Self::update_frontier_list); `None` once
+    /// more piled up than are worth merging (the next update lists afresh).
+    frontier_journal: Option<Vec<u32>>,
     frontier_count: usize,
     known_count: usize,
 }
@@ -149,6 +157,7 @@ impl LocalMap {
             last_own: None,
             frontier: vec![0; n.div_ceil(64)],
             frontier_words: vec![0; n.div_ceil(64).div_ceil(64)],
+            frontier_journal: Some(Vec::new()),
             frontier_count: 0,
             known_count: 0,
         }
@@ -397,6 +406,13 @@ impl LocalMap {
         let was = self.frontier[w] & b != 0;
         if now != was {
             self.frontier[w] ^= b;
+            if let Some(j) = &mut self.frontier_journal {
+                if j.len() >= FRONTIER_JOURNAL_MAX {
+                    self.frontier_journal = None;
+                } else {
+                    j.push(i as u32);
+                }
+            }
             let (sw, sb) = (w / 64, 1u64 << (w % 64));
             if self.frontier[w] != 0 {
                 self.frontier_words[sw] |= sb;
@@ -460,6 +476,60 @@ impl LocalMap {
                 bits &= bits - 1;
             }
         }
+    }
+
+    /// Brings `list` up to date with the frontier cells that satisfy `keep`,
+    /// in reading order, by merging in the cells whose frontier state
+    /// changed since the previous call: `list` must be what that call left
+    /// (empty before the first call, which then covers every change since
+    /// the map was made). `keep` may only exclude more over time; a caller
+    /// that excludes more `retain`s the list first. Lists afresh when too
+    /// many changes piled up. `scratch` is a reused buffer.
+    ///
+    /// Why: a robot re-deciding at every other tick among thousands of
+    /// frontier cells spent most of a run listing them again, where a few
+    /// changed. The result is the same as [`frontier_cells_into`] filtered
+    /// by `keep` (a property test checks it).
+    ///
+    /// [`frontier_cells_into`]: Self::frontier_cells_into
+    pub fn update_frontier_list(
+        &mut self,
+        list: &mut Vec<Cell>,
+        scratch: &mut Vec<Cell>,
+        keep: impl Fn(Cell) -> bool,
+    ) {
+        let Some(mut changes) = self.frontier_journal.replace(Vec::new()) else {
+            self.frontier_cells_into(list);
+            list.retain(|&c| keep(c));
+            return;
+        };
+        if changes.is_empty() {
+            self.frontier_journal = Some(changes);
+            return;
+        }
+        changes.sort_unstable();
+        changes.dedup();
+        let dims = self.dims;
+        let index = |c: &Cell| dims.index(*c) as u32;
+        scratch.clear();
+        scratch.reserve(list.len() + changes.len());
+        let mut k = 0;
+        for &i in &changes {
+            let j = k + list[k..].partition_point(|c| index(c) < i);
+            scratch.extend_from_slice(&list[k..j]);
+            k = j;
+            if k < list.len() && index(&list[k]) == i {
+                k += 1;
+            }
+            let c = dims.cell(i as usize);
+            if self.is_frontier(c) && keep(c) {
+                scratch.push(c);
+            }
+        }
+        scratch.extend_from_slice(&list[k..]);
+        std::mem::swap(list, scratch);
+        changes.clear();
+        self.frontier_journal = Some(changes);
     }
 
     /// Frontier segments: 8-connected components of frontier cells, each

@@ -149,3 +149,70 @@ proptest! {
         prop_assert_eq!(got, sent_map);
     }
 }
+
+#[derive(Clone, Debug)]
+enum FrontierOp {
+    /// Observe a cell (free or obstacle).
+    See(u32, bool),
+    /// Learn a whole rectangle at once (enough changes, on a large map, to
+    /// overflow the change journal).
+    Rect(u32, u32, u32, u32, bool),
+    /// From now on, leave out cells whose index is a multiple of k.
+    Exclude(u32),
+    Update,
+}
+
+fn frontier_op(w: u32, h: u32) -> impl Strategy<Value = FrontierOp> {
+    prop_oneof![
+        6 => (0..w * h, any::<bool>()).prop_map(|(c, f)| FrontierOp::See(c, f)),
+        1 => (0..w, 0..h, 1..w, 1..h, any::<bool>())
+            .prop_map(|(x, y, dx, dy, f)| FrontierOp::Rect(x, y, dx, dy, f)),
+        1 => (2u32..9).prop_map(FrontierOp::Exclude),
+        3 => Just(FrontierOp::Update),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The incrementally kept frontier list is always the full listing.
+    #[test]
+    fn the_updated_frontier_list_is_the_full_listing(
+        ops in prop::collection::vec(frontier_op(90, 70), 1..120),
+    ) {
+        let dims = Dims::new(90, 70);
+        let mut m = LocalMap::new(dims);
+        let (mut list, mut scratch) = (Vec::new(), Vec::new());
+        let mut excluded: Vec<u32> = Vec::new();
+        let keep = |excluded: &[u32], c: Cell| {
+            let i = dims.index(c) as u32;
+            excluded.iter().all(|k| i % k != 0)
+        };
+        for op in ops {
+            match op {
+                FrontierOp::See(c, free) => {
+                    let s = if free { CellState::Free } else { CellState::Obstacle };
+                    m.observe(dims.cell(c as usize), s);
+                }
+                FrontierOp::Rect(x, y, dx, dy, free) => {
+                    let s = if free { CellState::Free } else { CellState::Obstacle };
+                    for yy in y..(y + dy).min(70) {
+                        for xx in x..(x + dx).min(90) {
+                            m.observe(Cell::new(xx, yy), s);
+                        }
+                    }
+                }
+                FrontierOp::Exclude(k) => {
+                    excluded.push(k);
+                    list.retain(|&c| keep(&excluded, c));
+                }
+                FrontierOp::Update => {
+                    m.update_frontier_list(&mut list, &mut scratch, |c| keep(&excluded, c));
+                    let mut full = m.frontier_cells();
+                    full.retain(|&c| keep(&excluded, c));
+                    prop_assert_eq!(&list, &full);
+                }
+            }
+        }
+    }
+}

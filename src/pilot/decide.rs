@@ -139,19 +139,26 @@ impl Explorer {
     /// The candidate targets strategies see: frontier cells (minus those
     /// given up), or one cell per segment, the one nearest this robot.
     pub(super) fn refresh_candidates(&mut self, here: Cell) {
-        // Frontier cells change only with the map, and the cells given up
-        // only grow: with both as they were, the list is as it was. (A robot
-        // waiting for robots to make way re-decides often on an unchanged
-        // map: this scan was 64% of 64 robots on a 512² map at range 10.)
-        let key = (self.map.version(), self.abandoned.len());
-        if self.cfg.targets == Targets::Cells && self.candidates_of == Some(key) {
-            return;
-        }
-        self.candidates_of = (self.cfg.targets == Targets::Cells).then_some(key);
-        self.frontiers.clear();
         match self.cfg.targets {
-            Targets::Cells => self.map.frontier_cells_into(&mut self.frontiers),
+            Targets::Cells => {
+                // Kept up to date from the cells whose frontier state
+                // changed (LocalMap::update_frontier_list) rather than listed
+                // again at every decision: a robot re-deciding every other
+                // tick among thousands of frontier cells spent most of a run
+                // listing them.
+                let abandoned = &self.abandoned;
+                if abandoned.len() != self.listed_abandoned {
+                    self.frontiers
+                        .retain(|f| abandoned.binary_search(f).is_err());
+                    self.listed_abandoned = abandoned.len();
+                }
+                self.map
+                    .update_frontier_list(&mut self.frontiers, &mut self.scratch_cells, |c| {
+                        abandoned.binary_search(&c).is_err()
+                    });
+            }
             Targets::Segments => {
+                self.frontiers.clear();
                 let segments = self.map.frontier_segments();
                 let field = self.costs.field(&self.map, here);
                 for seg in segments {
@@ -159,12 +166,12 @@ impl Explorer {
                     self.frontiers.extend(best);
                 }
                 self.frontiers.sort_by_key(|c| (c.y, c.x));
+                if !self.abandoned.is_empty() {
+                    let abandoned = &self.abandoned;
+                    self.frontiers
+                        .retain(|f| abandoned.binary_search(f).is_err());
+                }
             }
-        }
-        if !self.abandoned.is_empty() {
-            let abandoned = &self.abandoned;
-            self.frontiers
-                .retain(|f| abandoned.binary_search(f).is_err());
         }
     }
 

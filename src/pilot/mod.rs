@@ -91,8 +91,10 @@ pub struct Explorer {
     target: Option<Cell>,
     /// The candidates strategies see, refreshed before each call.
     frontiers: Vec<Cell>,
-    /// (map version, cells given up) the frontier cells were listed for.
-    candidates_of: Option<(usize, usize)>,
+    /// How many cells given up the list already leaves out.
+    listed_abandoned: usize,
+    /// A buffer for updating `frontiers`.
+    scratch_cells: Vec<Cell>,
     /// Frontiers given up on because robots kept blocking the way (sorted).
     abandoned: Vec<Cell>,
     /// No frontier left: nothing to do until news arrives.
@@ -186,7 +188,8 @@ impl Explorer {
             sent_pose: None,
             sent_intention: None,
             frontiers: Vec::new(),
-            candidates_of: None,
+            listed_abandoned: 0,
+            scratch_cells: Vec::new(),
             strategy_out: Vec::new(),
             strategy_timer: None,
             force_broadcast: false,
