@@ -186,7 +186,7 @@ proptest! {
         let mut excluded: Vec<u32> = Vec::new();
         let keep = |excluded: &[u32], c: Cell| {
             let i = dims.index(c) as u32;
-            excluded.iter().all(|k| i % k != 0)
+            excluded.iter().all(|k| !i.is_multiple_of(*k))
         };
         for op in ops {
             match op {
