@@ -509,6 +509,14 @@ impl LocalMap {
         }
         changes.sort_unstable();
         changes.dedup();
+        if 2 * changes.len() > list.len() {
+            // So many changes that listing afresh is cheaper than merging.
+            changes.clear();
+            self.frontier_journal = Some(changes);
+            self.frontier_cells_into(list);
+            list.retain(|&c| keep(c));
+            return;
+        }
         let dims = self.dims;
         let index = |c: &Cell| dims.index(*c) as u32;
         scratch.clear();
