@@ -138,8 +138,8 @@ impl DistanceField {
         avoid: &[Cell],
         limit: Cost,
         goal: impl Fn(Cell) -> bool,
-        mut d: Cost,
-        mut pending: usize,
+        d: Cost,
+        pending: usize,
     ) -> Option<(Cell, Cost)> {
         let dims = map.dims();
         for &a in avoid {
@@ -152,8 +152,35 @@ impl DistanceField {
             }
         }
         if model.movement == Movement::Four && model.step == model.frontier_step {
-            return self.expand_uniform4(map, model.step, avoid, limit, goal, d, pending);
+            let steps = Uniform4 {
+                w: model.step,
+                width: dims.width as usize,
+                height: dims.height as usize,
+            };
+            self.levels(map, &steps, avoid, limit, goal, d, pending)
+        } else {
+            self.levels(map, &General(model), avoid, limit, goal, d, pending)
         }
+    }
+
+    /// The level loop of [`expand`](Self::expand), for one way of stepping.
+    /// Generic so that each stepper is compiled into the loop: the default
+    /// model's (4-connected, every step the same price) by index
+    /// arithmetic, specialised because a benchmark showed it (nearest
+    /// searches were a third of a 64-robot run on a 512² map, most of it in
+    /// the general step iterator's overheads).
+    #[allow(clippy::too_many_arguments)]
+    fn levels(
+        &mut self,
+        map: &LocalMap,
+        steps: &impl Steps,
+        avoid: &[Cell],
+        limit: Cost,
+        goal: impl Fn(Cell) -> bool,
+        mut d: Cost,
+        mut pending: usize,
+    ) -> Option<(Cell, Cost)> {
+        let width = map.dims().width as usize;
         let nb = self.buckets.len();
         let mut found: Option<Cell> = None;
         self.exhausted = false;
@@ -170,94 +197,16 @@ impl DistanceField {
             // order, so equal-cost cells expand deterministically. Every cell
             // of cost `d` is in this bucket before it is scanned (steps cost
             // at least 1), so a goal found here is among the cheapest.
-            let mut k = 0;
-            while k < self.buckets[slot].len() {
-                let i = self.buckets[slot][k] as usize;
-                k += 1;
-                if self.dist[i] != d {
-                    continue; // stale entry: reached cheaper later
-                }
-                let c = dims.cell(i);
-                if goal(c) {
-                    if found.is_none_or(|f| (c.y, c.x) < (f.y, f.x)) {
-                        found = Some(c);
-                    }
-                    continue;
-                }
-                if found.is_some() {
-                    continue;
-                }
-                for n in model.steps(map, c) {
-                    let j = dims.index(n);
-                    let nd = d + model.step_cost(map, c, n);
-                    if nd < self.dist[j] && self.dist[j] != AVOIDED {
-                        if self.dist[j] == UNREACHABLE {
-                            self.touched.push(j as u32);
-                        }
-                        self.dist[j] = nd;
-                        self.buckets[nd as usize % nb].push(j as u32);
-                        pending += 1;
-                    }
-                }
-            }
-            pending -= k;
-            self.buckets[slot].clear();
-            if let Some(f) = found {
-                self.clear_avoided(avoid);
-                return Some((f, d));
-            }
-            d += 1;
-        }
-        self.exhausted = pending == 0;
-        self.clear_avoided(avoid);
-        None
-    }
-
-    /// [`expand`](Self::expand) for 4-connected steps that all cost `w`
-    /// (the default model), with neighbours found by index arithmetic and
-    /// one division per cell instead of the general step iterator.
-    /// Specialised because a benchmark showed it: nearest-frontier searches
-    /// were a third of a 64-robot run on a 512² map, most of it in the
-    /// general loop's per-step overheads. The same levels, the same goal
-    /// test and the same stopping rules as the general loop; the order in
-    /// which cells of one level are expanded differs, which no result
-    /// depends on (every cell of a level is queued before the level is
-    /// scanned, and the goal chosen is the first in reading order).
-    #[allow(clippy::too_many_arguments)]
-    fn expand_uniform4(
-        &mut self,
-        map: &LocalMap,
-        w: Cost,
-        avoid: &[Cell],
-        limit: Cost,
-        goal: impl Fn(Cell) -> bool,
-        mut d: Cost,
-        mut pending: usize,
-    ) -> Option<(Cell, Cost)> {
-        let dims = map.dims();
-        let (width, height) = (dims.width as usize, dims.height as usize);
-        let nb = self.buckets.len();
-        let mut found: Option<Cell> = None;
-        self.exhausted = false;
-        self.paused = None;
-        while pending > 0 {
-            if d > limit {
-                self.paused = Some((d, pending));
-                break;
-            }
-            let slot = d as usize % nb;
-            let next = (d + w) as usize % nb;
             let mut bucket = std::mem::take(&mut self.buckets[slot]);
             let mut k = 0;
             while k < bucket.len() {
                 let i = bucket[k] as usize;
                 k += 1;
                 if self.dist[i] != d {
-                    continue;
+                    continue; // stale entry: reached cheaper later
                 }
                 let y = i / width;
-                let x = i - y * width;
-                let c = Cell::new(x as u32, y as u32);
+                let c = Cell::new((i - y * width) as u32, y as u32);
                 if goal(c) {
                     if found.is_none_or(|f| (c.y, c.x) < (f.y, f.x)) {
                         found = Some(c);
@@ -267,20 +216,16 @@ impl DistanceField {
                 if found.is_some() {
                     continue;
                 }
-                let nd = d + w;
-                let into_current = next == slot;
-                if y > 0 {
-                    pending += self.relax(map, i - width, nd, next, into_current, &mut bucket);
-                }
-                if x + 1 < width {
-                    pending += self.relax(map, i + 1, nd, next, into_current, &mut bucket);
-                }
-                if y + 1 < height {
-                    pending += self.relax(map, i + width, nd, next, into_current, &mut bucket);
-                }
-                if x > 0 {
-                    pending += self.relax(map, i - 1, nd, next, into_current, &mut bucket);
-                }
+                let mut relax = Relax {
+                    dist: &mut self.dist,
+                    touched: &mut self.touched,
+                    buckets: &mut self.buckets,
+                    current: &mut bucket,
+                    slot,
+                    d,
+                    pending: &mut pending,
+                };
+                steps.each(map, i, c, d, &mut relax);
             }
             pending -= k;
             bucket.clear();
@@ -294,36 +239,6 @@ impl DistanceField {
         self.exhausted = pending == 0;
         self.clear_avoided(avoid);
         None
-    }
-
-    /// One step of [`expand_uniform4`](Self::expand_uniform4) onto cell
-    /// `j` at cost `nd`; returns 1 if `j` was queued. Always inlined: as a
-    /// call it was half of a MinPos run's time.
-    #[inline(always)]
-    fn relax(
-        &mut self,
-        map: &LocalMap,
-        j: usize,
-        nd: Cost,
-        next: usize,
-        into_current: bool,
-        current: &mut Vec<u32>,
-    ) -> usize {
-        let dj = self.dist[j];
-        if nd < dj && dj != AVOIDED && map.is_passable_index(j) {
-            if dj == UNREACHABLE {
-                self.touched.push(j as u32);
-            }
-            self.dist[j] = nd;
-            if into_current {
-                current.push(j as u32);
-            } else {
-                self.buckets[next].push(j as u32);
-            }
-            1
-        } else {
-            0
-        }
     }
 
     fn clear_avoided(&mut self, avoid: &[Cell]) {
@@ -371,5 +286,90 @@ impl DistanceField {
         }
         path.reverse();
         Some(path)
+    }
+}
+
+/// How a wavefront steps from cell `i` (`c`) at cost `d`: every cell a
+/// robot may enter in one step, with the cost of reaching it.
+trait Steps {
+    fn each(&self, map: &LocalMap, i: usize, c: Cell, d: Cost, relax: &mut Relax<'_>);
+}
+
+/// Lowers a cell's cost when a step found it cheaper, and queues it. A
+/// struct with an always-inlined method rather than a closure: the closure
+/// was compiled as a call per step (a fifth of a 64-robot run).
+struct Relax<'a> {
+    dist: &'a mut [Cost],
+    touched: &'a mut Vec<u32>,
+    buckets: &'a mut [Vec<u32>],
+    /// The bucket being scanned, taken out of `buckets`.
+    current: &'a mut Vec<u32>,
+    slot: usize,
+    d: Cost,
+    pending: &'a mut usize,
+}
+
+impl Relax<'_> {
+    #[inline(always)]
+    fn step(&mut self, j: usize, nd: Cost) {
+        let dj = self.dist[j];
+        if nd < dj && dj != AVOIDED {
+            if dj == UNREACHABLE {
+                self.touched.push(j as u32);
+            }
+            self.dist[j] = nd;
+            // A step costs less than the number of buckets: no division.
+            let nb = self.buckets.len();
+            let mut s = self.slot + (nd - self.d) as usize;
+            if s >= nb {
+                s -= nb;
+            }
+            if s == self.slot {
+                self.current.push(j as u32);
+            } else {
+                self.buckets[s].push(j as u32);
+            }
+            *self.pending += 1;
+        }
+    }
+}
+
+/// Any cost model: its own step iterator and prices.
+struct General(CostModel);
+
+impl Steps for General {
+    #[inline(always)]
+    fn each(&self, map: &LocalMap, _: usize, c: Cell, d: Cost, relax: &mut Relax<'_>) {
+        let dims = map.dims();
+        for n in self.0.steps(map, c) {
+            relax.step(dims.index(n), d + self.0.step_cost(map, c, n));
+        }
+    }
+}
+
+/// 4-connected steps that all cost `w`, by index arithmetic.
+struct Uniform4 {
+    w: Cost,
+    width: usize,
+    height: usize,
+}
+
+impl Steps for Uniform4 {
+    #[inline(always)]
+    fn each(&self, map: &LocalMap, i: usize, c: Cell, d: Cost, relax: &mut Relax<'_>) {
+        let (x, y) = (c.x as usize, c.y as usize);
+        let nd = d + self.w;
+        if y > 0 && map.is_passable_index(i - self.width) {
+            relax.step(i - self.width, nd);
+        }
+        if x + 1 < self.width && map.is_passable_index(i + 1) {
+            relax.step(i + 1, nd);
+        }
+        if y + 1 < self.height && map.is_passable_index(i + self.width) {
+            relax.step(i + self.width, nd);
+        }
+        if x > 0 && map.is_passable_index(i - 1) {
+            relax.step(i - 1, nd);
+        }
     }
 }
