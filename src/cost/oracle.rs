@@ -90,17 +90,24 @@ impl CostOracle {
     /// a decision is over; the oracle works the same without, holding its
     /// buffers longer.
     pub fn release(&mut self) {
-        let Some(v) = self.version else {
+        if self.version.is_none() {
             return self.invalidate();
-        };
-        for h in self.held.drain(..) {
-            let tag = Tag {
-                owner: self.owner,
-                version: (v, self.avoid_gen),
-                kind: h.kind,
-            };
-            self.pool.give(Some(tag), h.field);
         }
+        let mut held = std::mem::take(&mut self.held);
+        for h in held.drain(..) {
+            self.pool.give(self.tag(h.kind), h.field);
+        }
+        self.held = held; // keeps its allocation: this runs after every input
+    }
+
+    /// What a held field of `kind` is, for the pool (none before the first
+    /// query: nothing to find again).
+    fn tag(&self, kind: Kind) -> Option<Tag> {
+        self.version.map(|v| Tag {
+            owner: self.owner,
+            version: (v, self.avoid_gen),
+            kind,
+        })
     }
 
     /// The fields held are stale: back to the pool, as plain buffers.
@@ -129,7 +136,10 @@ impl CostOracle {
             return Some(k);
         }
         let v = (self.version?, self.avoid_gen);
-        let h = self.pool.reclaim(self.owner, v, source, accept)?;
+        let owner = self.owner;
+        let h = self.pool.reclaim(|t, f| {
+            t.owner == owner && t.version == v && accept(t.kind) && f.source() == source
+        })?;
         self.held.push(h);
         Some(self.held.len() - 1)
     }
@@ -142,12 +152,7 @@ impl CostOracle {
             && let Some(k) = self.held.iter().position(|h| accept(h.kind))
         {
             let h = self.held.remove(k);
-            let tag = self.version.map(|v| Tag {
-                owner: self.owner,
-                version: (v, self.avoid_gen),
-                kind: h.kind,
-            });
-            self.pool.give(tag, h.field);
+            self.pool.give(self.tag(h.kind), h.field);
         }
     }
 
@@ -176,8 +181,11 @@ impl CostOracle {
         let nearest = |k: Kind| matches!(k, Kind::Nearest { .. });
         let mut field = match self.held.iter().position(|h| nearest(h.kind)) {
             Some(k) => self.held.remove(k).field,
-            None => match self.pool.reclaim_kind(self.owner, nearest) {
-                Some(f) if f.dims() == map.dims() => f,
+            None => match self
+                .pool
+                .reclaim(|t, _| t.owner == self.owner && nearest(t.kind))
+            {
+                Some(h) if h.field.dims() == map.dims() => h.field,
                 _ => self.pool.take(map.dims()),
             },
         };

@@ -103,41 +103,19 @@ impl FieldPool {
         s.next_owner
     }
 
-    /// The buffer `owner` returned tagged `version`/`kind` from `source`,
-    /// if nobody has taken it since.
-    pub(super) fn reclaim(
-        &self,
-        owner: u64,
-        version: (usize, u64),
-        source: crate::geom::Cell,
-        accept: impl Fn(Kind) -> bool,
-    ) -> Option<Held> {
+    /// Takes back the most recently returned buffer whose tag and field
+    /// satisfy `matches` (an oracle asking for one of its own searches).
+    pub(super) fn reclaim(&self, matches: impl Fn(Tag, &DistanceField) -> bool) -> Option<Held> {
         let mut s = self.slots();
-        let k = s.free.iter().rposition(|(t, f)| {
-            t.is_some_and(|t| t.owner == owner && t.version == version && accept(t.kind))
-                && f.source() == source
-        })?;
+        let k = s
+            .free
+            .iter()
+            .rposition(|(t, f)| t.is_some_and(|t| matches(t, f)))?;
         let (t, field) = s.free.remove(k);
         Some(Held {
             kind: t.expect("matched a tag").kind,
             field,
         })
-    }
-
-    /// Takes back the most recent buffer `owner` returned holding `kind`,
-    /// whatever its map version or source: for a kind an oracle keeps only
-    /// one of.
-    pub(super) fn reclaim_kind(
-        &self,
-        owner: u64,
-        accept: impl Fn(Kind) -> bool,
-    ) -> Option<DistanceField> {
-        let mut s = self.slots();
-        let k = s
-            .free
-            .iter()
-            .rposition(|(t, _)| t.is_some_and(|t| t.owner == owner && accept(t.kind)))?;
-        Some(s.free.remove(k).1)
     }
 
     /// A buffer for a new search on maps of `dims`: the least recently
