@@ -31,6 +31,16 @@ use essaim::world::Grid;
 use essaim::{Scenario, Simulation};
 use std::time::Instant;
 
+const USAGE: &str = "\
+usage: cargo run --release --example scale -- [--map M[,M..]] [--robots N[,N..]]
+       [--strategy NAME] [--range R] [--redecide every_step|target_gone|on_arrival]
+       [--start X,Y] [--seed N] [--max-ticks N]
+  --map       64room (Moving AI 64room_005 from tests/data), rooms:S, maze:S, cave:S,
+              random:S (an S x S generated map, seed 1), or a .map file; default rooms:128
+  --robots    team sizes, default 4,16
+  --max-ticks stop there (a cost per tick of the first N ticks)
+prints one row per (map, team size): wall, us/tick, us/tick/robot, peak RSS, events, makespan";
+
 struct Options {
     maps: Vec<String>,
     robots: Vec<usize>,
@@ -56,6 +66,11 @@ fn parse() -> Result<Options, String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut k = 0;
     while k < args.len() {
+        if args[k] == "--help" || args[k] == "-h" {
+            // The module doc is the manual: print its usage part.
+            println!("{USAGE}");
+            std::process::exit(0);
+        }
         let v = args
             .get(k + 1)
             .ok_or(format!("{} needs a value", args[k]))?;

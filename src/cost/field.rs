@@ -24,6 +24,10 @@ pub struct DistanceField {
     /// A search cut at its cost limit: the level it stopped at and the
     /// entries still queued.
     paused: Option<(Cost, usize)>,
+    /// One bit per cell for [`first_place`](Self::first_place): reached
+    /// first (or tied first) by the robot it asks for. Empty until then,
+    /// and all clear between calls.
+    marks: Vec<u64>,
 }
 
 impl DistanceField {
@@ -37,6 +41,7 @@ impl DistanceField {
             touched: Vec::new(),
             exhausted: false,
             paused: None,
+            marks: Vec::new(),
         }
     }
 
@@ -241,6 +246,160 @@ impl DistanceField {
         None
     }
 
+    /// MinPos's question, by one wavefront from the whole team at once:
+    /// the cheapest cell satisfying `goal` among those where robot `me` of
+    /// `team` has *position 0* (no robot strictly cheaper), first in reading
+    /// order among equals, with `me`'s own cost to it; `None` when there is
+    /// no such cell. The same answer as one field per robot (each avoiding
+    /// `avoid` except at its own cell), for the cost of one wavefront over
+    /// the area nearer some robot than the answer, where the per-robot
+    /// fields cost one such area each (MinPos re-deciding every step with 64
+    /// robots on a 512² map spent nine tenths of its time in those fields).
+    ///
+    /// Why it is exact: every cell gets the team's cheapest cost, and a mark
+    /// when `me` attains it. A cell on one of `me`'s cheapest paths to a
+    /// position-0 cell is itself at position 0 (a robot cheaper there would
+    /// be cheaper at the end of the path too), so the marks spread exactly
+    /// along steps that are tight for the team cost from marked cells. Once
+    /// no cell is marked for a whole step's worth of levels, none will be.
+    /// The buffer then holds no field from one source: give it back
+    /// untagged.
+    pub fn first_place(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        team: &[Cell],
+        me: usize,
+        avoid: &[Cell],
+        goal: impl Fn(Cell) -> bool,
+    ) -> Option<(Cell, Cost)> {
+        let dims = map.dims();
+        if dims != self.dims {
+            *self = DistanceField::new(dims);
+        }
+        for &i in &self.touched {
+            self.dist[i as usize] = UNREACHABLE;
+        }
+        self.touched.clear();
+        self.marks.resize(dims.len().div_ceil(64), 0);
+        let nb = (model.max_step() as usize + 1).max(2);
+        self.buckets.resize_with(nb, Vec::new);
+        for b in &mut self.buckets {
+            b.clear();
+        }
+        self.source = team.get(me).copied().unwrap_or(Cell::new(0, 0));
+        self.exhausted = false;
+        self.paused = None;
+        let mut pending = 0;
+        for (k, &c) in team.iter().enumerate() {
+            if !dims.contains(c) {
+                continue;
+            }
+            let i = dims.index(c);
+            if self.dist[i] == UNREACHABLE {
+                self.dist[i] = 0;
+                self.touched.push(i as u32);
+                self.buckets[0].push(i as u32);
+                pending += 1;
+            }
+            if k == me {
+                self.marks[i / 64] |= 1 << (i % 64);
+            }
+        }
+        // Sources are already at 0: an avoided cell where a robot stands
+        // still radiates, as that robot's own field would.
+        for &a in avoid {
+            if dims.contains(a) && self.dist[dims.index(a)] == UNREACHABLE {
+                self.dist[dims.index(a)] = AVOIDED;
+                self.touched.push(dims.index(a) as u32);
+            }
+        }
+        let r = if model.movement == Movement::Four && model.step == model.frontier_step {
+            let steps = Uniform4 {
+                w: model.step,
+                width: dims.width as usize,
+                height: dims.height as usize,
+            };
+            self.first_place_levels(map, &steps, model.max_step(), goal, pending)
+        } else {
+            self.first_place_levels(map, &General(model), model.max_step(), goal, pending)
+        };
+        // Leave the marks clear for the next call, and avoided cells plain.
+        for &i in &self.touched {
+            self.marks[i as usize / 64] = 0;
+        }
+        self.clear_avoided(avoid);
+        r
+    }
+
+    /// The level loop of [`first_place`](Self::first_place).
+    fn first_place_levels(
+        &mut self,
+        map: &LocalMap,
+        steps: &impl Steps,
+        max_step: Cost,
+        goal: impl Fn(Cell) -> bool,
+        mut pending: usize,
+    ) -> Option<(Cell, Cost)> {
+        let width = map.dims().width as usize;
+        let nb = self.buckets.len();
+        let mut found: Option<Cell> = None;
+        let mut d: Cost = 0;
+        let mut last_marked: Cost = 0;
+        while pending > 0 {
+            let slot = d as usize % nb;
+            let mut bucket = std::mem::take(&mut self.buckets[slot]);
+            let mut k = 0;
+            while k < bucket.len() {
+                let i = bucket[k] as usize;
+                k += 1;
+                if self.dist[i] != d {
+                    continue; // stale entry: reached cheaper later
+                }
+                // Final now: every step onto `i` at cost `d` came from a
+                // cell scanned at a lower level.
+                let marked = self.marks[i / 64] >> (i % 64) & 1 == 1;
+                let y = i / width;
+                let c = Cell::new((i - y * width) as u32, y as u32);
+                if marked {
+                    last_marked = d;
+                    if goal(c) {
+                        if found.is_none_or(|f| (c.y, c.x) < (f.y, f.x)) {
+                            found = Some(c);
+                        }
+                        continue;
+                    }
+                }
+                if found.is_some() {
+                    continue;
+                }
+                let mut relax = MarkRelax {
+                    dist: &mut self.dist,
+                    marks: &mut self.marks,
+                    marked,
+                    touched: &mut self.touched,
+                    buckets: &mut self.buckets,
+                    current: &mut bucket,
+                    slot,
+                    d,
+                    pending: &mut pending,
+                };
+                steps.each(map, i, c, d, &mut relax);
+            }
+            pending -= k;
+            bucket.clear();
+            self.buckets[slot] = bucket;
+            if let Some(f) = found {
+                return Some((f, d));
+            }
+            if d - last_marked >= max_step {
+                return None; // no marked cell can appear any more
+            }
+            d += 1;
+        }
+        None
+    }
+
     fn clear_avoided(&mut self, avoid: &[Cell]) {
         for &a in avoid {
             if self.dims.contains(a) && self.dist[self.dims.index(a)] == AVOIDED {
@@ -291,8 +450,13 @@ impl DistanceField {
 
 /// How a wavefront steps from cell `i` (`c`) at cost `d`: every cell a
 /// robot may enter in one step, with the cost of reaching it.
-trait Steps {
-    fn each(&self, map: &LocalMap, i: usize, c: Cell, d: Cost, relax: &mut Relax<'_>);
+pub(super) trait Steps {
+    fn each(&self, map: &LocalMap, i: usize, c: Cell, d: Cost, relax: &mut impl Relaxer);
+}
+
+/// What a wavefront does with one step to cell `j` at cost `nd`.
+pub(super) trait Relaxer {
+    fn step(&mut self, j: usize, nd: Cost);
 }
 
 /// Lowers a cell's cost when a step found it cheaper, and queues it. A
@@ -309,7 +473,7 @@ struct Relax<'a> {
     pending: &'a mut usize,
 }
 
-impl Relax<'_> {
+impl Relaxer for Relax<'_> {
     #[inline(always)]
     fn step(&mut self, j: usize, nd: Cost) {
         let dj = self.dist[j];
@@ -334,12 +498,63 @@ impl Relax<'_> {
     }
 }
 
+/// [`Relax`] that also carries the deciding robot's mark along steps that
+/// are tight for the team cost (see [`DistanceField::first_place`]).
+struct MarkRelax<'a> {
+    dist: &'a mut [Cost],
+    marks: &'a mut [u64],
+    /// The cell being expanded is marked.
+    marked: bool,
+    touched: &'a mut Vec<u32>,
+    buckets: &'a mut [Vec<u32>],
+    current: &'a mut Vec<u32>,
+    slot: usize,
+    d: Cost,
+    pending: &'a mut usize,
+}
+
+impl Relaxer for MarkRelax<'_> {
+    #[inline(always)]
+    fn step(&mut self, j: usize, nd: Cost) {
+        let dj = self.dist[j];
+        if dj == AVOIDED {
+            return;
+        }
+        let bit = 1u64 << (j % 64);
+        if nd < dj {
+            if dj == UNREACHABLE {
+                self.touched.push(j as u32);
+            }
+            self.dist[j] = nd;
+            // A cheaper way in: the marks of dearer ones no longer count.
+            if self.marked {
+                self.marks[j / 64] |= bit;
+            } else {
+                self.marks[j / 64] &= !bit;
+            }
+            let nb = self.buckets.len();
+            let mut s = self.slot + (nd - self.d) as usize;
+            if s >= nb {
+                s -= nb;
+            }
+            if s == self.slot {
+                self.current.push(j as u32);
+            } else {
+                self.buckets[s].push(j as u32);
+            }
+            *self.pending += 1;
+        } else if nd == dj && self.marked {
+            self.marks[j / 64] |= bit;
+        }
+    }
+}
+
 /// Any cost model: its own step iterator and prices.
-struct General(CostModel);
+pub(super) struct General(pub(super) CostModel);
 
 impl Steps for General {
     #[inline(always)]
-    fn each(&self, map: &LocalMap, _: usize, c: Cell, d: Cost, relax: &mut Relax<'_>) {
+    fn each(&self, map: &LocalMap, _: usize, c: Cell, d: Cost, relax: &mut impl Relaxer) {
         let dims = map.dims();
         for n in self.0.steps(map, c) {
             relax.step(dims.index(n), d + self.0.step_cost(map, c, n));
@@ -348,15 +563,15 @@ impl Steps for General {
 }
 
 /// 4-connected steps that all cost `w`, by index arithmetic.
-struct Uniform4 {
-    w: Cost,
-    width: usize,
-    height: usize,
+pub(super) struct Uniform4 {
+    pub(super) w: Cost,
+    pub(super) width: usize,
+    pub(super) height: usize,
 }
 
 impl Steps for Uniform4 {
     #[inline(always)]
-    fn each(&self, map: &LocalMap, i: usize, c: Cell, d: Cost, relax: &mut Relax<'_>) {
+    fn each(&self, map: &LocalMap, i: usize, c: Cell, d: Cost, relax: &mut impl Relaxer) {
         let (x, y) = (c.x as usize, c.y as usize);
         let nd = d + self.w;
         if y > 0 && map.is_passable_index(i - self.width) {

@@ -13,6 +13,7 @@
 //! | `naive.rs` | the per-pair reference [`naive_cost_matrix`] and [`field_cost_matrix`] |
 //! | `oracle.rs` | [`CostOracle`], the cached interface strategies query |
 //! | `pool.rs` | [`FieldPool`], the field buffers the oracles of one run share |
+//! | `rank.rs` | [`Ranks`]: MinPos positions by one wavefront carrying robot labels |
 //! | `octile.rs` | exact 8-connected costs `a + b√2`, the Moving AI reference |
 //!
 //! Why fields: a decision needs the cost from every robot to every frontier.
@@ -27,12 +28,14 @@ mod naive;
 pub mod octile;
 mod oracle;
 mod pool;
+mod rank;
 
 pub use astar::AStar;
 pub use field::DistanceField;
 pub use naive::{field_cost_matrix, naive_cost_matrix};
 pub use oracle::CostOracle;
 pub use pool::FieldPool;
+pub use rank::{Rank, Ranks};
 
 /// The straight legs a path is condensed into are the body's vocabulary;
 /// re-exported here, where they used to live.

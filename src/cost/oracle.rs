@@ -4,7 +4,7 @@
 //! or another robot's map.
 
 use super::pool::{Held, Kind, Tag};
-use super::{AStar, Cost, CostModel, DistanceField, FieldPool, UNREACHABLE};
+use super::{AStar, Cost, CostModel, DistanceField, FieldPool, Rank, UNREACHABLE};
 use crate::geom::Cell;
 use crate::map::LocalMap;
 use nalgebra::DMatrix;
@@ -302,6 +302,45 @@ impl CostOracle {
             }
         }
         (m, complete)
+    }
+
+    /// The cheapest cell satisfying `goal` where robot `me` of `team` has
+    /// MinPos position 0, with `me`'s cost to it; `None` if there is none.
+    /// One wavefront from the whole team
+    /// ([`DistanceField::first_place`]) where the matrix would take one per
+    /// robot.
+    pub fn first_place(
+        &mut self,
+        map: &LocalMap,
+        team: &[Cell],
+        me: usize,
+        goal: impl Fn(Cell) -> bool,
+    ) -> Option<(Cell, Cost)> {
+        self.sync(map);
+        let mut f = self.pool.take(map.dims());
+        let r = f.first_place(map, self.model, team, me, &self.avoid, goal);
+        self.wavefronts += 1;
+        // Not a field from one source: nothing to find again.
+        self.pool.give(None, f);
+        r
+    }
+
+    /// MinPos for robot `me` of `team` among the cells satisfying `goal`,
+    /// up to position `behind` ([`Ranks::best`]).
+    pub fn rank(
+        &mut self,
+        map: &LocalMap,
+        team: &[Cell],
+        me: usize,
+        behind: usize,
+        goal: impl Fn(Cell) -> bool,
+    ) -> Rank {
+        self.sync(map);
+        let mut r = self.pool.take_ranks();
+        let found = r.best(map, self.model, team, me, &self.avoid, behind, goal);
+        self.wavefronts += 1;
+        self.pool.give_ranks(r);
+        found
     }
 
     /// The cheapest path from `from` to `to`, both included.

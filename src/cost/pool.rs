@@ -16,6 +16,7 @@
 
 use super::Cost;
 use super::DistanceField;
+use super::Ranks;
 use crate::geom::Dims;
 use std::sync::{Arc, Mutex};
 
@@ -53,6 +54,9 @@ struct Slots {
     /// buffer still holds.
     free: Vec<(Option<Tag>, DistanceField)>,
     next_owner: u64,
+    /// The scratch of MinPos position searches, lent to one oracle at a
+    /// time.
+    ranks: Option<Ranks>,
     /// Spares kept beyond this many are dropped (memory back to the system).
     keep: usize,
 }
@@ -86,6 +90,7 @@ impl FieldPool {
         FieldPool(Arc::new(Mutex::new(Slots {
             free: Vec::new(),
             next_owner: 0,
+            ranks: None,
             keep: DEFAULT_KEEP,
         })))
     }
@@ -136,6 +141,16 @@ impl FieldPool {
         if s.free.len() > s.keep {
             s.free.remove(0);
         }
+    }
+
+    /// The position-search scratch (a new one if it is lent out).
+    pub(super) fn take_ranks(&self) -> Ranks {
+        self.slots().ranks.take().unwrap_or_default()
+    }
+
+    /// Gives the position-search scratch back.
+    pub(super) fn give_ranks(&self, r: Ranks) {
+        self.slots().ranks = Some(r);
     }
 
     /// Spare buffers held now (for tests and measurements).

@@ -288,6 +288,34 @@ pub fn by_name(name: &str) -> Result<StrategyFactory, UnknownStrategy> {
         })
 }
 
+/// A test of "is `c` one of the candidate targets" (a context's
+/// `frontiers` over its `map`), for a search's goal.
+///
+/// Candidates are distinct frontier cells of the map (the context's
+/// contract), so as many as the map has means all of them: the map's
+/// frontier bitset then answers in one load instead of a binary search
+/// per visited cell (a third of a 64-robot run; the full check of the
+/// contract cost a sixth, so it is a debug check).
+pub fn candidate_test<'m>(frontiers: &'m [Cell], map: &'m LocalMap) -> impl Fn(Cell) -> bool + 'm {
+    let all = frontiers.len() == map.frontier_count();
+    debug_assert!(
+        frontiers.iter().all(|&f| map.is_frontier(f))
+            && frontiers
+                .windows(2)
+                .all(|w| (w[0].y, w[0].x) < (w[1].y, w[1].x)),
+        "candidates must be distinct frontier cells in reading order"
+    );
+    move |c| {
+        if all {
+            map.is_frontier(c)
+        } else {
+            frontiers
+                .binary_search_by_key(&(c.y, c.x), |f| (f.y, f.x))
+                .is_ok()
+        }
+    }
+}
+
 /// A decision for target column `j` of `row` in `costs`.
 fn pick(
     ctx: &DecisionContext<'_>,

@@ -17,30 +17,8 @@ impl Strategy for Nearest {
         // A wavefront that stops at the first frontier level: it visits only
         // the cells nearer than the nearest frontier, where a full field
         // would cover the whole known map at every decision.
-        let frontiers = ctx.frontiers;
-        let map = ctx.map;
-        // Candidates are distinct frontier cells of the map (the context's
-        // contract), so as many as the map has means all of them: the map's
-        // frontier bitset then answers the goal test in one load instead of
-        // a binary search per visited cell (a third of a 64-robot run; the
-        // full check of the contract cost a sixth, so it is a debug check).
-        let all = frontiers.len() == map.frontier_count();
-        debug_assert!(
-            frontiers.iter().all(|&f| map.is_frontier(f))
-                && frontiers
-                    .windows(2)
-                    .all(|w| (w[0].y, w[0].x) < (w[1].y, w[1].x)),
-            "candidates must be distinct frontier cells in reading order"
-        );
-        let (target, cost) = ctx.costs.nearest(map, ctx.position, |c| {
-            if all {
-                map.is_frontier(c)
-            } else {
-                frontiers
-                    .binary_search_by_key(&(c.y, c.x), |f| (f.y, f.x))
-                    .is_ok()
-            }
-        })?;
+        let goal = super::candidate_test(ctx.frontiers, ctx.map);
+        let (target, cost) = ctx.costs.nearest(ctx.map, ctx.position, goal)?;
         debug_assert_ne!(cost, UNREACHABLE);
         Some(Decision { target, cost })
     }
