@@ -23,6 +23,10 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+/// Most jobs one sweep may list: a million runs (days on a cluster); the
+/// list itself then takes tens of MiB.
+pub const MAX_JOBS: usize = 1_000_000;
+
 /// A sweep file as written.
 ///
 /// ```ron
@@ -166,6 +170,26 @@ impl Sweep {
         } else {
             file.robots.iter().map(|&r| Some(r)).collect()
         };
+        // Every job is listed up front (the order is the sweep's identity),
+        // so their number is bounded by memory, not by the file.
+        let total = (scenarios.len() as u128)
+            * file.strategies.len() as u128
+            * robots.len() as u128
+            * protocols.len() as u128
+            * losses.len() as u128
+            * file.seeds as u128;
+        if total > MAX_JOBS as u128 {
+            return Err(invalid(format!(
+                "{total} jobs ({} scenarios × {} strategies × {} robot counts × {} protocols × {} losses × {} seeds); \
+                 at most {MAX_JOBS}: split it into several sweeps",
+                scenarios.len(),
+                file.strategies.len(),
+                robots.len(),
+                protocols.len(),
+                losses.len(),
+                file.seeds
+            )));
+        }
         let mut jobs = Vec::new();
         for sc in 0..scenarios.len() {
             for st in &file.strategies {
@@ -589,11 +613,15 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
             }
         })
     };
+    // More threads than cores, or than jobs, only costs memory (each
+    // thread holds a whole simulation): capped there.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = if opts.jobs == 0 {
         rayon::current_num_threads()
     } else {
-        opts.jobs
-    };
+        opts.jobs.min(cores)
+    }
+    .min(todo.len().max(1));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

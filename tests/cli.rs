@@ -370,3 +370,69 @@ fn generate_writes_a_map_that_runs_and_is_the_same_for_the_same_seed() {
     assert!(stderr(&bad).contains("too small"), "{}", stderr(&bad));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A reader that has gone before the output (`essaim run … | head`) ends
+/// every printing command quietly: status 0, nothing on stderr (it used to
+/// panic "failed printing to stdout: Broken pipe").
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    let commands: &[&[&str]] = &[
+        &["run", "scenarios/maze.ron"],
+        &["run", "scenarios/maze.ron", "--format", "json"],
+        &["strategies"],
+        &["validate", "scenarios/maze.ron"],
+        &["render", "scenarios/maze.ron"],
+        &["generate", "maze", "--width", "301", "--height", "301"],
+        &[
+            "compare",
+            "scenarios/rooms.ron",
+            "--seeds",
+            "1",
+            "--strategies",
+            "nearest",
+        ],
+    ];
+    for args in commands {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let o = Command::new(env!("CARGO_BIN_EXE_essaim"))
+            .args(*args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(writer)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{args:?}: {:?} {}",
+            o.status,
+            stderr(&o)
+        );
+        assert_eq!(stderr(&o), "", "{args:?}");
+    }
+}
+
+/// Hostile numbers on the command line get a message and status 1 (issue
+/// 12: `--seeds 2^64-1` panicked "capacity overflow", `--idle-exit=1e300`
+/// panicked converting to a duration).
+#[test]
+fn hostile_numbers_are_refused() {
+    for (args, expect) in [
+        (
+            &["compare", "scenarios/rooms.ron", "--seeds", "18446744073709551615"][..],
+            "expected a number of seeds from 1 to 1000000",
+        ),
+        (
+            &["serve", "scenarios/rooms.ron", "--idle-exit=1e300"][..],
+            "--idle-exit 1e300: expected a number of seconds above 0",
+        ),
+        (
+            &["serve", "scenarios/rooms.ron", "--idle-exit=-1"][..],
+            "--idle-exit -1.0: expected",
+        ),
+    ] {
+        let o = essaim(args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(expect), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{args:?}");
+    }
+}

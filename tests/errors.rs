@@ -123,6 +123,26 @@ fn error_messages() {
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (protocol: nack(histroy: 5)))"
             )),
         ),
+        // Hostile numbers (issue 12): each used to abort, hang or allocate
+        // by the number; now refused at load time, as `validate` says.
+        (
+            "a step price the wavefront cannot hold",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), costs: (step: 4294967295, frontier_step: 1))"
+            )),
+        ),
+        (
+            "a sensor radius beyond the map",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), sensor: (radius: 1e9))"
+            )),
+        ),
+        (
+            "a map-sharing radius beyond the map",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (protocol: radius(radius: 4294967295)))"
+            )),
+        ),
     ];
     let body: String = cases
         .iter()

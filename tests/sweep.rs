@@ -47,6 +47,14 @@ fn threads_shards_and_resume_give_the_same_files() {
     assert!(r.rows.iter().all(|row| row.completed));
     let two = base.join("two");
     sweep::run(&sw, &opts(two.clone(), 2, None)).unwrap();
+    // Far more threads than cores or jobs: capped (it used to start one
+    // thread per job asked for, and hang).
+    let many = base.join("many");
+    sweep::run(&sw, &opts(many.clone(), 100_000, None)).unwrap();
+    assert_eq!(
+        read(&one.join("results.csv")),
+        read(&many.join("results.csv"))
+    );
     assert_eq!(
         read(&one.join("results.csv")),
         read(&two.join("results.csv"))
@@ -106,6 +114,7 @@ fn bad_sweeps_say_what_is_wrong() {
     let base = tmp("bad");
     std::fs::create_dir_all(&base).unwrap();
     let p = base.join("b.ron");
+    let rooms = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/rooms.ron");
     for (text, expect) in [
         (
             "Sweep(scenarios: [], strategies: [\"nearest\"], seeds: 2)",
@@ -124,6 +133,13 @@ fn bad_sweeps_say_what_is_wrong() {
             "cannot read",
         ),
         ("Sweep(scenario: [])", "b.ron:1:7"),
+        // It used to try to list 2^64 jobs up front (an abort).
+        (
+            &format!(
+                "Sweep(scenarios: [{rooms:?}], strategies: [\"nearest\"], seeds: 18446744073709551615)"
+            ),
+            "at most 1000000",
+        ),
     ] {
         std::fs::write(&p, text).unwrap();
         let e = Sweep::from_file(&p).unwrap_err().to_string();

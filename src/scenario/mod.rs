@@ -29,6 +29,7 @@ use crate::world::{BodyTiming, Grid};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+mod check;
 pub mod generate;
 pub mod maps;
 
@@ -226,6 +227,9 @@ impl Default for TrafficSpec {
         }
     }
 }
+
+/// Dearest price `costs.step` and `costs.frontier_step` may take.
+pub const MAX_STEP_PRICE: u32 = 100;
 
 /// Largest map, in cells: messages carry cell indices in 30 bits.
 pub const MAX_CELLS: usize = 1 << 30;
@@ -585,159 +589,6 @@ impl Scenario {
         v.sort_unstable();
         v.dedup();
         v
-    }
-
-    /// Validates everything and places the robots.
-    fn check(&mut self) -> Result<(), ScenarioError> {
-        let dims = self.grid.dims();
-        if dims.len() > MAX_CELLS {
-            return Err(self.invalid(format!(
-                "the map has {} cells; at most {MAX_CELLS} are supported (cell indices travel in 30 bits)",
-                dims.len()
-            )));
-        }
-        if self.grid.free_count() == 0 {
-            return Err(self.invalid("the map has no free cell"));
-        }
-        strategy::by_name(&self.strategy).map_err(|source| ScenarioError::Strategy {
-            path: self.origin.clone(),
-            source,
-        })?;
-        if self.sensor.model == SensorModel::LineOfSight
-            && !(self.sensor.radius >= 1.0 && self.sensor.radius.is_finite())
-        {
-            return Err(self.invalid(format!(
-                "sensor.radius is {}; a line-of-sight sensor needs at least 1 to see its neighbours (use model: bump for a robot without range sensing)",
-                self.sensor.radius
-            )));
-        }
-        if !(self.comm.range >= 0.0 && self.comm.range.is_finite()) {
-            return Err(self.invalid(format!(
-                "comm.range is {}; expected a distance in cells, 0 or more",
-                self.comm.range
-            )));
-        }
-        self.comm.check().map_err(|m| self.invalid(m))?;
-        if self.comm.period == 0 {
-            return Err(
-                self.invalid("comm.period is 0; expected at least 1 tick between broadcasts")
-            );
-        }
-        if self.isolation.ticks > 0 && self.isolation.backoff == 0 {
-            return Err(self.invalid(
-                "isolation.backoff is 0; expected at least 1 (1: no hysteresis, 2: each return doubles the silence before the next)",
-            ));
-        }
-        if self.costs.step == 0 || self.costs.frontier_step == 0 {
-            return Err(self.invalid("costs.step and costs.frontier_step must be at least 1"));
-        }
-        if self.body.move_ticks == 0 {
-            return Err(self.invalid("body.move_ticks is 0; a cell step takes at least 1 tick"));
-        }
-        for &(x0, y0, x1, y1) in &self.known {
-            if x0 > x1 || y0 > y1 || x1 >= dims.width || y1 >= dims.height {
-                return Err(self.invalid(format!(
-                    "known: ({x0}, {y0}, {x1}, {y1}) is not a rectangle inside the {}x{} map; expected (x0, y0, x1, y1) with x0 <= x1 < width and y0 <= y1 < height",
-                    dims.width, dims.height
-                )));
-            }
-        }
-        for f in &self.faults {
-            let n = match &self.robots {
-                RobotsSpec::At(v) => v.len(),
-                RobotsSpec::Around { count, .. } => *count,
-            };
-            match *f {
-                Fault::Crash { robot, .. } if robot >= n => {
-                    return Err(self.invalid(format!(
-                        "faults: Crash(robot: {robot}, ..) but the scenario has {n} robots (0..{n})"
-                    )));
-                }
-                Fault::AckLoss(p) if !(0.0..1.0).contains(&p) => {
-                    return Err(self.invalid(format!(
-                        "faults: AckLoss({p}); expected a probability in 0..1 (1 would lose every answer)"
-                    )));
-                }
-                _ => {}
-            }
-        }
-        if let Redecide::Every(0) = self.redecide {
-            return Err(self.invalid("redecide: Every(0); expected a period of at least 1 tick"));
-        }
-        let cells: Vec<Cell> = match &self.robots {
-            RobotsSpec::At(list) => {
-                if list.is_empty() {
-                    return Err(self.invalid("robots: At([]) lists no robot"));
-                }
-                list.iter().map(|&(x, y)| Cell::new(x, y)).collect()
-            }
-            RobotsSpec::Around { count, start } => {
-                let s = Cell::new(start.0, start.1);
-                if *count == 0 {
-                    return Err(self.invalid("robots: Around(count: 0, ..) places no robot"));
-                }
-                if !dims.contains(s) {
-                    return Err(self.invalid(format!(
-                        "robots start cell {s} is outside the {}x{} map",
-                        dims.width, dims.height
-                    )));
-                }
-                if self.grid.is_obstacle(s) {
-                    return Err(self.invalid(format!("robots start cell {s} is an obstacle")));
-                }
-                let placed = self.grid.bfs_order(s, *count);
-                if placed.len() < *count {
-                    return Err(self.invalid(format!(
-                        "{count} robots asked around {s}, but only {} free cells are reachable from it",
-                        placed.len()
-                    )));
-                }
-                placed
-            }
-        };
-        for (r, &c) in cells.iter().enumerate() {
-            let robot_err = |problem: String| ScenarioError::Robot {
-                path: self.origin.clone(),
-                robot: r,
-                cell: c,
-                problem,
-            };
-            if !dims.contains(c) {
-                return Err(robot_err(format!(
-                    "outside the {}x{} map",
-                    dims.width, dims.height
-                )));
-            }
-            if self.grid.is_obstacle(c) {
-                return Err(robot_err("the cell is an obstacle".into()));
-            }
-            if let Some(o) = cells[..r].iter().position(|&d| d == c) {
-                return Err(robot_err(format!("robot {o} already starts there")));
-            }
-        }
-        let (reach, _) = self.grid.reachable_from(&cells[..1]);
-        if let Some(r) = cells.iter().position(|&c| !reach[dims.index(c)]) {
-            return Err(ScenarioError::Robot {
-                path: self.origin.clone(),
-                robot: r,
-                cell: cells[r],
-                problem: format!(
-                    "cannot reach robot 0 at {}: the start cells are walled off from each other",
-                    cells[0]
-                ),
-            });
-        }
-        if cells.len() > u16::MAX as usize {
-            return Err(self.invalid("too many robots (the wire format numbers them in 16 bits)"));
-        }
-        self.starts = cells
-            .into_iter()
-            .map(|cell| Pose {
-                cell,
-                heading: Heading::E,
-            })
-            .collect();
-        Ok(())
     }
 }
 

@@ -105,9 +105,7 @@ fn compare_radio(
 ) -> Result<(), String> {
     use essaim::experiment::{Stat, plus_minus};
     use essaim::net::{Loss, ProtocolSpec};
-    if seeds == 0 {
-        return Err("--seeds must be at least 1".to_string());
-    }
+    check_seeds(seeds)?;
     let base = load(scenario, o)?;
     let names = protocols.unwrap_or_else(|| vec!["delta".to_string()]);
     let specs: Vec<ProtocolSpec> = names
@@ -148,16 +146,16 @@ fn compare_radio(
         }
     }
     match format {
-        TableFormat::Json => println!(
+        TableFormat::Json => outln!(
             "{}",
             serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
         ),
         TableFormat::Csv => {
-            println!(
+            outln!(
                 "protocol,loss,runs,completed,makespan_mean,makespan_ci95,finished_mean,bytes_mean,dropped_mean,final_divergence,mean_divergence"
             );
             for r in &rows {
-                println!(
+                outln!(
                     "{},{},{},{},{:.3},{:.3},{:.3},{:.1},{:.1},{:.6},{:.6}",
                     r["protocol"].as_str().unwrap_or(""),
                     r["loss"],
@@ -174,13 +172,13 @@ fn compare_radio(
             }
         }
         TableFormat::Table => {
-            println!(
+            outln!(
                 "{} ({} robots, {}), seeds 1..={seeds}",
                 base.name,
                 base.starts.len(),
                 base.strategy
             );
-            println!(
+            outln!(
                 "{:<13} {:>5} {:>5} {:>16} {:>10} {:>12} {:>10} {:>9} {:>9}",
                 "protocol",
                 "loss",
@@ -194,7 +192,7 @@ fn compare_radio(
             );
             for r in &rows {
                 let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
-                println!(
+                outln!(
                     "{:<13} {:>5} {:>5} {:>16} {:>10.1} {:>12.0} {:>10.0} {:>9.5} {:>9.5}",
                     r["protocol"].as_str().unwrap_or(""),
                     r["loss"],
@@ -220,9 +218,7 @@ fn compare(
     format: TableFormat,
     plot: Option<&Path>,
 ) -> Result<(), String> {
-    if seeds == 0 {
-        return Err("--seeds must be at least 1".to_string());
-    }
+    check_seeds(seeds)?;
     let s = load(scenario, o)?;
     let names: Vec<String> = strategies.unwrap_or_else(|| {
         essaim::strategy::names()
@@ -236,14 +232,14 @@ fn compare(
     let rows = experiment::summarise(&outcomes, &names);
     match format {
         TableFormat::Table => {
-            println!("{} ({} robots), seeds 1..={seeds}", s.name, s.starts.len());
-            print!("{}", experiment::summary_table(&rows));
+            outln!("{} ({} robots), seeds 1..={seeds}", s.name, s.starts.len());
+            out!("{}", experiment::summary_table(&rows));
         }
-        TableFormat::Json => println!(
+        TableFormat::Json => outln!(
             "{}",
             serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
         ),
-        TableFormat::Csv => print!("{}", experiment::summary_csv(&rows)),
+        TableFormat::Csv => out!("{}", experiment::summary_csv(&rows)),
     }
     if let Some(p) = plot {
         let lines: Vec<Series> = names
@@ -266,6 +262,19 @@ fn compare(
             s.starts.len()
         );
         picture::coverage_plot(&lines, &title, p).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// Most seeds one comparison runs: every run's outcome is kept for the
+/// statistics (a sweep shards larger studies).
+const MAX_SEEDS: u64 = 1_000_000;
+
+fn check_seeds(seeds: u64) -> Result<(), String> {
+    if !(1..=MAX_SEEDS).contains(&seeds) {
+        return Err(format!(
+            "--seeds {seeds}: expected a number of seeds from 1 to {MAX_SEEDS} (for more, use `essaim sweep`, which can be sharded)"
+        ));
     }
     Ok(())
 }

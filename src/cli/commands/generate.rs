@@ -3,7 +3,6 @@
 //! flags and printing. It may hold no logic a library user would need.
 
 use essaim::scenario::generate::{Kind, MapSpec, generate, to_movingai};
-use std::io::Write;
 use std::path::PathBuf;
 
 /// Generate a map (Moving AI .map) from a seed: rooms with doors, a one-cell maze, a cave or random obstacles.
@@ -56,14 +55,7 @@ pub fn exec(a: Args) -> Result<(), String> {
             );
         }
         None => {
-            // A reader that has gone (`| head`) is not an error.
-            let mut out = std::io::stdout().lock();
-            match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-                    return Err(format!("cannot write the map: {e}"));
-                }
-                _ => {}
-            }
+            out!("{text}");
         }
     }
     Ok(())

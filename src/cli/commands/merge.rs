@@ -16,7 +16,7 @@ pub struct Args {
 
 pub fn exec(a: Args) -> Result<(), String> {
     let r = essaim::sweep::merge(&a.dirs, &a.out).map_err(|e| e.to_string())?;
-    print!("{}", essaim::sweep::summary_table(&r.summary));
-    println!("{} runs merged into {}", r.rows.len(), a.out.display());
+    out!("{}", essaim::sweep::summary_table(&r.summary));
+    outln!("{} runs merged into {}", r.rows.len(), a.out.display());
     Ok(())
 }

@@ -26,7 +26,7 @@ pub fn exec(a: Args) -> Result<(), String> {
     };
     let run = simulate(&s, &outputs)?;
     if a.png.is_none() {
-        print!("{}", report::ascii_map(&run));
+        out!("{}", report::ascii_map(&run));
     }
     Ok(())
 }

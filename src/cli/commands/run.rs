@@ -39,16 +39,16 @@ pub fn exec(args: Args) -> Result<(), String> {
     let s = load(&args.scenario, &args.overrides)?;
     let run = simulate(&s, &args.outputs)?;
     match args.format {
-        Format::Table => print!("{}", report::outcome_table(&run.outcome)),
+        Format::Table => out!("{}", report::outcome_table(&run.outcome)),
         Format::Json => {
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(&run.outcome).map_err(|e| e.to_string())?
             )
         }
     }
     if args.ascii {
-        print!("\n{}", report::ascii_map(&run));
+        out!("\n{}", report::ascii_map(&run));
     }
     Ok(())
 }
@@ -58,9 +58,9 @@ pub fn exec_default() -> Result<(), String> {
     let s = Scenario::from_ron(DEFAULT_SCENARIO, "rooms.ron (built in)", Path::new("."))
         .map_err(|e| e.to_string())?;
     let run = simulate(&s, &Outputs::default())?;
-    print!("{}", report::outcome_table(&run.outcome));
-    println!();
-    print!("{}", report::ascii_map(&run));
-    println!("\nTry `essaim run scenarios/maze.ron --format json`, or `essaim --help`.");
+    out!("{}", report::outcome_table(&run.outcome));
+    outln!();
+    out!("{}", report::ascii_map(&run));
+    outln!("\nTry `essaim run scenarios/maze.ron --format json`, or `essaim --help`.");
     Ok(())
 }

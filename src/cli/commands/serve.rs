@@ -81,8 +81,14 @@ fn serve(
     use std::sync::Arc;
     use std::sync::atomic::{AtomicBool, Ordering};
     let s = load(scenario, overrides)?;
-    if idle_exit.is_some_and(|t| !(t > 0.0 && t.is_finite())) {
-        return Err("--idle-exit must be a positive number of seconds".into());
+    // Bounded so that the deadline is a time the clock can hold.
+    const MAX_IDLE_EXIT: f64 = 365.0 * 24.0 * 3600.0;
+    if let Some(t) = idle_exit
+        && !(t > 0.0 && t <= MAX_IDLE_EXIT)
+    {
+        return Err(format!(
+            "--idle-exit {t:?}: expected a number of seconds above 0 and at most {MAX_IDLE_EXIT} (a year)"
+        ));
     }
     let cfg = essaim::serve::ServeConfig {
         host_base,
@@ -112,7 +118,7 @@ fn serve(
             report.junk
         );
     }
-    print!("{}", report::outcome_table(&report.outcome));
+    out!("{}", report::outcome_table(&report.outcome));
     if let Some(p) = png {
         picture::save_run_png(&s.grid, &report.finished, &p).map_err(|e| e.to_string())?;
     }

@@ -8,7 +8,7 @@ pub struct Args {}
 
 pub fn exec(_: Args) -> Result<(), String> {
     for (name, about, _) in essaim::strategy::REGISTRY {
-        println!("{name:<14} {about}");
+        outln!("{name:<14} {about}");
     }
     Ok(())
 }

@@ -18,7 +18,7 @@ pub struct Args {
     /// Directory for results.csv and summary.csv (created if missing).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// Worker threads (default: one per core).
+    /// Worker threads (default and most: one per core; never more than the jobs left to run).
     #[arg(long, default_value_t = 0, value_name = "N")]
     jobs: usize,
     /// Run only the K-th of N slices of the jobs (a cluster array task), e.g. 3/8.
@@ -70,8 +70,8 @@ fn sweep(
     let report = essaim::sweep::run(&sw, &opts).map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     if !quiet {
-        print!("{}", essaim::sweep::summary_table(&report.summary));
-        println!(
+        out!("{}", essaim::sweep::summary_table(&report.summary));
+        outln!(
             "{} runs done, {} already in {}; results.csv and summary.csv written there",
             report.ran,
             report.skipped,

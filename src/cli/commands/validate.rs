@@ -15,7 +15,7 @@ pub struct Args {
 
 pub fn exec(a: Args) -> Result<(), String> {
     let s = load(&a.scenario, &a.overrides)?;
-    println!(
+    outln!(
         "{}: ok ({}x{} map, {} free cells, {} robots, strategy {})",
         a.scenario.display(),
         s.grid.dims().width,
