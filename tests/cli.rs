@@ -418,7 +418,12 @@ fn a_closed_pipe_ends_quietly() {
 fn hostile_numbers_are_refused() {
     for (args, expect) in [
         (
-            &["compare", "scenarios/rooms.ron", "--seeds", "18446744073709551615"][..],
+            &[
+                "compare",
+                "scenarios/rooms.ron",
+                "--seeds",
+                "18446744073709551615",
+            ][..],
             "expected a number of seeds from 1 to 1000000",
         ),
         (

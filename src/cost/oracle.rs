@@ -343,6 +343,25 @@ impl CostOracle {
         found
     }
 
+    /// Greedy's target for robot `me` of `team` among the `candidates`
+    /// cells satisfying `goal` ([`Ranks::greedy`]): `None` only when the
+    /// team is too large for that search.
+    pub fn greedy(
+        &mut self,
+        map: &LocalMap,
+        team: &[Cell],
+        me: usize,
+        candidates: usize,
+        goal: impl Fn(Cell) -> bool,
+    ) -> Option<Option<(Cell, Cost)>> {
+        self.sync(map);
+        let mut r = self.pool.take_ranks();
+        let found = r.greedy(map, self.model, team, me, &self.avoid, candidates, goal);
+        self.wavefronts += 1;
+        self.pool.give_ranks(r);
+        found
+    }
+
     /// The cheapest path from `from` to `to`, both included.
     pub fn path(&mut self, map: &LocalMap, from: Cell, to: Cell) -> Option<Vec<Cell>> {
         let model = self.model;

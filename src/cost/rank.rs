@@ -55,6 +55,8 @@ pub struct Ranks {
     seen: Vec<u64>,
     words: usize,
     touched: Vec<u32>,
+    /// Greedy's targets taken in the current round, one bit per cell.
+    used: Vec<u64>,
     my_buckets: Vec<Vec<u32>>,
     their_buckets: Vec<Vec<(u32, u16)>>,
 }
@@ -88,44 +90,14 @@ impl Ranks {
         goal: impl Fn(Cell) -> bool,
     ) -> Rank {
         let dims = map.dims();
-        let n = dims.len();
         if team.len() > u16::MAX as usize {
             return Rank::Beyond; // more robots than a count can hold
         }
         let behind = behind.min(team.len().saturating_sub(1));
-        let words = team.len().div_ceil(64).max(1);
-        if self.mine.len() != n || self.words != words {
-            self.mine = vec![UNREACHABLE; n];
-            self.count = vec![0; n];
-            self.seen = vec![0; n * words];
-            self.words = words;
-            self.touched.clear();
-        }
-        for &i in &self.touched {
-            let i = i as usize;
-            self.mine[i] = UNREACHABLE;
-            self.count[i] = 0;
-            self.seen[i * words..(i + 1) * words].fill(0);
-        }
-        self.touched.clear();
-        let nb = (model.max_step() as usize + 1).max(2);
-        self.my_buckets.resize_with(nb, Vec::new);
-        self.their_buckets.resize_with(nb, Vec::new);
-        for b in self.my_buckets.iter_mut() {
-            b.clear();
-        }
-        for b in self.their_buckets.iter_mut() {
-            b.clear();
-        }
         let Some(&source) = team.get(me).filter(|c| dims.contains(**c)) else {
             return Rank::Unreachable;
         };
-        let mut avoided: Vec<u32> = avoid
-            .iter()
-            .filter(|c| dims.contains(**c))
-            .map(|&c| dims.index(c) as u32)
-            .collect();
-        avoided.sort_unstable();
+        let avoided = self.prepare(map, team.len(), model, avoid);
         let s = dims.index(source);
         self.mine[s] = 0;
         self.touched.push(s as u32);
@@ -266,6 +238,258 @@ impl Ranks {
             None if cut => Rank::Beyond,
             None => Rank::Unreachable,
         }
+    }
+}
+
+impl Ranks {
+    /// Greedy allocation for robot `me` of `team` ([`assign::greedy_until`]
+    /// over the team-by-candidates matrix, stopped at `me`), by wavefronts
+    /// from the whole team at once: pairs come out level by level in the
+    /// matrix's (cost, robot, target) order, a robot's wave stops once it is
+    /// served, and a round that used up every one of the `candidates`
+    /// targets starts again with the robots left. `Some(answer)` (the target
+    /// and `me`'s cost to it, or `None` when greedy leaves `me` without
+    /// one); `None` only for a team too large for the labels.
+    ///
+    /// [`assign::greedy_until`]: crate::strategy::assign::greedy_until
+    #[allow(clippy::too_many_arguments)]
+    pub fn greedy(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        team: &[Cell],
+        me: usize,
+        avoid: &[Cell],
+        candidates: usize,
+        goal: impl Fn(Cell) -> bool,
+    ) -> Option<Option<(Cell, Cost)>> {
+        if team.len() > u16::MAX as usize || me >= team.len() {
+            return None;
+        }
+        let dims = map.dims();
+        let avoided = self.prepare(map, team.len(), model, avoid);
+        let mut served = vec![false; team.len()];
+        loop {
+            let r = if model.movement == Movement::Four && model.step == model.frontier_step {
+                let steps = Uniform4 {
+                    w: model.step,
+                    width: dims.width as usize,
+                    height: dims.height as usize,
+                };
+                self.greedy_round(
+                    map,
+                    &steps,
+                    team,
+                    me,
+                    &avoided,
+                    candidates,
+                    &goal,
+                    &mut served,
+                )
+            } else {
+                let steps = General(model);
+                self.greedy_round(
+                    map,
+                    &steps,
+                    team,
+                    me,
+                    &avoided,
+                    candidates,
+                    &goal,
+                    &mut served,
+                )
+            };
+            match r {
+                Round::Me(answer) => return Some(Some(answer)),
+                // Nobody was served: nobody ever will be (greedy_until stops).
+                Round::Over { progress: false } => return Some(None),
+                Round::Over { progress: true } => {
+                    self.reset();
+                }
+            }
+        }
+    }
+
+    /// Clears what the last search wrote and sizes the buffers; returns the
+    /// avoided cells' indices, sorted.
+    fn prepare(
+        &mut self,
+        map: &LocalMap,
+        robots: usize,
+        model: CostModel,
+        avoid: &[Cell],
+    ) -> Vec<u32> {
+        let dims = map.dims();
+        let n = dims.len();
+        let words = robots.div_ceil(64).max(1);
+        if self.mine.len() != n || self.words != words {
+            self.mine = vec![UNREACHABLE; n];
+            self.count = vec![0; n];
+            self.seen = vec![0; n * words];
+            self.used = vec![0; n.div_ceil(64)];
+            self.words = words;
+            self.touched.clear();
+        }
+        self.reset();
+        let nb = (model.max_step() as usize + 1).max(2);
+        self.my_buckets.resize_with(nb, Vec::new);
+        self.their_buckets.resize_with(nb, Vec::new);
+        let mut avoided: Vec<u32> = avoid
+            .iter()
+            .filter(|c| dims.contains(**c))
+            .map(|&c| dims.index(c) as u32)
+            .collect();
+        avoided.sort_unstable();
+        avoided
+    }
+
+    fn reset(&mut self) {
+        let words = self.words;
+        for &i in &self.touched {
+            let i = i as usize;
+            self.mine[i] = UNREACHABLE;
+            self.count[i] = 0;
+            self.seen[i * words..(i + 1) * words].fill(0);
+            self.used[i / 64] = 0;
+        }
+        self.touched.clear();
+        for b in self.my_buckets.iter_mut() {
+            b.clear();
+        }
+        for b in self.their_buckets.iter_mut() {
+            b.clear();
+        }
+    }
+
+    /// One round of greedy over the robots not yet `served`.
+    #[allow(clippy::too_many_arguments)]
+    fn greedy_round(
+        &mut self,
+        map: &LocalMap,
+        steps: &impl Steps,
+        team: &[Cell],
+        me: usize,
+        avoided: &[u32],
+        candidates: usize,
+        goal: &impl Fn(Cell) -> bool,
+        served: &mut [bool],
+    ) -> Round {
+        let dims = map.dims();
+        let width = dims.width as usize;
+        let nb = self.their_buckets.len();
+        let words = self.words;
+        let mut pending = 0usize;
+        for (k, &c) in team.iter().enumerate() {
+            if !served[k] && dims.contains(c) {
+                self.their_buckets[0].push((dims.index(c) as u32, k as u16));
+                pending += 1;
+            }
+        }
+        let mut left = candidates;
+        let mut progress = false;
+        // Pairs (robot, target) of the level being scanned.
+        let mut pairs: Vec<(u16, u32, u32, u32)> = Vec::new();
+        let mut d: Cost = 0;
+        while pending > 0 {
+            let slot = d as usize % nb;
+            let mut bucket = std::mem::take(&mut self.their_buckets[slot]);
+            pending -= bucket.len();
+            for &(x, k) in &bucket {
+                let i = x as usize;
+                if served[k as usize] {
+                    continue; // its wave stops once it has a target
+                }
+                let (w, bit) = (i * words + k as usize / 64, 1u64 << (k % 64));
+                if self.seen[w] & bit != 0 {
+                    continue; // reached cheaper (or as cheap) before
+                }
+                if self.seen[i * words..(i + 1) * words]
+                    .iter()
+                    .all(|&b| b == 0)
+                {
+                    self.touched.push(x);
+                }
+                self.seen[w] |= bit;
+                let y = i / width;
+                let c = Cell::new((i - y * width) as u32, y as u32);
+                if goal(c) {
+                    pairs.push((k, c.y, c.x, x));
+                }
+                let mut relax = Team {
+                    seen: &self.seen,
+                    words,
+                    buckets: &mut self.their_buckets,
+                    avoided,
+                    robot: k,
+                    slot,
+                    d,
+                    pending: &mut pending,
+                };
+                steps.each(map, i, c, d, &mut relax);
+            }
+            bucket.clear();
+            self.their_buckets[slot] = bucket;
+            // The matrix's order within one cost: robot, then target in
+            // reading order.
+            pairs.sort_unstable();
+            for &(k, y, x, i) in &pairs {
+                let (k, i) = (k as usize, i as usize);
+                let (w, bit) = (i / 64, 1u64 << (i % 64));
+                if served[k] || self.used[w] & bit != 0 {
+                    continue;
+                }
+                if k == me {
+                    return Round::Me((Cell::new(x, y), d));
+                }
+                served[k] = true;
+                self.used[w] |= bit;
+                progress = true;
+                left -= 1;
+                if left == 0 {
+                    return Round::Over { progress };
+                }
+            }
+            pairs.clear();
+            d += 1;
+        }
+        Round::Over { progress }
+    }
+}
+
+/// How a greedy round ended.
+enum Round {
+    /// `me` got this target, at this cost.
+    Me((Cell, Cost)),
+    /// Every target was used, or the pairs ran out, before `me` was served.
+    Over { progress: bool },
+}
+
+/// A robot's step in a greedy round: every robot's wave is whole until it
+/// is served.
+struct Team<'a> {
+    seen: &'a [u64],
+    words: usize,
+    buckets: &'a mut [Vec<(u32, u16)>],
+    avoided: &'a [u32],
+    robot: u16,
+    slot: usize,
+    d: Cost,
+    pending: &'a mut usize,
+}
+
+impl Relaxer for Team<'_> {
+    #[inline(always)]
+    fn step(&mut self, j: usize, nd: Cost) {
+        let r = self.robot as usize;
+        if self.seen[j * self.words + r / 64] >> (r % 64) & 1 == 1 {
+            return;
+        }
+        if !self.avoided.is_empty() && self.avoided.binary_search(&(j as u32)).is_ok() {
+            return;
+        }
+        let s = (self.slot + (nd - self.d) as usize) % self.buckets.len();
+        self.buckets[s].push((j as u32, self.robot));
+        *self.pending += 1;
     }
 }
 

@@ -2,6 +2,10 @@
 
 use super::assign::FirstPass;
 use super::{Cut, Decision, DecisionContext, Strategy, assign};
+use crate::cost::Ranks;
+
+/// Scratch the team wavefront may use (256 robots on a 1024² map).
+const TEAM_SCRATCH_BYTES: usize = 64 << 20;
 
 /// Over the robots this one knows of (itself and its peers at their last
 /// heard cells), repeatedly take the cheapest remaining (robot, frontier)
@@ -16,6 +20,20 @@ impl Strategy for Greedy {
         "greedy"
     }
     fn decide(&mut self, ctx: &mut DecisionContext<'_>) -> Option<Decision> {
+        if ctx.frontiers.is_empty() {
+            return None;
+        }
+        // All the team's wavefronts at once, each stopping when its robot
+        // is served: the pairs come out in the matrix's order (64 robots on
+        // a 512² map spent four fifths of their time in cut fields).
+        let (team, me) = ctx.team();
+        if Ranks::scratch_bytes(ctx.map.dims().len(), team.len()) <= TEAM_SCRATCH_BYTES {
+            let goal = super::candidate_test(ctx.frontiers, ctx.map);
+            let n = ctx.frontiers.len();
+            if let Some(answer) = ctx.costs.greedy(ctx.map, &team, me, n, goal) {
+                return answer.map(|(target, cost)| Decision { target, cost });
+            }
+        }
         // Greedy looks at the cheapest pairs first and stops once this
         // robot is served, so the fields need to reach only that far (the
         // answer is then the same as over the whole matrix). Full fields

@@ -1,6 +1,7 @@
-//! MinPos by one wavefront ([`CostOracle::first_place`] and
-//! [`CostOracle::rank`]) answers exactly as the team-by-candidates matrix of
-//! full distance fields does: random maps, teams (robots sharing cells,
+//! MinPos and greedy by wavefronts from the whole team at once
+//! ([`CostOracle::first_place`], [`CostOracle::rank`],
+//! [`CostOracle::greedy`]) answer exactly as the team-by-candidates matrix
+//! of full distance fields does: random maps, teams (robots sharing cells,
 //! standing on walls or unknown cells), avoided cells, candidate subsets and
 //! cost models (uneven frontier prices, 8-connected steps).
 
@@ -30,10 +31,15 @@ fn case() -> impl Strategy<Value = Case> {
     let n = (W * H) as usize;
     (
         prop::collection::vec(0u8..10, n),
-        prop::collection::vec(0..W * H, 1..9),
+        prop::collection::vec(0..W * H, 1..12),
         any::<prop::sample::Index>(),
         prop::collection::vec(0..W * H, 0..3),
-        prop::collection::vec(prop::bool::weighted(0.8), 1..6),
+        // Most frontier cells, or a few (then robots outnumber targets and
+        // greedy goes to further rounds).
+        prop_oneof![
+            prop::collection::vec(prop::bool::weighted(0.85), 1..6),
+            prop::collection::vec(prop::bool::weighted(0.1), 4..16),
+        ],
         1u32..4,
         1u32..4,
         prop::bool::weighted(0.25),
@@ -129,6 +135,12 @@ proptest! {
             }
             None => prop_assert_eq!(all, Rank::Unreachable),
         }
+        // Greedy, every round, stopped at `me`.
+        let m = oracle.matrix(&map, &team, &targets);
+        let g = assign::greedy_until(&m, Some(c.me))[c.me]
+            .map(|j| (targets[j], m[(c.me, j)]))
+            .filter(|&(_, cost)| cost != UNREACHABLE);
+        prop_assert_eq!(oracle.greedy(&map, &team, c.me, targets.len(), goal), Some(g));
         for behind in 0..3 {
             let r = oracle.rank(&map, &team, c.me, behind, goal);
             match want {
