@@ -441,3 +441,63 @@ fn hostile_numbers_are_refused() {
         assert!(!stderr(&o).contains("panicked"), "{args:?}");
     }
 }
+
+/// Outputs never clobber (issue 12, item 13), a strategy listed twice is
+/// refused (item 14), ports never wrap (item 15), `--every 0` is refused
+/// (item 16): each before anything runs or is written.
+#[test]
+fn outputs_and_flags_that_would_lose_work_are_refused() {
+    let dir = std::env::temp_dir().join(format!("essaim-clobber-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let victim = dir.join("victim.ron");
+    std::fs::copy("scenarios/rooms.ron", &victim).unwrap();
+    let v = victim.to_str().unwrap().to_string();
+    let f = dir.join("F").to_str().unwrap().to_string();
+    let png = dir.join("a.png").to_str().unwrap().to_string();
+    let txt = dir.join("p.txt").to_str().unwrap().to_string();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["run", &v, "--csv", &f, "--trace", &f],
+            "--trace and --csv both name",
+        ),
+        (
+            vec!["run", &v, "--png", &png, "--plot", &png],
+            "--png and --plot both name",
+        ),
+        (vec!["run", &v, "--csv", &v], "is an input of this command"),
+        (vec!["run", &v, "--plot", &txt], "expected .png or .svg"),
+        (vec!["run", &v, "--every", "0"], "--every 0"),
+        (vec!["compare", &v, "--plot", &txt], "expected .png or .svg"),
+        (
+            vec![
+                "compare",
+                &v,
+                "--strategies",
+                "nearest,nearest",
+                "--seeds",
+                "2",
+            ],
+            "lists `nearest` twice",
+        ),
+        (
+            vec!["serve", &v, "--host-base", "127.0.0.1", "--port", "65534"],
+            "beyond 65535",
+        ),
+        (
+            vec!["serve", &v, "--host-base", "127.0.0.1", "--port", "0"],
+            "--port 0 with --host-base and 4 robots",
+        ),
+    ];
+    for (args, expect) in cases {
+        let o = essaim(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(expect), "{args:?}: {}", stderr(&o));
+    }
+    assert_eq!(
+        std::fs::read(&victim).unwrap(),
+        std::fs::read("scenarios/rooms.ron").unwrap(),
+        "the input is intact"
+    );
+    assert!(!dir.join("F").exists() && !dir.join("p.txt").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

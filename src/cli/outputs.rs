@@ -31,6 +31,102 @@ pub struct Outputs {
     pub every: u64,
 }
 
+impl Outputs {
+    /// Refuses, before anything runs, outputs that would destroy work: two
+    /// outputs on one file, an output onto one of the `inputs`, a picture
+    /// whose extension is not its format, and a sampling period of 0.
+    pub fn check(&self, inputs: &[&Path]) -> Result<(), String> {
+        if self.every == 0 {
+            return Err("--every 0: expected a sampling period of at least 1 tick".into());
+        }
+        let named: Vec<(&str, &Path)> = [
+            ("--trace", &self.trace),
+            ("--csv", &self.csv),
+            ("--png", &self.png),
+            ("--gif", &self.gif),
+            ("--plot", &self.plot),
+        ]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+        .collect();
+        check_paths(&named, inputs)?;
+        for (flag, p) in &named {
+            let ext = extension(p);
+            let allowed: &[&str] = match *flag {
+                "--png" => &["png"],
+                "--gif" => &["gif"],
+                "--plot" => &["png", "svg"],
+                _ => &[],
+            };
+            let image = ["png", "gif", "svg", "jpg", "jpeg"].contains(&ext.as_str());
+            if (!allowed.is_empty() && !allowed.contains(&ext.as_str()))
+                || (allowed.is_empty() && image)
+            {
+                let want = if allowed.is_empty() {
+                    "a text file (e.g. .jsonl, .csv)".to_string()
+                } else {
+                    allowed
+                        .iter()
+                        .map(|e| format!(".{e}"))
+                        .collect::<Vec<_>>()
+                        .join(" or ")
+                };
+                return Err(format!(
+                    "{flag} {}: the file's extension says another format; expected {want}",
+                    p.display()
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// [`Outputs::check`] for a command whose only picture is a `--plot`.
+pub fn check_plot(plot: Option<&Path>, inputs: &[&Path]) -> Result<(), String> {
+    Outputs {
+        plot: plot.map(Path::to_path_buf),
+        every: 1,
+        ..Outputs::default()
+    }
+    .check(inputs)
+}
+
+fn extension(p: &Path) -> String {
+    p.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
+}
+
+/// Two outputs on one file, or an output on an input, compared as absolute
+/// paths with `.` and `..` resolved as far as the files exist.
+pub fn check_paths(outputs: &[(&str, &Path)], inputs: &[&Path]) -> Result<(), String> {
+    let key = |p: &Path| -> PathBuf {
+        let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        match (abs.parent(), abs.file_name()) {
+            (Some(dir), Some(name)) => std::fs::canonicalize(dir)
+                .map(|d| d.join(name))
+                .unwrap_or(abs.clone()),
+            _ => abs,
+        }
+    };
+    for (k, (flag, p)) in outputs.iter().enumerate() {
+        if let Some((other, _)) = outputs[..k].iter().find(|(_, q)| key(q) == key(p)) {
+            return Err(format!(
+                "{other} and {flag} both name {}: each output needs a file of its own",
+                p.display()
+            ));
+        }
+        if inputs.iter().any(|i| key(i) == key(p)) {
+            return Err(format!(
+                "{flag} {} is an input of this command: refusing to overwrite it",
+                p.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
 pub fn write_file(path: &Path, text: &str) -> Result<(), String> {
     std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }

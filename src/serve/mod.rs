@@ -171,6 +171,24 @@ impl Server {
             ));
         }
         let n = scenario.starts.len();
+        if cfg.host_base.is_some() {
+            // Ports port..port+n-1, all real: no wrap past 65535, and port 0
+            // (any free port) only for a single robot, where it means one.
+            if cfg.port == 0 && n > 1 {
+                return Err(ServeError::Invalid(format!(
+                    "--port 0 with --host-base and {n} robots: robot k listens on port + k, so give a first port (e.g. --port 4646)"
+                )));
+            }
+            if cfg.port as usize + n - 1 > u16::MAX as usize {
+                return Err(ServeError::Invalid(format!(
+                    "--port {}: {n} robots need ports {}..={}, beyond 65535; choose a port at most {}",
+                    cfg.port,
+                    cfg.port,
+                    cfg.port as usize + n - 1,
+                    u16::MAX as usize + 1 - n
+                )));
+            }
+        }
         let addrs: Vec<SocketAddr> = (0..n)
             .map(|k| match cfg.host_base {
                 None => {

@@ -68,6 +68,7 @@ pub fn exec(a: Args) -> Result<(), String> {
         isolation_ticks: a.isolation_ticks,
         ..Overrides::default()
     };
+    crate::cli::outputs::check_plot(a.plot.as_deref(), &[&a.scenario])?;
     if a.protocols.is_some() || a.loss.is_some() {
         compare_radio(
             &a.scenario,
@@ -226,6 +227,13 @@ fn compare(
             .map(String::from)
             .collect()
     });
+    // A name twice would count its runs twice in every mean and interval.
+    if let Some(k) = (1..names.len()).find(|&k| names[..k].contains(&names[k])) {
+        return Err(format!(
+            "--strategies lists `{}` twice; each strategy once, please",
+            names[k]
+        ));
+    }
     let runs = experiment::run_all_with_series(&s, &names, seeds, plot.is_some())
         .map_err(|e| e.to_string())?;
     let outcomes: Vec<_> = runs.iter().map(|r| r.0.clone()).collect();

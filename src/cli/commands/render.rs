@@ -19,11 +19,13 @@ pub struct Args {
 }
 
 pub fn exec(a: Args) -> Result<(), String> {
-    let s = load(&a.scenario, &a.overrides)?;
     let outputs = Outputs {
         png: a.png.clone(),
+        every: 1,
         ..Outputs::default()
     };
+    outputs.check(&[&a.scenario])?;
+    let s = load(&a.scenario, &a.overrides)?;
     let run = simulate(&s, &outputs)?;
     if a.png.is_none() {
         out!("{}", report::ascii_map(&run));

@@ -36,6 +36,7 @@ pub struct Args {
 }
 
 pub fn exec(args: Args) -> Result<(), String> {
+    args.outputs.check(&[&args.scenario])?;
     let s = load(&args.scenario, &args.overrides)?;
     let run = simulate(&s, &args.outputs)?;
     match args.format {

@@ -46,6 +46,7 @@ fn sweep(
 ) -> Result<(), String> {
     use indicatif::{ProgressBar, ProgressStyle};
     use std::io::IsTerminal;
+    crate::cli::outputs::check_plot(plot, &[file])?;
     let sw = essaim::sweep::Sweep::from_file(file).map_err(|e| e.to_string())?;
     let bar = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
