@@ -143,6 +143,49 @@ fn error_messages() {
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (protocol: radius(radius: 4294967295)))"
             )),
         ),
+        // Accepted without a word before, although a sibling check existed.
+        (
+            "a blackout that ends before it starts",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (blackouts: [Robot(robot: 0, from: 50, to: 10)]))"
+            )),
+        ),
+        (
+            "a blackout for a robot that does not exist",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (blackouts: [Robot(robot: 3, from: 0, to: 10)]))"
+            )),
+        ),
+        (
+            "a reversed blackout rectangle",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (blackouts: [Area(rect: (3, 2, 1, 1), from: 0, to: 10)]))"
+            )),
+        ),
+        (
+            "a protocol period of 0",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (protocol: full(period: 0), settle_ticks: 10))"
+            )),
+        ),
+        (
+            "an action buffer of 0",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (protocol: buffer(k: 0)))"
+            )),
+        ),
+        (
+            "a nack timeout of 0",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (protocol: nack(timeout: 0), settle_ticks: 10))"
+            )),
+        ),
+        (
+            "a diagonal step of 0 ticks",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), body: (diagonal_ticks: Some(0)))"
+            )),
+        ),
     ];
     let body: String = cases
         .iter()

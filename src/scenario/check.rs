@@ -101,6 +101,71 @@ impl Scenario {
                 _ => {}
             }
         }
+        let n_robots = match &self.robots {
+            RobotsSpec::At(v) => v.len(),
+            RobotsSpec::Around { count, .. } => *count,
+        };
+        for b in &self.comm.blackouts {
+            let (from, to) = match *b {
+                Blackout::Robot { from, to, .. } | Blackout::Area { from, to, .. } => (from, to),
+            };
+            if from > to {
+                return Err(self.invalid(format!(
+                    "comm.blackouts: {b:?} ends before it starts; expected from <= to (ticks from..=to)"
+                )));
+            }
+            match *b {
+                Blackout::Robot { robot, .. } if robot as usize >= n_robots => {
+                    return Err(self.invalid(format!(
+                        "comm.blackouts: {b:?} names robot {robot}, but the scenario has {n_robots} robots (0..{n_robots})"
+                    )));
+                }
+                Blackout::Area {
+                    rect: (x0, y0, x1, y1),
+                    ..
+                } if x0 > x1 || y0 > y1 || x1 >= dims.width || y1 >= dims.height => {
+                    return Err(self.invalid(format!(
+                        "comm.blackouts: {b:?}: the rectangle is not inside the {}x{} map; expected (x0, y0, x1, y1) with x0 <= x1 < width and y0 <= y1 < height",
+                        dims.width, dims.height
+                    )));
+                }
+                _ => {}
+            }
+        }
+        let zero = |what: &str| {
+            self.invalid(format!(
+                "comm.protocol: {} has {what} 0; expected at least 1",
+                self.comm.protocol.name()
+            ))
+        };
+        match self.comm.protocol {
+            ProtocolSpec::Full { period: 0 } | ProtocolSpec::AntiEntropy { period: 0 } => {
+                return Err(zero("period"));
+            }
+            ProtocolSpec::Buffer { k: 0 } => return Err(zero("k (deltas kept)")),
+            ProtocolSpec::Nack {
+                period,
+                history,
+                timeout,
+            } if period == 0 || history == 0 || timeout == 0 => {
+                return Err(zero(if period == 0 {
+                    "period"
+                } else if history == 0 {
+                    "history"
+                } else {
+                    "timeout"
+                }));
+            }
+            ProtocolSpec::Ack { period, timeout } if period == 0 || timeout == 0 => {
+                return Err(zero(if period == 0 { "period" } else { "timeout" }));
+            }
+            _ => {}
+        }
+        if self.body.diagonal_ticks == Some(0) {
+            return Err(self.invalid(
+                "body.diagonal_ticks is Some(0); a diagonal step takes at least 1 tick (or None: move_ticks × 99/70)",
+            ));
+        }
         if let Redecide::Every(0) = self.redecide {
             return Err(self.invalid("redecide: Every(0); expected a period of at least 1 tick"));
         }
