@@ -488,6 +488,28 @@ fn outputs_and_flags_that_would_lose_work_are_refused() {
             "--port 0 with --host-base and 4 robots",
         ),
     ];
+    let pgm = dir.join("bare.pgm");
+    std::fs::write(&pgm, b"P5\n2 2\n255\n\x00\xff\xff\x00").unwrap();
+    let pgm = pgm.to_str().unwrap().to_string();
+    let cases: Vec<(Vec<&str>, &str)> = cases
+        .into_iter()
+        .chain([
+            (
+                vec!["run", &v, "--cell-size", "2"],
+                "--cell-size applies to bare image maps",
+            ),
+            (
+                vec![
+                    "run",
+                    "tests/data/movingai/64room_005.map",
+                    "--cell-size",
+                    "0",
+                ],
+                "--cell-size 0",
+            ),
+            (vec!["run", &pgm], "a bare .pgm image"),
+        ])
+        .collect();
     for (args, expect) in cases {
         let o = essaim(&args);
         assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));

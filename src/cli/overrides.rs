@@ -59,6 +59,20 @@ pub fn parse_cell(s: &str) -> Result<Cell, String> {
 /// Loads a scenario file (.ron) or a bare map, then applies the overrides.
 pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     let is_ron = path.extension().and_then(|e| e.to_str()) == Some("ron");
+    if o.cell_size == Some(0) {
+        return Err("--cell-size 0: expected at least 1 pixel per cell side".into());
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    if o.cell_size.is_some() && !["yaml", "yml", "png"].contains(&ext.as_str()) {
+        return Err(format!(
+            "--cell-size applies to bare image maps (ROS .yaml, .png); {} is not one (a scenario file sets it as map_import: (cell_size: K))",
+            path.display()
+        ));
+    }
     let mut s = if is_ron {
         let mut s = Scenario::from_file(path).map_err(|e| e.to_string())?;
         if o.robots.is_some() || o.start.is_some() {

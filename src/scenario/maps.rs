@@ -59,6 +59,15 @@ fn map_error_in(origin: &str, line: usize, message: String) -> ScenarioError {
 fn map_error(path: &Path, line: usize, message: String) -> ScenarioError {
     map_error_in(&path.display().to_string(), line, message)
 }
+
+/// An error in an image (or about a whole file), where a line number would
+/// mean nothing.
+fn image_error(path: &Path, message: String) -> ScenarioError {
+    ScenarioError::Invalid {
+        path: path.display().to_string(),
+        message,
+    }
+}
 /// Loads a map file by extension: `.map` (Moving AI), `.yaml` (ROS
 /// map_server), `.png`, anything else as ASCII rows.
 pub fn load_map_file(path: &Path) -> Result<Grid, ScenarioError> {
@@ -68,9 +77,8 @@ pub fn load_map_file(path: &Path) -> Result<Grid, ScenarioError> {
 /// As [`load_map_file`], with options for image maps.
 pub fn load_map_file_with(path: &Path, opts: ImportOptions) -> Result<Grid, ScenarioError> {
     if opts.cell_size == 0 {
-        return Err(map_error(
+        return Err(image_error(
             path,
-            1,
             "cell_size is 0; expected at least 1 pixel per cell".into(),
         ));
     }
@@ -86,6 +94,12 @@ pub fn load_map_file_with(path: &Path, opts: ImportOptions) -> Result<Grid, Scen
         }
         Some("yaml") | Some("yml") => load_ros(path, opts),
         Some("png") => load_png(path, opts),
+        // An image without its yaml has no thresholds: reading it as ASCII
+        // rows would only give a puzzling error about its bytes.
+        Some("pgm") => Err(image_error(
+            path,
+            "a bare .pgm image: give its ROS map_server .yaml (which names the image and its thresholds), or convert it to .png".into(),
+        )),
         _ => {
             let text = read(path)?;
             parse_ascii(text.lines(), &path.display().to_string(), 1)
@@ -168,7 +182,7 @@ pub fn load_ros(path: &Path, opts: ImportOptions) -> Result<Grid, ScenarioError>
             source: e,
         })?
         .decode()
-        .map_err(|e| map_error(&image_path, 1, format!("cannot decode the image: {e}")))?
+        .map_err(|e| image_error(&image_path, format!("cannot decode the image: {e}")))?
         .into_luma8();
     let (w, h) = img.dimensions();
     let negate = y.negate != 0;
@@ -198,7 +212,7 @@ pub fn load_png(path: &Path, opts: ImportOptions) -> Result<Grid, ScenarioError>
             source: e,
         })?
         .decode()
-        .map_err(|e| map_error(path, 1, format!("cannot decode the PNG: {e}")))?
+        .map_err(|e| image_error(path, format!("cannot decode the PNG: {e}")))?
         .into_luma8();
     let (w, h) = img.dimensions();
     downsample(
@@ -220,13 +234,12 @@ fn downsample(
     path: &Path,
 ) -> Result<Grid, ScenarioError> {
     if w == 0 || h == 0 {
-        return Err(map_error(path, 1, "the image is empty".into()));
+        return Err(image_error(path, "the image is empty".into()));
     }
     let (cw, ch) = (w.div_ceil(k), h.div_ceil(k));
     if cw as usize * ch as usize > MAX_CELLS {
-        return Err(map_error(
+        return Err(image_error(
             path,
-            1,
             format!("{cw}x{ch} cells; at most {MAX_CELLS} are supported (use a larger cell_size)"),
         ));
     }
