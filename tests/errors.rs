@@ -18,6 +18,12 @@ fn ron_error(text: &str) -> String {
         .to_string()
 }
 
+fn movingai_error(text: &str) -> String {
+    essaim::scenario::maps::parse_movingai(text, "test.map")
+        .unwrap_err()
+        .to_string()
+}
+
 fn inline(rows: &[&str], robots: &str) -> String {
     format!("Scenario(map: Inline({rows:?}), robots: {robots})")
 }
@@ -185,6 +191,19 @@ fn error_messages() {
             ron_error(&format!(
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), body: (diagonal_ticks: Some(0)))"
             )),
+        ),
+        // Moving AI headers a hostile file had through (issue 12, item 16).
+        (
+            "Moving AI map: a second height",
+            movingai_error("type octile\nheight 2\nheight 3\nwidth 2\nmap\n..\n..\n"),
+        ),
+        (
+            "Moving AI map: extra words on a header line",
+            movingai_error("type octile\nheight 2 7\nwidth 2\nmap\n..\n..\n"),
+        ),
+        (
+            "Moving AI map: a long garbage first line is quoted short",
+            movingai_error(&format!("{}\n", "x".repeat(2000))),
         ),
     ];
     let body: String = cases

@@ -125,3 +125,16 @@ fn image_maps_run_as_scenarios() {
         assert_eq!(o.explored_fraction, 1.0, "{name}");
     }
 }
+
+/// A byte-order mark before `type octile` (some editors write one) is not
+/// part of the header (it used to be an unreadable "unexpected header
+/// line").
+#[test]
+fn a_byte_order_mark_is_read_past() {
+    let g = essaim::scenario::maps::parse_movingai(
+        "\u{feff}type octile\nheight 2\nwidth 3\nmap\n...\n.@.\n",
+        "bom.map",
+    )
+    .unwrap();
+    assert_eq!(g.free_count(), 5);
+}

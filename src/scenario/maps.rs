@@ -165,7 +165,21 @@ pub fn load_ros(path: &Path, opts: ImportOptions) -> Result<Grid, ScenarioError>
             ),
         ));
     }
-    let _ = y.resolution;
+    // Not used for the grid (cells are pixels, or cell_size of them), but
+    // a map whose scale is not a length is not a map.
+    if let Some(r) = y.resolution
+        && !(r > 0.0 && r.is_finite())
+    {
+        let line = text
+            .lines()
+            .position(|l| l.trim_start().starts_with("resolution"))
+            .map_or(1, |k| k + 1);
+        return Err(map_error(
+            path,
+            line,
+            format!("resolution {r}; expected metres per pixel, a positive number"),
+        ));
+    }
     let image_path = path.parent().unwrap_or(Path::new(".")).join(&y.image);
     let img = image::ImageReader::open(&image_path)
         .map_err(|e| ScenarioError::Io {
@@ -316,6 +330,16 @@ pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
         .map(|l| l.strip_suffix('\r').unwrap_or(l))
         .enumerate();
     let (mut width, mut height) = (None, None);
+    // What a header line may say, and a short quote of one that says
+    // something else (a binary file's first line can be kilobytes).
+    let quote = |l: &str| -> String {
+        let short: String = l.chars().take(60).collect();
+        if short.len() < l.len() {
+            format!("{short:?}… ({} characters)", l.chars().count())
+        } else {
+            format!("{short:?}")
+        }
+    };
     loop {
         let Some((k, l)) = lines.next() else {
             return Err(map_err(
@@ -324,24 +348,35 @@ pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
                     .into(),
             ));
         };
-        let mut parts = l.split_whitespace();
-        match (parts.next(), parts.next()) {
-            (Some("type"), _) => {}
-            (Some("height"), Some(v)) => {
-                height = Some(
-                    v.parse::<u32>()
-                        .map_err(|_| map_err(k + 1, format!("height {v:?} is not a number")))?,
-                )
+        // An editor's byte-order mark is not part of the first word.
+        let l = if k == 0 {
+            l.trim_start_matches('\u{feff}')
+        } else {
+            l
+        };
+        let words: Vec<&str> = l.split_whitespace().take(3).collect();
+        let size = |v: &str, what: &str, seen: Option<u32>| -> Result<u32, ScenarioError> {
+            if seen.is_some() {
+                return Err(map_err(k + 1, format!("a second `{what}` line")));
             }
-            (Some("width"), Some(v)) => {
-                width = Some(
-                    v.parse::<u32>()
-                        .map_err(|_| map_err(k + 1, format!("width {v:?} is not a number")))?,
-                )
+            v.parse::<u32>()
+                .map_err(|_| map_err(k + 1, format!("{what} {} is not a number", quote(v))))
+        };
+        match words[..] {
+            ["type", _] => {}
+            ["height", v] => height = Some(size(v, "height", height)?),
+            ["width", v] => width = Some(size(v, "width", width)?),
+            ["map"] => break,
+            [] => {}
+            _ => {
+                return Err(map_err(
+                    k + 1,
+                    format!(
+                        "unexpected header line {}; expected `type octile`, `height H`, `width W` or `map`",
+                        quote(l)
+                    ),
+                ));
             }
-            (Some("map"), None) => break,
-            (None, _) => {}
-            _ => return Err(map_err(k + 1, format!("unexpected header line {l:?}"))),
         }
     }
     let (Some(w), Some(h)) = (width, height) else {
