@@ -20,6 +20,13 @@ pub enum EndReason {
     /// Nothing was scheduled any more, yet some robot had not stopped (or a
     /// single tick went on forever): a controller bug or a deadlock.
     Stalled,
+    /// Every robot stopped, but the union of their maps never learnt every
+    /// reachable free cell (`reachable_cells × (1 − explored_fraction)` of
+    /// them): the frontiers left were cut off (by crashed robots, cells
+    /// avoided, a sensor that cannot see past a robot) or given up.
+    Unreachable,
+    /// Every robot crashed before the reachable area was known.
+    AllCrashed,
 }
 
 impl std::fmt::Display for EndReason {
@@ -28,6 +35,8 @@ impl std::fmt::Display for EndReason {
             EndReason::Complete => "complete",
             EndReason::MaxTicks => "max_ticks",
             EndReason::Stalled => "stalled",
+            EndReason::Unreachable => "unreachable",
+            EndReason::AllCrashed => "all_crashed",
         })
     }
 }

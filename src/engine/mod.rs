@@ -345,6 +345,16 @@ impl<'a> Engine<'a> {
                     EndReason::Stalled
                 };
             };
+            if tick > self.max_ticks
+                && self.all_done()
+                && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r))
+            {
+                // Everyone had stopped before the limit; what is left (a
+                // far timer, a crash after the end) would have happened
+                // after the run: it changes neither the outcome nor the
+                // trace.
+                break EndReason::Complete;
+            }
             if tick > self.max_ticks {
                 self.accumulate_divergence(self.max_ticks + 1);
                 self.sample_until(self.max_ticks);
@@ -383,6 +393,18 @@ impl<'a> Engine<'a> {
             }
             self.now = tick;
             self.dispatch(event);
+        };
+        // "Complete" only when the union knows every reachable cell; what
+        // the robots did not learn gets its own reason.
+        let reason = match reason {
+            EndReason::Complete if self.coverage.explored_fraction() < 1.0 => {
+                if self.crashed.iter().all(|&c| c) {
+                    EndReason::AllCrashed
+                } else {
+                    EndReason::Unreachable
+                }
+            }
+            r => r,
         };
         let end = self.now;
         self.sample_until(end);

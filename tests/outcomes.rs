@@ -1,0 +1,99 @@
+//! Outcomes never claim what did not happen (issue 12, items 7–9): a run
+//! is `complete` only when the union of the robots' maps knows every
+//! reachable free cell; otherwise its reason says why not; and events that
+//! would come after the run (beyond `max_ticks`, after everyone stopped)
+//! change neither the outcome nor the trace.
+
+use essaim::metrics::EndReason;
+use essaim::{Outcome, Scenario, Simulation};
+use std::path::Path;
+
+fn run(text: &str) -> Outcome {
+    let s = Scenario::from_ron(text, "test.ron", Path::new(env!("CARGO_MANIFEST_DIR")))
+        .unwrap_or_else(|e| panic!("{e}"));
+    Simulation::new(&s).unwrap().run().outcome
+}
+
+/// `scenarios/rooms.ron` with `extra` fields spliced in.
+fn rooms_with(extra: &str) -> String {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/rooms.ron"))
+            .unwrap();
+    text.replacen("Scenario(", &format!("Scenario(\n    {extra}"), 1)
+}
+
+#[test]
+fn a_corridor_a_bump_sensor_cannot_clear_is_not_complete() {
+    // Two robots nose to tail in a dead-end corridor, no radio: the front
+    // one cannot see past its teammate; the run used to say "complete" at
+    // 40%.
+    let o = run(
+        "Scenario(map: Inline([\"###\", \"#.#\", \"#.#\", \"#.#\", \"#.#\", \"#.#\", \"###\"]), \
+         robots: At([(1, 1), (1, 2)]), sensor: (model: bump), comm: (range: 0.0))",
+    );
+    if o.explored_fraction < 1.0 {
+        assert_eq!(o.reason, EndReason::Unreachable, "{o:?}");
+        assert!(!o.completed);
+    } else {
+        assert_eq!(o.reason, EndReason::Complete);
+    }
+}
+
+#[test]
+fn every_robot_crashed_at_the_start_is_not_complete() {
+    let o = run(&rooms_with(
+        "faults: [Crash(robot: 0, at: 0), Crash(robot: 1, at: 0), Crash(robot: 2, at: 0), Crash(robot: 3, at: 0)],",
+    ));
+    assert_eq!(o.reason, EndReason::AllCrashed, "{o:?}");
+    assert!(!o.completed);
+    assert!(o.explored_fraction < 1.0);
+}
+
+#[test]
+fn events_after_the_end_change_nothing() {
+    let plain = run(&rooms_with(""));
+    assert_eq!(plain.reason, EndReason::Complete);
+    // A crash long after everyone stopped, beyond max_ticks: it used to
+    // end the run at max_ticks, "not completed".
+    let late = run(&rooms_with(
+        "faults: [Crash(robot: 1, at: 18446744073709551615)],",
+    ));
+    assert_eq!(late.reason, EndReason::Complete, "{late:?}");
+    assert!(late.completed);
+    assert_eq!(late.finished_ticks, plain.finished_ticks);
+    assert_eq!(late.trace_hash, plain.trace_hash);
+    // A timer far beyond max_ticks (a long isolation silence).
+    let timer = run(&rooms_with("isolation: (ticks: 100000, backoff: 2),"));
+    assert_eq!(timer.reason, EndReason::Complete, "{timer:?}");
+    assert!(timer.finished_ticks < 20000, "{timer:?}");
+}
+
+#[test]
+fn complete_always_means_every_reachable_cell_known() {
+    // Configurations that used to claim "complete" with most of the map
+    // unknown (a bump sensor without radio stops at the first robot in its
+    // way), and ordinary ones.
+    let maze =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/maze.ron"))
+            .unwrap();
+    for extra in [
+        "",
+        "sensor: (model: bump), comm: (range: 0.0),",
+        "comm: (range: 0.0),",
+    ] {
+        for text in [
+            rooms_with(extra),
+            maze.replacen("Scenario(", &format!("Scenario(\n    {extra}"), 1),
+        ] {
+            let o = run(&text);
+            assert_eq!(
+                o.completed,
+                o.reason == EndReason::Complete && o.explored_fraction == 1.0,
+                "{extra}: {o:?}"
+            );
+            if o.reason == EndReason::Complete {
+                assert_eq!(o.explored_fraction, 1.0, "{extra}: {o:?}");
+            }
+        }
+    }
+}
