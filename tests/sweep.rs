@@ -70,7 +70,36 @@ fn threads_shards_and_resume_give_the_same_files() {
         assert_eq!(r.ran, 8);
     }
     let merged = base.join("merged");
-    sweep::merge(&shards, &merged).unwrap();
+    // A missing shard is refused (it used to write 2/3 of the rows and
+    // exit 0), unless partial.
+    let e = sweep::merge(&shards[..2], &merged, false)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("shard 3/3 missing"), "{e}");
+    let r = sweep::merge(&shards[..2], &base.join("partial"), true).unwrap();
+    assert_eq!(r.rows.len(), 16);
+    // A shard cut short (its last row lost) is refused too.
+    let cut = base.join("cut");
+    std::fs::create_dir_all(&cut).unwrap();
+    for f in ["manifest.ron", "results.csv"] {
+        std::fs::copy(shards[2].join(f), cut.join(f)).unwrap();
+    }
+    let text = std::fs::read_to_string(cut.join("results.csv")).unwrap();
+    let keep: Vec<&str> = text.lines().collect();
+    std::fs::write(
+        cut.join("results.csv"),
+        keep[..keep.len() - 1].join("\n") + "\n",
+    )
+    .unwrap();
+    let e = sweep::merge(
+        &[shards[0].clone(), shards[1].clone(), cut],
+        &base.join("m2"),
+        false,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("hold 23 of the sweep's 24 runs"), "{e}");
+    sweep::merge(&shards, &merged, false).unwrap();
     assert_eq!(
         read(&one.join("results.csv")),
         read(&merged.join("results.csv"))
@@ -133,6 +162,20 @@ fn bad_sweeps_say_what_is_wrong() {
             "cannot read",
         ),
         ("Sweep(scenario: [])", "b.ron:1:7"),
+        // The same scenario twice (it used to run twice and keep half the
+        // rows, which half depending on thread timing).
+        (
+            &format!(
+                "Sweep(scenarios: [{rooms:?}, {rooms:?}], strategies: [\"nearest\"], seeds: 1)"
+            ),
+            "are both named `rooms`",
+        ),
+        (
+            &format!(
+                "Sweep(scenarios: [{rooms:?}], strategies: [\"nearest\", \"nearest\"], seeds: 1)"
+            ),
+            "strategies lists \"nearest\" twice",
+        ),
         // It used to try to list 2^64 jobs up front (an abort).
         (
             &format!(

@@ -12,10 +12,13 @@ pub struct Args {
     dirs: Vec<PathBuf>,
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Merge what is there even if shards are missing or stopped early (the summary then covers fewer runs).
+    #[arg(long)]
+    partial: bool,
 }
 
 pub fn exec(a: Args) -> Result<(), String> {
-    let r = essaim::sweep::merge(&a.dirs, &a.out).map_err(|e| e.to_string())?;
+    let r = essaim::sweep::merge(&a.dirs, &a.out, a.partial).map_err(|e| e.to_string())?;
     out!("{}", essaim::sweep::summary_table(&r.summary));
     outln!("{} runs merged into {}", r.rows.len(), a.out.display());
     Ok(())

@@ -18,6 +18,9 @@ use crate::metrics::Outcome;
 use crate::scenario::{RobotsSpec, Scenario, ScenarioError};
 use crate::{Simulation, strategy};
 use rayon::prelude::*;
+
+mod manifest;
+pub use manifest::Manifest;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -155,6 +158,28 @@ impl Sweep {
             }
             scenarios.push(s);
         }
+        // Rows are keyed by scenario name, strategy, robots, protocol, loss
+        // and seed: a repeat would run twice and keep one row (which one
+        // depending on thread timing), or mix two maps under one name.
+        for (k, s) in scenarios.iter().enumerate() {
+            if let Some(j) = (0..k).find(|&j| scenarios[j].name == s.name) {
+                return Err(invalid(format!(
+                    "scenarios {:?} and {:?} are both named `{}`: results are keyed by name, so give one another `name:` (or list a scenario once)",
+                    file.scenarios[j], file.scenarios[k], s.name
+                )));
+            }
+        }
+        fn repeated<T: PartialEq + std::fmt::Debug>(what: &str, v: &[T]) -> Result<(), String> {
+            match (1..v.len()).find(|&k| v[..k].contains(&v[k])) {
+                Some(k) => Err(format!("{what} lists {:?} twice; each value once", v[k])),
+                None => Ok(()),
+            }
+        }
+        repeated("strategies", &file.strategies)
+            .and_then(|_| repeated("robots", &file.robots))
+            .and_then(|_| repeated("protocols", &file.protocols))
+            .and_then(|_| repeated("loss", &file.loss))
+            .map_err(invalid)?;
         let protocols: Vec<Option<String>> = if file.protocols.is_empty() {
             vec![None]
         } else {
@@ -560,6 +585,23 @@ pub struct SweepReport {
 /// `summary.csv`.
 pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> {
     std::fs::create_dir_all(&opts.out).map_err(|e| io_err(&opts.out, e))?;
+    // What this directory is part of, for `merge`. Resuming into the
+    // directory of another sweep would mix their rows; carrying a shard's
+    // directory on as the whole sweep (or another shard) is fine.
+    let manifest = Manifest::new(sweep.jobs.len(), opts.shard);
+    if opts.out.join(manifest::FILE).exists() {
+        let there = Manifest::read(&opts.out)?;
+        if there.jobs != manifest.jobs {
+            return Err(io_err(
+                &opts.out,
+                format!(
+                    "holds runs of a sweep of {} jobs, not of this one ({} jobs): use another --out",
+                    there.jobs, manifest.jobs
+                ),
+            ));
+        }
+    }
+    manifest.write(&opts.out)?;
     let results = opts.out.join("results.csv");
     let existing = read_results(&results)?;
     if !existing.is_empty() {
@@ -665,7 +707,27 @@ fn sort_rows(rows: Vec<Row>, sweep: &Sweep) -> Vec<Row> {
 /// `essaim merge`: the union of several sweep directories' results (the
 /// shards of one sweep), sorted by job, written with its summary to `out`.
 /// The result equals the unsharded sweep's files.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport, SweepError> {
+///
+/// Each directory's manifest says how big the sweep is and which shard it
+/// holds: a set that is not every shard of one sweep, or whose rows fall
+/// short of its job count (a shard stopped early), is refused unless
+/// `partial`.
+pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<SweepReport, SweepError> {
+    let refuse = |message: String| SweepError::Invalid {
+        path: out.display().to_string(),
+        message,
+    };
+    let mut expected = None;
+    if !partial {
+        let manifests = dirs
+            .iter()
+            .map(|d| Manifest::read(d))
+            .collect::<Result<Vec<_>, _>>()?;
+        let names: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+        if !manifests.is_empty() {
+            expected = Some(manifest::check_complete(&names, &manifests).map_err(refuse)?);
+        }
+    }
     let mut all: Vec<Row> = Vec::new();
     for d in dirs {
         let p = d.join("results.csv");
@@ -680,6 +742,14 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport, SweepError> {
     all.sort_by_key(|r| r.job);
     let mut seen = std::collections::BTreeSet::new();
     all.retain(|r| seen.insert(r.key()));
+    if let Some(n) = expected
+        && all.len() != n
+    {
+        return Err(refuse(format!(
+            "the directories hold {} of the sweep's {n} runs (a shard stopped early?): resume it with the same `essaim sweep` command, or merge with --partial",
+            all.len()
+        )));
+    }
     std::fs::create_dir_all(out).map_err(|e| io_err(out, e))?;
     write_rows(&out.join("results.csv"), &all)?;
     let summary = summarise(&all);
