@@ -11,10 +11,13 @@ use std::fmt::Write;
 /// The outcome as a short aligned table.
 pub fn outcome_table(o: &Outcome) -> String {
     let mut s = String::new();
-    let makespan = o
-        .makespan_ticks
-        .map(|t| t.to_string())
-        .unwrap_or_else(|| "never".into());
+    let makespan = o.makespan_ticks.map_or_else(
+        || {
+            let left = (o.reachable_cells as f64 * (1.0 - o.explored_fraction)).round();
+            format!("never (the whole area was not known: {left} reachable cells never seen)")
+        },
+        |t| format!("{t} ticks (whole area known)"),
+    );
     let rows: Vec<(&str, String)> = vec![
         ("scenario", o.scenario.clone()),
         ("strategy", o.strategy.clone()),
@@ -40,7 +43,7 @@ pub fn outcome_table(o: &Outcome) -> String {
                 o.reachable_cells
             ),
         ),
-        ("makespan", format!("{makespan} ticks (whole area known)")),
+        ("makespan", makespan),
         (
             "finished",
             format!("{} ticks (last robot stopped)", o.finished_ticks),

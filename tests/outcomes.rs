@@ -23,20 +23,33 @@ fn rooms_with(extra: &str) -> String {
 }
 
 #[test]
-fn a_corridor_a_bump_sensor_cannot_clear_is_not_complete() {
-    // Two robots nose to tail in a dead-end corridor, no radio: the front
-    // one cannot see past its teammate; the run used to say "complete" at
-    // 40%.
+fn a_bump_robot_blocked_by_a_robot_tries_its_other_sides() {
+    // Two robots nose to tail in a corridor, no radio: the front one used
+    // to retry the side where its teammate stood, give up, and the run said
+    // "complete" at 40% (`scenarios/maze.ron` the same way: 2%).
     let o = run(
         "Scenario(map: Inline([\"###\", \"#.#\", \"#.#\", \"#.#\", \"#.#\", \"#.#\", \"###\"]), \
          robots: At([(1, 1), (1, 2)]), sensor: (model: bump), comm: (range: 0.0))",
     );
-    if o.explored_fraction < 1.0 {
-        assert_eq!(o.reason, EndReason::Unreachable, "{o:?}");
-        assert!(!o.completed);
-    } else {
-        assert_eq!(o.reason, EndReason::Complete);
-    }
+    assert_eq!(
+        (o.reason, o.explored_fraction),
+        (EndReason::Complete, 1.0),
+        "{o:?}"
+    );
+    let maze =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/maze.ron"))
+            .unwrap()
+            .replacen(
+                "Scenario(",
+                "Scenario(\n    sensor: (model: bump), comm: (range: 0.0),",
+                1,
+            );
+    let o = run(&maze);
+    assert_eq!(
+        (o.reason, o.explored_fraction),
+        (EndReason::Complete, 1.0),
+        "{o:?}"
+    );
 }
 
 #[test]

@@ -87,10 +87,15 @@ impl Explorer {
             Some(t) if t == pose.cell => {
                 // Standing on a frontier the sensor did not clear (a bump
                 // sensor): probe an unknown neighbour by stepping into it.
+                // A neighbour where a robot was just found standing is
+                // tried last: the other unknown sides may be free.
                 let dims = self.map.dims();
+                let unknown = |n: Cell| self.map.get(n) == CellState::Unknown;
+                let avoided = self.costs.avoided();
                 if let Some((h, _)) = dims
                     .neighbours4(t)
-                    .find(|&(_, n)| self.map.get(n) == CellState::Unknown)
+                    .find(|&(_, n)| unknown(n) && !avoided.contains(&n))
+                    .or_else(|| dims.neighbours4(t).find(|&(_, n)| unknown(n)))
                 {
                     self.legs.push_back(Leg {
                         heading: h,
