@@ -102,8 +102,15 @@ impl Sweep {
     pub fn from_file(path: &Path) -> Result<Sweep, SweepError> {
         let text =
             std::fs::read_to_string(path).map_err(|e| io_err(path, format!("cannot read: {e}")))?;
-        let origin = path.display().to_string();
-        let file: SweepFile = ron::from_str(&text).map_err(|e| SweepError::Invalid {
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Sweep::from_ron(&text, &path.display().to_string(), &base)
+    }
+
+    /// A sweep from its text; `origin` names it in errors, scenario paths
+    /// are relative to `base`.
+    pub fn from_ron(text: &str, origin: &str, base: &Path) -> Result<Sweep, SweepError> {
+        let origin = origin.to_string();
+        let file: SweepFile = ron::from_str(text).map_err(|e| SweepError::Invalid {
             path: format!("{origin}:{}:{}", e.span.start.line, e.span.start.col),
             message: e.code.to_string(),
         })?;
@@ -138,7 +145,6 @@ impl Sweep {
                 "robots lists 0; every count must be at least 1".into(),
             ));
         }
-        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let mut scenarios = Vec::new();
         for rel in &file.scenarios {
             let p = base.join(rel);
