@@ -20,11 +20,13 @@ use crate::{Simulation, strategy};
 use rayon::prelude::*;
 
 mod manifest;
+mod summary;
 pub use manifest::Manifest;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+pub use summary::{SummaryRow, summarise, summary_table, write_summary};
 
 /// Most jobs one sweep may list: a million runs (days on a cluster); the
 /// list itself then takes tens of MiB.
@@ -424,123 +426,6 @@ fn write_rows(path: &Path, rows: &[Row]) -> Result<(), SweepError> {
         w.flush().map_err(|e| io_err(&tmp, e))?;
     }
     std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
-}
-
-/// One configuration's summary.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SummaryRow {
-    pub scenario: String,
-    pub strategy: String,
-    pub robots: usize,
-    pub protocol: String,
-    pub loss: Option<f64>,
-    pub runs: usize,
-    pub completed: usize,
-    pub makespan_mean: f64,
-    pub makespan_ci95: f64,
-    pub distance_mean: f64,
-    pub distance_ci95: f64,
-    pub messages_mean: f64,
-    pub messages_ci95: f64,
-    pub bytes_mean: f64,
-    pub bytes_ci95: f64,
-}
-
-/// Mean and 95% CI per (scenario, strategy, robots), in the order the
-/// configurations first appear in `rows`.
-pub fn summarise(rows: &[Row]) -> Vec<SummaryRow> {
-    // The configuration: everything but the seed. The loss is a key by its
-    // text, so that floats never decide an ordering.
-    type Config = (String, String, usize, String, String);
-    let mut order: Vec<Config> = Vec::new();
-    let mut groups: BTreeMap<Config, Vec<&Row>> = BTreeMap::new();
-    for r in rows {
-        let k = (
-            r.scenario.clone(),
-            r.strategy.clone(),
-            r.robots,
-            r.protocol.clone(),
-            r.loss.map_or(String::new(), |l| format!("{l}")),
-        );
-        if !groups.contains_key(&k) {
-            order.push(k.clone());
-        }
-        groups.entry(k).or_default().push(r);
-    }
-    order
-        .into_iter()
-        .map(|k| {
-            let g = &groups[&k];
-            let stat = |f: &dyn Fn(&Row) -> Option<f64>| {
-                Stat::of(&g.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
-            };
-            let m = stat(&|r| r.makespan_ticks.map(|t| t as f64));
-            let d = stat(&|r| Some(r.total_distance as f64));
-            let msg = stat(&|r| Some(r.messages_sent as f64));
-            let b = stat(&|r| Some(r.bytes_sent as f64));
-            SummaryRow {
-                scenario: k.0,
-                strategy: k.1,
-                robots: k.2,
-                protocol: k.3,
-                loss: g[0].loss,
-                runs: g.len(),
-                completed: g.iter().filter(|r| r.completed).count(),
-                makespan_mean: m.mean,
-                makespan_ci95: m.ci95,
-                distance_mean: d.mean,
-                distance_ci95: d.ci95,
-                messages_mean: msg.mean,
-                messages_ci95: msg.ci95,
-                bytes_mean: b.mean,
-                bytes_ci95: b.ci95,
-            }
-        })
-        .collect()
-}
-
-/// Writes `summary.csv`.
-pub fn write_summary(path: &Path, rows: &[SummaryRow]) -> Result<(), SweepError> {
-    let mut w = csv::Writer::from_path(path).map_err(|e| io_err(path, e))?;
-    for r in rows {
-        w.serialize(r).map_err(|e| io_err(path, e))?;
-    }
-    w.flush().map_err(|e| io_err(path, e))
-}
-
-/// The summary as an aligned table.
-pub fn summary_table(rows: &[SummaryRow]) -> String {
-    let mut s = format!(
-        "{:<16} {:<14} {:>6} {:<13} {:>5} {:>5} {:>5} {:>16} {:>18} {:>14}\n",
-        "scenario",
-        "strategy",
-        "robots",
-        "protocol",
-        "loss",
-        "runs",
-        "done",
-        "makespan",
-        "distance",
-        "bytes"
-    );
-    let pm = crate::experiment::plus_minus;
-    for r in rows {
-        let loss = r.loss.map_or("-".to_string(), |l| format!("{l}"));
-        s.push_str(&format!(
-            "{:<16} {:<14} {:>6} {:<13} {:>5} {:>5} {:>5} {:>16} {:>18} {:>14.0}\n",
-            r.scenario,
-            r.strategy,
-            r.robots,
-            r.protocol,
-            loss,
-            r.runs,
-            r.completed,
-            pm(r.makespan_mean, r.makespan_ci95),
-            pm(r.distance_mean, r.distance_ci95),
-            r.bytes_mean
-        ));
-    }
-    s
 }
 
 /// A shard of a sweep: the K-th of N slices (K from 1).
