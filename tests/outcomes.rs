@@ -110,3 +110,28 @@ fn complete_always_means_every_reachable_cell_known() {
         }
     }
 }
+
+/// Issue 12, item 10: the map was fully known at tick 830 and a robot kept
+/// moving until max_ticks (a bump robot retrying the side a teammate stood
+/// on). It ends now, completed.
+#[test]
+fn the_hungarian_bump_livelock_ends() {
+    let maze =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/maze.ron"))
+            .unwrap();
+    let text: String = maze
+        .lines()
+        .filter(|l| !["seed:", "max_ticks:", "strategy:"].iter().any(|k| l.trim_start().starts_with(k)))
+        .collect::<Vec<_>>()
+        .join("\n")
+        .replacen(
+            "Scenario(",
+            "Scenario(\n    strategy: \"hungarian\", redecide: every_step, movement: eight, sensor: (model: bump), \
+             comm: (protocol: full(period: 10), loss: constant(0.3), line_of_sight: block, bandwidth: Some(200), \
+             overflow: drop, range: 6.0, settle_ticks: 50), seed: 843054388038, max_ticks: 60000,",
+            1,
+        );
+    let o = run(&text);
+    assert_eq!(o.reason, EndReason::Complete, "{o:?}");
+    assert!(o.finished_ticks < 5000, "{o:?}");
+}
