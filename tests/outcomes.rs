@@ -75,6 +75,12 @@ fn events_after_the_end_change_nothing() {
     assert!(late.completed);
     assert_eq!(late.finished_ticks, plain.finished_ticks);
     assert_eq!(late.trace_hash, plain.trace_hash);
+    // A crash within max_ticks but after everyone stopped, with nothing
+    // else left to happen: it used to move the end event (and the hash).
+    let after = run(&rooms_with("faults: [Crash(robot: 2, at: 15000)],"));
+    assert_eq!(after.reason, EndReason::Complete, "{after:?}");
+    assert_eq!(after.finished_ticks, plain.finished_ticks);
+    assert_eq!(after.trace_hash, plain.trace_hash);
     // A timer far beyond max_ticks (a long isolation silence).
     let timer = run(&rooms_with("isolation: (ticks: 100000, backoff: 2),"));
     assert_eq!(timer.reason, EndReason::Complete, "{timer:?}");

@@ -143,6 +143,9 @@ pub struct Engine<'a> {
     channel: Box<dyn Channel>,
     channel_rng: ChaCha8Rng,
     queue: EventQueue<Event>,
+    /// Crashes still in the queue: when nothing else is, and every robot
+    /// has stopped, the run is over (a crash after the end changes nothing).
+    crashes_pending: usize,
     now: Tick,
     max_ticks: Tick,
     coverage: Coverage,
@@ -228,6 +231,7 @@ impl<'a> Engine<'a> {
             channel,
             channel_rng: channel_stream(seed),
             queue: EventQueue::default(),
+            crashes_pending: 0,
             now: 0,
             max_ticks,
             coverage,
@@ -278,6 +282,7 @@ impl<'a> Engine<'a> {
     /// Robot `r` crashes at tick `at`.
     pub fn with_crash(mut self, r: usize, at: Tick) -> Self {
         self.queue.push(at, Event::Crash(r));
+        self.crashes_pending += 1;
         self
     }
 
@@ -345,6 +350,18 @@ impl<'a> Engine<'a> {
                     EndReason::Stalled
                 };
             };
+            if let Event::Crash(_) = event {
+                self.crashes_pending -= 1;
+                if tick > self.now
+                    && self.queue.len() == self.crashes_pending
+                    && self.all_done()
+                    && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r))
+                {
+                    // Only crashes were left, after everyone had stopped:
+                    // the run ended here, as it would have without them.
+                    break EndReason::Complete;
+                }
+            }
             if tick > self.max_ticks
                 && self.all_done()
                 && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r))

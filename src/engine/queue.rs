@@ -65,7 +65,7 @@ impl<E> EventQueue<E> {
         Some((tick, event))
     }
 
-    #[cfg(test)]
+    /// Events waiting.
     pub(super) fn len(&self) -> usize {
         self.len
     }
