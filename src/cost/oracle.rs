@@ -326,7 +326,7 @@ impl CostOracle {
     }
 
     /// MinPos for robot `me` of `team` among the cells satisfying `goal`,
-    /// up to position `behind` ([`Ranks::best`]).
+    /// up to position `behind` ([`Ranks::best`](super::Ranks::best)).
     pub fn rank(
         &mut self,
         map: &LocalMap,
@@ -344,7 +344,7 @@ impl CostOracle {
     }
 
     /// Greedy's target for robot `me` of `team` among the `candidates`
-    /// cells satisfying `goal` ([`Ranks::greedy`]): `None` only when the
+    /// cells satisfying `goal` ([`Ranks::greedy`](super::Ranks::greedy)): `None` only when the
     /// team is too large for that search.
     pub fn greedy(
         &mut self,
