@@ -144,6 +144,17 @@ fn error_messages() {
             )),
         ),
         (
+            "a sensor radius beyond what sensing can afford",
+            ron_error(&format!(
+                "Scenario(map: Inline({:?}), robots: At([(1, 1)]), sensor: (radius: 280.0))",
+                [
+                    "#".repeat(302),
+                    format!("#{}#", ".".repeat(300)),
+                    "#".repeat(302)
+                ]
+            )),
+        ),
+        (
             "a map-sharing radius beyond the map",
             ron_error(&format!(
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (protocol: radius(radius: 4294967295)))"

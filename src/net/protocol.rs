@@ -384,14 +384,14 @@ impl Protocol for RadiusMap {
             .last_own_change()
             .map(|i| dims.cell(i))
             .unwrap_or(Cell::new(0, 0));
+        // The square clamped to the map (the same cells in the same order
+        // as the whole square with the outside skipped, for the cost of
+        // the inside only).
         let r = self.radius as i64;
+        let (cx, cy) = (centre.x as i64, centre.y as i64);
         let mut cells = Vec::new();
-        for dy in -r..=r {
-            for dx in -r..=r {
-                let (x, y) = (centre.x as i64 + dx, centre.y as i64 + dy);
-                if x < 0 || y < 0 || x >= dims.width as i64 || y >= dims.height as i64 {
-                    continue;
-                }
+        for y in (cy - r).max(0)..=(cy + r).min(dims.height as i64 - 1) {
+            for x in (cx - r).max(0)..=(cx + r).min(dims.width as i64 - 1) {
                 let c = Cell::new(x as u32, y as u32);
                 let st = map.get(c);
                 if st.is_known() {

@@ -39,6 +39,14 @@ impl Scenario {
                 self.sensor.radius
             )));
         }
+        // Every sensing traces a ray to each cell within the radius: past
+        // this, one step of one robot costs more than whole runs do.
+        if self.sensor.model == SensorModel::LineOfSight && self.sensor.radius > MAX_SENSOR_RADIUS {
+            return Err(self.invalid(format!(
+                "sensor.radius is {}; at most {MAX_SENSOR_RADIUS} cells are supported (each sensing traces a ray to every cell within the radius)",
+                self.sensor.radius
+            )));
+        }
         if let crate::net::ProtocolSpec::Radius { radius } = self.comm.protocol
             && f64::from(radius) > diagonal
         {

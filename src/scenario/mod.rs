@@ -228,6 +228,9 @@ impl Default for TrafficSpec {
     }
 }
 
+/// Largest line-of-sight sensor radius, in cells.
+pub const MAX_SENSOR_RADIUS: f64 = 256.0;
+
 /// Dearest price `costs.step` and `costs.frontier_step` may take.
 pub const MAX_STEP_PRICE: u32 = 100;
 
