@@ -198,6 +198,12 @@ fn error_messages() {
             )),
         ),
         (
+            "a latency longer than the run",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (latency: 18446744073709551615))"
+            )),
+        ),
+        (
             "a diagonal step of 0 ticks",
             ron_error(&format!(
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), body: (diagonal_ticks: Some(0)))"

@@ -61,6 +61,20 @@ impl Scenario {
             )));
         }
         self.comm.check().map_err(|m| self.invalid(m))?;
+        // A delay longer than the run means the message never arrives: a
+        // typo, not an experiment.
+        for (what, v) in [
+            ("latency", self.comm.latency),
+            ("jitter", self.comm.jitter),
+            ("period", self.comm.period),
+        ] {
+            if v > self.max_ticks {
+                return Err(self.invalid(format!(
+                    "comm.{what} is {v} ticks, longer than the whole run (max_ticks {}); expected at most max_ticks",
+                    self.max_ticks
+                )));
+            }
+        }
         if self.comm.period == 0 {
             return Err(
                 self.invalid("comm.period is 0; expected at least 1 tick between broadcasts")
