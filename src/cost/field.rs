@@ -454,6 +454,15 @@ pub(super) trait Steps {
     fn each(&self, map: &LocalMap, i: usize, c: Cell, d: Cost, relax: &mut impl Relaxer);
 }
 
+/// The bucket of cost `nd` in a ring of `nb` buckets whose slot `slot`
+/// holds cost `d`. A step costs less than the number of buckets, so one
+/// subtraction does instead of a division.
+#[inline(always)]
+pub(super) fn bucket_of(slot: usize, d: Cost, nd: Cost, nb: usize) -> usize {
+    let s = slot + (nd - d) as usize;
+    if s >= nb { s - nb } else { s }
+}
+
 /// What a wavefront does with one step to cell `j` at cost `nd`.
 pub(super) trait Relaxer {
     fn step(&mut self, j: usize, nd: Cost);
@@ -482,12 +491,7 @@ impl Relaxer for Relax<'_> {
                 self.touched.push(j as u32);
             }
             self.dist[j] = nd;
-            // A step costs less than the number of buckets: no division.
-            let nb = self.buckets.len();
-            let mut s = self.slot + (nd - self.d) as usize;
-            if s >= nb {
-                s -= nb;
-            }
+            let s = bucket_of(self.slot, self.d, nd, self.buckets.len());
             if s == self.slot {
                 self.current.push(j as u32);
             } else {
@@ -532,11 +536,7 @@ impl Relaxer for MarkRelax<'_> {
             } else {
                 self.marks[j / 64] &= !bit;
             }
-            let nb = self.buckets.len();
-            let mut s = self.slot + (nd - self.d) as usize;
-            if s >= nb {
-                s -= nb;
-            }
+            let s = bucket_of(self.slot, self.d, nd, self.buckets.len());
             if s == self.slot {
                 self.current.push(j as u32);
             } else {

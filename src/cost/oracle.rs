@@ -335,12 +335,10 @@ impl CostOracle {
         behind: usize,
         goal: impl Fn(Cell) -> bool,
     ) -> Rank {
-        self.sync(map);
-        let mut r = self.pool.take_ranks();
-        let found = r.best(map, self.model, team, me, &self.avoid, behind, goal);
-        self.wavefronts += 1;
-        self.pool.give_ranks(r);
-        found
+        let model = self.model;
+        self.with_ranks(map, |r, avoid| {
+            r.best(map, model, team, me, avoid, behind, goal)
+        })
     }
 
     /// Greedy's target for robot `me` of `team` among the `candidates`
@@ -354,9 +352,22 @@ impl CostOracle {
         candidates: usize,
         goal: impl Fn(Cell) -> bool,
     ) -> Option<Option<(Cell, Cost)>> {
+        let model = self.model;
+        self.with_ranks(map, |r, avoid| {
+            r.greedy(map, model, team, me, avoid, candidates, goal)
+        })
+    }
+
+    /// One team wavefront on the pool's [`Ranks`](super::Ranks) scratch,
+    /// with the avoided cells.
+    fn with_ranks<R>(
+        &mut self,
+        map: &LocalMap,
+        f: impl FnOnce(&mut super::Ranks, &[Cell]) -> R,
+    ) -> R {
         self.sync(map);
         let mut r = self.pool.take_ranks();
-        let found = r.greedy(map, self.model, team, me, &self.avoid, candidates, goal);
+        let found = f(&mut r, &self.avoid);
         self.wavefronts += 1;
         self.pool.give_ranks(r);
         found

@@ -20,7 +20,7 @@
 //! ahead at every later cell of the path), so its own wave can stop wherever
 //! it is too far behind to matter, and the costs it reaches are exact.
 
-use super::field::{General, Relaxer, Steps, Uniform4};
+use super::field::{General, Relaxer, Steps, Uniform4, bucket_of};
 use super::{Cost, CostModel, UNREACHABLE};
 use crate::geom::{Cell, Movement};
 use crate::map::LocalMap;
@@ -487,7 +487,7 @@ impl Relaxer for Team<'_> {
         if !self.avoided.is_empty() && self.avoided.binary_search(&(j as u32)).is_ok() {
             return;
         }
-        let s = (self.slot + (nd - self.d) as usize) % self.buckets.len();
+        let s = bucket_of(self.slot, self.d, nd, self.buckets.len());
         self.buckets[s].push((j as u32, self.robot));
         *self.pending += 1;
     }
@@ -525,7 +525,7 @@ impl Relaxer for Mine<'_> {
             self.mine[j] = nd;
             // Steps cost 1 to max_step, fewer than the buckets: another
             // slot than the one being scanned.
-            let s = (self.slot + (nd - self.d) as usize) % self.buckets.len();
+            let s = bucket_of(self.slot, self.d, nd, self.buckets.len());
             self.buckets[s].push(j as u32);
             *self.pending += 1;
         }
@@ -559,7 +559,7 @@ impl Relaxer for Theirs<'_> {
         if !self.avoided.is_empty() && self.avoided.binary_search(&(j as u32)).is_ok() {
             return;
         }
-        let s = (self.slot + (nd - self.d) as usize) % self.buckets.len();
+        let s = bucket_of(self.slot, self.d, nd, self.buckets.len());
         self.buckets[s].push((j as u32, self.robot));
         *self.pending += 1;
     }

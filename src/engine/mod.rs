@@ -286,6 +286,11 @@ impl<'a> Engine<'a> {
         self
     }
 
+    /// Every robot has stopped and no body is still carrying out an order.
+    fn quiet(&self) -> bool {
+        self.all_done() && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r))
+    }
+
     fn all_done(&self) -> bool {
         self.pilots
             .iter()
@@ -352,20 +357,13 @@ impl<'a> Engine<'a> {
             };
             if let Event::Crash(_) = event {
                 self.crashes_pending -= 1;
-                if tick > self.now
-                    && self.queue.len() == self.crashes_pending
-                    && self.all_done()
-                    && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r))
-                {
+                if tick > self.now && self.queue.len() == self.crashes_pending && self.quiet() {
                     // Only crashes were left, after everyone had stopped:
                     // the run ended here, as it would have without them.
                     break EndReason::Complete;
                 }
             }
-            if tick > self.max_ticks
-                && self.all_done()
-                && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r))
-            {
+            if tick > self.max_ticks && self.quiet() {
                 // Everyone had stopped before the limit; what is left (a
                 // far timer, a crash after the end) would have happened
                 // after the run: it changes neither the outcome nor the
@@ -383,8 +381,7 @@ impl<'a> Engine<'a> {
             if tick > self.now {
                 self.accumulate_divergence(tick);
                 if self.settle_ticks > 0 {
-                    let quiet = self.all_done()
-                        && (0..self.world.robot_count()).all(|r| !self.world.is_busy(r));
+                    let quiet = self.quiet();
                     if !quiet {
                         self.quiet_since = None;
                     } else if self.quiet_since.is_none() {

@@ -104,11 +104,11 @@ impl Scenario {
                 )));
             }
         }
+        let n = match &self.robots {
+            RobotsSpec::At(v) => v.len(),
+            RobotsSpec::Around { count, .. } => *count,
+        };
         for f in &self.faults {
-            let n = match &self.robots {
-                RobotsSpec::At(v) => v.len(),
-                RobotsSpec::Around { count, .. } => *count,
-            };
             match *f {
                 Fault::Crash { robot, .. } if robot >= n => {
                     return Err(self.invalid(format!(
@@ -123,10 +123,6 @@ impl Scenario {
                 _ => {}
             }
         }
-        let n_robots = match &self.robots {
-            RobotsSpec::At(v) => v.len(),
-            RobotsSpec::Around { count, .. } => *count,
-        };
         for b in &self.comm.blackouts {
             let (from, to) = match *b {
                 Blackout::Robot { from, to, .. } | Blackout::Area { from, to, .. } => (from, to),
@@ -137,9 +133,9 @@ impl Scenario {
                 )));
             }
             match *b {
-                Blackout::Robot { robot, .. } if robot as usize >= n_robots => {
+                Blackout::Robot { robot, .. } if robot as usize >= n => {
                     return Err(self.invalid(format!(
-                        "comm.blackouts: {b:?} names robot {robot}, but the scenario has {n_robots} robots (0..{n_robots})"
+                        "comm.blackouts: {b:?} names robot {robot}, but the scenario has {n} robots (0..{n})"
                     )));
                 }
                 Blackout::Area {
