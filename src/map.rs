@@ -74,18 +74,143 @@ pub struct Mark(usize);
 
 /// Cells learnt since a mark, each with its state at the time the delta was
 /// taken. Applied to any map by the lattice join.
-#[derive(Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+///
+/// A delta is read-only once made (build it with [`Delta::new`] or
+/// [`Delta::push`]): a broadcast's delta is shared by every receiver, and
+/// each of them first checks it word by word against its own map (see
+/// [`LocalMap::apply`]), from a summary made once, on first use.
+///
+/// ```
+/// use essaim::map::{CellState, Delta};
+///
+/// let mut d = Delta::new(vec![(3, CellState::Free)]);
+/// d.push(4, CellState::Obstacle);
+/// assert_eq!(d.cells(), &[(3, CellState::Free), (4, CellState::Obstacle)]);
+/// ```
+#[derive(Clone, Default, Serialize, Deserialize)]
 pub struct Delta {
     /// (flat cell index, state), in the order the cells were learnt.
-    pub cells: Vec<(u32, CellState)>,
+    cells: Vec<(u32, CellState)>,
+    #[serde(skip)]
+    summary: std::sync::OnceLock<Summary>,
+}
+
+/// The cells of a delta that fall in one word of a packed map: the word,
+/// the OR of their states at their places in it, and where their positions
+/// in the delta are listed in [`Summary::order`].
+#[derive(Clone, Copy, Debug)]
+struct Word {
+    word: u32,
+    bits: u64,
+    first: u32,
+    count: u32,
+}
+
+/// A delta seen word by word: its words in increasing order, and the
+/// positions of its cells grouped by word (increasing within a word).
+#[derive(Clone, Debug)]
+struct Summary {
+    words: Box<[Word]>,
+    order: Box<[u32]>,
 }
 
 impl Delta {
+    /// A delta of these (flat cell index, state) pairs, in this order.
+    pub fn new(cells: Vec<(u32, CellState)>) -> Delta {
+        Delta {
+            cells,
+            summary: Default::default(),
+        }
+    }
+
+    /// Adds a cell at the end.
+    pub fn push(&mut self, index: u32, state: CellState) {
+        self.summary.take();
+        self.cells.push((index, state));
+    }
+
+    /// The (flat cell index, state) pairs, in the order they were learnt.
+    pub fn cells(&self) -> &[(u32, CellState)] {
+        &self.cells
+    }
+
+    /// The pairs, by value.
+    pub fn into_cells(self) -> Vec<(u32, CellState)> {
+        self.cells
+    }
+
     pub fn len(&self) -> usize {
         self.cells.len()
     }
     pub fn is_empty(&self) -> bool {
         self.cells.is_empty()
+    }
+
+    /// The word summary, made on first use. A broadcast's delta is
+    /// checked by every receiver, and most receivers know it all already:
+    /// 64 robots on a 512² map hearing each other spent a fifth of the run
+    /// joining cells they knew, one at a time, where one test per word does.
+    fn summary(&self) -> &Summary {
+        self.summary.get_or_init(|| {
+            // (word, position) in one integer: a plain sort of u64s.
+            let mut keys: Vec<u64> = self
+                .cells
+                .iter()
+                .enumerate()
+                .map(|(k, &(i, _))| (i as u64 / CELLS_PER_WORD as u64) << 32 | k as u64)
+                .collect();
+            keys.sort_unstable();
+            let mut words: Vec<Word> = Vec::new();
+            let mut order: Vec<u32> = Vec::with_capacity(keys.len());
+            for (p, &key) in keys.iter().enumerate() {
+                let (word, k) = ((key >> 32) as u32, key as u32);
+                order.push(k);
+                let (i, s) = self.cells[k as usize];
+                let bits = (s as u64) << (2 * (i as usize % CELLS_PER_WORD));
+                match words.last_mut() {
+                    Some(w) if w.word == word => {
+                        w.bits |= bits;
+                        w.count += 1;
+                    }
+                    _ => words.push(Word {
+                        word,
+                        bits,
+                        first: p as u32,
+                        count: 1,
+                    }),
+                }
+            }
+            Summary {
+                words: words.into_boxed_slice(),
+                order: order.into_boxed_slice(),
+            }
+        })
+    }
+}
+
+impl From<Vec<(u32, CellState)>> for Delta {
+    fn from(cells: Vec<(u32, CellState)>) -> Delta {
+        Delta::new(cells)
+    }
+}
+
+impl PartialEq for Delta {
+    fn eq(&self, other: &Self) -> bool {
+        self.cells == other.cells
+    }
+}
+
+impl Eq for Delta {}
+
+impl std::hash::Hash for Delta {
+    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
+        self.cells.hash(h);
+    }
+}
+
+impl std::fmt::Debug for Delta {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Delta").field("cells", &self.cells).finish()
     }
 }
 
@@ -295,7 +420,7 @@ impl LocalMap {
                 keep[k - 1]
             });
         }
-        Delta { cells }
+        Delta::new(cells)
     }
 
     /// The cell (flat index) of the robot's latest own observation.
@@ -346,18 +471,41 @@ impl LocalMap {
                 cells.push((i as u32, s));
             }
         }
-        Delta { cells }
+        Delta::new(cells)
     }
 
     /// Applies a delta by the lattice join. Returns the number of cells that
     /// changed. Indices outside the map are ignored (a malformed message must
     /// not crash a robot).
     pub fn apply(&mut self, d: &Delta) -> usize {
+        let summary = d.summary();
+        // The words whose cells may teach something: a word whose states
+        // are all in this map's word already teaches nothing (the join only
+        // adds bits). Usually none is left.
+        let mut todo: Vec<u32> = Vec::new();
+        for w in summary.words.iter() {
+            let i = w.word as usize;
+            if i >= self.words.len() || w.bits & !self.words[i] != 0 {
+                let at = w.first as usize;
+                todo.extend_from_slice(&summary.order[at..at + w.count as usize]);
+            }
+        }
+        if todo.is_empty() {
+            return 0;
+        }
+        // Join those cells in the delta's order, as if cell by cell: a join
+        // changes only its own cell's word, so the cells skipped would have
+        // changed nothing, and the change log comes out in the same order.
+        todo.sort_unstable();
         let n = self.dims.len();
-        d.cells
-            .iter()
-            .filter(|&&(i, s)| (i as usize) < n && self.join_index(i as usize, s, true))
-            .count()
+        let mut learnt = 0;
+        for k in todo {
+            let (i, s) = d.cells[k as usize];
+            if (i as usize) < n && self.join_index(i as usize, s, true) {
+                learnt += 1;
+            }
+        }
+        learnt
     }
 
     /// Joins a whole map into this one (state-based CRDT merge).
@@ -638,10 +786,7 @@ mod tests {
         a.observe(Cell::new(0, 0), CellState::Free);
         a.observe(Cell::new(2, 0), CellState::Obstacle);
         let d = a.delta_since(m0, true);
-        assert_eq!(
-            d.cells,
-            vec![(0, CellState::Free), (2, CellState::Conflict)]
-        );
+        assert_eq!(d.cells(), &[(0, CellState::Free), (2, CellState::Conflict)]);
         let mut b = LocalMap::new(Dims::new(4, 1));
         b.apply(&d);
         let own = b.delta_since(Mark::default(), true);
@@ -677,9 +822,7 @@ mod tests {
                 if i % 3 == 0 {
                     m.observe(dims.cell(i), s);
                 } else {
-                    m.apply(&Delta {
-                        cells: vec![(i as u32, s)],
-                    });
+                    m.apply(&Delta::new(vec![(i as u32, s)]));
                 }
             }
         };

@@ -82,6 +82,37 @@ proptest! {
     }
 
     #[test]
+    fn a_delta_joins_as_its_cells_one_by_one(
+        a in map(),
+        cells in prop::collection::vec((0u32..70, prop_oneof![
+            Just(CellState::Free),
+            Just(CellState::Obstacle),
+            Just(CellState::Conflict),
+        ]), 0..60),
+    ) {
+        // `apply` skips the stretches of a delta that fall in one word its
+        // map already holds (indices 63..70 are off this 9×7 map, and the
+        // map's last word is only partly used). The reference joins each
+        // cell as a delta of its own.
+        let delta = Delta::new(cells.clone());
+        let mut got = a.clone();
+        let mark = got.mark();
+        let learnt = got.apply(&delta);
+        let mut want = a.clone();
+        let mut want_learnt = 0;
+        for c in cells {
+            want_learnt += want.apply(&Delta::new(vec![c]));
+        }
+        prop_assert_eq!(learnt, want_learnt);
+        prop_assert_eq!(&got, &want);
+        // The change log, in order: what the robot forwards next.
+        prop_assert_eq!(got.delta_since(mark, false), want.delta_since(mark, false));
+        prop_assert_eq!(got.frontier_cells(), want.frontier_cells());
+        // Applying it again teaches nothing.
+        prop_assert_eq!(got.apply(&delta), 0);
+    }
+
+    #[test]
     fn a_delta_since_a_mark_carries_what_was_learnt_after_it(a in map(), b in map()) {
         let mut m = a.clone();
         let mark = m.mark();

@@ -214,9 +214,10 @@ mod tests {
         };
         assert_eq!(m.wire_size(), 2 + 4 + 4 + 1 + 1 + 1 + 1 + 4);
         m.intention = Some(Cell::new(0, 0));
-        m.payload = Payload::Delta(Delta {
-            cells: vec![(5, CellState::Free), (6, CellState::Obstacle)],
-        });
+        m.payload = Payload::Delta(Delta::new(vec![
+            (5, CellState::Free),
+            (6, CellState::Obstacle),
+        ]));
         assert_eq!(m.wire_size(), 18 + 4 + 8);
         m.strategy.push(StrategyMessage {
             kind: 1,

@@ -170,7 +170,7 @@ impl Protocol for DeltaBroadcast {
                     let c = Cell::new(x as u32, y as u32);
                     let st = map.get(c);
                     if st.is_known() {
-                        d.cells.push((dims.index(c) as u32, st));
+                        d.push(dims.index(c) as u32, st);
                     }
                 }
             }
@@ -399,7 +399,7 @@ impl Protocol for RadiusMap {
                 }
             }
         }
-        Payload::Delta(Delta { cells })
+        Payload::Delta(Delta::new(cells))
     }
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
         msg.payload.apply_to(map)
@@ -699,7 +699,7 @@ mod tests {
         let Payload::Delta(d) = p.outgoing(&mine, 0) else {
             panic!("delta payload")
         };
-        let cells: Vec<u32> = d.cells.iter().map(|c| c.0).collect();
+        let cells: Vec<u32> = d.cells().iter().map(|c| c.0).collect();
         assert_eq!(cells, vec![2, 3, 4, 5]);
         // The same stale target again: no second answer.
         p.incoming(
