@@ -6,7 +6,7 @@
 use essaim::cost::{
     AStar, CostModel, CostOracle, DistanceField, UNREACHABLE, field_cost_matrix, naive_cost_matrix,
 };
-use essaim::geom::{Cell, Dims, line_of_sight};
+use essaim::geom::{Cell, Dims, Movement, line_of_sight};
 use essaim::map::{CellState, LocalMap};
 use proptest::prelude::*;
 
@@ -89,6 +89,37 @@ proptest! {
                     prop_assert_eq!(a.cost(&m, model, src, t), Some(cost));
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_search_toward_a_target_walks_the_full_fields_path(
+        m in known_map(15, 12),
+        model in model(),
+        eight in any::<bool>(),
+        pick in any::<prop::sample::Index>(),
+        avoid in prop::collection::vec((0u32..15, 0u32..12), 0..4),
+    ) {
+        // The path a robot computes for a peer that asked it to make way:
+        // the same cells, in the same order, as over a full field, for
+        // every target, avoided cells and 8-connected steps included.
+        let model = CostModel {
+            movement: if eight { Movement::Eight } else { Movement::Four },
+            ..model
+        };
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let src = free[pick.index(free.len())];
+        let avoid: Vec<Cell> = avoid.into_iter().map(|(x, y)| Cell::new(x, y)).collect();
+        let mut full = DistanceField::new(m.dims());
+        full.compute(&m, model, src, &avoid);
+        let mut toward = DistanceField::new(m.dims());
+        for i in 0..m.dims().len() {
+            let t = m.dims().cell(i);
+            let cost = toward.compute_toward(&m, model, src, &avoid, t);
+            let want = (full.cost(t) != UNREACHABLE).then(|| full.cost(t));
+            prop_assert_eq!(cost, want, "cost to {:?}", t);
+            prop_assert_eq!(toward.path_to(&m, model, t), full.path_to(&m, model, t), "path to {:?}", t);
         }
     }
 

@@ -93,6 +93,13 @@ impl DistanceField {
         limit: Cost,
         goal: impl Fn(Cell) -> bool,
     ) -> Option<(Cell, Cost)> {
+        self.start(map, source, (model.max_step() as usize + 1).max(2), 0);
+        self.expand(map, model, avoid, limit, goal, 0, 1)
+    }
+
+    /// Clears what the previous search wrote and queues `source` at cost 0
+    /// in bucket `slot` of a ring of `nb`.
+    fn start(&mut self, map: &LocalMap, source: Cell, nb: usize, slot: usize) {
         let dims = map.dims();
         if dims != self.dims {
             *self = DistanceField::new(dims);
@@ -104,7 +111,6 @@ impl DistanceField {
             self.dist[i as usize] = UNREACHABLE;
         }
         self.touched.clear();
-        let nb = (model.max_step() as usize + 1).max(2);
         self.buckets.resize_with(nb, Vec::new);
         for b in &mut self.buckets {
             b.clear();
@@ -112,8 +118,88 @@ impl DistanceField {
         let s = dims.index(source);
         self.dist[s] = 0;
         self.touched.push(s as u32);
-        self.buckets[0].push(s as u32);
-        self.expand(map, model, avoid, limit, goal, 0, 1)
+        self.buckets[slot].push(s as u32);
+        self.exhausted = false;
+        self.paused = None;
+    }
+
+    /// The cost from `source` to `target`, by a search ordered by cost
+    /// plus the model's lower bound to `target` (A* on Dial's buckets) that
+    /// stops only once no cell left could lie on a cheapest path: every
+    /// cell on a cheapest path then holds its final cost, and so
+    /// [`path_to`](Self::path_to) gives the path a full field gives (a
+    /// cell whose cost reads one step cheaper than its successor's is one
+    /// of them). A robot asked to make way walks the asker's path this way:
+    /// as a wavefront to the target's level, that path was a tenth of a
+    /// 64-robot run on a 512² map, over the disc the path's cost spans.
+    pub fn compute_toward(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        source: Cell,
+        avoid: &[Cell],
+        target: Cell,
+    ) -> Option<Cost> {
+        let dims = map.dims();
+        if !dims.contains(source) || !dims.contains(target) {
+            self.start(map, source, 2, 0);
+            return None;
+        }
+        let h = |i: usize| model.heuristic(dims.cell(i), target);
+        // Keyed by f = cost + bound: a step raises f by at most its cost
+        // plus what the bound may grow by over it (as much again, the
+        // bound being consistent), and never lowers it.
+        let nb = 2 * model.max_step() as usize + 1;
+        let s = dims.index(source);
+        let f0 = h(s);
+        self.start(map, source, nb, f0 as usize % nb);
+        for &a in avoid {
+            if dims.contains(a) && a != source {
+                let i = dims.index(a);
+                if self.dist[i] == UNREACHABLE {
+                    self.dist[i] = AVOIDED;
+                    self.touched.push(i as u32);
+                }
+            }
+        }
+        let t = dims.index(target);
+        let mut best: Option<Cost> = None;
+        let mut pending = 1usize;
+        let mut f = f0;
+        while pending > 0 && best.is_none_or(|b| f <= b) {
+            let slot = f as usize % nb;
+            let mut bucket = std::mem::take(&mut self.buckets[slot]);
+            let mut k = 0;
+            while k < bucket.len() {
+                let i = bucket[k] as usize;
+                k += 1;
+                let d = self.dist[i];
+                if d + h(i) != f {
+                    continue; // stale: reached cheaper later
+                }
+                if i == t {
+                    best = Some(d);
+                    continue; // nothing beyond the target is needed
+                }
+                let mut relax = TowardRelax {
+                    dist: &mut self.dist,
+                    touched: &mut self.touched,
+                    buckets: &mut self.buckets,
+                    current: &mut bucket,
+                    slot,
+                    f,
+                    h: &h,
+                    pending: &mut pending,
+                };
+                General(model).each(map, i, dims.cell(i), d, &mut relax);
+            }
+            pending -= k;
+            bucket.clear();
+            self.buckets[slot] = bucket;
+            f += 1;
+        }
+        self.clear_avoided(avoid);
+        best
     }
 
     /// Carries a search paused at its cost limit on to a higher `limit`,
@@ -492,6 +578,39 @@ impl Relaxer for Relax<'_> {
             }
             self.dist[j] = nd;
             let s = bucket_of(self.slot, self.d, nd, self.buckets.len());
+            if s == self.slot {
+                self.current.push(j as u32);
+            } else {
+                self.buckets[s].push(j as u32);
+            }
+            *self.pending += 1;
+        }
+    }
+}
+
+/// [`Relax`] for [`DistanceField::compute_toward`]: queues by cost plus
+/// the bound to the target.
+struct TowardRelax<'a, H: Fn(usize) -> Cost> {
+    dist: &'a mut [Cost],
+    touched: &'a mut Vec<u32>,
+    buckets: &'a mut [Vec<u32>],
+    current: &'a mut Vec<u32>,
+    slot: usize,
+    f: Cost,
+    h: &'a H,
+    pending: &'a mut usize,
+}
+
+impl<H: Fn(usize) -> Cost> Relaxer for TowardRelax<'_, H> {
+    #[inline(always)]
+    fn step(&mut self, j: usize, nd: Cost) {
+        let dj = self.dist[j];
+        if nd < dj && dj != AVOIDED {
+            if dj == UNREACHABLE {
+                self.touched.push(j as u32);
+            }
+            self.dist[j] = nd;
+            let s = bucket_of(self.slot, self.f, nd + (self.h)(j), self.buckets.len());
             if s == self.slot {
                 self.current.push(j as u32);
             } else {

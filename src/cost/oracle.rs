@@ -401,13 +401,13 @@ impl CostOracle {
         if let Some(k) = self.find(from, |k| k == Kind::Full) {
             return self.held[k].field.path_to(map, model, to);
         }
-        // A search stopped at `to`'s level gives every cell cheaper than
-        // `to` its final cost, and the downhill walk from `to` reads only
-        // those: the same path as over a full field, for the area within
-        // the path's cost (measured: 64 robots on a 512² map spent a third
-        // of the run on full fields for this).
+        // A search toward `to` gives every cell on a cheapest path its
+        // final cost, and the downhill walk from `to` follows only those:
+        // the same path as over a full field (measured: 64 robots on a
+        // 512² map spent a third of the run on full fields for this, and a
+        // tenth on wavefronts to the target's level).
         let mut f = self.pool.take(map.dims());
-        f.compute_nearest(map, model, from, &self.avoid, |c| c == to);
+        f.compute_toward(map, model, from, &self.avoid, to);
         self.wavefronts += 1;
         let path = f.path_to(map, model, to);
         self.pool.give(None, f);
