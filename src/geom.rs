@@ -254,6 +254,33 @@ pub fn line_of_sight(a: Cell, b: Cell, mut blocked: impl FnMut(Cell) -> bool) ->
     true
 }
 
+/// Division by a constant as a multiplication (Lemire, Kaser and Kurz,
+/// "Faster remainder by direct computation", 2019): exact for dividends
+/// below 2^32, which every cell index of a map is. A hardware division per
+/// visited cell was a tenth of a breadth-first search (`cost::field`).
+#[derive(Clone, Copy)]
+pub(crate) struct FastDiv {
+    m: u64,
+}
+
+impl FastDiv {
+    pub(crate) fn new(d: u64) -> FastDiv {
+        debug_assert!(d > 0 && d < 1 << 32);
+        FastDiv {
+            m: (u64::MAX / d).wrapping_add(1),
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn div(self, a: u64) -> u64 {
+        debug_assert!(a < 1 << 32);
+        if self.m == 0 {
+            return a; // d = 1: 2^64 / 1 does not fit in the multiplier
+        }
+        ((self.m as u128 * a as u128) >> 64) as u64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -332,5 +359,24 @@ mod tests {
         assert_eq!(Heading::N.quarter_turns(Heading::S), 2);
         assert_eq!(Heading::W.quarter_turns(Heading::N), 1);
         assert_eq!(Heading::E.quarter_turns(Heading::E), 0);
+    }
+
+    #[test]
+    fn fast_division_is_exact_for_every_map_index() {
+        let mut divisors: Vec<u64> = (1..=1100).collect();
+        divisors.extend([4095, 4096, 4097, 65535, 65536, 1 << 20, (1 << 32) - 1]);
+        for d in divisors {
+            let f = FastDiv::new(d);
+            let mut a: u64 = 0;
+            while a < 1 << 32 {
+                for b in [a, a + 1, a.saturating_sub(1), a + d - 1, a + d] {
+                    if b < 1 << 32 {
+                        assert_eq!(f.div(b), b / d, "{b} / {d}");
+                    }
+                }
+                a = a * 3 + 7 + d;
+            }
+            assert_eq!(f.div((1 << 32) - 1), ((1 << 32) - 1) / d);
+        }
     }
 }

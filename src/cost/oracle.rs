@@ -181,13 +181,7 @@ impl CostOracle {
         let nearest = |k: Kind| matches!(k, Kind::Nearest { .. });
         let mut field = match self.held.iter().position(|h| nearest(h.kind)) {
             Some(k) => self.held.remove(k).field,
-            None => match self
-                .pool
-                .reclaim(|t, _| t.owner == self.owner && nearest(t.kind))
-            {
-                Some(h) if h.field.dims() == map.dims() => h.field,
-                _ => self.pool.take(map.dims()),
-            },
+            None => self.pool.take_recent(map.dims()),
         };
         let r = field.compute_nearest(map, self.model, from, &self.avoid, goal);
         self.wavefronts += 1;

@@ -135,6 +135,16 @@ impl FieldPool {
 
     /// Gives a buffer back, tagged with what it holds (`None`: nothing
     /// worth finding again).
+    /// The buffer given back last, whatever it holds: the one most likely
+    /// still in the processor's caches.
+    pub(super) fn take_recent(&self, dims: Dims) -> DistanceField {
+        let mut s = self.slots();
+        match s.free.iter().rposition(|(_, f)| f.dims() == dims) {
+            Some(k) => s.free.remove(k).1,
+            None => DistanceField::new(dims),
+        }
+    }
+
     pub(super) fn give(&self, tag: Option<Tag>, field: DistanceField) {
         let mut s = self.slots();
         s.free.push((tag, field));
