@@ -9,7 +9,9 @@
 mod cli;
 
 use clap::{Parser, Subcommand};
-use cli::commands::{compare, generate, merge, render, run, serve, strategies, sweep, validate};
+use cli::commands::{
+    compare, generate, merge, plot, render, run, serve, strategies, sweep, validate,
+};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -37,6 +39,7 @@ enum Command {
     Sweep(sweep::Args),
     Serve(serve::Args),
     Merge(merge::Args),
+    Plot(plot::Args),
     Validate(validate::Args),
     Render(render::Args),
     Generate(generate::Args),
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
         Some(Command::Sweep(a)) => sweep::exec(a),
         Some(Command::Serve(a)) => serve::exec(a),
         Some(Command::Merge(a)) => merge::exec(a),
+        Some(Command::Plot(a)) => plot::exec(a),
         Some(Command::Validate(a)) => validate::exec(a),
         Some(Command::Render(a)) => render::exec(a),
         Some(Command::Generate(a)) => generate::exec(a),

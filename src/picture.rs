@@ -1,6 +1,6 @@
 //! Pictures of runs: a PNG of the end state, an animated GIF sampled every
-//! k ticks, and coverage plots (explored fraction against ticks) as PNG or
-//! SVG.
+//! k ticks, coverage plots (explored fraction against ticks) and team-size
+//! plots (makespan against robots, from sweeps) as PNG or SVG.
 //!
 //! Output for people, built on `image` (PNG, GIF encoders) and `plotters`
 //! (charts, with an embedded DejaVu Sans so that no system font is needed).
@@ -275,25 +275,128 @@ fn register_font() {
 /// Draws explored fraction against ticks, one line per series, with axes
 /// and a legend; PNG or SVG by the file's extension.
 pub fn coverage_plot(series: &[Series], title: &str, path: &Path) -> Result<(), PictureError> {
+    save_chart(
+        path,
+        |b| draw_coverage(b, series, title),
+        |b| draw_coverage(b, series, title),
+    )
+}
+
+/// One line of a team-size plot: a configuration's mean makespan at each
+/// team size, with its 95% interval.
+#[derive(Clone, Debug)]
+pub struct TeamSeries {
+    pub label: String,
+    /// (robots, mean makespan in ticks, 95% half-width), by robots.
+    pub points: Vec<(usize, f64, f64)>,
+}
+
+/// Draws mean makespan against team size, both axes logarithmic (so that
+/// "twice the robots, half the time" is a straight line of slope −1), one
+/// line per series with its 95% intervals as error bars, and a legend; PNG
+/// or SVG by the file's extension.
+pub fn team_size_plot(series: &[TeamSeries], title: &str, path: &Path) -> Result<(), PictureError> {
+    save_chart(
+        path,
+        |b| draw_team(b, series, title),
+        |b| draw_team(b, series, title),
+    )
+}
+
+/// A 900×560 chart drawn by `png` into a buffer encoded by `image` (so
+/// that only one PNG encoder is in the build), or by `svg`, by the file's
+/// extension.
+fn save_chart(
+    path: &Path,
+    png: impl FnOnce(plotters::backend::BitMapBackend<'_>) -> Result<(), String>,
+    svg: impl FnOnce(plotters::backend::SVGBackend<'_>) -> Result<(), String>,
+) -> Result<(), PictureError> {
     register_font();
-    let svg = path.extension().and_then(|e| e.to_str()) == Some("svg");
     let size = (900u32, 560u32);
-    if svg {
-        let root = plotters::backend::SVGBackend::new(path, size);
-        draw_coverage(root, series, title).map_err(|e| write_err(path, e))
+    if path.extension().and_then(|e| e.to_str()) == Some("svg") {
+        svg(plotters::backend::SVGBackend::new(path, size)).map_err(|e| write_err(path, e))
     } else {
-        // Drawn into a buffer and encoded by `image`, so that only one PNG
-        // encoder is in the build.
         let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
-        {
-            let root = plotters::backend::BitMapBackend::with_buffer(&mut buf, size);
-            draw_coverage(root, series, title).map_err(|e| write_err(path, e))?;
-        }
+        png(plotters::backend::BitMapBackend::with_buffer(
+            &mut buf, size,
+        ))
+        .map_err(|e| write_err(path, e))?;
         let img = RgbImage::from_raw(size.0, size.1, buf)
             .ok_or_else(|| PictureError::Invalid("plot buffer has the wrong size".into()))?;
         img.save_with_format(path, image::ImageFormat::Png)
             .map_err(|e| write_err(path, e))
     }
+}
+
+fn draw_team<DB: plotters::prelude::DrawingBackend>(
+    backend: DB,
+    series: &[TeamSeries],
+    title: &str,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    use plotters::prelude::*;
+    let pts = || series.iter().flat_map(|s| s.points.iter());
+    let max_x = pts().map(|p| p.0).max().unwrap_or(1).max(2) as f64;
+    let (lo, hi) = pts().fold((f64::MAX, 1f64), |(lo, hi), p| {
+        (lo.min((p.1 - p.2).max(1.0)), hi.max(p.1 + p.2))
+    });
+    let lo = if lo > hi { 1.0 } else { lo };
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(44)
+        .y_label_area_size(72)
+        .build_cartesian_2d(
+            (0.8f64..max_x * 1.25).log_scale(),
+            (lo / 1.3..hi * 1.3).log_scale(),
+        )
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("robots")
+        .y_desc("makespan (ticks)")
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .y_labels(20)
+        .light_line_style(WHITE)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (k, s) in series.iter().enumerate() {
+        let c = PALETTE[k % PALETTE.len()];
+        let colour = RGBColor(c[0], c[1], c[2]);
+        let xy: Vec<(f64, f64)> = s.points.iter().map(|p| (p.0 as f64, p.1)).collect();
+        chart
+            .draw_series(LineSeries::new(xy.iter().copied(), colour.stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label(s.label.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
+        chart
+            .draw_series(xy.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(s.points.iter().filter(|p| p.2 > 0.0).map(|p| {
+                let x = p.0 as f64;
+                ErrorBar::new_vertical(x, (p.1 - p.2).max(lo / 1.3), p.1, p.1 + p.2, colour, 8)
+            }))
+            .map_err(|e| e.to_string())?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
 }
 
 fn draw_coverage<DB: plotters::prelude::DrawingBackend>(

@@ -469,6 +469,10 @@ fn outputs_and_flags_that_would_lose_work_are_refused() {
         (vec!["run", &v, "--every", "0"], "--every 0"),
         (vec!["compare", &v, "--plot", &txt], "expected .png or .svg"),
         (
+            vec!["plot", "scenarios", "--out", &txt],
+            "expected .png or .svg",
+        ),
+        (
             vec![
                 "compare",
                 &v,

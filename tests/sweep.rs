@@ -231,3 +231,81 @@ fn protocols_and_loss_are_swept_too() {
     );
     std::fs::remove_dir_all(base).ok();
 }
+
+#[test]
+fn team_size_plots_come_from_several_sweep_directories() {
+    // Two sweeps of one study, the team sizes run apart, and one run in
+    // both (a run found twice counts once): one line per (scenario,
+    // strategy), points by team size, means over the seeds.
+    let base = tmp("team");
+    let scen = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let write = |name: &str, robots: &str| {
+        let p = base.join(format!("{name}.ron"));
+        std::fs::create_dir_all(&base).unwrap();
+        std::fs::write(
+            &p,
+            format!(
+                "Sweep(scenarios: [{:?}], strategies: [\"nearest\", \"greedy\"], robots: [{robots}], seeds: 2)",
+                scen.join("maze.ron")
+            ),
+        )
+        .unwrap();
+        let out = base.join(name);
+        sweep::run(&Sweep::from_file(&p).unwrap(), &opts(out.clone(), 1, None)).unwrap();
+        out
+    };
+    let small = write("small", "4, 1");
+    let large = write("large", "4, 8");
+    let mut rows = sweep::read_results(&small.join("results.csv")).unwrap();
+    let keys: std::collections::BTreeSet<String> = rows.iter().map(|r| r.key()).collect();
+    let more = sweep::read_results(&large.join("results.csv")).unwrap();
+    rows.extend(more.into_iter().filter(|r| !keys.contains(&r.key())));
+    assert_eq!(rows.len(), 2 * 3 * 2);
+    let lines = sweep::team_size_lines(&sweep::summarise(&rows));
+    let labels: Vec<&str> = lines.iter().map(|(l, _)| l.as_str()).collect();
+    assert_eq!(labels, ["maze · nearest", "maze · greedy"]);
+    for (label, pts) in &lines {
+        let robots: Vec<usize> = pts.iter().map(|p| p.0).collect();
+        assert_eq!(robots, [1, 4, 8], "{label}: sorted by team size");
+        let strategy = label.rsplit(' ').next().unwrap();
+        for &(n, mean, _) in pts {
+            let runs: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.strategy == strategy && r.robots == n)
+                .map(|r| r.makespan_ticks.unwrap() as f64)
+                .collect();
+            assert_eq!(runs.len(), 2);
+            assert_eq!(mean, runs.iter().sum::<f64>() / 2.0, "{label} at {n}");
+        }
+    }
+    // The command: a PNG a person can open, the summary it is made of,
+    // and clear refusals.
+    let png = base.join("team.png");
+    let bin = env!("CARGO_BIN_EXE_essaim");
+    let o = std::process::Command::new(bin)
+        .args([
+            "plot",
+            small.to_str().unwrap(),
+            large.to_str().unwrap(),
+            "--out",
+        ])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("12 runs, 2 lines: plot written to"), "{out}");
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (900, 560));
+    let o = std::process::Command::new(bin)
+        .args(["plot", base.to_str().unwrap(), "--out"])
+        .arg(base.join("x.png"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("no results.csv"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-pub use summary::{SummaryRow, summarise, summary_table, write_summary};
+pub use summary::{SummaryRow, TeamLine, summarise, summary_table, team_size_lines, write_summary};
 
 /// Most jobs one sweep may list: a million runs (days on a cluster); the
 /// list itself then takes tens of MiB.

@@ -123,3 +123,44 @@ pub fn summary_table(rows: &[SummaryRow]) -> String {
     }
     s
 }
+
+/// A line of makespan against team size: its label, and (robots, mean
+/// makespan, 95% half-width) by robots.
+pub type TeamLine = (String, Vec<(usize, f64, f64)>);
+
+/// The summary as lines of makespan against team size: one per (scenario,
+/// strategy, protocol, loss) in the order they first appear, with (robots,
+/// mean makespan, 95% half-width) by robots, over the runs that completed
+/// (a configuration where none did has no point). The label names the
+/// scenario and strategy, and the protocol and loss when the summary has
+/// more than one of them.
+pub fn team_size_lines(rows: &[SummaryRow]) -> Vec<TeamLine> {
+    let loss = |r: &SummaryRow| r.loss.map_or("-".to_string(), |l| format!("{l}"));
+    let several = |f: &dyn Fn(&SummaryRow) -> String| {
+        rows.iter()
+            .map(f)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len()
+            > 1
+    };
+    let (protocols, losses) = (several(&|r| r.protocol.clone()), several(&loss));
+    let mut lines: Vec<TeamLine> = Vec::new();
+    for r in rows.iter().filter(|r| r.completed > 0) {
+        let mut label = format!("{} · {}", r.scenario, r.strategy);
+        if protocols {
+            label.push_str(&format!(" · {}", r.protocol));
+        }
+        if losses {
+            label.push_str(&format!(" · loss {}", loss(r)));
+        }
+        let point = (r.robots, r.makespan_mean, r.makespan_ci95);
+        match lines.iter_mut().find(|(l, _)| *l == label) {
+            Some((_, pts)) => pts.push(point),
+            None => lines.push((label, vec![point])),
+        }
+    }
+    for (_, pts) in &mut lines {
+        pts.sort_by_key(|p| p.0);
+    }
+    lines
+}

@@ -5,6 +5,7 @@
 pub mod compare;
 pub mod generate;
 pub mod merge;
+pub mod plot;
 pub mod render;
 pub mod run;
 pub mod serve;
