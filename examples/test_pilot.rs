@@ -31,6 +31,9 @@ struct Args {
     y: i64,
     host: String,
     port: u16,
+    /// End orders with a newline (`--newline=0`: none, as the study's
+    /// pilot writes them).
+    newline: bool,
 }
 
 fn args() -> Result<Args, String> {
@@ -40,6 +43,7 @@ fn args() -> Result<Args, String> {
         y: 1,
         host: String::new(),
         port: 4646,
+        newline: true,
     };
     let mut host = None;
     for arg in std::env::args().skip(1) {
@@ -54,6 +58,7 @@ fn args() -> Result<Args, String> {
             "--y" => a.y = v.parse().map_err(bad)?,
             "--host" => host = Some(v.to_string()),
             "--port" => a.port = v.parse().map_err(bad)?,
+            "--newline" => a.newline = v != "0",
             _ => return Err(format!("unknown option {k}")),
         }
     }
@@ -63,6 +68,7 @@ fn args() -> Result<Args, String> {
 
 struct Link {
     s: TcpStream,
+    newline: bool,
 }
 
 impl Link {
@@ -79,10 +85,11 @@ impl Link {
         self.s.write_all(text.as_bytes()).map_err(|e| e.to_string())
     }
 
-    /// One order, one acknowledgement (newline-terminated, so the robot
-    /// answers at once instead of waiting for the stream to go quiet).
+    /// One order, one acknowledgement. With or without a newline the
+    /// robot answers at once (an order whole in one read is complete).
     fn order(&mut self, o: &str) -> Result<String, String> {
-        self.send(&format!("PILROBLCH/robord~{o}\n"))?;
+        let end = if self.newline { "\n" } else { "" };
+        self.send(&format!("PILROBLCH/robord~{o}{end}"))?;
         let ack = self.read_some()?;
         ack.split_once("roback~")
             .map(|(_, v)| v.to_string())
@@ -103,7 +110,10 @@ fn run() -> Result<(), String> {
         .map_err(|e| format!("cannot connect to {}:{}: {e}", a.host, a.port))?;
     s.set_read_timeout(Some(Duration::from_secs(10)))
         .map_err(|e| e.to_string())?;
-    let mut link = Link { s };
+    let mut link = Link {
+        s,
+        newline: a.newline,
+    };
     let hello = link.read_some()?;
     if !hello.starts_with("^ ~ app") {
         return Err(format!("unexpected greeting {hello:?}"));

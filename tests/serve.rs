@@ -137,6 +137,50 @@ fn a_pilot_session_in_the_study_protocol() {
 }
 
 #[test]
+fn a_newline_less_order_is_answered_without_waiting_for_the_gap() {
+    // The study's pilot writes no newline. With the default framing an
+    // order that arrives whole in one read is answered at once: with a
+    // 3-second gap, well before the gap. With `Framing::Gap` it waits.
+    use essaim::serve::Framing;
+    let s = scenario("corridor.ron");
+    for (framing, gap_ms) in [(Framing::Read, 3000), (Framing::Gap, 300)] {
+        let srv = server(
+            &s,
+            ServeConfig {
+                framing,
+                frame_gap_ms: gap_ms,
+                ..ServeConfig::default()
+            },
+        );
+        let mut p = Pilot::connect(srv.addrs()[3]);
+        p.handshake();
+        let t = Instant::now();
+        assert_eq!(p.order("turn:90"), "turned:90");
+        let waited = t.elapsed();
+        match framing {
+            Framing::Read => assert!(waited < Duration::from_millis(1500), "{waited:?}"),
+            Framing::Gap => assert!(waited >= Duration::from_millis(300), "{waited:?}"),
+        }
+        srv.finish();
+    }
+}
+
+#[test]
+fn init_makes_the_start_observation_as_in_run() {
+    // A robot that only answered `init` has seen its start cell and what
+    // its sensor reaches from there, as at the start of `essaim run`.
+    let s = scenario("corridor.ron");
+    let srv = server(&s, ServeConfig::default());
+    let mut p = Pilot::connect(srv.addrs()[0]);
+    p.handshake();
+    assert_eq!(p.order("init:8,1,0"), "init:8,1,0");
+    let o = srv.finish().outcome;
+    let run = essaim::Simulation::new(&s).unwrap().run();
+    assert!(o.explored_fraction > 0.0, "{o:?}");
+    assert!(o.explored_fraction < run.outcome.explored_fraction);
+}
+
+#[test]
 fn hostile_input_never_blocks_the_other_robots() {
     let s = scenario("corridor.ron");
     let srv = server(&s, ServeConfig::default());

@@ -48,8 +48,11 @@ pub struct ServeConfig {
     pub port: u16,
     /// Wall-clock milliseconds per virtual tick.
     pub tick_ms: u64,
+    /// How a message without a newline or a following header ends.
+    pub framing: Framing,
     /// A message without a newline or a following header is complete once
-    /// the pilot has been quiet this long.
+    /// the pilot has been quiet this long (with [`Framing::Read`], only a
+    /// message that is not a whole order at the end of a read waits).
     pub frame_gap_ms: u64,
     /// Answer with a newline after each message (`None`: as the pilot does).
     pub newline: Option<bool>,
@@ -70,6 +73,7 @@ impl Default for ServeConfig {
             host_base: None,
             port: 4646,
             tick_ms: 5,
+            framing: Framing::Read,
             frame_gap_ms: 25,
             newline: None,
             pilot: None,
@@ -78,6 +82,19 @@ impl Default for ServeConfig {
             status: false,
         }
     }
+}
+
+/// Where a pilot's message ends when no newline or next header says so.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Framing {
+    /// At the end of a read, if what was read is a whole order (the study's
+    /// simulator took each read as one message); otherwise at the quiet gap.
+    #[default]
+    Read,
+    /// Only at the quiet gap (`frame_gap_ms`): every newline-less order
+    /// waits that long, but an order cut across reads at a point where it
+    /// still parses (`move:1` then `0`) is read whole.
+    Gap,
 }
 
 /// What can stop `serve` from starting.

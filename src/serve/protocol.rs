@@ -141,6 +141,22 @@ impl Framer {
         })
     }
 
+    /// A read has ended: a buffered message that is a whole order
+    /// (`parse_order` accepts it) is taken as complete now, as the study's
+    /// simulator takes each TCP read as one message; anything else (a
+    /// message cut across reads, e.g. `...robord~tu`) waits for more bytes
+    /// or the quiet gap. So a pilot that writes no newline is answered at
+    /// once, not after the gap.
+    pub fn end_of_read(&mut self) -> Option<Frame> {
+        if !is_header(&self.buf) || self.buf.len() > MAX_MESSAGE {
+            return None;
+        }
+        let text = std::str::from_utf8(&self.buf).ok()?;
+        parse_order(text.trim()).ok()?;
+        let msg = std::mem::take(&mut self.buf);
+        Some(self.finish(msg))
+    }
+
     pub fn pending(&self) -> usize {
         self.buf.len()
     }
@@ -273,6 +289,32 @@ mod tests {
         let out = f.push(b"PILROBLCH/robord~move:1\n");
         assert_eq!(out, vec![Frame::Message("PILROBLCH/robord~move:1".into())]);
         assert!(f.newline_seen);
+    }
+
+    #[test]
+    fn a_read_ends_a_whole_order_but_not_a_cut_one() {
+        let mut f = Framer::default();
+        assert!(f.push(b"PILROBLCH/robord~turn:90").is_empty());
+        assert_eq!(
+            f.end_of_read(),
+            Some(Frame::Message("PILROBLCH/robord~turn:90".into()))
+        );
+        assert_eq!(f.pending(), 0);
+        // Cut inside the verb: not an order yet, so it waits.
+        assert!(f.push(b"PILROBLCH/robord~tu").is_empty());
+        assert_eq!(f.end_of_read(), None);
+        assert!(f.push(b"rn:-90").is_empty());
+        assert_eq!(
+            f.end_of_read(),
+            Some(Frame::Message("PILROBLCH/robord~turn:-90".into()))
+        );
+        // A message that is no order waits for the gap, as before.
+        f.push(b"PILROBLCH/hello~there");
+        assert_eq!(f.end_of_read(), None);
+        assert_eq!(
+            f.flush(),
+            Some(Frame::Message("PILROBLCH/hello~there".into()))
+        );
     }
 
     #[test]

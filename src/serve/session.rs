@@ -3,8 +3,8 @@
 //! clock and answering in the pilot's frame; and the listener that accepts
 //! (and replaces) connections. It may not touch the radio relay.
 
-use super::Core;
 use super::protocol::{self, Frame, Framer, WireOrder};
+use super::{Core, Framing};
 use crate::body::{Ack, Leg, Order};
 use crate::geom::Heading;
 use std::io::{Read, Write};
@@ -46,8 +46,17 @@ impl Core {
         };
         match o {
             WireOrder::Init { .. } => {
-                // The body stands where the scenario put it; it reports that.
-                let p = pose(self);
+                // The body stands where the scenario put it; it reports that,
+                // and looks around as in `run` (the start observation, so
+                // that the start cell and what is seen from it count).
+                let p = self
+                    .drive(r, Order::Init)
+                    .iter()
+                    .find_map(|a| match a {
+                        Ack::Init { pose } => Some(*pose),
+                        _ => None,
+                    })
+                    .unwrap_or_else(|| pose(self));
                 let (x, y) = protocol::to_pilot(p.cell, self.dims);
                 format!("init:{x},{y},{}", protocol::heading_degrees(p.heading))
             }
@@ -187,7 +196,12 @@ fn connection(core: Arc<Core>, r: usize, epoch: u64, mut stream: TcpStream) {
     let _ = stream.set_read_timeout(Some(gap));
     let mut framer = Framer::default();
     let mut buf = [0u8; 2048];
+    // A pilot may send its first order right behind the handshake, in the
+    // same read.
     let mut early = framer.push(&rest.unwrap_or_default());
+    if core.cfg.framing == Framing::Read {
+        early.extend(framer.end_of_read());
+    }
     loop {
         if core.epochs[r].load(Ordering::SeqCst) != epoch || core.stop.load(Ordering::SeqCst) {
             break;
@@ -197,7 +211,13 @@ fn connection(core: Arc<Core>, r: usize, epoch: u64, mut stream: TcpStream) {
         } else {
             match stream.read(&mut buf) {
                 Ok(0) => break,
-                Ok(n) => framer.push(&buf[..n]),
+                Ok(n) => {
+                    let mut f = framer.push(&buf[..n]);
+                    if core.cfg.framing == Framing::Read {
+                        f.extend(framer.end_of_read());
+                    }
+                    f
+                }
                 Err(e)
                     if matches!(
                         e.kind(),

@@ -39,6 +39,10 @@ pub struct Args {
     /// Always end answers with a newline (default: only if the pilot does).
     #[arg(long)]
     newline: bool,
+    /// Where a message with no newline ends: `read` at the end of a read that holds a whole order
+    /// (else after 25 ms of quiet), `gap` only after 25 ms of quiet.
+    #[arg(long, value_enum, default_value_t = FramingArg::Read)]
+    framing: FramingArg,
     /// Exit when every pilot has been silent this many seconds (after the first order).
     #[arg(long, value_name = "SECS")]
     idle_exit: Option<f64>,
@@ -50,7 +54,18 @@ pub struct Args {
     png: Option<PathBuf>,
 }
 
+/// `--framing` (see [`essaim::serve::Framing`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum FramingArg {
+    Read,
+    Gap,
+}
+
 pub fn exec(a: Args) -> Result<(), String> {
+    let framing = match a.framing {
+        FramingArg::Read => essaim::serve::Framing::Read,
+        FramingArg::Gap => essaim::serve::Framing::Gap,
+    };
     serve(
         &a.scenario,
         &a.overrides,
@@ -59,6 +74,7 @@ pub fn exec(a: Args) -> Result<(), String> {
         a.pilot,
         a.tick_ms,
         a.newline,
+        framing,
         a.idle_exit,
         a.trace,
         a.png,
@@ -74,6 +90,7 @@ fn serve(
     pilot: Option<String>,
     tick_ms: u64,
     newline: bool,
+    framing: essaim::serve::Framing,
     idle_exit: Option<f64>,
     trace: Option<PathBuf>,
     png: Option<PathBuf>,
@@ -95,6 +112,7 @@ fn serve(
         port,
         tick_ms: tick_ms.max(1),
         newline: newline.then_some(true),
+        framing,
         pilot,
         idle_exit: idle_exit.map(std::time::Duration::from_secs_f64),
         trace,
