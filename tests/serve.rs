@@ -231,6 +231,70 @@ fn a_second_pilot_replaces_the_first() {
     drop(srv.finish());
 }
 
+#[test]
+fn a_port_probe_never_drops_the_pilot_in_charge() {
+    // A bare connect (a port scan, a stray client) and one that stalls in
+    // the handshake: the working pilot keeps its robot. Only a newcomer
+    // that completes the handshake takes over.
+    let s = scenario("corridor.ron");
+    let srv = server(&s, ServeConfig::default());
+    let mut pilot = Pilot::connect(srv.addrs()[0]);
+    pilot.handshake();
+    assert_eq!(pilot.order("turn:90"), "turned:90");
+    drop(TcpStream::connect(srv.addrs()[0]).unwrap());
+    let mut stalled = Pilot::connect(srv.addrs()[0]);
+    assert!(stalled.read().starts_with("^ ~ app"));
+    stalled.s.write_all(b"^app~PIL").unwrap();
+    std::thread::sleep(Duration::from_millis(50));
+    assert_eq!(pilot.order("turn:-90"), "turned:-90");
+    drop(stalled);
+    assert_eq!(pilot.order("turn:90"), "turned:90");
+    drop(srv.finish());
+}
+
+#[test]
+fn idle_exit_counts_orders_not_radio_chatter() {
+    // The study's pilot sends a radio line every 500 ms for ever: the
+    // server must still stop once no order came for `idle_exit`.
+    let dir = std::env::temp_dir().join(format!("essaim-serve-idle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let script = dir.join("chatter.sh");
+    std::fs::write(&script, "while :; do echo chat; sleep 0.05; done\n").unwrap();
+    let s = scenario("corridor.ron");
+    let srv = server(
+        &s,
+        ServeConfig {
+            pilot: Some(format!("sh {}", script.display())),
+            idle_exit: Some(Duration::from_millis(400)),
+            ..ServeConfig::default()
+        },
+    );
+    let mut p = Pilot::connect(srv.addrs()[0]);
+    p.handshake();
+    assert_eq!(p.order("turn:90"), "turned:90");
+    let t = Instant::now();
+    let stop = AtomicBool::new(false);
+    let waited = std::thread::scope(|sc| {
+        let h = sc.spawn(|| srv.wait(&stop));
+        while !h.is_finished() && t.elapsed() < Duration::from_secs(10) {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let waited = t.elapsed();
+        stop.store(true, Ordering::SeqCst); // a server that never idled out
+        waited
+    });
+    let report = srv.finish();
+    assert!(
+        waited < Duration::from_secs(10),
+        "still serving after {waited:?}"
+    );
+    assert!(
+        report.outcome.messages_sent > 0,
+        "the pilots did chatter: {:?}",
+        report.outcome
+    );
+}
+
 /// The test pilot, this crate's example, built next to the tests.
 fn test_pilot() -> std::path::PathBuf {
     let exe = std::env::current_exe().unwrap();

@@ -59,8 +59,8 @@ pub struct ServeConfig {
     /// A pilot command template with `{id}`, `{n}`, `{x}`, `{y}` (the
     /// robot's start in the pilot's frame), started once per robot.
     pub pilot: Option<String>,
-    /// Exit when no order and no radio line came for this long (after the
-    /// first order).
+    /// Exit when no order came for this long (after the first order).
+    /// Radio lines do not count: the study's pilot chatters for ever.
     pub idle_exit: Option<Duration>,
     pub trace: Option<PathBuf>,
     /// Print the live status line on standard error.

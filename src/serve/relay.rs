@@ -127,7 +127,8 @@ impl Server {
                     let receptions: Vec<Reception> = {
                         let mut s = core.shared.lock().expect("no panic holds the lock");
                         s.relayed += 1;
-                        s.last_activity = Some(Instant::now());
+                        // Not activity for `idle_exit`: the study's pilot
+                        // chatters every 500 ms for ever, done or not.
                         core.log(&mut s, "radio", Some(k), &line);
                         let others: Vec<(RobotId, Cell)> = (0..s.world.robot_count())
                             .filter(|&j| j != k)

@@ -89,8 +89,8 @@ impl Server {
         }
     }
 
-    /// Blocks until `stop` is set, or (with `idle_exit`) until pilots have
-    /// been silent that long after the first order, printing the status.
+    /// Blocks until `stop` is set, or (with `idle_exit`) until no order
+    /// came that long after the first order, printing the status.
     pub fn wait(&self, stop: &AtomicBool) {
         use std::io::IsTerminal;
         let tty = self.core.cfg.status && std::io::stderr().is_terminal();

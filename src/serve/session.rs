@@ -167,7 +167,7 @@ fn expect(stream: &mut TcpStream, expected: &str, within: Duration) -> Option<Ve
     None
 }
 
-fn connection(core: Arc<Core>, r: usize, epoch: u64, mut stream: TcpStream) {
+fn connection(core: Arc<Core>, r: usize, mut stream: TcpStream) {
     let _ = stream.set_nodelay(true);
     let rest = (|| {
         stream.write_all(protocol::HELLO.as_bytes()).ok()?;
@@ -176,12 +176,26 @@ fn connection(core: Arc<Core>, r: usize, epoch: u64, mut stream: TcpStream) {
         expect(&mut stream, protocol::SUBSCRIBE, Duration::from_secs(5))
     })();
     let ok = rest.is_some();
+    // A newcomer replaces the pilot in charge only once its handshake is
+    // done, so that a port probe or a stray connect never drops a working
+    // pilot (the study's robots dropped the old connection at once).
+    let epoch = if ok {
+        let mut cur = core.current[r].lock().unwrap_or_else(|e| e.into_inner());
+        let epoch = core.epochs[r].fetch_add(1, Ordering::SeqCst) + 1;
+        if let Some(old) = cur.take() {
+            let _ = old.shutdown(std::net::Shutdown::Both);
+        }
+        *cur = stream.try_clone().ok();
+        epoch
+    } else {
+        0
+    };
     {
         let mut s = core.shared.lock().expect("no panic holds the lock");
         let text = if ok {
             "handshake done"
         } else {
-            "handshake failed: connection dropped"
+            "handshake failed: connection dropped (the pilot in charge, if any, keeps the robot)"
         };
         core.log(&mut s, "connect", Some(r), text);
         if ok && core.epochs[r].load(Ordering::SeqCst) == epoch {
@@ -285,16 +299,8 @@ pub(super) fn listener(core: Arc<Core>, r: usize, l: TcpListener) {
         match l.accept() {
             Ok((stream, _)) => {
                 let _ = stream.set_nonblocking(false);
-                let epoch = core.epochs[r].fetch_add(1, Ordering::SeqCst) + 1;
-                // A second pilot replaces the first, as the study's robots do.
-                if let Ok(mut cur) = core.current[r].lock() {
-                    if let Some(old) = cur.take() {
-                        let _ = old.shutdown(std::net::Shutdown::Both);
-                    }
-                    *cur = stream.try_clone().ok();
-                }
                 let c = Arc::clone(&core);
-                std::thread::spawn(move || connection(c, r, epoch, stream));
+                std::thread::spawn(move || connection(c, r, stream));
             }
             Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                 std::thread::sleep(Duration::from_millis(10))

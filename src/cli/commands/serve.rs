@@ -43,7 +43,7 @@ pub struct Args {
     /// (else after 25 ms of quiet), `gap` only after 25 ms of quiet.
     #[arg(long, value_enum, default_value_t = FramingArg::Read)]
     framing: FramingArg,
-    /// Exit when every pilot has been silent this many seconds (after the first order).
+    /// Exit when no order came for this many seconds (counted from the first order; radio lines do not count).
     #[arg(long, value_name = "SECS")]
     idle_exit: Option<f64>,
     /// Write every order, ack and relayed radio line (with wall time and tick) to FILE as JSON lines.
