@@ -295,6 +295,89 @@ fn idle_exit_counts_orders_not_radio_chatter() {
     );
 }
 
+#[test]
+fn a_pilot_that_stops_reading_blocks_nobody_and_every_line_is_counted() {
+    // Robot 0's pilot says 3000 lines of 100 bytes; robot 1's copies its
+    // standard input to a file; robot 2's never reads (its pipe and queue
+    // fill up); robot 3's robot answers `init` only after the talk, so its
+    // lines wait, bounded, and come in order once it does.
+    let dir = std::env::temp_dir().join(format!("essaim-serve-relay-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let script = dir.join("pilot.sh");
+    std::fs::write(
+        &script,
+        format!(
+            "case $1 in\n             0) sleep 1; i=1; while [ $i -le 3000 ]; do printf 'line%05d-%090d\\n' $i 0; i=$((i+1)); done; exec sleep 60;;\n             2) exec sleep 60;;\n             *) exec cat > {}/heard$1.txt;;\n             esac\n",
+            dir.display()
+        ),
+    )
+    .unwrap();
+    let s = scenario("corridor.ron");
+    let srv = server(
+        &s,
+        ServeConfig {
+            pilot: Some(format!("sh {} {{id}}", script.display())),
+            ..ServeConfig::default()
+        },
+    );
+    let mut pilots: Vec<Pilot> = srv.addrs().iter().map(|&a| Pilot::connect(a)).collect();
+    for (k, p) in pilots.iter_mut().enumerate().take(3) {
+        p.handshake();
+        assert!(p.order(&format!("init:{},1,0", 8 + k)).starts_with("init:"));
+    }
+    let lines = |k: usize| -> Vec<String> {
+        std::fs::read_to_string(dir.join(format!("heard{k}.txt")))
+            .unwrap_or_default()
+            .lines()
+            .map(str::to_string)
+            .collect()
+    };
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while lines(1).len() < 3000 && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(
+        lines(1).len(),
+        3000,
+        "robot 1 heard everything despite robot 2"
+    );
+    assert!(lines(3).is_empty(), "robot 3 hears nothing before its init");
+    pilots[3].handshake();
+    assert!(pilots[3].order("init:11,1,0").starts_with("init:"));
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while lines(3).len() < 640 && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(100));
+    let late = lines(3);
+    assert_eq!(late.len(), 640, "the queue's worth, no more");
+    assert!(
+        late.iter()
+            .enumerate()
+            .all(|(i, l)| l.starts_with(&format!("line{:05}-", i + 1))),
+        "in the order they were sent"
+    );
+    let report = srv.finish();
+    let c = report.radio[0];
+    assert_eq!(c.sent, 3000);
+    assert_eq!(c.accounted(), 3 * 3000, "{c:?}");
+    assert_eq!(
+        c.delivered as usize,
+        3000 + 640 + report.finished.outcome.per_robot[2].messages_received as usize
+    );
+    assert!(
+        c.not_read > 0,
+        "robot 2 and the waiting robot 3 lost lines: {c:?}"
+    );
+    assert_eq!((c.lost, c.out_of_range), (0, 0));
+    for (k, c) in report.radio.iter().enumerate() {
+        assert_eq!(c.accounted(), 3 * c.sent, "pilot {k}: {c:?}");
+    }
+    assert_eq!(report.outcome.messages_sent, 3000);
+    assert_eq!(report.outcome.messages_delivered, c.delivered);
+}
+
 /// The test pilot, this crate's example, built next to the tests.
 fn test_pilot() -> std::path::PathBuf {
     let exe = std::env::current_exe().unwrap();

@@ -142,10 +142,13 @@ struct Shared {
     makespan: Option<u64>,
     paths: Vec<Vec<Cell>>,
     orders: u64,
-    relayed: u64,
-    /// Receptions the radio model lost (loss, walls, blackouts, bandwidth).
-    dropped: u64,
-    delivered: u64,
+    /// Radio lines by sending pilot, and what became of each copy.
+    radio: Vec<RadioCounts>,
+    /// Radio lines written to each pilot's standard input.
+    received: Vec<u64>,
+    /// Pilot k's robot has done its handshake and answered `init`: radio
+    /// lines to it wait until then.
+    ready: Vec<bool>,
     junk: u64,
     connected: Vec<bool>,
     last_activity: Option<Instant>,
@@ -172,11 +175,43 @@ pub struct Server {
     threads: Vec<std::thread::JoinHandle<()>>,
 }
 
+/// The radio lines one pilot wrote, and what became of each copy: every
+/// line is offered to each other pilot, so `sent × (robots − 1)` copies
+/// are each delivered, lost, out of range, not read or undelivered
+/// ([`RadioCounts::accounted`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct RadioCounts {
+    /// Lines the pilot wrote on its standard output.
+    pub sent: u64,
+    /// Copies written to a receiving pilot's standard input.
+    pub delivered: u64,
+    /// Copies the radio model lost (loss, walls, blackouts, bandwidth).
+    pub lost: u64,
+    /// Copies to pilots beyond the radio range (or out of line of sight).
+    pub out_of_range: u64,
+    /// Copies a receiver did not take: its queue was full (it stopped
+    /// reading, or its robot had not answered `init` yet) or its standard
+    /// input was closed.
+    pub not_read: u64,
+    /// Copies still on their way when the server stopped.
+    pub undelivered: u64,
+}
+
+impl RadioCounts {
+    /// Copies accounted for; equals `sent × (robots − 1)` once the server
+    /// has stopped.
+    pub fn accounted(&self) -> u64 {
+        self.delivered + self.lost + self.out_of_range + self.not_read + self.undelivered
+    }
+}
+
 /// What a served session did.
 pub struct ServeReport {
     pub outcome: Outcome,
     pub finished: Finished,
     pub junk: u64,
+    /// Per pilot (robot id), the radio lines it sent and their fate.
+    pub radio: Vec<RadioCounts>,
 }
 
 impl Server {
@@ -258,9 +293,9 @@ impl Server {
             makespan: None,
             paths: starts.iter().map(|&c| vec![c]).collect(),
             orders: 0,
-            relayed: 0,
-            dropped: 0,
-            delivered: 0,
+            radio: vec![RadioCounts::default(); n],
+            received: vec![0; n],
+            ready: vec![false; n],
             junk: 0,
             connected: vec![false; n],
             last_activity: None,

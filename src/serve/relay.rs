@@ -3,6 +3,16 @@
 //! model (from the true positions at send time) and, after the latency, to
 //! the standard input of every pilot that hears it. It may not touch a
 //! pilot's TCP session.
+//!
+//! ```text
+//!  pilot k stdout ─▶ reader k ─(radio model)─▶ latency heap ─▶ queue j (bounded) ─▶ writer j ─▶ pilot j stdin
+//! ```
+//!
+//! One writer thread per receiving pilot, behind a bounded queue: a pilot
+//! that stops reading blocks only its own writer, and the lines it does not
+//! take are counted (`not_read`), never waited for. A writer holds lines
+//! until its robot has answered `init`, so that a pilot started with the
+//! others never takes a radio line for its own start-up answers.
 
 use super::{ServeError, Server, protocol};
 use crate::geom::Cell;
@@ -19,9 +29,14 @@ use std::time::{Duration, Instant};
 struct Pending {
     due: Instant,
     seq: u64,
+    from: usize,
     to: usize,
     line: String,
 }
+
+/// Lines queued for one pilot (at about 100 bytes a line, 64 KiB, what a
+/// pipe itself holds): beyond that the pilot is not reading.
+const QUEUE_LINES: usize = 640;
 
 impl Ord for Pending {
     fn cmp(&self, o: &Self) -> std::cmp::Ordering {
@@ -38,7 +53,7 @@ impl PartialOrd for Pending {
 impl Server {
     pub(super) fn start_pilots(&mut self, template: &str) -> Result<(), ServeError> {
         let n = self.scenario.starts.len();
-        let mut stdins: Vec<Arc<Mutex<Option<ChildStdin>>>> = Vec::new();
+        let mut stdins: Vec<Option<ChildStdin>> = Vec::new();
         let mut stdouts = Vec::new();
         for k in 0..n {
             let (x, y) = protocol::to_pilot(self.scenario.starts[k].cell, self.core.dims);
@@ -65,15 +80,23 @@ impl Server {
                     command: line.clone(),
                     source,
                 })?;
-            stdins.push(Arc::new(Mutex::new(child.stdin.take())));
+            stdins.push(child.stdin.take());
             stdouts.push(child.stdout.take());
             self.children.push(child);
         }
         // The relay: lines wait for the radio latency, then go to the
         // receivers in range of the sender (true positions at send time).
         let (tx, rx) = mpsc::channel::<Pending>();
+        // One writer per pilot, behind a bounded queue.
+        let mut queues = Vec::new();
+        for (k, stdin) in stdins.into_iter().enumerate() {
+            let (qtx, qrx) = mpsc::sync_channel::<(usize, String)>(QUEUE_LINES);
+            queues.push(qtx);
+            let core = Arc::clone(&self.core);
+            self.threads
+                .push(std::thread::spawn(move || writer(core, k, stdin, qrx)));
+        }
         let core = Arc::clone(&self.core);
-        let ins = stdins.clone();
         self.threads.push(std::thread::spawn(move || {
             let mut heap: BinaryHeap<Pending> = BinaryHeap::new();
             while !core.stop.load(Ordering::SeqCst) {
@@ -91,17 +114,17 @@ impl Server {
                 }
                 while heap.peek().is_some_and(|p| p.due <= Instant::now()) {
                     let p = heap.pop().expect("peeked");
-                    if let Ok(mut g) = ins[p.to].lock()
-                        && let Some(stdin) = g.as_mut()
-                    {
-                        let _ = stdin
-                            .write_all(p.line.as_bytes())
-                            .and_then(|_| stdin.write_all(b"\n"));
-                        let _ = stdin.flush();
+                    // Never waits: a full queue is a pilot not reading.
+                    if queues[p.to].try_send((p.from, p.line)).is_err() {
+                        let mut s = core.shared.lock().expect("no panic holds the lock");
+                        s.radio[p.from].not_read += 1;
                     }
-                    let mut s = core.shared.lock().expect("no panic holds the lock");
-                    s.delivered += 1;
                 }
+            }
+            // Stopped: what is still on its way is undelivered.
+            let mut s = core.shared.lock().expect("no panic holds the lock");
+            for p in heap.into_iter().chain(rx.try_iter()) {
+                s.radio[p.from].undelivered += 1;
             }
         }));
         // The scenario's whole radio model (range, line of sight, loss,
@@ -126,7 +149,7 @@ impl Server {
                     let line: String = line.chars().take(protocol::MAX_MESSAGE).collect();
                     let receptions: Vec<Reception> = {
                         let mut s = core.shared.lock().expect("no panic holds the lock");
-                        s.relayed += 1;
+                        s.radio[k].sent += 1;
                         // Not activity for `idle_exit`: the study's pilot
                         // chatters every 500 ms for ever, done or not.
                         core.log(&mut s, "radio", Some(k), &line);
@@ -144,7 +167,8 @@ impl Server {
                         let mut r = radio.lock().expect("no panic holds the lock");
                         let (radio, rng) = &mut *r;
                         let lost = radio.transmit(&tx, &others, s.world.grid(), rng, &mut out);
-                        s.dropped += lost as u64;
+                        s.radio[k].lost += lost as u64;
+                        s.radio[k].out_of_range += (others.len() - out.len() - lost) as u64;
                         out
                     };
                     for rec in receptions {
@@ -153,6 +177,7 @@ impl Server {
                         let _ = tx.send(Pending {
                             due,
                             seq: seq.fetch_add(1, Ordering::SeqCst),
+                            from: k,
                             to: rec.to as usize,
                             line: line.clone(),
                         });
@@ -161,5 +186,47 @@ impl Server {
             }));
         }
         Ok(())
+    }
+}
+
+/// Pilot `k`'s writer: lines from its queue to its standard input, once its
+/// robot has answered `init`, in the order they came. Blocks on a full pipe
+/// (that pilot is not reading) without holding anything the others need.
+fn writer(
+    core: Arc<super::Core>,
+    k: usize,
+    stdin: Option<ChildStdin>,
+    queue: mpsc::Receiver<(usize, String)>,
+) {
+    let mut stdin = stdin;
+    let ready = |core: &super::Core| core.shared.lock().expect("no panic holds the lock").ready[k];
+    while !core.stop.load(Ordering::SeqCst) {
+        if !ready(&core) {
+            std::thread::sleep(Duration::from_millis(5));
+            continue;
+        }
+        let (from, line) = match queue.recv_timeout(Duration::from_millis(50)) {
+            Ok(item) => item,
+            Err(mpsc::RecvTimeoutError::Timeout) => continue,
+            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        };
+        let written = stdin.as_mut().is_some_and(|w| {
+            w.write_all(line.as_bytes())
+                .and_then(|_| w.write_all(b"\n"))
+                .and_then(|_| w.flush())
+                .is_ok()
+        });
+        let mut s = core.shared.lock().expect("no panic holds the lock");
+        if written {
+            s.radio[from].delivered += 1;
+            s.received[k] += 1;
+        } else {
+            s.radio[from].not_read += 1;
+            stdin = None; // closed: every later line is not read either
+        }
+    }
+    let mut s = core.shared.lock().expect("no panic holds the lock");
+    for (from, _) in queue.try_iter() {
+        s.radio[from].undelivered += 1;
     }
 }

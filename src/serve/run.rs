@@ -74,7 +74,7 @@ impl Server {
             connected,
             s.connected.len(),
             s.orders,
-            s.relayed,
+            s.radio.iter().map(|c| c.sent).sum::<u64>(),
             100.0 * explored
         )
     }
@@ -138,6 +138,14 @@ impl Server {
         }
         let tick = self.core.tick();
         let mut s = self.core.shared.lock().expect("no panic holds the lock");
+        for k in 0..s.radio.len() {
+            let c = s.radio[k];
+            let text = format!(
+                "radio lines: {} sent; copies {} delivered, {} lost, {} out of range, {} not read, {} undelivered",
+                c.sent, c.delivered, c.lost, c.out_of_range, c.not_read, c.undelivered
+            );
+            self.core.log(&mut s, "radio-counts", Some(k), &text);
+        }
         self.core.log(&mut s, "end", None, "server stopped");
         if let Some(t) = &mut s.trace {
             let _ = t.flush();
@@ -150,7 +158,7 @@ impl Server {
                 idle_ticks: tick.saturating_sub(s.world.busy_ticks(r)),
                 decisions: 0,
                 target_changes: 0,
-                messages_received: 0,
+                messages_received: s.received[r],
                 yields: 0,
             })
             .collect();
@@ -179,11 +187,15 @@ impl Server {
             idle_ticks: per_robot.iter().map(|r| r.idle_ticks).sum(),
             decisions: 0,
             target_changes: 0,
-            messages_sent: s.relayed,
+            messages_sent: s.radio.iter().map(|c| c.sent).sum(),
             messages_relayed: 0,
-            messages_delivered: s.delivered,
+            messages_delivered: s.radio.iter().map(|c| c.delivered).sum(),
             bytes_sent: 0,
-            messages_dropped: s.dropped,
+            messages_dropped: s
+                .radio
+                .iter()
+                .map(|c| c.lost + c.not_read + c.undelivered)
+                .sum(),
             duplicates_received: 0,
             final_divergence: 0.0,
             mean_divergence: 0.0,
@@ -219,6 +231,7 @@ impl Server {
             outcome,
             finished,
             junk: s.junk,
+            radio: s.radio.clone(),
         }
     }
 }

@@ -57,6 +57,8 @@ impl Core {
                         _ => None,
                     })
                     .unwrap_or_else(|| pose(self));
+                // From now on the pilot may hear the radio.
+                self.shared.lock().expect("no panic holds the lock").ready[r] = true;
                 let (x, y) = protocol::to_pilot(p.cell, self.dims);
                 format!("init:{x},{y},{}", protocol::heading_degrees(p.heading))
             }

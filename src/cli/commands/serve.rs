@@ -137,6 +137,22 @@ fn serve(
         );
     }
     out!("{}", report::outcome_table(&report.outcome));
+    if report.radio.iter().any(|c| c.sent > 0) {
+        // Every line a pilot writes is offered to each other pilot; each
+        // copy ends in exactly one of these columns.
+        outln!("\n pilot  lines sent  delivered  lost  out of range  not read  undelivered");
+        for (k, c) in report.radio.iter().enumerate() {
+            outln!(
+                "{k:>6}  {:>10}  {:>9}  {:>4}  {:>12}  {:>8}  {:>11}",
+                c.sent,
+                c.delivered,
+                c.lost,
+                c.out_of_range,
+                c.not_read,
+                c.undelivered
+            );
+        }
+    }
     if let Some(p) = png {
         picture::save_run_png(&s.grid, &report.finished, &p).map_err(|e| e.to_string())?;
     }
