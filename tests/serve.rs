@@ -297,22 +297,21 @@ fn idle_exit_counts_orders_not_radio_chatter() {
 
 #[test]
 fn a_pilot_that_stops_reading_blocks_nobody_and_every_line_is_counted() {
-    // Robot 0's pilot says 3000 lines of 100 bytes; robot 1's copies its
-    // standard input to a file; robot 2's never reads (its pipe and queue
-    // fill up); robot 3's robot answers `init` only after the talk, so its
-    // lines wait, bounded, and come in order once it does.
+    // Robot 0's pilot says 1000 lines of 1000 bytes, in bursts of 100 (a
+    // queue holds 640, so a pilot that reads keeps up); robot 1's copies
+    // its standard input to a file; robot 2's never reads (its pipe and
+    // queue fill up); robot 3's robot answers `init` only after the talk,
+    // so its lines wait, bounded, and come in order once it does.
     let dir = std::env::temp_dir().join(format!("essaim-serve-relay-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let script = dir.join("pilot.sh");
-    std::fs::write(
-        &script,
-        format!(
-            "case $1 in\n             0) sleep 1; i=1; while [ $i -le 3000 ]; do printf 'line%05d-%090d\\n' $i 0; i=$((i+1)); done; exec sleep 60;;\n             2) exec sleep 60;;\n             *) exec cat > {}/heard$1.txt;;\n             esac\n",
-            dir.display()
-        ),
-    )
-    .unwrap();
+    let talk = r#"sleep 1; i=1; while [ $i -le 1000 ]; do printf 'line%05d-%0990d\n' $i 0; [ $((i % 100)) -eq 0 ] && sleep 0.05; i=$((i+1)); done; exec sleep 60"#;
+    let text = format!(
+        "case $1 in\n0) {talk};;\n2) exec sleep 60;;\n*) exec cat > {}/heard$1.txt;;\nesac\n",
+        dir.display()
+    );
+    std::fs::write(&script, text).unwrap();
     let s = scenario("corridor.ron");
     let srv = server(
         &s,
@@ -334,12 +333,12 @@ fn a_pilot_that_stops_reading_blocks_nobody_and_every_line_is_counted() {
             .collect()
     };
     let deadline = Instant::now() + Duration::from_secs(20);
-    while lines(1).len() < 3000 && Instant::now() < deadline {
+    while lines(1).len() < 1000 && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(20));
     }
     assert_eq!(
         lines(1).len(),
-        3000,
+        1000,
         "robot 1 heard everything despite robot 2"
     );
     assert!(lines(3).is_empty(), "robot 3 hears nothing before its init");
@@ -360,12 +359,14 @@ fn a_pilot_that_stops_reading_blocks_nobody_and_every_line_is_counted() {
     );
     let report = srv.finish();
     let c = report.radio[0];
-    assert_eq!(c.sent, 3000);
-    assert_eq!(c.accounted(), 3 * 3000, "{c:?}");
-    assert_eq!(
-        c.delivered as usize,
-        3000 + 640 + report.finished.outcome.per_robot[2].messages_received as usize
+    assert_eq!(c.sent, 1000);
+    assert_eq!(c.accounted(), 3 * 1000, "{c:?}");
+    let to_2 = report.finished.outcome.per_robot[2].messages_received;
+    assert!(
+        to_2 < 100,
+        "a 64 KiB pipe holds about 65 such lines: {to_2}"
     );
+    assert_eq!(c.delivered, 1000 + 640 + to_2);
     assert!(
         c.not_read > 0,
         "robot 2 and the waiting robot 3 lost lines: {c:?}"
@@ -374,8 +375,9 @@ fn a_pilot_that_stops_reading_blocks_nobody_and_every_line_is_counted() {
     for (k, c) in report.radio.iter().enumerate() {
         assert_eq!(c.accounted(), 3 * c.sent, "pilot {k}: {c:?}");
     }
-    assert_eq!(report.outcome.messages_sent, 3000);
+    assert_eq!(report.outcome.messages_sent, 1000);
     assert_eq!(report.outcome.messages_delivered, c.delivered);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The test pilot, this crate's example, built next to the tests.
