@@ -232,6 +232,34 @@ fn a_second_pilot_replaces_the_first() {
 }
 
 #[test]
+fn a_pilot_taking_over_a_moving_body_gets_true_answers() {
+    // Robot 3 (corridor, at x = 11 facing east) is sent 27 cells east; a
+    // second pilot takes it over mid-way and turns it: the turn waits for
+    // the move to end, then happens, and the pose says so.
+    let s = scenario("corridor.ron");
+    let srv = Server::start(
+        &s,
+        ServeConfig {
+            host_base: Some(IpAddr::V4(Ipv4Addr::LOCALHOST)),
+            port: free_ports(4),
+            tick_ms: 10,
+            ..ServeConfig::default()
+        },
+    )
+    .unwrap();
+    let mut first = Pilot::connect(srv.addrs()[3]);
+    first.handshake();
+    assert_eq!(first.order("init:11,1,0"), "init:11,1,0");
+    first.s.write_all(b"PILROBLCH/robord~move:100").unwrap();
+    std::thread::sleep(Duration::from_millis(80));
+    let mut second = Pilot::connect(srv.addrs()[3]);
+    second.handshake();
+    assert_eq!(second.order("turn:90"), "turned:90");
+    assert_eq!(second.order("init:0,0,0"), "init:38,1,90");
+    drop(srv.finish());
+}
+
+#[test]
 fn a_port_probe_never_drops_the_pilot_in_charge() {
     // A bare connect (a port scan, a stray client) and one that stalls in
     // the handshake: the working pilot keeps its robot. Only a newcomer

@@ -18,11 +18,19 @@ impl Core {
     /// acknowledgements.
     fn drive(&self, r: usize, order: Order) -> Vec<Ack> {
         let mut acks = Vec::new();
-        let mut out = {
+        // A pilot that took over a body still carrying out its predecessor's
+        // order waits for that order to end: the body would refuse, and the
+        // pilot would read a refusal as a wall (`moved:0`) or believe a turn
+        // that never happened.
+        let mut out = loop {
             let mut s = self.shared.lock().expect("no panic holds the lock");
-            let out = s.world.order(r, order);
-            self.record(&mut s, r, &out);
-            out
+            if !s.world.is_busy(r) || self.stop.load(Ordering::SeqCst) {
+                let out = s.world.order(r, order);
+                self.record(&mut s, r, &out);
+                break out;
+            }
+            drop(s);
+            std::thread::sleep(Duration::from_millis(self.cfg.tick_ms));
         };
         loop {
             acks.append(&mut out.acks);
