@@ -4,12 +4,17 @@
 //! known inside a disc around its centre, which leaves several hundred
 //! frontier cells.
 //!
+//! Then the two per-message costs of a swarm, each next to the plain
+//! computation it replaced: a peer's path (a search toward the target
+//! against a wavefront to the target's level, same path), and a received
+//! delta that teaches nothing (the word summary against a check per cell).
+//!
 //! Run: `cargo bench --bench costs`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use essaim::cost::{CostModel, field_cost_matrix, naive_cost_matrix};
+use essaim::cost::{CostModel, DistanceField, field_cost_matrix, naive_cost_matrix};
 use essaim::geom::{Cell, Dims};
-use essaim::map::{CellState, LocalMap};
+use essaim::map::{CellState, Delta, LocalMap};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -68,5 +73,76 @@ fn costs(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, costs);
+fn per_message(c: &mut Criterion) {
+    let (map, robots, frontiers) = setup();
+    let model = CostModel::default();
+    // A peer's path across the known disc: from the first robot to the
+    // frontier cell farthest from it.
+    let from = robots[0];
+    let mut full = DistanceField::new(map.dims());
+    full.compute(&map, model, from, &[]);
+    let to = *frontiers
+        .iter()
+        .filter(|&&f| full.cost(f) != essaim::cost::UNREACHABLE)
+        .max_by_key(|&&f| full.cost(f))
+        .expect("a reachable frontier");
+    let mut toward = DistanceField::new(map.dims());
+    let mut level = DistanceField::new(map.dims());
+    toward.compute_toward(&map, model, from, &[], to);
+    level.compute_nearest(&map, model, from, &[], |c| c == to);
+    assert_eq!(
+        toward.path_to(&map, model, to),
+        full.path_to(&map, model, to)
+    );
+    assert_eq!(
+        level.path_to(&map, model, to),
+        full.path_to(&map, model, to)
+    );
+    let mut g = c.benchmark_group(format!("peer_path_cost_{}_berlin256", full.cost(to)));
+    g.bench_function("toward_target", |b| {
+        b.iter(|| {
+            toward.compute_toward(black_box(&map), model, from, &[], to);
+            toward.path_to(&map, model, to)
+        })
+    });
+    g.bench_function("wavefront_to_level", |b| {
+        b.iter(|| {
+            level.compute_nearest(black_box(&map), model, from, &[], |c| c == to);
+            level.path_to(&map, model, to)
+        })
+    });
+    g.finish();
+    // A broadcast of 150 cells the receiver knows already, in the order a
+    // sensor learns them (rows of a disc): the common case of a swarm that
+    // hears everyone.
+    let dims = map.dims();
+    let centre = dims.index(Cell::new(dims.width / 2, dims.height / 2));
+    let cells: Vec<(u32, CellState)> = (0..dims.len())
+        .filter(|&i| map.get_index(i).is_known())
+        .filter(|&i| {
+            i.abs_diff(centre) % dims.width as usize <= 7
+                && i.abs_diff(centre) < 10 * dims.width as usize
+        })
+        .take(150)
+        .map(|i| (i as u32, map.get_index(i)))
+        .collect();
+    let delta = Delta::new(cells.clone());
+    let mut receiver = map.clone();
+    assert_eq!(receiver.apply(&delta), 0);
+    let mut g = c.benchmark_group(format!("known_delta_{}_cells", cells.len()));
+    g.bench_function("word_summary", |b| {
+        b.iter(|| receiver.apply(black_box(&delta)))
+    });
+    g.bench_function("cell_by_cell_check", |b| {
+        b.iter(|| {
+            black_box(&cells)
+                .iter()
+                .filter(|&&(i, s)| map.get_index(i as usize).join(s) != map.get_index(i as usize))
+                .count()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, costs, per_message);
 criterion_main!(benches);
