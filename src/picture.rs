@@ -291,8 +291,9 @@ pub struct TeamSeries {
     pub points: Vec<(usize, f64, f64)>,
 }
 
-/// Draws mean makespan against team size, both axes logarithmic (so that
-/// "twice the robots, half the time" is a straight line of slope −1), one
+/// Draws mean makespan against team size, both axes logarithmic (team
+/// sizes in powers of two, so that "twice the robots, half the time" is a
+/// straight line falling one octave a step), one
 /// line per series with its 95% intervals as error bars, and a legend; PNG
 /// or SVG by the file's extension.
 pub fn team_size_plot(series: &[TeamSeries], title: &str, path: &Path) -> Result<(), PictureError> {
@@ -338,7 +339,10 @@ where
 {
     use plotters::prelude::*;
     let pts = || series.iter().flat_map(|s| s.points.iter());
-    let max_x = pts().map(|p| p.0).max().unwrap_or(1).max(2) as f64;
+    // Team sizes on a log-2 axis, labelled by the sizes themselves (1, 2,
+    // 4, ... 256), which is how studies choose them.
+    let lg = |n: usize| (n.max(1) as f64).log2();
+    let max_x = lg(pts().map(|p| p.0).max().unwrap_or(1).max(2));
     let (lo, hi) = pts().fold((f64::MAX, 1f64), |(lo, hi), p| {
         (lo.min((p.1 - p.2).max(1.0)), hi.max(p.1 + p.2))
     });
@@ -350,17 +354,21 @@ where
         .margin(16)
         .x_label_area_size(44)
         .y_label_area_size(72)
-        .build_cartesian_2d(
-            (0.8f64..max_x * 1.25).log_scale(),
-            (lo / 1.3..hi * 1.3).log_scale(),
-        )
+        .build_cartesian_2d(-0.3f64..max_x + 0.3, (lo / 1.3..hi * 1.3).log_scale())
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
         .x_desc("robots")
         .y_desc("makespan (ticks)")
-        .x_label_formatter(&|x| format!("{x:.0}"))
+        .x_label_formatter(&|x| {
+            if (x - x.round()).abs() < 1e-6 && *x >= 0.0 {
+                format!("{:.0}", 2f64.powf(x.round()))
+            } else {
+                String::new()
+            }
+        })
         .y_label_formatter(&|y| format!("{y:.0}"))
+        .x_labels(max_x.ceil() as usize + 2)
         .y_labels(20)
         .light_line_style(WHITE)
         .label_style(("sans-serif", 14))
@@ -369,7 +377,7 @@ where
     for (k, s) in series.iter().enumerate() {
         let c = PALETTE[k % PALETTE.len()];
         let colour = RGBColor(c[0], c[1], c[2]);
-        let xy: Vec<(f64, f64)> = s.points.iter().map(|p| (p.0 as f64, p.1)).collect();
+        let xy: Vec<(f64, f64)> = s.points.iter().map(|p| (lg(p.0), p.1)).collect();
         chart
             .draw_series(LineSeries::new(xy.iter().copied(), colour.stroke_width(2)))
             .map_err(|e| e.to_string())?
@@ -382,7 +390,7 @@ where
             .map_err(|e| e.to_string())?;
         chart
             .draw_series(s.points.iter().filter(|p| p.2 > 0.0).map(|p| {
-                let x = p.0 as f64;
+                let x = lg(p.0);
                 ErrorBar::new_vertical(x, (p.1 - p.2).max(lo / 1.3), p.1, p.1 + p.2, colour, 8)
             }))
             .map_err(|e| e.to_string())?;
