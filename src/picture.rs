@@ -329,6 +329,33 @@ fn save_chart(
     }
 }
 
+/// Line `k`'s colour in a chart.
+fn line_colour(k: usize) -> plotters::style::RGBColor {
+    let c = PALETTE[k % PALETTE.len()];
+    plotters::style::RGBColor(c[0], c[1], c[2])
+}
+
+/// The legend box of a chart, in one style for every plot.
+fn legend<'a, DB, CT>(
+    chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
+    at: plotters::chart::SeriesLabelPosition,
+) -> Result<(), String>
+where
+    DB: plotters::prelude::DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    CT: plotters::coord::CoordTranslate,
+{
+    use plotters::prelude::*;
+    chart
+        .configure_series_labels()
+        .position(at)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 fn draw_team<DB: plotters::prelude::DrawingBackend>(
     backend: DB,
     series: &[TeamSeries],
@@ -375,8 +402,7 @@ where
         .draw()
         .map_err(|e| e.to_string())?;
     for (k, s) in series.iter().enumerate() {
-        let c = PALETTE[k % PALETTE.len()];
-        let colour = RGBColor(c[0], c[1], c[2]);
+        let colour = line_colour(k);
         let xy: Vec<(f64, f64)> = s.points.iter().map(|p| (lg(p.0), p.1)).collect();
         chart
             .draw_series(LineSeries::new(xy.iter().copied(), colour.stroke_width(2)))
@@ -395,16 +421,8 @@ where
             }))
             .map_err(|e| e.to_string())?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())?;
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
+    root.present().map_err(|e| e.to_string())
 }
 
 fn draw_coverage<DB: plotters::prelude::DrawingBackend>(
@@ -439,8 +457,7 @@ where
         .draw()
         .map_err(|e| e.to_string())?;
     for (k, s) in series.iter().enumerate() {
-        let c = PALETTE[k % PALETTE.len()];
-        let colour = RGBColor(c[0], c[1], c[2]);
+        let colour = line_colour(k);
         chart
             .draw_series(LineSeries::new(
                 s.points.iter().copied(),
@@ -452,14 +469,6 @@ where
                 PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
             });
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())?;
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    root.present().map_err(|e| e.to_string())
 }

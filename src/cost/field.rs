@@ -153,15 +153,7 @@ impl DistanceField {
         let s = dims.index(source);
         let f0 = h(s);
         self.start(map, source, nb, f0 as usize % nb);
-        for &a in avoid {
-            if dims.contains(a) && a != source {
-                let i = dims.index(a);
-                if self.dist[i] == UNREACHABLE {
-                    self.dist[i] = AVOIDED;
-                    self.touched.push(i as u32);
-                }
-            }
-        }
+        self.mark_avoided(avoid);
         let t = dims.index(target);
         let mut best: Option<Cost> = None;
         let mut pending = 1usize;
@@ -181,14 +173,14 @@ impl DistanceField {
                     best = Some(d);
                     continue; // nothing beyond the target is needed
                 }
-                let mut relax = TowardRelax {
+                let mut relax = Relax {
                     dist: &mut self.dist,
                     touched: &mut self.touched,
                     buckets: &mut self.buckets,
                     current: &mut bucket,
                     slot,
-                    f,
-                    h: &h,
+                    key: f,
+                    bound: &h,
                     pending: &mut pending,
                 };
                 General(model).each(map, i, dims.cell(i), d, &mut relax);
@@ -233,15 +225,7 @@ impl DistanceField {
         pending: usize,
     ) -> Option<(Cell, Cost)> {
         let dims = map.dims();
-        for &a in avoid {
-            if dims.contains(a) && a != self.source {
-                let i = dims.index(a);
-                if self.dist[i] == UNREACHABLE {
-                    self.dist[i] = AVOIDED;
-                    self.touched.push(i as u32);
-                }
-            }
-        }
+        self.mark_avoided(avoid);
         if model.movement == Movement::Four && model.step == model.frontier_step {
             if d == 0 && pending == 1 && limit == UNREACHABLE - 1 {
                 // A fresh search that no limit cuts: the plain BFS.
@@ -319,7 +303,8 @@ impl DistanceField {
                     buckets: &mut self.buckets,
                     current: &mut bucket,
                     slot,
-                    d,
+                    key: d,
+                    bound: |_| 0,
                     pending: &mut pending,
                 };
                 steps.each(map, i, c, d, &mut relax);
@@ -474,12 +459,7 @@ impl DistanceField {
         }
         // Sources are already at 0: an avoided cell where a robot stands
         // still radiates, as that robot's own field would.
-        for &a in avoid {
-            if dims.contains(a) && self.dist[dims.index(a)] == UNREACHABLE {
-                self.dist[dims.index(a)] = AVOIDED;
-                self.touched.push(dims.index(a) as u32);
-            }
-        }
+        self.mark_avoided(avoid);
         let r = if model.movement == Movement::Four && model.step == model.frontier_step {
             let steps = Uniform4 {
                 w: model.step,
@@ -566,6 +546,20 @@ impl DistanceField {
         None
     }
 
+    /// Makes the cells of `avoid` that no search has reached yet
+    /// impassable (a source, already at cost 0, stays a source).
+    fn mark_avoided(&mut self, avoid: &[Cell]) {
+        for &a in avoid {
+            if self.dims.contains(a) {
+                let i = self.dims.index(a);
+                if self.dist[i] == UNREACHABLE {
+                    self.dist[i] = AVOIDED;
+                    self.touched.push(i as u32);
+                }
+            }
+        }
+    }
+
     fn clear_avoided(&mut self, avoid: &[Cell]) {
         for &a in avoid {
             if self.dims.contains(a) && self.dist[self.dims.index(a)] == AVOIDED {
@@ -637,18 +631,23 @@ pub(super) trait Relaxer {
 /// Lowers a cell's cost when a step found it cheaper, and queues it. A
 /// struct with an always-inlined method rather than a closure: the closure
 /// was compiled as a call per step (a fifth of a 64-robot run).
-struct Relax<'a> {
+struct Relax<'a, H: Fn(usize) -> Cost> {
     dist: &'a mut [Cost],
     touched: &'a mut Vec<u32>,
     buckets: &'a mut [Vec<u32>],
     /// The bucket being scanned, taken out of `buckets`.
     current: &'a mut Vec<u32>,
     slot: usize,
-    d: Cost,
+    /// The key of the scanned bucket: a cost, or for
+    /// [`compute_toward`](DistanceField::compute_toward) a cost plus the
+    /// bound to the target.
+    key: Cost,
+    /// What a cell's key adds to its cost (nothing, or that bound).
+    bound: H,
     pending: &'a mut usize,
 }
 
-impl Relaxer for Relax<'_> {
+impl<H: Fn(usize) -> Cost> Relaxer for Relax<'_, H> {
     #[inline(always)]
     fn step(&mut self, j: usize, nd: Cost) {
         let dj = self.dist[j];
@@ -657,40 +656,12 @@ impl Relaxer for Relax<'_> {
                 self.touched.push(j as u32);
             }
             self.dist[j] = nd;
-            let s = bucket_of(self.slot, self.d, nd, self.buckets.len());
-            if s == self.slot {
-                self.current.push(j as u32);
-            } else {
-                self.buckets[s].push(j as u32);
-            }
-            *self.pending += 1;
-        }
-    }
-}
-
-/// [`Relax`] for [`DistanceField::compute_toward`]: queues by cost plus
-/// the bound to the target.
-struct TowardRelax<'a, H: Fn(usize) -> Cost> {
-    dist: &'a mut [Cost],
-    touched: &'a mut Vec<u32>,
-    buckets: &'a mut [Vec<u32>],
-    current: &'a mut Vec<u32>,
-    slot: usize,
-    f: Cost,
-    h: &'a H,
-    pending: &'a mut usize,
-}
-
-impl<H: Fn(usize) -> Cost> Relaxer for TowardRelax<'_, H> {
-    #[inline(always)]
-    fn step(&mut self, j: usize, nd: Cost) {
-        let dj = self.dist[j];
-        if nd < dj && dj != AVOIDED {
-            if dj == UNREACHABLE {
-                self.touched.push(j as u32);
-            }
-            self.dist[j] = nd;
-            let s = bucket_of(self.slot, self.f, nd + (self.h)(j), self.buckets.len());
+            let s = bucket_of(
+                self.slot,
+                self.key,
+                nd + (self.bound)(j),
+                self.buckets.len(),
+            );
             if s == self.slot {
                 self.current.push(j as u32);
             } else {
