@@ -13,6 +13,11 @@
 //! goes first where no other pilot said it has been. Coordinates are the
 //! pilot's frame (y up).
 //!
+//! `--newline=0 --tries=1` behaves like the study's pilot: no newline after
+//! an order, and a cell it could not enter is a wall for good (a robot in
+//! the way included). `--deaf=K`: pilot K never reads its standard input;
+//! `--chatter-ms=M`: every pilot also says it is alive every M ms.
+//!
 //! Run by hand against a server, e.g.:
 //!
 //! ```sh
@@ -34,6 +39,15 @@ struct Args {
     /// End orders with a newline (`--newline=0`: none, as the study's
     /// pilot writes them).
     newline: bool,
+    /// Tries before a `moved:0` cell counts as a wall (`--tries=1`: at
+    /// once, as the study's pilot does, robots and walls alike).
+    tries: u32,
+    /// The pilot with this ident never reads its standard input
+    /// (`--deaf=K`): a pilot whose pipe fills up.
+    deaf: Option<u32>,
+    /// Also say "alive" every this many milliseconds (`--chatter-ms=M`), as
+    /// the study's pilot does every 500 ms.
+    chatter_ms: Option<u64>,
 }
 
 fn args() -> Result<Args, String> {
@@ -44,6 +58,9 @@ fn args() -> Result<Args, String> {
         host: String::new(),
         port: 4646,
         newline: true,
+        tries: 5,
+        deaf: None,
+        chatter_ms: None,
     };
     let mut host = None;
     for arg in std::env::args().skip(1) {
@@ -59,6 +76,9 @@ fn args() -> Result<Args, String> {
             "--host" => host = Some(v.to_string()),
             "--port" => a.port = v.parse().map_err(bad)?,
             "--newline" => a.newline = v != "0",
+            "--tries" => a.tries = v.parse::<u32>().map_err(bad)?.max(1),
+            "--deaf" => a.deaf = Some(v.parse().map_err(bad)?),
+            "--chatter-ms" => a.chatter_ms = Some(v.parse::<u64>().map_err(bad)?.max(1)),
             _ => return Err(format!("unknown option {k}")),
         }
     }
@@ -136,6 +156,9 @@ fn run() -> Result<(), String> {
     let others: Arc<Mutex<BTreeSet<(i64, i64)>>> = Arc::default();
     let o2 = Arc::clone(&others);
     std::thread::spawn(move || {
+        if a.deaf == Some(a.ident) {
+            return;
+        }
         for line in std::io::stdin().lock().lines() {
             let Ok(line) = line else { break };
             if let Some((_, v)) = line.split_once("visited~")
@@ -147,6 +170,16 @@ fn run() -> Result<(), String> {
         }
     });
 
+    if let Some(ms) = a.chatter_ms {
+        let me = a.ident;
+        std::thread::spawn(move || {
+            for k in 0u64.. {
+                println!("/who~{me}/alive~{k}");
+                let _ = std::io::stdout().flush();
+                std::thread::sleep(Duration::from_millis(ms));
+            }
+        });
+    }
     let mut visited: BTreeSet<(i64, i64)> = BTreeSet::from([(x, y)]);
     let mut walls: BTreeSet<(i64, i64)> = BTreeSet::new();
     // `moved:0` is a wall or a robot: a cell counts as a wall after a few
@@ -209,7 +242,7 @@ fn run() -> Result<(), String> {
                 } else {
                     let t = tries.entry((cx + dx, cy + dy)).or_insert(0);
                     *t += 1;
-                    if *t >= 5 {
+                    if *t >= a.tries {
                         walls.insert((cx + dx, cy + dy));
                     } else {
                         std::thread::sleep(Duration::from_millis(15));

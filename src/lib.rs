@@ -197,7 +197,8 @@ impl<'a> Simulation<'a> {
             (None, SensorModel::LineOfSight) => Box::new(LineOfSightSensor::new(s.sensor.radius)),
             (None, SensorModel::Bump) => Box::new(BumpSensor),
         };
-        let world = World::with_movement(s.grid.clone(), &s.starts, sensor, s.body, s.movement);
+        let mut world = World::with_movement(s.grid.clone(), &s.starts, sensor, s.body, s.movement);
+        world.set_robots_block(s.traffic.robots_block);
         let costs = cost::CostModel {
             movement: s.movement,
             ..s.costs

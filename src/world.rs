@@ -283,8 +283,11 @@ const NOBODY: u32 = u32::MAX;
 pub struct World {
     grid: Grid,
     bodies: Vec<Body>,
-    /// Robot standing on (or entering) each cell, `NOBODY` if none.
+    /// Robot standing on (or entering) each cell, `NOBODY` if none. Kept
+    /// only while robots block each other.
     occupant: Vec<u32>,
+    /// Does a robot stop another's step? (`traffic.robots_block`)
+    robots_block: bool,
     sensor: Box<dyn Sensor>,
     timing: BodyTiming,
     movement: Movement,
@@ -324,9 +327,34 @@ impl World {
             grid,
             bodies,
             occupant,
+            robots_block: true,
             sensor,
             timing,
             movement,
+        }
+    }
+
+    /// Whether robots stop each other's steps (the default) or may share a
+    /// cell, as in the study's simulator, where robots are drawn over each
+    /// other. Sensors never see robots either way; with sharing, a body
+    /// never answers [`StopReason::Robot`], so no pilot waits for, yields
+    /// to or plans around another robot. Set before the first order.
+    pub fn set_robots_block(&mut self, on: bool) {
+        self.robots_block = on;
+        if !on {
+            self.occupant = Vec::new();
+        }
+    }
+
+    /// See [`World::set_robots_block`].
+    pub fn robots_block(&self) -> bool {
+        self.robots_block
+    }
+
+    fn set_occupant(&mut self, c: Cell, r: u32) {
+        if self.robots_block {
+            let i = self.grid.dims().index(c);
+            self.occupant[i] = r;
         }
     }
 
@@ -452,7 +480,7 @@ impl World {
     /// obstacle to the others.
     pub fn crash(&mut self, r: usize) {
         if let Some(c) = self.bodies[r].entering.take() {
-            self.occupant[self.grid.dims().index(c)] = NOBODY;
+            self.set_occupant(c, NOBODY);
         }
         self.bodies[r].task = None;
         self.bodies[r].stop_requested = false;
@@ -495,8 +523,6 @@ impl World {
         let old = b.pose.cell;
         b.pose.cell = next;
         b.distance += 1;
-        let i_old = self.grid.dims().index(old);
-        self.occupant[i_old] = NOBODY;
         match &mut b.task {
             Some(Task::Move { done, .. }) => *done += 1,
             Some(Task::Join { leg_done, done, .. }) => {
@@ -506,6 +532,7 @@ impl World {
             _ => {}
         }
         let pose = b.pose;
+        self.set_occupant(old, NOBODY);
         out.observation = Some(self.observe(SenseEvent::Arrived(pose)));
         if self.bodies[r].stop_requested {
             self.finish(r, StopReason::Interrupted, &mut out);
@@ -557,7 +584,7 @@ impl World {
         let check = |c: Cell| {
             if self.grid.is_obstacle(c) {
                 Some(StopReason::Obstacle)
-            } else if self.occupant[dims.index(c)] != NOBODY {
+            } else if self.robots_block && self.occupant[dims.index(c)] != NOBODY {
                 Some(StopReason::Robot)
             } else {
                 None
@@ -601,7 +628,7 @@ impl World {
         } else {
             self.timing.move_ticks
         };
-        self.occupant[dims.index(next)] = r as u32;
+        self.set_occupant(next, r as u32);
         self.bodies[r].entering = Some(next);
         self.bodies[r].busy_ticks += ticks;
         out.wake_in = Some(ticks);
@@ -694,6 +721,39 @@ mod tests {
                 stop: StopReason::Robot
             }]
         );
+    }
+
+    #[test]
+    fn robots_that_do_not_block_walk_through_each_other() {
+        let g = grid(&["....."]);
+        let mut w = World::new(
+            g,
+            &[pose(0, 0, Heading::E), pose(3, 0, Heading::W)],
+            Box::new(BumpSensor),
+            BodyTiming::default(),
+        );
+        w.set_robots_block(false);
+        let acks = drive(&mut w, 0, Order::Move { cells: 4 });
+        assert_eq!(
+            acks,
+            vec![Ack::Moved {
+                asked: 4,
+                done: 4,
+                stop: StopReason::Done
+            }]
+        );
+        // Robot 0 went past robot 1; robot 1 now walks back over robot 0's
+        // way to the map's edge: an edge or a wall still stops a step.
+        let acks = drive(&mut w, 1, Order::Move { cells: 4 });
+        assert_eq!(
+            acks,
+            vec![Ack::Moved {
+                asked: 4,
+                done: 3,
+                stop: StopReason::Obstacle
+            }]
+        );
+        assert_eq!(w.pose(1).cell, Cell::new(0, 0));
     }
 
     #[test]

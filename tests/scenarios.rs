@@ -423,3 +423,78 @@ fn a_robot_blocked_by_one_that_never_moves_plans_around_after_a_bounded_wait() {
     );
     assert!(run.paths[0].contains(&essaim::geom::Cell::new(4, 3)));
 }
+
+#[test]
+fn robots_that_overlap_pass_through_each_other_and_may_share_a_start() {
+    // The head-on corridor above, with the study simulator's rule: robots
+    // are drawn over each other, never stopped by one another.
+    let rows = [
+        "################",
+        "#######.########",
+        "#..............#",
+        "################",
+    ];
+    let scenario = |robots: &str, traffic: &str| {
+        let text = format!(
+            "Scenario(map: Inline({rows:?}), robots: At([{robots}]), known: [(2, 0, 13, 3)], {traffic} max_ticks: 2000)"
+        );
+        Scenario::from_ron(&text, "head-on", ".".as_ref())
+    };
+    let run = |s: &Scenario| {
+        let mut t = Vec::new();
+        let run = Simulation::new(s)
+            .unwrap()
+            .with_strategy("farthest", |_| Box::new(Farthest))
+            .with_trace(&mut t)
+            .run();
+        let robot_stops = t
+            .iter()
+            .filter(|e| {
+                matches!(
+                    e,
+                    essaim::trace::TraceEvent::Ack {
+                        ack: essaim::body::Ack::Moved {
+                            stop: essaim::body::StopReason::Robot,
+                            ..
+                        } | essaim::body::Ack::Joined {
+                            stop: essaim::body::StopReason::Robot,
+                            ..
+                        },
+                        ..
+                    }
+                )
+            })
+            .count();
+        (run, robot_stops)
+    };
+    let blocking = scenario("(3, 2), (12, 2)", "").unwrap();
+    let overlap = scenario("(3, 2), (12, 2)", "traffic: (robots_block: false),").unwrap();
+    let (b, b_stops) = run(&blocking);
+    let (o, o_stops) = run(&overlap);
+    assert!(b_stops > 0, "with blocking the two robots meet head-on");
+    assert_eq!(o_stops, 0, "without, no body is ever stopped by a robot");
+    assert_eq!(o.outcome.per_robot.iter().map(|r| r.yields).sum::<u64>(), 0);
+    assert!(o.outcome.completed, "{:?}", o.outcome.reason);
+    println!(
+        "blocking: {} ticks, {} cells; overlapping: {} ticks, {} cells",
+        b.outcome.finished_ticks,
+        b.outcome.total_distance,
+        o.outcome.finished_ticks,
+        o.outcome.total_distance
+    );
+    assert!(
+        o.outcome.finished_ticks < b.outcome.finished_ticks,
+        "no waiting: {} vs {} ticks",
+        o.outcome.finished_ticks,
+        b.outcome.finished_ticks
+    );
+
+    // Two robots on one cell: an error that says how to allow it, then a
+    // valid scenario once robots overlap.
+    let e = scenario("(3, 2), (3, 2)", "").unwrap_err().to_string();
+    assert!(e.contains("robot 1 at (3, 2)"), "{e}");
+    assert!(e.contains("robots_block: false"), "{e}");
+    let shared = scenario("(3, 2), (3, 2)", "traffic: (robots_block: false),").unwrap();
+    let (s, _) = run(&shared);
+    assert!(s.outcome.completed, "{:?}", s.outcome.reason);
+}

@@ -489,3 +489,124 @@ fn pilot_processes_explore_a_scenario_through_the_radio() {
     }
     std::fs::remove_file(trace).ok();
 }
+
+#[test]
+fn three_study_like_pilots_explore_rooms_through_the_relay_while_one_never_reads() {
+    // Pilots as the study's: no newline, and a cell they could not enter is
+    // a wall for good; each chatters every millisecond, and pilot 2 never
+    // reads, so its pipe fills within the run. Robots overlap, as in the
+    // study's simulator, so no pilot ever takes a robot for a wall.
+    let mut s = scenario("rooms.ron");
+    s.set_robots(essaim::scenario::RobotsSpec::Around {
+        count: 3,
+        start: (2, 2),
+    })
+    .unwrap();
+    s.traffic.robots_block = false;
+    s.comm.range = 1000.0;
+    s.recheck().unwrap();
+    let cfg = ServeConfig {
+        pilot: Some(format!(
+            "{} --ident={{id}} --nbNode={{count}} --x={{x}} --y={{y}} --host={{host}} --port={{port}} --newline=0 --tries=1 --chatter-ms=1 --deaf=2",
+            test_pilot().display()
+        )),
+        idle_exit: Some(Duration::from_millis(700)),
+        ..Default::default()
+    };
+    let srv = server(&s, cfg);
+    let never = AtomicBool::new(false);
+    srv.wait(&never);
+    let report = srv.finish();
+    let o = &report.outcome;
+    assert!(o.completed, "{:?} at {}", o.reason, o.explored_fraction);
+    assert_eq!(
+        report.robot_stops,
+        vec![0, 0, 0],
+        "robots never stop robots"
+    );
+    let sent: Vec<u64> = report.radio.iter().map(|c| c.sent).collect();
+    for (k, c) in report.radio.iter().enumerate() {
+        assert_eq!(c.accounted(), 2 * c.sent, "pilot {k}: {c:?}");
+        assert_eq!((c.lost, c.out_of_range), (0, 0), "pilot {k}: {c:?}");
+    }
+    let offered = |j: usize| sent.iter().sum::<u64>() - sent[j];
+    let got: Vec<u64> = o.per_robot.iter().map(|r| r.messages_received).collect();
+    println!("sent {sent:?}, received {got:?}, radio {:?}", report.radio);
+    // The deaf pilot's pipe filled and the rest of its lines were dropped...
+    assert!(got[2] < offered(2), "{got:?} of {sent:?}");
+    assert!(report.radio.iter().map(|c| c.not_read).sum::<u64>() > 0);
+    // ...while the two readers heard (nearly) everything, to the end: a
+    // pilot that exits first misses only what was said after it left.
+    for j in [0, 1] {
+        assert!(
+            got[j] as f64 >= 0.95 * offered(j) as f64,
+            "reader {j} got {} of {}",
+            got[j],
+            offered(j)
+        );
+    }
+}
+
+#[test]
+fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
+    // Robot 0's pilot says 800 lines of 200 bytes at once; robot 1's reads
+    // one line every 2 ms. The burst (160 kB) is more than the reader's
+    // pipe holds (64 KiB): the rest waits in its queue (640 lines), none is
+    // dropped, the reader hears all 800 in order, and the talker is done
+    // long before.
+    let dir = std::env::temp_dir().join(format!("essaim-serve-slow-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let script = dir.join("pilot.sh");
+    let text = format!(
+        "case $1 in\n0) sleep 0.5; i=1; while [ $i -le 800 ]; do printf 'burst%04d-%0190d\\n' $i 0; i=$((i+1)); done; date +%s%N > {d}/done0.txt; exec sleep 60;;\n*) while read -r l; do printf '%s\\n' \"$l\" >> {d}/heard1.txt; sleep 0.002; done;;\nesac\n",
+        d = dir.display()
+    );
+    std::fs::write(&script, text).unwrap();
+    let s = scenario("t_junction.ron");
+    let srv = server(
+        &s,
+        ServeConfig {
+            pilot: Some(format!("sh {} {{id}}", script.display())),
+            ..ServeConfig::default()
+        },
+    );
+    let mut pilots: Vec<Pilot> = srv.addrs().iter().map(|&a| Pilot::connect(a)).collect();
+    for p in pilots.iter_mut() {
+        p.handshake();
+        assert!(p.order("init:9,2,0").starts_with("init:"));
+    }
+    let heard = || -> Vec<String> {
+        std::fs::read_to_string(dir.join("heard1.txt"))
+            .unwrap_or_default()
+            .lines()
+            .map(str::to_string)
+            .collect()
+    };
+    let talker_done = || dir.join("done0.txt").exists();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while !talker_done() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(talker_done(), "the talker finished");
+    let heard_then = heard().len();
+    while heard().len() < 800 && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let got = heard();
+    let report = srv.finish();
+    assert_eq!(got.len(), 800, "the slow reader heard the whole burst");
+    assert!(
+        got.iter()
+            .enumerate()
+            .all(|(i, l)| *l == format!("burst{:04}-{:0190}", i + 1, 0)),
+        "in order"
+    );
+    assert!(
+        heard_then < 100,
+        "the talker was done when the reader had heard {heard_then} lines"
+    );
+    let c = report.radio[0];
+    assert_eq!((c.sent, c.delivered, c.not_read), (800, 800, 0), "{c:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -42,6 +42,9 @@ pub struct Overrides {
     /// Isolation: after T silent ticks a robot heads back to the others (0: off; backoff from the scenario, default 2).
     #[arg(long, value_name = "T")]
     pub isolation_ticks: Option<u64>,
+    /// Robots may share a cell and never stop each other (`traffic: (robots_block: false)`), as in the study's simulator.
+    #[arg(long)]
+    pub robots_overlap: bool,
 }
 
 pub fn parse_cell(s: &str) -> Result<Cell, String> {
@@ -114,6 +117,9 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if let Some(t) = o.isolation_ticks {
         s.isolation.ticks = t;
+    }
+    if o.robots_overlap {
+        s.traffic.robots_block = false;
     }
     if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {
         if let Some(p) = o.loss {

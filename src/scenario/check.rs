@@ -234,8 +234,12 @@ impl Scenario {
             if self.grid.is_obstacle(c) {
                 return Err(robot_err("the cell is an obstacle".into()));
             }
-            if let Some(o) = cells[..r].iter().position(|&d| d == c) {
-                return Err(robot_err(format!("robot {o} already starts there")));
+            if self.traffic.robots_block
+                && let Some(o) = cells[..r].iter().position(|&d| d == c)
+            {
+                return Err(robot_err(format!(
+                    "robot {o} already starts there (robots share cells only with `traffic: (robots_block: false)`)"
+                )));
             }
         }
         let (reach, _) = self.grid.reachable_from(&cells[..1]);

@@ -213,6 +213,11 @@ pub struct TrafficSpec {
     /// Ticks past an order's expected duration before a pilot gives up on
     /// its answer and asks its body where it is (default 10).
     pub ack_timeout: u64,
+    /// Do robots stop each other (default `true`)? With `false` robots may
+    /// share a cell, as in the study's simulator: no body is ever stopped by
+    /// another, so no pilot waits, yields or plans around a robot, and
+    /// robots may start on the same cell. Sensors never see robots.
+    pub robots_block: bool,
 }
 
 impl Default for TrafficSpec {
@@ -224,6 +229,7 @@ impl Default for TrafficSpec {
             avoid_ticks: p.avoid_ticks,
             peer_fresh_ticks: p.peer_fresh_ticks,
             ack_timeout: p.ack_timeout,
+            robots_block: true,
         }
     }
 }

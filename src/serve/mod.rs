@@ -56,7 +56,7 @@ pub struct ServeConfig {
     pub frame_gap_ms: u64,
     /// Answer with a newline after each message (`None`: as the pilot does).
     pub newline: Option<bool>,
-    /// A pilot command template with `{id}`, `{n}`, `{x}`, `{y}` (the
+    /// A pilot command template with `{id}`, `{n}` or `{count}`, `{x}`, `{y}` (the
     /// robot's start in the pilot's frame), started once per robot.
     pub pilot: Option<String>,
     /// Exit when no order came for this long (after the first order).
@@ -146,6 +146,10 @@ struct Shared {
     radio: Vec<RadioCounts>,
     /// Radio lines written to each pilot's standard input.
     received: Vec<u64>,
+    /// Bytes of the radio lines pilots wrote (newline included).
+    radio_bytes: u64,
+    /// Steps of each robot that another robot stopped.
+    robot_stops: Vec<u64>,
     /// Pilot k's robot has done its handshake and answered `init`: radio
     /// lines to it wait until then.
     ready: Vec<bool>,
@@ -212,6 +216,10 @@ pub struct ServeReport {
     pub junk: u64,
     /// Per pilot (robot id), the radio lines it sent and their fate.
     pub radio: Vec<RadioCounts>,
+    /// Per robot, the steps another robot stopped (always 0 with
+    /// `traffic: (robots_block: false)`). The study's pilot takes each for
+    /// a wall.
+    pub robot_stops: Vec<u64>,
 }
 
 impl Server {
@@ -265,13 +273,14 @@ impl Server {
             SensorModel::LineOfSight => Box::new(LineOfSightSensor::new(scenario.sensor.radius)),
             SensorModel::Bump => Box::new(BumpSensor),
         };
-        let world = World::with_movement(
+        let mut world = World::with_movement(
             scenario.grid.clone(),
             &scenario.starts,
             sensor,
             scenario.body,
             scenario.movement,
         );
+        world.set_robots_block(scenario.traffic.robots_block);
         let starts: Vec<Cell> = scenario.starts.iter().map(|p| p.cell).collect();
         let (reachable, total) = scenario.grid.reachable_from(&starts);
         let trace = match &cfg.trace {
@@ -295,6 +304,8 @@ impl Server {
             orders: 0,
             radio: vec![RadioCounts::default(); n],
             received: vec![0; n],
+            radio_bytes: 0,
+            robot_stops: vec![0; n],
             ready: vec![false; n],
             junk: 0,
             connected: vec![false; n],

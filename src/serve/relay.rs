@@ -60,6 +60,7 @@ impl Server {
             let line = template
                 .replace("{id}", &k.to_string())
                 .replace("{n}", &n.to_string())
+                .replace("{count}", &n.to_string())
                 .replace("{x}", &x.to_string())
                 .replace("{y}", &y.to_string())
                 .replace("{host}", &self.addrs[k].ip().to_string())
@@ -150,6 +151,7 @@ impl Server {
                     let receptions: Vec<Reception> = {
                         let mut s = core.shared.lock().expect("no panic holds the lock");
                         s.radio[k].sent += 1;
+                        s.radio_bytes += line.len() as u64 + 1;
                         // Not activity for `idle_exit`: the study's pilot
                         // chatters every 500 ms for ever, done or not.
                         core.log(&mut s, "radio", Some(k), &line);

@@ -4,6 +4,7 @@
 //! pilots' protocol.
 
 use super::{Core, ServeReport, Server, Shared, TraceLine};
+use crate::body::{Ack, StopReason};
 use crate::engine::Finished;
 use crate::geom::Pose;
 use crate::map::{CellState, LocalMap};
@@ -49,6 +50,29 @@ impl Core {
                         }
                     }
                 }
+            }
+        }
+        for a in &out.acks {
+            if let Ack::Moved {
+                stop: StopReason::Robot,
+                ..
+            }
+            | Ack::Joined {
+                stop: StopReason::Robot,
+                ..
+            } = a
+            {
+                s.robot_stops[r] += 1;
+                let at = s.world.pose(r);
+                self.log(
+                    s,
+                    "blocked",
+                    Some(r),
+                    &format!(
+                        "a robot stopped the step from {} heading {:?}",
+                        at.cell, at.heading
+                    ),
+                );
             }
         }
         let here = s.world.pose(r).cell;
@@ -190,7 +214,7 @@ impl Server {
             messages_sent: s.radio.iter().map(|c| c.sent).sum(),
             messages_relayed: 0,
             messages_delivered: s.radio.iter().map(|c| c.delivered).sum(),
-            bytes_sent: 0,
+            bytes_sent: s.radio_bytes,
             messages_dropped: s
                 .radio
                 .iter()
@@ -232,6 +256,7 @@ impl Server {
             finished,
             junk: s.junk,
             radio: s.radio.clone(),
+            robot_stops: s.robot_stops.clone(),
         }
     }
 }

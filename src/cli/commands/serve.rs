@@ -28,9 +28,10 @@ pub struct Args {
     host_base: Option<std::net::IpAddr>,
     #[arg(long, default_value_t = 4646)]
     port: u16,
-    /// Pilot command template, started once per robot after its body listens; {id}, {n}, {x}, {y}
-    /// (start cell in the pilot's frame), {host}, {port} are replaced, e.g.
-    /// "PIL --ident={id} --nbNode={n} --x={x} --y={y}".
+    /// Pilot command template, started once per robot after its body listens; {id}, {count}
+    /// (robots; also spelt with the letter n in braces), {x}, {y} (start cell in the pilot's
+    /// frame), {host}, {port} are replaced, e.g. "PIL --ident={id} --nbNode={count} --x={x}
+    /// --y={y}".
     #[arg(long, value_name = "CMD")]
     pilot: Option<String>,
     /// Wall-clock milliseconds per tick (a cell step takes move_ticks ticks).
@@ -152,6 +153,13 @@ fn serve(
                 c.undelivered
             );
         }
+    }
+    let stops: u64 = report.robot_stops.iter().sum();
+    if stops > 0 {
+        outln!(
+            "\n{stops} steps were stopped by another robot (per robot: {:?}); a pilot may take such a cell for a wall (--robots-overlap lets robots share cells)",
+            report.robot_stops
+        );
     }
     if let Some(p) = png {
         picture::save_run_png(&s.grid, &report.finished, &p).map_err(|e| e.to_string())?;
