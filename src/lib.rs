@@ -82,10 +82,9 @@ use engine::{Engine, RunLabels, robot_stream};
 use map::LocalMap;
 use net::RobotId;
 use pilot::{Controller, Explorer, PilotConfig};
-use scenario::SensorModel;
 use strategy::Strategy;
 use trace::TraceSink;
-use world::{BumpSensor, LineOfSightSensor, Sensor, World};
+use world::{Sensor, World};
 
 type Factory = Box<dyn Fn(RobotId) -> Box<dyn Strategy>>;
 type ProtocolFactory = Box<dyn Fn(RobotId, u32) -> Box<dyn net::Protocol>>;
@@ -194,8 +193,7 @@ impl<'a> Simulation<'a> {
         let s = self.scenario;
         let sensor: Box<dyn Sensor> = match (self.sensor.take(), s.sensor.model) {
             (Some(custom), _) => custom,
-            (None, SensorModel::LineOfSight) => Box::new(LineOfSightSensor::new(s.sensor.radius)),
-            (None, SensorModel::Bump) => Box::new(BumpSensor),
+            (None, _) => s.sensor.build(),
         };
         let mut world = World::with_movement(s.grid.clone(), &s.starts, sensor, s.body, s.movement);
         world.set_robots_block(s.traffic.robots_block);
@@ -206,7 +204,7 @@ impl<'a> Simulation<'a> {
         let cfg = PilotConfig {
             redecide: s.redecide,
             targets: s.targets,
-            sensor_radius: s.sensor.radius,
+            sensor_radius: s.sensor.reach(),
             broadcast_period: s.comm.period,
             blocked_wait: s.traffic.blocked_wait,
             blocked_retries: s.traffic.blocked_retries,

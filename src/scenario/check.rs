@@ -47,6 +47,28 @@ impl Scenario {
                 self.sensor.radius
             )));
         }
+        match self.sensor.model {
+            SensorModel::Rays { count, range, .. } => {
+                if count != 4 && count != 8 {
+                    return Err(self.invalid(format!(
+                        "sensor: rays(count: {count}, ..); count must be 4 (the axes) or 8 (axes and diagonals)"
+                    )));
+                }
+                if range == 0 || f64::from(range) > MAX_SENSOR_RADIUS {
+                    return Err(self.invalid(format!(
+                        "sensor: rays(range: {range}, ..); the range must be 1 to {MAX_SENSOR_RADIUS} cells"
+                    )));
+                }
+            }
+            SensorModel::Square { half } => {
+                if half == 0 || f64::from(half) > MAX_SENSOR_RADIUS {
+                    return Err(self.invalid(format!(
+                        "sensor: square(half: {half}); half the side must be 1 to {MAX_SENSOR_RADIUS} cells"
+                    )));
+                }
+            }
+            SensorModel::LineOfSight | SensorModel::Bump => {}
+        }
         if let crate::net::ProtocolSpec::Radius { radius } = self.comm.protocol
             && f64::from(radius) > diagonal
         {

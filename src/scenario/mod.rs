@@ -64,6 +64,20 @@ pub enum SensorModel {
     LineOfSight,
     /// The study's robots: only cells stood on and obstacles bumped into.
     Bump,
+    /// `count` straight rays (4: the axes, 8: with the diagonals) of
+    /// `range` cells, each stopping at the first obstacle (which it sees):
+    /// the peer multiagent-exploration's view is `rays(count: 8, range: 2)`.
+    /// `corners: true` stops a diagonal ray between two obstacles that
+    /// touch at a corner (default `false`: it passes, as the peer's does).
+    Rays {
+        count: u8,
+        range: u32,
+        #[serde(default)]
+        corners: bool,
+    },
+    /// The `(2·half + 1)²` square around the robot, cells in line of sight
+    /// (Explore-Bench's window: `square(half: 17)` is its 35-cell side).
+    Square { half: u32 },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -72,6 +86,33 @@ pub struct SensorSpec {
     pub model: SensorModel,
     /// Cells, Euclidean between cell centres (default 2).
     pub radius: f64,
+}
+
+impl SensorSpec {
+    /// The sensor this spec describes.
+    pub fn build(&self) -> Box<dyn crate::world::Sensor> {
+        use crate::world::{BumpSensor, LineOfSightSensor, RaySensor, SquareSensor};
+        match self.model {
+            SensorModel::LineOfSight => Box::new(LineOfSightSensor::new(self.radius)),
+            SensorModel::Bump => Box::new(BumpSensor),
+            SensorModel::Rays {
+                count,
+                range,
+                corners,
+            } => Box::new(RaySensor::new(count, range, corners)),
+            SensorModel::Square { half } => Box::new(SquareSensor::new(half)),
+        }
+    }
+
+    /// How far the sensor sees, in cells (Euclidean): what strategies that
+    /// weigh a frontier by what a robot would see there are told.
+    pub fn reach(&self) -> f64 {
+        match self.model {
+            SensorModel::LineOfSight | SensorModel::Bump => self.radius,
+            SensorModel::Rays { range, .. } => f64::from(range),
+            SensorModel::Square { half } => f64::from(half) * std::f64::consts::SQRT_2,
+        }
+    }
 }
 
 impl Default for SensorSpec {

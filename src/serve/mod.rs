@@ -29,8 +29,8 @@ mod session;
 use crate::engine::Finished;
 use crate::geom::Cell;
 use crate::metrics::Outcome;
-use crate::scenario::{Scenario, SensorModel};
-use crate::world::{BumpSensor, LineOfSightSensor, Sensor, World};
+use crate::scenario::Scenario;
+use crate::world::World;
 use serde::Serialize;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener, TcpStream};
 use std::path::PathBuf;
@@ -269,10 +269,7 @@ impl Server {
             .iter()
             .map(|l| l.local_addr().expect("bound"))
             .collect();
-        let sensor: Box<dyn Sensor> = match scenario.sensor.model {
-            SensorModel::LineOfSight => Box::new(LineOfSightSensor::new(scenario.sensor.radius)),
-            SensorModel::Bump => Box::new(BumpSensor),
-        };
+        let sensor = scenario.sensor.build();
         let mut world = World::with_movement(
             scenario.grid.clone(),
             &scenario.starts,

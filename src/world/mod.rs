@@ -1,5 +1,5 @@
 //! The true world: the ground-truth grid, where the robots really are, their
-//! bodies (orders → acknowledgements) and the sensor models.
+//! bodies (orders → acknowledgements) and the sensor models (`sensor.rs`).
 //!
 //! Owned and mutated by the [`crate::engine`] only. Pilots and strategies
 //! never see a [`World`] or a [`Grid`]: they learn about it through
@@ -10,7 +10,9 @@
 pub use crate::body::BodyTiming;
 use crate::body::{Ack, Leg, Observation, Order, StopReason};
 use crate::geom::{Cell, Dims, Heading, Movement, Pose, line_of_sight};
-use crate::map::CellState;
+
+mod sensor;
+pub use sensor::{BumpSensor, LineOfSightSensor, RaySensor, SenseEvent, Sensor, SquareSensor};
 
 /// The ground-truth grid: each cell free or obstacle.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -127,114 +129,6 @@ impl Grid {
                     .collect()
             })
             .collect()
-    }
-}
-
-/// What just happened to a body, for a sensor to react to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SenseEvent {
-    /// The body has just been initialised at `pose`.
-    Start(Pose),
-    /// The body has just arrived on `pose.cell`.
-    Arrived(Pose),
-    /// The body tried to step into `into` and could not.
-    Bumped {
-        pose: Pose,
-        into: Option<Cell>,
-        by: StopReason,
-    },
-}
-
-/// A sensor model: which true cell states a body learns on an event.
-/// Implement it to add a sensor without touching the engine.
-pub trait Sensor: Send {
-    fn name(&self) -> &'static str;
-    /// Appends the cells observed on `event` to `out`.
-    fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>);
-}
-
-fn true_state(grid: &Grid, c: Cell) -> CellState {
-    if grid.is_obstacle(c) {
-        CellState::Obstacle
-    } else {
-        CellState::Free
-    }
-}
-
-/// Sees every cell within `radius` (Euclidean, between cell centres) whose
-/// centre is in line of sight, obstacles included.
-#[derive(Clone, Debug)]
-pub struct LineOfSightSensor {
-    radius: f64,
-    /// Offsets inside the disc, nearest first (computed once).
-    offsets: Vec<(i32, i32)>,
-}
-
-impl LineOfSightSensor {
-    pub fn new(radius: f64) -> Self {
-        let r = radius.max(0.0).floor() as i32;
-        let r2 = radius * radius;
-        let mut offsets = Vec::new();
-        for dy in -r..=r {
-            for dx in -r..=r {
-                if ((dx * dx + dy * dy) as f64) <= r2 {
-                    offsets.push((dx, dy));
-                }
-            }
-        }
-        offsets.sort_by_key(|&(dx, dy)| (dx * dx + dy * dy, dy, dx));
-        LineOfSightSensor { radius, offsets }
-    }
-    pub fn radius(&self) -> f64 {
-        self.radius
-    }
-}
-
-impl Sensor for LineOfSightSensor {
-    fn name(&self) -> &'static str {
-        "line_of_sight"
-    }
-    fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>) {
-        let pose = match event {
-            SenseEvent::Start(p) | SenseEvent::Arrived(p) => p,
-            SenseEvent::Bumped { .. } => return, // nothing new from where it stands
-        };
-        let (w, h) = (grid.dims().width as i64, grid.dims().height as i64);
-        for &(dx, dy) in &self.offsets {
-            let (x, y) = (
-                pose.cell.x as i64 + dx as i64,
-                pose.cell.y as i64 + dy as i64,
-            );
-            if x < 0 || y < 0 || x >= w || y >= h {
-                continue;
-            }
-            let c = Cell::new(x as u32, y as u32);
-            if grid.line_of_sight(pose.cell, c) {
-                out.push((c, true_state(grid, c)));
-            }
-        }
-    }
-}
-
-/// The study's robot: no range sensor. It learns the cells it stands on and
-/// the obstacle it bumps into, nothing else.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct BumpSensor;
-
-impl Sensor for BumpSensor {
-    fn name(&self) -> &'static str {
-        "bump"
-    }
-    fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>) {
-        match event {
-            SenseEvent::Start(p) | SenseEvent::Arrived(p) => out.push((p.cell, CellState::Free)),
-            SenseEvent::Bumped {
-                into: Some(c),
-                by: StopReason::Obstacle,
-                ..
-            } => out.push((c, true_state(grid, c))),
-            SenseEvent::Bumped { .. } => {}
-        }
     }
 }
 
