@@ -51,6 +51,10 @@ pub struct RobotOutcome {
     pub idle_ticks: u64,
     pub decisions: u64,
     pub target_changes: u64,
+    /// Target changes back to the target left at the change before, within
+    /// [`crate::pilot::OSCILLATION_WINDOW`] ticks (A → B → A, study 6.2).
+    #[serde(default)]
+    pub oscillations: u64,
     pub messages_received: u64,
     /// Times it stepped aside for another robot.
     pub yields: u64,
@@ -79,6 +83,9 @@ pub struct Outcome {
     pub idle_ticks: u64,
     pub decisions: u64,
     pub target_changes: u64,
+    /// Sum of the robots' `oscillations`.
+    #[serde(default)]
+    pub oscillations: u64,
     pub messages_sent: u64,
     /// Copies broadcast again by the multi-hop relay (`comm.relay_hops`);
     /// their bytes are in `bytes_sent`.

@@ -52,7 +52,10 @@ pub fn outcome_table(o: &Outcome) -> String {
         ("idle", format!("{} robot-ticks", o.idle_ticks)),
         (
             "decisions",
-            format!("{} ({} target changes)", o.decisions, o.target_changes),
+            format!(
+                "{} ({} target changes, {} oscillations)",
+                o.decisions, o.target_changes, o.oscillations
+            ),
         ),
         (
             "messages",

@@ -141,3 +141,49 @@ fn the_hungarian_bump_livelock_ends() {
     assert_eq!(o.reason, EndReason::Complete, "{o:?}");
     assert!(o.finished_ticks < 5000, "{o:?}");
 }
+
+/// Alternates between its first two frontier cells (in the map's order) at
+/// every decision: the study's oscillating robot (6.2), on purpose.
+struct Torn(u64);
+impl essaim::strategy::Strategy for Torn {
+    fn name(&self) -> &str {
+        "torn"
+    }
+    fn decide(
+        &mut self,
+        ctx: &mut essaim::strategy::DecisionContext<'_>,
+    ) -> Option<essaim::strategy::Decision> {
+        let mut f: Vec<_> = ctx.frontiers.to_vec();
+        f.sort_by_key(|c| (c.y, c.x));
+        self.0 += 1;
+        let target = *f.get((self.0 % 2) as usize).or(f.first())?;
+        Some(essaim::strategy::Decision { target, cost: 0 })
+    }
+}
+
+#[test]
+fn oscillations_count_a_robot_going_back_to_the_target_it_just_left() {
+    let text = "Scenario(map: Inline([\"##########################\", \"#........................#\", \"##########################\"]), robots: At([(12, 1)]), redecide: every_step, max_ticks: 400)";
+    let s = Scenario::from_ron(text, "torn.ron", Path::new(".")).unwrap();
+    let torn = Simulation::new(&s)
+        .unwrap()
+        .with_strategy("torn", |_| Box::new(Torn(0)))
+        .run()
+        .outcome;
+    // None → A, A → B: no oscillation yet; from then on a change goes back
+    // to the target left at the change before, except when the frontier
+    // cell it left has moved on (its end of the corridor was seen further).
+    assert!(
+        4 * torn.oscillations >= 3 * torn.target_changes
+            && torn.oscillations + 2 <= torn.target_changes,
+        "{} oscillations in {} changes",
+        torn.oscillations,
+        torn.target_changes
+    );
+    assert_eq!(torn.per_robot[0].oscillations, torn.oscillations);
+    let nearest = run(text);
+    assert_eq!(
+        nearest.oscillations, 0,
+        "nearest keeps to one end: {nearest:?}"
+    );
+}

@@ -53,7 +53,16 @@ fn eight_rays_of_two_see_the_peers_seventeen_cells() {
     let s = seen(&RaySensor::new(8, 2, false), &g, 4, 4);
     let mut want = BTreeSet::from([(0, 0, false)]);
     for k in 1..=2 {
-        for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, 1), (1, -1), (-1, -1)] {
+        for (dx, dy) in [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (-1, 1),
+            (1, -1),
+            (-1, -1),
+        ] {
             want.insert((dx * k, dy * k, false));
         }
     }
@@ -96,10 +105,15 @@ fn the_square_window_sees_every_cell_of_its_square_in_line_of_sight() {
     assert_eq!(s.len(), 25, "the whole 5 x 5 square, corners included");
     assert!(s.contains(&(2, 2, false)) && s.contains(&(-2, 1, false)));
     // A wall east of the robot hides what is right behind it.
-    let g = grid(&[".......", ".......", ".......", "....#..", ".......", ".......", "......."]);
+    let g = grid(&[
+        ".......", ".......", ".......", "....#..", ".......", ".......", ".......",
+    ]);
     let s = seen(&SquareSensor::new(3), &g, 3, 3);
     assert!(s.contains(&(1, 0, true)));
-    assert!(!s.iter().any(|&(dx, dy, _)| (dx, dy) == (2, 0) || (dx, dy) == (3, 0)));
+    assert!(
+        !s.iter()
+            .any(|&(dx, dy, _)| (dx, dy) == (2, 0) || (dx, dy) == (3, 0))
+    );
     assert!(s.contains(&(3, 3, false)));
 }
 
@@ -122,7 +136,10 @@ fn footprints_are_chosen_in_the_scenario_and_checked() {
     }
     for (bad, says) in [
         ("(model: rays(count: 6, range: 2))", "count must be 4"),
-        ("(model: rays(count: 8, range: 0))", "range must be 1 to 256"),
+        (
+            "(model: rays(count: 8, range: 0))",
+            "range must be 1 to 256",
+        ),
         ("(model: square(half: 0))", "half the side must be 1 to 256"),
         ("(model: square(side: 3))", "missing field named `half`"),
     ] {

@@ -722,6 +722,7 @@ impl<'a> Engine<'a> {
                     idle_ticks: finished.saturating_sub(self.world.busy_ticks(r)),
                     decisions: c.decisions,
                     target_changes: c.target_changes,
+                    oscillations: c.oscillations,
                     messages_received: c.messages_received,
                     yields: c.yields,
                 }
@@ -743,6 +744,7 @@ impl<'a> Engine<'a> {
             idle_ticks: sum(|r| r.idle_ticks),
             decisions: sum(|r| r.decisions),
             target_changes: sum(|r| r.target_changes),
+            oscillations: sum(|r| r.oscillations),
             messages_sent: self.messages_sent,
             messages_relayed: self.messages_relayed,
             messages_delivered: self.messages_delivered,

@@ -85,6 +85,10 @@ impl Outbox {
 pub struct PilotCounters {
     pub decisions: u64,
     pub target_changes: u64,
+    /// Target changes back to the target left at the change before, within
+    /// [`super::OSCILLATION_WINDOW`] ticks: A → B → A.
+    #[serde(default)]
+    pub oscillations: u64,
     pub messages_received: u64,
     pub yields: u64,
     /// Messages with map cells that taught this robot nothing.

@@ -32,7 +32,10 @@ impl Explorer {
         self.issue_next(out);
     }
 
-    /// Runs the strategy and plans a path to its choice.
+    /// Runs the strategy and plans a path to its choice. A change back to
+    /// the target given up at the previous change, within
+    /// [`super::OSCILLATION_WINDOW`] ticks, counts as an oscillation (study 6.2:
+    /// a robot torn between two frontiers).
     pub(super) fn decide(&mut self, now: Tick, cause: &str, out: &mut Outbox) {
         let Some(pose) = self.pose else { return };
         if now >= self.avoid_until && !self.costs.avoided().is_empty() {
@@ -54,6 +57,15 @@ impl Explorer {
         let new_target = decision.map(|d| d.target);
         if new_target != self.target {
             self.counters.target_changes += 1;
+            if let (Some(n), Some((back, left))) = (new_target, self.left_target)
+                && n == back
+                && now - left <= super::OSCILLATION_WINDOW
+            {
+                self.counters.oscillations += 1;
+            }
+            if let Some(old) = self.target {
+                self.left_target = Some((old, now));
+            }
         }
         out.notes.push(Note::Decision {
             target: new_target,

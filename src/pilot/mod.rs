@@ -48,6 +48,10 @@ pub use config::{PilotConfig, Redecide};
 pub use controller::{Controller, Input, Note, Outbox, PilotCounters, Tick};
 pub use isolation::Isolation;
 
+/// Ticks within which a robot going back to the target it just gave up
+/// counts as an oscillation (`oscillations` in the outcome).
+pub const OSCILLATION_WINDOW: Tick = 50;
+
 use crate::body::{Leg, Order};
 use crate::cost::{CostModel, CostOracle, FieldPool};
 use crate::geom::{Cell, Pose};
@@ -89,6 +93,8 @@ pub struct Explorer {
     pose: Option<Pose>,
     peers: Vec<PeerBelief>,
     target: Option<Cell>,
+    /// The target before `target`, and when it was given up (oscillations).
+    left_target: Option<(Cell, Tick)>,
     /// The candidates strategies see, refreshed before each call.
     frontiers: Vec<Cell>,
     /// How many cells given up the list already leaves out.
@@ -167,6 +173,7 @@ impl Explorer {
             pose: None,
             peers: Vec::new(),
             target: None,
+            left_target: None,
             legs: VecDeque::new(),
             pending: None,
             stopping: false,

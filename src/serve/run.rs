@@ -182,6 +182,7 @@ impl Server {
                 idle_ticks: tick.saturating_sub(s.world.busy_ticks(r)),
                 decisions: 0,
                 target_changes: 0,
+                oscillations: 0,
                 messages_received: s.received[r],
                 yields: 0,
             })
@@ -211,6 +212,7 @@ impl Server {
             idle_ticks: per_robot.iter().map(|r| r.idle_ticks).sum(),
             decisions: 0,
             target_changes: 0,
+            oscillations: 0,
             messages_sent: s.radio.iter().map(|c| c.sent).sum(),
             messages_relayed: 0,
             messages_delivered: s.radio.iter().map(|c| c.delivered).sum(),

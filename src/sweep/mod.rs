@@ -331,6 +331,8 @@ pub struct Row {
     pub idle_ticks: u64,
     pub decisions: u64,
     pub target_changes: u64,
+    #[serde(default)]
+    pub oscillations: u64,
     pub messages_sent: u64,
     pub messages_delivered: u64,
     pub bytes_sent: u64,
@@ -367,6 +369,7 @@ impl Row {
             idle_ticks: o.idle_ticks,
             decisions: o.decisions,
             target_changes: o.target_changes,
+            oscillations: o.oscillations,
             messages_sent: o.messages_sent,
             messages_delivered: o.messages_delivered,
             bytes_sent: o.bytes_sent,

@@ -547,6 +547,7 @@ impl World {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::map::CellState;
 
     fn grid(rows: &[&str]) -> Grid {
         let dims = Dims::new(rows[0].len() as u32, rows.len() as u32);

@@ -83,12 +83,7 @@ impl Sensor for LineOfSightSensor {
 
 /// The cells at `offsets` from `at`, inside the map and in line of sight,
 /// in the offsets' order.
-fn sense_offsets(
-    grid: &Grid,
-    at: Cell,
-    offsets: &[(i32, i32)],
-    out: &mut Vec<(Cell, CellState)>,
-) {
+fn sense_offsets(grid: &Grid, at: Cell, offsets: &[(i32, i32)], out: &mut Vec<(Cell, CellState)>) {
     let (w, h) = (grid.dims().width as i64, grid.dims().height as i64);
     for &(dx, dy) in offsets {
         let (x, y) = (at.x as i64 + dx as i64, at.y as i64 + dy as i64);
@@ -123,7 +118,6 @@ impl Sensor for BumpSensor {
         }
     }
 }
-
 
 /// Straight rays from the robot's cell, as grid simulators see (the peer
 /// multiagent-exploration's "view": 8 rays of 2 cells). Each ray sees the
