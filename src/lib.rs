@@ -213,6 +213,7 @@ impl<'a> Simulation<'a> {
             body: s.body,
             ack_timeout: s.traffic.ack_timeout,
             isolation: s.isolation,
+            robots_as_obstacles: s.planner.robots_as_obstacles,
         };
         let prior = s.prior_cells();
         let team = s.starts.len() as u32;
@@ -263,7 +264,8 @@ impl<'a> Simulation<'a> {
         let mut engine = Engine::new(world, pilots, channel, s.seed, s.max_ticks, labels)
             .with_prior(&prior)
             .with_settle(s.comm.settle_ticks)
-            .with_relay(s.comm.relay_hops);
+            .with_relay(s.comm.relay_hops)
+            .with_schedule(s.schedule);
         for f in &s.faults {
             match *f {
                 scenario::Fault::Crash { robot, at } => engine = engine.with_crash(robot, at),

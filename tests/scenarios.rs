@@ -498,3 +498,77 @@ fn robots_that_overlap_pass_through_each_other_and_may_share_a_start() {
     let (s, _) = run(&shared);
     assert!(s.outcome.completed, "{:?}", s.outcome.reason);
 }
+
+/// Never has a target.
+struct Idle;
+impl essaim::strategy::Strategy for Idle {
+    fn name(&self) -> &str {
+        "idle"
+    }
+    fn decide(
+        &mut self,
+        _: &mut essaim::strategy::DecisionContext<'_>,
+    ) -> Option<essaim::strategy::Decision> {
+        None
+    }
+}
+
+#[test]
+fn robots_as_obstacles_plans_around_where_a_robot_said_it_stands() {
+    // Robot 0 stands still in the middle of robot 1's straight way east;
+    // with the sequential schedule robot 1 has heard where robot 0 is when
+    // it plans.
+    let rows = ["#######", "#.....#", "#.....#", "#######"];
+    let run = |planner: &str| {
+        let text = format!(
+            "Scenario(map: Inline({rows:?}), robots: At([(3, 1), (1, 1)]), known: [(0, 0, 6, 3)], schedule: sequential, comm: (latency: 0), {planner} max_ticks: 200)"
+        );
+        let s = Scenario::from_ron(&text, "around.ron", ".".as_ref()).unwrap();
+        let mut t = Vec::new();
+        let run = Simulation::new(&s)
+            .unwrap()
+            .with_strategy("corner", |r| {
+                if r == 0 {
+                    Box::new(Idle) as Box<dyn essaim::strategy::Strategy>
+                } else {
+                    Box::new(Corner(essaim::geom::Cell::new(5, 1)))
+                }
+            })
+            .with_trace(&mut t)
+            .run();
+        let robot_stops = t
+            .iter()
+            .filter(|e| {
+                matches!(
+                    e,
+                    essaim::trace::TraceEvent::Ack {
+                        robot: 1,
+                        ack: essaim::body::Ack::Moved {
+                            stop: essaim::body::StopReason::Robot,
+                            ..
+                        } | essaim::body::Ack::Joined {
+                            stop: essaim::body::StopReason::Robot,
+                            ..
+                        },
+                        ..
+                    }
+                )
+            })
+            .count();
+        (run, robot_stops)
+    };
+    let (around, stops) = run("planner: (robots_as_obstacles: true),");
+    assert_eq!(stops, 0, "it never ran into robot 0");
+    assert!(around.paths[1].contains(&essaim::geom::Cell::new(5, 1)));
+    assert!(!around.paths[1].contains(&essaim::geom::Cell::new(3, 1)));
+    assert!(
+        around.paths[1].iter().any(|c| c.y == 2),
+        "it went by the row below"
+    );
+    let (through, stops) = run("");
+    assert!(
+        stops > 0,
+        "by default it plans through robot 0 and bumps into it"
+    );
+    assert!(through.paths[1].contains(&essaim::geom::Cell::new(5, 1)));
+}

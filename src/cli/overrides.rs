@@ -45,6 +45,17 @@ pub struct Overrides {
     /// Robots may share a cell and never stop each other (`traffic: (robots_block: false)`), as in the study's simulator.
     #[arg(long)]
     pub robots_overlap: bool,
+    /// The order of a tick's events: simultaneous (default) or sequential (robot by robot in id order, each acting on what the ones before it sent this tick).
+    #[arg(long, value_name = "NAME", value_parser = parse_schedule)]
+    pub schedule: Option<essaim::scenario::Schedule>,
+}
+
+fn parse_schedule(s: &str) -> Result<essaim::scenario::Schedule, String> {
+    match s {
+        "simultaneous" => Ok(essaim::scenario::Schedule::Simultaneous),
+        "sequential" => Ok(essaim::scenario::Schedule::Sequential),
+        _ => Err(format!("expected simultaneous or sequential, got {s:?}")),
+    }
 }
 
 pub fn parse_cell(s: &str) -> Result<Cell, String> {
@@ -120,6 +131,9 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if o.robots_overlap {
         s.traffic.robots_block = false;
+    }
+    if let Some(k) = o.schedule {
+        s.schedule = k;
     }
     if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {
         if let Some(p) = o.loss {

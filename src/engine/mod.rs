@@ -73,6 +73,43 @@ enum Event {
     Crash(usize),
 }
 
+impl Event {
+    /// Its place in a tick of the sequential schedule: robot by robot, and
+    /// for each robot what it hears before anything else, so that it acts
+    /// on what the robots before it sent this tick.
+    fn turn(&self) -> usize {
+        match *self {
+            Event::Deliver(r, ..) => 2 * r,
+            Event::Start(r)
+            | Event::Wake(r)
+            | Event::Observe(r, _)
+            | Event::Ack(r, _)
+            | Event::Timer(r, _)
+            | Event::Crash(r) => 2 * r + 1,
+        }
+    }
+}
+
+/// The order of the events of one tick.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Schedule {
+    /// In the order they were scheduled (first in, first out): robots act
+    /// at once, and news sent this tick reaches the others after they
+    /// have acted on what they knew.
+    #[default]
+    Simultaneous,
+    /// Robot by robot in id order, each robot's receptions first, then
+    /// its other events, first in first out: robot k acts on what robots
+    /// 0..k sent this tick (with
+    /// `comm.latency: 0`), as grid simulators that move agents one after
+    /// another in a round do. News that comes back to a robot that has
+    /// already acted is taken before the next robot's turn.
+    Sequential,
+}
+
 /// Labels copied into the outcome.
 #[derive(Clone, Debug)]
 pub struct RunLabels {
@@ -165,6 +202,7 @@ pub struct Engine<'a> {
     messages_sent: u64,
     messages_relayed: u64,
     relay_hops: u8,
+    schedule: Schedule,
     /// Per robot, the (origin, sequence number) of every message it has
     /// heard or sent, when the relay is on.
     relay_seen: Vec<Heard>,
@@ -251,6 +289,7 @@ impl<'a> Engine<'a> {
             messages_sent: 0,
             messages_relayed: 0,
             relay_hops: 0,
+            schedule: Schedule::Simultaneous,
             relay_seen: Vec::new(),
             messages_delivered: 0,
             bytes_sent: 0,
@@ -314,6 +353,12 @@ impl<'a> Engine<'a> {
         self
     }
 
+    /// How the events of one tick are ordered (default: simultaneous).
+    pub fn with_schedule(mut self, schedule: Schedule) -> Self {
+        self.schedule = schedule;
+        self
+    }
+
     /// Adds a probe that samples the run every `probe.every()` ticks.
     pub fn with_probe(mut self, probe: Box<dyn Probe + 'a>) -> Self {
         self.probes.push(probe);
@@ -348,7 +393,11 @@ impl<'a> Engine<'a> {
         let mut events_this_tick = 0u64;
         let cap = MAX_EVENTS_PER_TICK_PER_ROBOT * self.pilots.len().max(1) as u64;
         let reason = loop {
-            let Some((tick, event)) = self.queue.pop() else {
+            let next = match self.schedule {
+                Schedule::Simultaneous => self.queue.pop(),
+                Schedule::Sequential => self.queue.pop_lowest(Event::turn),
+            };
+            let Some((tick, event)) = next else {
                 break if self.all_done() {
                     EndReason::Complete
                 } else {

@@ -46,12 +46,40 @@ impl<E> EventQueue<E> {
 
     /// The earliest tick's first event.
     pub(super) fn pop(&mut self) -> Option<(Tick, E)> {
+        self.pop_at(|_| 0)
+    }
+
+    /// The earliest tick's first event among those with the lowest `key`
+    /// (the sequential schedule: robot by robot within a tick, each
+    /// robot's events in insertion order). A scan of the tick's events:
+    /// fine for the teams grid peers run, quadratic in the team per tick.
+    pub(super) fn pop_lowest(&mut self, key: impl Fn(&E) -> usize) -> Option<(Tick, E)> {
+        let first = self.buckets.first_key_value()?.1;
+        let mut best = 0;
+        let mut best_key = usize::MAX;
+        for (k, e) in first.iter().enumerate() {
+            let v = key(e);
+            if v < best_key {
+                (best, best_key) = (k, v);
+                if v == 0 {
+                    break;
+                }
+            }
+        }
+        self.pop_at(|_| best)
+    }
+
+    /// Removes the event at position `at(bucket)` of the earliest tick.
+    fn pop_at(&mut self, at: impl Fn(&VecDeque<E>) -> usize) -> Option<(Tick, E)> {
         let mut first = self.buckets.first_entry()?;
         let tick = *first.key();
-        let event = first
-            .get_mut()
-            .pop_front()
-            .expect("no empty bucket is kept");
+        let k = at(first.get());
+        let event = if k == 0 {
+            first.get_mut().pop_front()
+        } else {
+            first.get_mut().remove(k)
+        }
+        .expect("no empty bucket is kept");
         if first.get().is_empty() {
             let mut bucket = first.remove();
             // Keep a few emptied buckets, none oversized: a burst (every
@@ -104,5 +132,37 @@ mod tests {
             assert_eq!(q.pop(), Some(b.0));
         }
         assert_eq!(q.pop(), None);
+    }
+
+    /// The sequential schedule's reference: a heap ordered by (tick, key,
+    /// insertion number).
+    #[test]
+    fn pop_lowest_pops_in_tick_then_key_then_insertion_order() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let mut q = EventQueue::default();
+        let mut heap = BinaryHeap::new();
+        let (mut now, mut seq) = (0u64, 0u64);
+        let key = |&(r, _): &(usize, u64)| r;
+        for _ in 0..20_000 {
+            if rng.random_range(0..3) > 0 {
+                let t = now + rng.random_range(0..4);
+                let r = rng.random_range(0..6usize);
+                q.push(t, (r, seq));
+                heap.push(std::cmp::Reverse((t, r, seq)));
+                seq += 1;
+            } else {
+                let a = q.pop_lowest(key);
+                let b = heap.pop().map(|std::cmp::Reverse((t, r, s))| (t, (r, s)));
+                assert_eq!(a, b);
+                if let Some((t, _)) = a {
+                    now = t;
+                }
+            }
+        }
+        while let Some(std::cmp::Reverse((t, r, s))) = heap.pop() {
+            assert_eq!(q.pop_lowest(key), Some((t, (r, s))));
+        }
+        assert_eq!(q.pop_lowest(key), None);
     }
 }

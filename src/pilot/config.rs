@@ -51,6 +51,11 @@ pub struct PilotConfig {
     pub ack_timeout: Tick,
     /// Heading back to the others when cut off (off by default).
     pub isolation: Isolation,
+    /// Plan around the cells where peers heard within `peer_fresh_ticks`
+    /// said they stand (`planner: (robots_as_obstacles: true)`), as grid
+    /// planners that treat other agents as obstacles do. Off by default:
+    /// robots plan through each other and sort it out when blocked.
+    pub robots_as_obstacles: bool,
 }
 
 impl Default for PilotConfig {
@@ -67,6 +72,7 @@ impl Default for PilotConfig {
             body: BodyTiming::default(),
             ack_timeout: 10,
             isolation: Isolation::default(),
+            robots_as_obstacles: false,
         }
     }
 }

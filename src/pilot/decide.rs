@@ -32,13 +32,32 @@ impl Explorer {
         self.issue_next(out);
     }
 
+    /// With `robots_as_obstacles`: the cells to plan around are the
+    /// peers' last heard cells, those heard recently enough, and the cell
+    /// a robot blocked us at while that lasts.
+    fn avoid_peers(&mut self, now: Tick, here: Cell) {
+        let fresh = self.cfg.peer_fresh_ticks;
+        let mut avoid: Vec<Cell> = self
+            .peers
+            .iter()
+            .filter(|p| now.saturating_sub(p.heard_at) <= fresh && p.cell != here)
+            .map(|p| p.cell)
+            .collect();
+        if now < self.avoid_until {
+            avoid.extend_from_slice(&self.blocked_avoid);
+        }
+        self.costs.set_avoid(avoid);
+    }
+
     /// Runs the strategy and plans a path to its choice. A change back to
     /// the target given up at the previous change, within
     /// [`super::OSCILLATION_WINDOW`] ticks, counts as an oscillation (study 6.2:
     /// a robot torn between two frontiers).
     pub(super) fn decide(&mut self, now: Tick, cause: &str, out: &mut Outbox) {
         let Some(pose) = self.pose else { return };
-        if now >= self.avoid_until && !self.costs.avoided().is_empty() {
+        if self.cfg.robots_as_obstacles {
+            self.avoid_peers(now, pose.cell);
+        } else if now >= self.avoid_until && !self.costs.avoided().is_empty() {
             self.costs.set_avoid(Vec::new());
         }
         self.refresh_candidates(pose.cell);
@@ -79,6 +98,24 @@ impl Explorer {
             None => {
                 if self.costs.avoided().is_empty() {
                     self.done = true;
+                } else if self.cfg.robots_as_obstacles && now >= self.avoid_until {
+                    // Behind robots that will move on: look again soon,
+                    // give nothing up (a robot that stopped for good goes
+                    // quiet, and is no longer planned around once its
+                    // news is stale). Done if no frontier is reachable
+                    // even through the robots.
+                    self.costs.set_avoid(Vec::new());
+                    let map = &self.map;
+                    let behind_robots = self
+                        .costs
+                        .nearest(map, pose.cell, |c| map.is_frontier(c))
+                        .is_some();
+                    if !behind_robots {
+                        self.done = true;
+                    } else {
+                        let d = self.blocked_delay();
+                        self.wait(d, out);
+                    }
                 } else if self.stuck_rounds >= self.cfg.blocked_retries.max(1) {
                     // Every frontier left lies behind robots that did not
                     // make way, round after round (e.g. robots parked in a

@@ -125,6 +125,8 @@ pub struct Explorer {
 
     // Traffic (traffic.rs).
     blocked: Option<Blocked>,
+    /// The cell a robot blocked us at, planned around until `avoid_until`.
+    blocked_avoid: Vec<Cell>,
     /// The cell to name in the next broadcast as "you are in my way".
     blocked_flag: Option<Cell>,
     avoid_until: Tick,
@@ -182,6 +184,7 @@ impl Explorer {
             redecide_timer: false,
             done: false,
             blocked: None,
+            blocked_avoid: Vec::new(),
             blocked_flag: None,
             avoid_until: 0,
             yield_request: None,

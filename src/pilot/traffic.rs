@@ -60,6 +60,7 @@ impl Explorer {
                     self.abandoned.insert(k, t);
                 }
             }
+            self.blocked_avoid = vec![ahead];
             self.costs.set_avoid(vec![ahead]);
             self.avoid_until = now + self.cfg.avoid_ticks;
             self.act(now, "blocked: plan around", out);

@@ -20,6 +20,7 @@
 //! Every field but `map` and `robots` has a default; see [`ScenarioFile`].
 
 use crate::cost::CostModel;
+pub use crate::engine::Schedule;
 use crate::geom::{Cell, Heading, Movement, Pose};
 use crate::net::ProtocolSpec;
 use crate::net::channel::{Blackout, LineOfSight, Loss, Overflow, Radio};
@@ -275,6 +276,17 @@ impl Default for TrafficSpec {
     }
 }
 
+/// How pilots plan paths (every strategy's costs and the bodies' routes).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerSpec {
+    /// Plan around the cells where other robots said they stand (heard
+    /// within `traffic.peer_fresh_ticks`), as grid planners that treat
+    /// agents as obstacles do (default `false`: plan through them, and wait,
+    /// yield or plan around only when actually blocked).
+    pub robots_as_obstacles: bool,
+}
+
 /// Largest line-of-sight sensor radius, in cells.
 pub const MAX_SENSOR_RADIUS: f64 = 256.0;
 
@@ -325,6 +337,14 @@ pub struct ScenarioFile {
     pub body: BodyTiming,
     #[serde(default)]
     pub traffic: TrafficSpec,
+    /// The order of the events of one tick: `simultaneous` (default) or
+    /// `sequential` (robot by robot in id order, see [`Schedule`]).
+    #[serde(default)]
+    pub schedule: Schedule,
+    /// How pilots plan, e.g. `(robots_as_obstacles: true)`. Default: through
+    /// known free cells, robots ignored until they block.
+    #[serde(default)]
+    pub planner: PlannerSpec,
     /// Heading back to the others when cut off, e.g. `(ticks: 40, backoff:
     /// 2)`. Default: off.
     #[serde(default)]
@@ -415,6 +435,8 @@ pub struct Scenario {
     pub costs: CostModel,
     pub body: BodyTiming,
     pub traffic: TrafficSpec,
+    pub schedule: Schedule,
+    pub planner: PlannerSpec,
     pub isolation: Isolation,
     pub seed: u64,
     pub max_ticks: u64,
@@ -505,6 +527,8 @@ impl Scenario {
             costs: file.costs,
             body: file.body,
             traffic: file.traffic,
+            schedule: file.schedule,
+            planner: file.planner,
             isolation: file.isolation,
             seed: file.seed,
             max_ticks: file.max_ticks,
@@ -587,6 +611,8 @@ impl Scenario {
             costs: CostModel::default(),
             body: BodyTiming::default(),
             traffic: TrafficSpec::default(),
+            schedule: Schedule::default(),
+            planner: PlannerSpec::default(),
             isolation: Isolation::default(),
             seed: default_seed(),
             max_ticks: default_max_ticks(),

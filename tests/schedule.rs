@@ -1,0 +1,94 @@
+//! The sequential schedule: within a tick robots act in id order, and each
+//! acts on what the robots before it sent that tick (latency 0), as grid
+//! simulators that move agents one after another do. The default stays
+//! simultaneous.
+
+use essaim::trace::TraceEvent;
+use essaim::{Scenario, Simulation};
+use std::path::Path;
+
+fn trace(schedule: &str) -> (essaim::Outcome, Vec<TraceEvent>) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/peers/maze33-4.ron");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text = text.replacen(
+        "Scenario(",
+        &format!("Scenario(\n    schedule: {schedule},"),
+        1,
+    );
+    let s = Scenario::from_ron(&text, "maze33-4.ron", path.parent().unwrap()).unwrap();
+    let mut t = Vec::new();
+    let run = Simulation::new(&s).unwrap().with_trace(&mut t).run();
+    (run.outcome, t)
+}
+
+/// For each robot's last decision in a tick: the sends of lower-id robots
+/// made that tick before it, that the robot had not received by then.
+fn unheard_before_acting(t: &[TraceEvent]) -> usize {
+    use std::collections::{BTreeMap, BTreeSet};
+    let mut misses = 0;
+    let mut tick = u64::MAX;
+    // (sender, seq) sent this tick, who received what so far, and each
+    // robot's misses at its latest decision this tick.
+    let mut sent: Vec<(u32, u32)> = Vec::new();
+    let mut heard: BTreeSet<(u32, u32, u32)> = BTreeSet::new();
+    let mut last: BTreeMap<u32, usize> = BTreeMap::new();
+    for e in t {
+        let at = match e {
+            TraceEvent::Send { tick, .. }
+            | TraceEvent::Receive { tick, .. }
+            | TraceEvent::Note { tick, .. } => *tick,
+            _ => continue,
+        };
+        if at != tick {
+            misses += last.values().sum::<usize>();
+            tick = at;
+            sent.clear();
+            heard.clear();
+            last.clear();
+        }
+        match *e {
+            TraceEvent::Send { robot, seq, .. } => sent.push((robot, seq)),
+            TraceEvent::Receive {
+                robot, from, seq, ..
+            } => {
+                heard.insert((robot, from, seq));
+            }
+            TraceEvent::Note {
+                robot,
+                note: essaim::pilot::Note::Decision { .. },
+                ..
+            } => {
+                let m = sent
+                    .iter()
+                    .filter(|&&(from, seq)| from < robot && !heard.contains(&(robot, from, seq)))
+                    .count();
+                last.insert(robot, m);
+            }
+            _ => {}
+        }
+    }
+    misses + last.values().sum::<usize>()
+}
+
+#[test]
+fn sequential_robots_act_on_what_the_robots_before_them_just_sent() {
+    let (seq, t) = trace("sequential");
+    assert!(seq.completed, "{:?}", seq.reason);
+    assert_eq!(
+        unheard_before_acting(&t),
+        0,
+        "every robot heard its elders first"
+    );
+    let (sim, t) = trace("simultaneous");
+    assert!(sim.completed);
+    assert!(
+        unheard_before_acting(&t) > 0,
+        "simultaneously, robots act before this tick's news reaches them"
+    );
+    // The default is the simultaneous schedule, bit for bit.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/peers/maze33-4.ron");
+    let plain = Simulation::new(&Scenario::from_file(&path).unwrap())
+        .unwrap()
+        .run();
+    assert_eq!(plain.outcome.trace_hash, sim.trace_hash);
+}
