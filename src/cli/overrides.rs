@@ -48,9 +48,12 @@ pub struct Overrides {
     /// The order of a tick's events: simultaneous (default) or sequential (robot by robot in id order, each acting on what the ones before it sent this tick).
     #[arg(long, value_name = "NAME", value_parser = parse_schedule)]
     pub schedule: Option<essaim::scenario::Schedule>,
+    /// Plan around the cells where other robots said they stand (`planner: (robots_as_obstacles: true)`).
+    #[arg(long)]
+    pub robots_as_obstacles: bool,
 }
 
-fn parse_schedule(s: &str) -> Result<essaim::scenario::Schedule, String> {
+pub fn parse_schedule(s: &str) -> Result<essaim::scenario::Schedule, String> {
     match s {
         "simultaneous" => Ok(essaim::scenario::Schedule::Simultaneous),
         "sequential" => Ok(essaim::scenario::Schedule::Sequential),
@@ -134,6 +137,9 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if let Some(k) = o.schedule {
         s.schedule = k;
+    }
+    if o.robots_as_obstacles {
+        s.planner.robots_as_obstacles = true;
     }
     if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {
         if let Some(p) = o.loss {

@@ -12,14 +12,15 @@
 //! ```
 //!
 //! Determinism: the queue is ordered by (tick, insertion number), so events
-//! of one tick run first-in first-out; every random draw comes from a
+//! of one tick run first-in first-out (or, with [`Schedule::Sequential`],
+//! robot by robot, each robot's first-in first-out); every random draw comes from a
 //! `ChaCha8Rng` stream derived from the scenario seed (one per robot, one
 //! for the channel: [`robot_stream`], [`channel_stream`]), so adding a robot
 //! or a metric shifts no other robot's draws.
 
+mod event;
 mod queue;
 
-use crate::body::{Ack, Observation};
 use crate::geom::{Cell, Pose};
 use crate::map::LocalMap;
 use crate::metrics::{Coverage, EndReason, Outcome, RobotOutcome};
@@ -28,6 +29,8 @@ use crate::net::{Channel, Message, Reception, RobotId, Transmission};
 use crate::pilot::{Controller, Input, Outbox, Tick};
 use crate::trace::{StableHasher, TraceEvent, TraceSink, hash_event};
 use crate::world::World;
+use event::Event;
+pub use event::Schedule;
 use queue::EventQueue;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -57,57 +60,6 @@ pub fn channel_stream(seed: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(STREAM_CHANNEL);
     rng
-}
-
-#[derive(Debug)]
-enum Event {
-    Start(usize),
-    /// A body's step or turn in progress is over.
-    Wake(usize),
-    Observe(usize, Observation),
-    Ack(usize, Ack),
-    /// A reception; the relay may broadcast it again this many more hops.
-    Deliver(usize, Arc<Message>, u8),
-    Timer(usize, u64),
-    /// The robot fails: it stops where it stands and never acts again.
-    Crash(usize),
-}
-
-impl Event {
-    /// Its place in a tick of the sequential schedule: robot by robot, and
-    /// for each robot what it hears before anything else, so that it acts
-    /// on what the robots before it sent this tick.
-    fn turn(&self) -> usize {
-        match *self {
-            Event::Deliver(r, ..) => 2 * r,
-            Event::Start(r)
-            | Event::Wake(r)
-            | Event::Observe(r, _)
-            | Event::Ack(r, _)
-            | Event::Timer(r, _)
-            | Event::Crash(r) => 2 * r + 1,
-        }
-    }
-}
-
-/// The order of the events of one tick.
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
-)]
-#[serde(rename_all = "snake_case")]
-pub enum Schedule {
-    /// In the order they were scheduled (first in, first out): robots act
-    /// at once, and news sent this tick reaches the others after they
-    /// have acted on what they knew.
-    #[default]
-    Simultaneous,
-    /// Robot by robot in id order, each robot's receptions first, then
-    /// its other events, first in first out: robot k acts on what robots
-    /// 0..k sent this tick (with
-    /// `comm.latency: 0`), as grid simulators that move agents one after
-    /// another in a round do. News that comes back to a robot that has
-    /// already acted is taken before the next robot's turn.
-    Sequential,
 }
 
 /// Labels copied into the outcome.

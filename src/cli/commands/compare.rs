@@ -57,6 +57,15 @@ pub struct Args {
     /// Isolation: after T silent ticks a robot heads back to the others (0: off).
     #[arg(long, value_name = "T")]
     isolation_ticks: Option<u64>,
+    /// The order of a tick's events: simultaneous (default) or sequential.
+    #[arg(long, value_name = "NAME", value_parser = crate::cli::overrides::parse_schedule)]
+    schedule: Option<essaim::scenario::Schedule>,
+    /// Robots may share a cell and never stop each other.
+    #[arg(long)]
+    robots_overlap: bool,
+    /// Plan around the cells where other robots said they stand.
+    #[arg(long)]
+    robots_as_obstacles: bool,
 }
 
 pub fn exec(a: Args) -> Result<(), String> {
@@ -66,6 +75,9 @@ pub fn exec(a: Args) -> Result<(), String> {
         range: a.range,
         relay_hops: a.relay_hops,
         isolation_ticks: a.isolation_ticks,
+        schedule: a.schedule,
+        robots_overlap: a.robots_overlap,
+        robots_as_obstacles: a.robots_as_obstacles,
         ..Overrides::default()
     };
     crate::cli::outputs::check_plot(a.plot.as_deref(), &[&a.scenario])?;

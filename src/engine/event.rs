@@ -1,0 +1,58 @@
+//! What the engine's queue holds: the events of a run, and the order in
+//! which one tick's events are taken ([`Schedule`]). Owns no state; it may
+//! not look at the world or the pilots.
+
+use crate::body::{Ack, Observation};
+use crate::net::Message;
+use std::sync::Arc;
+
+#[derive(Debug)]
+pub(super) enum Event {
+    Start(usize),
+    /// A body's step or turn in progress is over.
+    Wake(usize),
+    Observe(usize, Observation),
+    Ack(usize, Ack),
+    /// A reception; the relay may broadcast it again this many more hops.
+    Deliver(usize, Arc<Message>, u8),
+    Timer(usize, u64),
+    /// The robot fails: it stops where it stands and never acts again.
+    Crash(usize),
+}
+
+impl Event {
+    /// Its place in a tick of the sequential schedule: robot by robot, and
+    /// for each robot what it hears before anything else, so that it acts
+    /// on what the robots before it sent this tick.
+    pub(super) fn turn(&self) -> usize {
+        match *self {
+            Event::Deliver(r, ..) => 2 * r,
+            Event::Start(r)
+            | Event::Wake(r)
+            | Event::Observe(r, _)
+            | Event::Ack(r, _)
+            | Event::Timer(r, _)
+            | Event::Crash(r) => 2 * r + 1,
+        }
+    }
+}
+
+/// The order of the events of one tick.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Schedule {
+    /// In the order they were scheduled (first in, first out): robots act
+    /// at once, and news sent this tick reaches the others after they
+    /// have acted on what they knew.
+    #[default]
+    Simultaneous,
+    /// Robot by robot in id order, each robot's receptions first, then
+    /// its other events, first in first out: robot k acts on what robots
+    /// 0..k sent this tick (with
+    /// `comm.latency: 0`), as grid simulators that move agents one after
+    /// another in a round do. News that comes back to a robot that has
+    /// already acted is taken before the next robot's turn.
+    Sequential,
+}
