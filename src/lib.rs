@@ -265,7 +265,8 @@ impl<'a> Simulation<'a> {
             .with_prior(&prior)
             .with_settle(s.comm.settle_ticks)
             .with_relay(s.comm.relay_hops)
-            .with_schedule(s.schedule);
+            .with_schedule(s.schedule)
+            .with_central(s.comm.model == scenario::CommModel::Central);
         for f in &s.faults {
             match *f {
                 scenario::Fault::Crash { robot, at } => engine = engine.with_crash(robot, at),

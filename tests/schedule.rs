@@ -8,13 +8,18 @@ use essaim::{Scenario, Simulation};
 use std::path::Path;
 
 fn trace(schedule: &str) -> (essaim::Outcome, Vec<TraceEvent>) {
+    trace_with(&format!("schedule: {schedule},"))
+}
+
+/// `scenarios/peers/maze33-4.ron` with `fields` added; a `comm` among them
+/// replaces the scenario's.
+fn trace_with(fields: &str) -> (essaim::Outcome, Vec<TraceEvent>) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/peers/maze33-4.ron");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let text = text.replacen(
-        "Scenario(",
-        &format!("Scenario(\n    schedule: {schedule},"),
-        1,
-    );
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    if fields.contains("comm:") {
+        text = text.replace("    comm: (range: 1000.0, latency: 0),\n", "");
+    }
+    let text = text.replacen("Scenario(", &format!("Scenario(\n    {fields}"), 1);
     let s = Scenario::from_ron(&text, "maze33-4.ron", path.parent().unwrap()).unwrap();
     let mut t = Vec::new();
     let run = Simulation::new(&s).unwrap().with_trace(&mut t).run();
@@ -22,8 +27,13 @@ fn trace(schedule: &str) -> (essaim::Outcome, Vec<TraceEvent>) {
 }
 
 /// For each robot's last decision in a tick: the sends of lower-id robots
-/// made that tick before it, that the robot had not received by then.
+/// (of any robot with `all`) made that tick before it, that the robot had
+/// not received by then.
 fn unheard_before_acting(t: &[TraceEvent]) -> usize {
+    unheard(t, false)
+}
+
+fn unheard(t: &[TraceEvent], all: bool) -> usize {
     use std::collections::{BTreeMap, BTreeSet};
     let mut misses = 0;
     let mut tick = u64::MAX;
@@ -60,7 +70,10 @@ fn unheard_before_acting(t: &[TraceEvent]) -> usize {
             } => {
                 let m = sent
                     .iter()
-                    .filter(|&&(from, seq)| from < robot && !heard.contains(&(robot, from, seq)))
+                    .filter(|&&(from, seq)| {
+                        (from < robot || (all && from != robot))
+                            && !heard.contains(&(robot, from, seq))
+                    })
                     .count();
                 last.insert(robot, m);
             }
@@ -91,4 +104,27 @@ fn sequential_robots_act_on_what_the_robots_before_them_just_sent() {
         .unwrap()
         .run();
     assert_eq!(plain.outcome.trace_hash, sim.trace_hash);
+}
+
+#[test]
+fn the_centralised_baseline_decides_on_everything_the_swarm_knows() {
+    let (o, t) = trace_with("comm: (model: central),");
+    assert!(o.completed, "{:?}", o.reason);
+    assert_eq!(
+        unheard(&t, true),
+        0,
+        "every decision heard every send before it"
+    );
+    assert_eq!(o.messages_dropped, 0);
+    assert_eq!(o.messages_delivered, 3 * o.messages_sent, "four robots");
+    // Robots beyond any radio range hear each other all the same.
+    let (far, _) = trace_with("comm: (model: central, range: 0.0),");
+    assert_eq!(
+        far.trace_hash, o.trace_hash,
+        "the radio's fields are ignored"
+    );
+    // Without it, the same radio fields mean nobody hears anybody.
+    let (deaf, _) = trace_with("comm: (range: 0.0),");
+    assert_eq!(deaf.messages_delivered, 0);
+    assert!(deaf.finished_ticks > o.finished_ticks);
 }

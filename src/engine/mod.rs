@@ -155,6 +155,8 @@ pub struct Engine<'a> {
     messages_relayed: u64,
     relay_hops: u8,
     schedule: Schedule,
+    /// The centralised baseline: broadcasts reach everyone at once.
+    central: bool,
     /// Per robot, the (origin, sequence number) of every message it has
     /// heard or sent, when the relay is on.
     relay_seen: Vec<Heard>,
@@ -242,6 +244,7 @@ impl<'a> Engine<'a> {
             messages_relayed: 0,
             relay_hops: 0,
             schedule: Schedule::Simultaneous,
+            central: false,
             relay_seen: Vec::new(),
             messages_delivered: 0,
             bytes_sent: 0,
@@ -308,6 +311,15 @@ impl<'a> Engine<'a> {
     /// How the events of one tick are ordered (default: simultaneous).
     pub fn with_schedule(mut self, schedule: Schedule) -> Self {
         self.schedule = schedule;
+        self
+    }
+
+    /// The centralised baseline (study 3): every broadcast reaches every
+    /// other robot, whatever the distance, lossless, before any other
+    /// event of the tick, so that each robot decides on the union of what
+    /// the swarm knows. The radio model is not used.
+    pub fn with_central(mut self, on: bool) -> Self {
+        self.central = on;
         self
     }
 
@@ -666,13 +678,24 @@ impl<'a> Engine<'a> {
             at: self.world.pose(r).cell,
             bytes,
         };
-        let lost = self.channel.transmit(
-            &tx,
-            &self.scratch_others,
-            self.world.grid(),
-            &mut self.channel_rng,
-            &mut self.scratch_rx,
-        );
+        let lost = if self.central {
+            // The baseline: every robot hears everything, now, before
+            // anything else happens this tick.
+            self.scratch_rx.extend(
+                self.scratch_others
+                    .iter()
+                    .map(|&(to, _)| Reception { to, delay: 0 }),
+            );
+            0
+        } else {
+            self.channel.transmit(
+                &tx,
+                &self.scratch_others,
+                self.world.grid(),
+                &mut self.channel_rng,
+                &mut self.scratch_rx,
+            )
+        };
         self.bytes_sent += bytes as u64;
         self.messages_dropped += lost as u64;
         if msg.from as usize == r {
@@ -701,10 +724,12 @@ impl<'a> Engine<'a> {
         }
         let rx = std::mem::take(&mut self.scratch_rx);
         for rec in &rx {
-            self.schedule(
-                rec.delay,
-                Event::Deliver(rec.to as usize, Arc::clone(&msg), hops_left),
-            );
+            let e = Event::Deliver(rec.to as usize, Arc::clone(&msg), hops_left);
+            if self.central {
+                self.queue.push_urgent(now, e);
+            } else {
+                self.schedule(rec.delay, e);
+            }
         }
         self.scratch_rx = rx;
     }

@@ -20,6 +20,10 @@ pub(super) struct EventQueue<E> {
     buckets: BTreeMap<Tick, VecDeque<E>>,
     /// Emptied buckets kept for reuse (their allocations).
     spare: Vec<VecDeque<E>>,
+    /// Events of the tick being run that go before all its other events
+    /// (the centralised baseline's instant sharing), first in first out.
+    urgent: VecDeque<E>,
+    urgent_tick: Tick,
     len: usize,
 }
 
@@ -28,6 +32,8 @@ impl<E> Default for EventQueue<E> {
         EventQueue {
             buckets: BTreeMap::new(),
             spare: Vec::new(),
+            urgent: VecDeque::new(),
+            urgent_tick: 0,
             len: 0,
         }
     }
@@ -44,8 +50,26 @@ impl<E> EventQueue<E> {
         self.len += 1;
     }
 
+    /// Adds `event` at `now`, the tick being run, before every event not
+    /// pushed this way.
+    pub(super) fn push_urgent(&mut self, now: Tick, event: E) {
+        debug_assert!(self.urgent.is_empty() || self.urgent_tick == now);
+        self.urgent_tick = now;
+        self.urgent.push_back(event);
+        self.len += 1;
+    }
+
+    fn pop_urgent(&mut self) -> Option<(Tick, E)> {
+        let e = self.urgent.pop_front()?;
+        self.len -= 1;
+        Some((self.urgent_tick, e))
+    }
+
     /// The earliest tick's first event.
     pub(super) fn pop(&mut self) -> Option<(Tick, E)> {
+        if !self.urgent.is_empty() {
+            return self.pop_urgent();
+        }
         self.pop_at(|_| 0)
     }
 
@@ -54,6 +78,9 @@ impl<E> EventQueue<E> {
     /// robot's events in insertion order). A scan of the tick's events:
     /// fine for the teams grid peers run, quadratic in the team per tick.
     pub(super) fn pop_lowest(&mut self, key: impl Fn(&E) -> usize) -> Option<(Tick, E)> {
+        if !self.urgent.is_empty() {
+            return self.pop_urgent();
+        }
         let first = self.buckets.first_key_value()?.1;
         let mut best = 0;
         let mut best_key = usize::MAX;

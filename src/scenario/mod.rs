@@ -128,6 +128,10 @@ impl Default for SensorSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CommSpec {
+    /// `radio` (default): the model below; `central`: the centralised
+    /// baseline, every broadcast heard by every robot at once (see
+    /// [`CommModel`]).
+    pub model: CommModel,
     /// Cells, Euclidean (default 10).
     pub range: f64,
     /// Ticks from broadcast to reception (default 1).
@@ -164,6 +168,7 @@ pub struct CommSpec {
 impl Default for CommSpec {
     fn default() -> Self {
         CommSpec {
+            model: CommModel::Radio,
             range: 10.0,
             latency: 1,
             jitter: 0,
@@ -274,6 +279,23 @@ impl Default for TrafficSpec {
             robots_block: true,
         }
     }
+}
+
+/// How robots share what they learn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CommModel {
+    /// The radio of `comm` (range, latency, loss, ...).
+    #[default]
+    Radio,
+    /// The centralised baseline the study names and rejects (section 3):
+    /// every broadcast reaches every other robot at once, lossless and
+    /// whatever the distance, before anything else happens in the tick, so
+    /// each robot decides over the union of what the swarm knows. The
+    /// radio fields are ignored; the protocol still chooses what is sent
+    /// (the default `delta` sends every new cell). The reference every
+    /// decentralised result can be read against.
+    Central,
 }
 
 /// How pilots plan paths (every strategy's costs and the bodies' routes).
