@@ -199,6 +199,7 @@ impl<'a> Simulation<'a> {
         world.set_robots_block(s.traffic.robots_block);
         let costs = cost::CostModel {
             movement: s.movement,
+            unknown_step: s.planner.unknown_cost,
             ..s.costs
         };
         let cfg = PilotConfig {

@@ -46,6 +46,18 @@ fn model() -> impl Strategy<Value = CostModel> {
             step: 3,
             frontier_step: 3,
             ..CostModel::default()
+        }),
+        // Optimistic planning: unknown cells crossed at the step's price
+        // (the peer's "unknown is free"), or dearer.
+        Just(CostModel {
+            unknown_step: Some(1),
+            ..CostModel::default()
+        }),
+        Just(CostModel {
+            step: 2,
+            frontier_step: 1,
+            unknown_step: Some(4),
+            ..CostModel::default()
         })
     ]
 }
@@ -84,7 +96,12 @@ proptest! {
                 Some(p) => {
                     prop_assert_eq!(p[0], src);
                     prop_assert_eq!(*p.last().unwrap(), t);
-                    let cost: u32 = p[1..].iter().map(|&c| if model.step != model.frontier_step && m.is_frontier(c) { model.frontier_step } else { model.step }).sum();
+                    let price = |c: Cell| match model.unknown_step {
+                        Some(k) if m.get(c) == CellState::Unknown => k,
+                        _ if model.step != model.frontier_step && m.is_frontier(c) => model.frontier_step,
+                        _ => model.step,
+                    };
+                    let cost: u32 = p[1..].iter().map(|&c| price(c)).sum();
                     prop_assert_eq!(cost, f.cost(t));
                     prop_assert_eq!(a.cost(&m, model, src, t), Some(cost));
                 }
@@ -294,4 +311,43 @@ fn field_costs_match_astar_on_a_real_map() {
         field_cost_matrix(&m, CostModel::default(), &robots, &targets),
         naive_cost_matrix(&m, CostModel::default(), &robots, &targets)
     );
+}
+
+#[test]
+fn optimistic_planning_crosses_unknown_cells_at_their_price() {
+    // Known free on both sides of an unknown band, a known wall below it:
+    //   . . ? ? . .
+    //   # # # # # #
+    let dims = Dims::new(6, 2);
+    let mut m = LocalMap::new(dims);
+    for x in [0, 1, 4, 5] {
+        m.observe(Cell::new(x, 0), CellState::Free);
+    }
+    for x in 0..6 {
+        m.observe(Cell::new(x, 1), CellState::Obstacle);
+    }
+    let (a, b) = (Cell::new(0, 0), Cell::new(5, 0));
+    let cost = |unknown_step| {
+        CostOracle::new(CostModel {
+            unknown_step,
+            ..CostModel::default()
+        })
+        .cost(&m, a, b)
+    };
+    assert_eq!(cost(None), UNREACHABLE, "through known cells only: no way");
+    assert_eq!(cost(Some(1)), 5);
+    assert_eq!(cost(Some(3)), 1 + 3 + 3 + 1 + 1);
+    let mut o = CostOracle::new(CostModel {
+        unknown_step: Some(1),
+        ..CostModel::default()
+    });
+    let path = o.path(&m, a, b).expect("a path through the unknown");
+    assert!(path.contains(&Cell::new(2, 0)) && path.contains(&Cell::new(3, 0)));
+    // An obstacle, once known, is never crossed.
+    m.observe(Cell::new(3, 0), CellState::Obstacle);
+    let mut o = CostOracle::new(CostModel {
+        unknown_step: Some(1),
+        ..CostModel::default()
+    });
+    assert_eq!(o.cost(&m, a, b), UNREACHABLE);
 }

@@ -572,3 +572,19 @@ fn robots_as_obstacles_plans_around_where_a_robot_said_it_stands() {
     );
     assert!(through.paths[1].contains(&essaim::geom::Cell::new(5, 1)));
 }
+
+#[test]
+fn every_strategy_completes_the_shipped_scenarios_planning_optimistically() {
+    // Paths across unknown cells meet walls the robots had not seen: the
+    // body stops before them and the pilot plans again, until done.
+    for name in common::SHIPPED {
+        for strategy in essaim::strategy::names() {
+            let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
+            s.set_strategy(strategy).unwrap();
+            s.planner.unknown_cost = Some(1);
+            s.recheck().unwrap();
+            let o = Simulation::new(&s).unwrap().run().outcome;
+            assert!(o.completed, "{name} {strategy}: {:?}", o.reason);
+        }
+    }
+}

@@ -4,7 +4,7 @@
 //! not read the true world.
 
 use super::{AVOIDED, Cost, CostModel, UNREACHABLE};
-use crate::geom::{Cell, Dims, FastDiv, Movement};
+use crate::geom::{Cell, Dims, FastDiv};
 use crate::map::LocalMap;
 
 /// One robot's cost to every cell of its map, by a wavefront from its cell
@@ -226,7 +226,7 @@ impl DistanceField {
     ) -> Option<(Cell, Cost)> {
         let dims = map.dims();
         self.mark_avoided(avoid);
-        if model.movement == Movement::Four && model.step == model.frontier_step {
+        if model.uniform4() {
             if d == 0 && pending == 1 && limit == UNREACHABLE - 1 {
                 // A fresh search that no limit cuts: the plain BFS.
                 let r = self.bfs4(map, model.step, goal);
@@ -460,7 +460,7 @@ impl DistanceField {
         // Sources are already at 0: an avoided cell where a robot stands
         // still radiates, as that robot's own field would.
         self.mark_avoided(avoid);
-        let r = if model.movement == Movement::Four && model.step == model.frontier_step {
+        let r = if model.uniform4() {
             let steps = Uniform4 {
                 w: model.step,
                 width: dims.width as usize,

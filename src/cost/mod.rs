@@ -64,6 +64,13 @@ pub struct CostModel {
     /// [`STRAIGHT_UNITS`]).
     #[serde(skip)]
     pub movement: Movement,
+    /// Optimistic planning (`planner: (unknown_cost: Some(k))`): unknown
+    /// cells may be crossed at this price per step, as ROS planners'
+    /// `allow_unknown`; `None` (the default) plans through known free
+    /// cells only. A plan that meets an obstacle is corrected when the
+    /// body stops before it.
+    #[serde(skip)]
+    pub unknown_step: Option<Cost>,
 }
 
 impl Default for CostModel {
@@ -72,6 +79,7 @@ impl Default for CostModel {
             step: 1,
             frontier_step: 1,
             movement: Movement::Four,
+            unknown_step: None,
         }
     }
 }
@@ -87,7 +95,11 @@ pub const DIAGONAL_UNITS: Cost = 99;
 impl CostModel {
     #[inline]
     fn weight(&self, map: &LocalMap, c: Cell) -> Cost {
-        if self.frontier_step != self.step && map.is_frontier(c) {
+        if let Some(k) = self.unknown_step
+            && map.get(c) == crate::map::CellState::Unknown
+        {
+            k
+        } else if self.frontier_step != self.step && map.is_frontier(c) {
             self.frontier_step
         } else {
             self.step
@@ -95,11 +107,38 @@ impl CostModel {
     }
 
     fn min_weight(&self) -> Cost {
-        self.step.min(self.frontier_step)
+        self.step
+            .min(self.frontier_step)
+            .min(self.unknown_step.unwrap_or(Cost::MAX))
+    }
+
+    /// Every step 4-connected and of one price, over known free cells
+    /// only: the searches specialised for it apply.
+    #[inline]
+    pub(crate) fn uniform4(&self) -> bool {
+        self.movement == Movement::Four
+            && self.step == self.frontier_step
+            && self.unknown_step.is_none()
+    }
+
+    /// May a plan cross cell `i`? Known free, or with optimistic planning
+    /// anything not known to be an obstacle.
+    #[inline]
+    fn passable(&self, map: &LocalMap, i: usize) -> bool {
+        match self.unknown_step {
+            None => map.is_passable_index(i),
+            Some(_) => matches!(
+                map.get_index(i),
+                crate::map::CellState::Free | crate::map::CellState::Unknown
+            ),
+        }
     }
 
     pub(crate) fn max_step(&self) -> Cost {
-        let w = self.step.max(self.frontier_step);
+        let w = self
+            .step
+            .max(self.frontier_step)
+            .max(self.unknown_step.unwrap_or(0));
         if self.movement == Movement::Eight {
             w * DIAGONAL_UNITS
         } else {
@@ -118,9 +157,11 @@ impl CostModel {
         }
     }
 
-    /// The cells one step from `c` that a robot may enter: known free, and
-    /// for a diagonal step both cells beside it known free.
+    /// The cells one step from `c` that a robot may enter: known free (or
+    /// unknown, planning optimistically), and for a diagonal step both cells
+    /// beside it too.
     fn steps<'m>(&self, map: &'m LocalMap, c: Cell) -> impl Iterator<Item = Cell> + 'm {
+        let model = *self;
         let dims = map.dims();
         let headings: &'static [Heading] = if self.movement == Movement::Eight {
             &Heading::ALL8
@@ -129,13 +170,13 @@ impl CostModel {
         };
         headings.iter().filter_map(move |&h| {
             let n = c.step(h, dims)?;
-            if !map.is_passable_index(dims.index(n)) {
+            if !model.passable(map, dims.index(n)) {
                 return None;
             }
             if h.is_diagonal() {
                 let a = Cell::new(n.x, c.y);
                 let b = Cell::new(c.x, n.y);
-                if !map.is_passable_index(dims.index(a)) || !map.is_passable_index(dims.index(b)) {
+                if !model.passable(map, dims.index(a)) || !model.passable(map, dims.index(b)) {
                     return None;
                 }
             }

@@ -22,7 +22,7 @@
 
 use super::field::{General, Relaxer, Steps, Uniform4, bucket_of};
 use super::{Cost, CostModel, UNREACHABLE};
-use crate::geom::{Cell, Movement};
+use crate::geom::Cell;
 use crate::map::LocalMap;
 
 /// What [`Ranks::best`] found.
@@ -114,7 +114,7 @@ impl Ranks {
             behind,
             goal,
         };
-        if model.movement == Movement::Four && model.step == model.frontier_step {
+        if model.uniform4() {
             let steps = Uniform4 {
                 w: model.step,
                 width: dims.width as usize,
@@ -270,7 +270,7 @@ impl Ranks {
         let avoided = self.prepare(map, team.len(), model, avoid);
         let mut served = vec![false; team.len()];
         loop {
-            let r = if model.movement == Movement::Four && model.step == model.frontier_step {
+            let r = if model.uniform4() {
                 let steps = Uniform4 {
                     w: model.step,
                     width: dims.width as usize,

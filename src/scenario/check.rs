@@ -47,6 +47,13 @@ impl Scenario {
                 self.sensor.radius
             )));
         }
+        if let Some(k) = self.planner.unknown_cost
+            && !(1..=MAX_STEP_PRICE).contains(&k)
+        {
+            return Err(self.invalid(format!(
+                "planner: (unknown_cost: Some({k})); a step onto an unknown cell must cost 1 to {MAX_STEP_PRICE}"
+            )));
+        }
         match self.sensor.model {
             SensorModel::Rays { count, range, .. } => {
                 if count != 4 && count != 8 {

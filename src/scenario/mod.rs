@@ -307,6 +307,11 @@ pub struct PlannerSpec {
     /// agents as obstacles do (default `false`: plan through them, and wait,
     /// yield or plan around only when actually blocked).
     pub robots_as_obstacles: bool,
+    /// Optimistic planning: `Some(k)` lets paths cross unknown cells at `k`
+    /// per step (in `costs.step` units, 1 to 100), as ROS planners'
+    /// `allow_unknown`; a plan that meets an obstacle is corrected when the
+    /// body stops before it. Default `None`: known free cells only.
+    pub unknown_cost: Option<u32>,
 }
 
 /// Largest line-of-sight sensor radius, in cells.
