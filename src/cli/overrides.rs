@@ -51,6 +51,9 @@ pub struct Overrides {
     /// Plan around the cells where other robots said they stand (`planner: (robots_as_obstacles: true)`).
     #[arg(long)]
     pub robots_as_obstacles: bool,
+    /// Optimistic planning: paths may cross unknown cells at K per step (`planner: (unknown_cost: Some(K))`).
+    #[arg(long, value_name = "K")]
+    pub unknown_cost: Option<u32>,
 }
 
 pub fn parse_schedule(s: &str) -> Result<essaim::scenario::Schedule, String> {
@@ -140,6 +143,10 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if o.robots_as_obstacles {
         s.planner.robots_as_obstacles = true;
+    }
+    if let Some(k) = o.unknown_cost {
+        s.planner.unknown_cost = Some(k);
+        s.recheck().map_err(|e| e.to_string())?;
     }
     if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {
         if let Some(p) = o.loss {

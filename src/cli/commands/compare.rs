@@ -66,6 +66,9 @@ pub struct Args {
     /// Plan around the cells where other robots said they stand.
     #[arg(long)]
     robots_as_obstacles: bool,
+    /// Optimistic planning: paths may cross unknown cells at K per step.
+    #[arg(long, value_name = "K")]
+    unknown_cost: Option<u32>,
 }
 
 pub fn exec(a: Args) -> Result<(), String> {
@@ -78,6 +81,7 @@ pub fn exec(a: Args) -> Result<(), String> {
         schedule: a.schedule,
         robots_overlap: a.robots_overlap,
         robots_as_obstacles: a.robots_as_obstacles,
+        unknown_cost: a.unknown_cost,
         ..Overrides::default()
     };
     crate::cli::outputs::check_plot(a.plot.as_deref(), &[&a.scenario])?;
