@@ -25,6 +25,8 @@ struct Case {
     step: Cost,
     frontier_step: Cost,
     eight: bool,
+    /// Optimistic planning: unknown cells crossed at this price.
+    unknown: Option<Cost>,
 }
 
 fn case() -> impl Strategy<Value = Case> {
@@ -43,9 +45,10 @@ fn case() -> impl Strategy<Value = Case> {
         1u32..4,
         1u32..4,
         prop::bool::weighted(0.25),
+        prop_oneof![3 => Just(None), 1 => (1u32..4).prop_map(Some)],
     )
         .prop_map(
-            |(cells, team, me, avoid, keep, step, frontier_step, eight)| Case {
+            |(cells, team, me, avoid, keep, step, frontier_step, eight, unknown)| Case {
                 me: me.index(team.len()),
                 cells,
                 team,
@@ -54,6 +57,7 @@ fn case() -> impl Strategy<Value = Case> {
                 step,
                 frontier_step,
                 eight,
+                unknown,
             },
         )
 }
@@ -106,6 +110,7 @@ proptest! {
             step: c.step,
             frontier_step: c.frontier_step,
             movement: if c.eight { Movement::Eight } else { Movement::Four },
+            unknown_step: c.unknown,
         };
         let team: Vec<Cell> = c.team.iter().map(|&i| dims.cell(i as usize)).collect();
         let frontier: Vec<Cell> = (0..dims.len())
