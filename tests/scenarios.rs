@@ -424,6 +424,29 @@ fn a_robot_blocked_by_one_that_never_moves_plans_around_after_a_bounded_wait() {
     assert!(run.paths[0].contains(&essaim::geom::Cell::new(4, 3)));
 }
 
+/// Moves and joins another robot stopped (of robot `only`, or anyone's).
+fn robot_stops(t: &[essaim::trace::TraceEvent], only: Option<u32>) -> usize {
+    use essaim::body::{Ack, StopReason};
+    t.iter()
+        .filter(|e| match e {
+            essaim::trace::TraceEvent::Ack {
+                robot,
+                ack:
+                    Ack::Moved {
+                        stop: StopReason::Robot,
+                        ..
+                    }
+                    | Ack::Joined {
+                        stop: StopReason::Robot,
+                        ..
+                    },
+                ..
+            } => only.is_none_or(|r| r == *robot),
+            _ => false,
+        })
+        .count()
+}
+
 #[test]
 fn robots_that_overlap_pass_through_each_other_and_may_share_a_start() {
     // The head-on corridor above, with the study simulator's rule: robots
@@ -447,24 +470,7 @@ fn robots_that_overlap_pass_through_each_other_and_may_share_a_start() {
             .with_strategy("farthest", |_| Box::new(Farthest))
             .with_trace(&mut t)
             .run();
-        let robot_stops = t
-            .iter()
-            .filter(|e| {
-                matches!(
-                    e,
-                    essaim::trace::TraceEvent::Ack {
-                        ack: essaim::body::Ack::Moved {
-                            stop: essaim::body::StopReason::Robot,
-                            ..
-                        } | essaim::body::Ack::Joined {
-                            stop: essaim::body::StopReason::Robot,
-                            ..
-                        },
-                        ..
-                    }
-                )
-            })
-            .count();
+        let robot_stops = robot_stops(&t, None);
         (run, robot_stops)
     };
     let blocking = scenario("(3, 2), (12, 2)", "").unwrap();
@@ -536,25 +542,7 @@ fn robots_as_obstacles_plans_around_where_a_robot_said_it_stands() {
             })
             .with_trace(&mut t)
             .run();
-        let robot_stops = t
-            .iter()
-            .filter(|e| {
-                matches!(
-                    e,
-                    essaim::trace::TraceEvent::Ack {
-                        robot: 1,
-                        ack: essaim::body::Ack::Moved {
-                            stop: essaim::body::StopReason::Robot,
-                            ..
-                        } | essaim::body::Ack::Joined {
-                            stop: essaim::body::StopReason::Robot,
-                            ..
-                        },
-                        ..
-                    }
-                )
-            })
-            .count();
+        let robot_stops = robot_stops(&t, Some(1));
         (run, robot_stops)
     };
     let (around, stops) = run("planner: (robots_as_obstacles: true),");

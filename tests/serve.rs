@@ -408,6 +408,15 @@ fn a_pilot_that_stops_reading_blocks_nobody_and_every_line_is_counted() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The command template that starts the test pilot for each robot, with
+/// `extra` options.
+fn test_pilot_command(extra: &str) -> String {
+    format!(
+        "{} --ident={{id}} --nbNode={{count}} --x={{x}} --y={{y}} --host={{host}} --port={{port}} {extra}",
+        test_pilot().display()
+    )
+}
+
 /// The test pilot, this crate's example, built next to the tests.
 fn test_pilot() -> std::path::PathBuf {
     let exe = std::env::current_exe().unwrap();
@@ -432,10 +441,7 @@ fn the_scenario_radio_model_applies_to_served_pilots() {
     s.comm.loss = essaim::net::Loss::Constant(1.0);
     s.recheck().unwrap();
     let cfg = ServeConfig {
-        pilot: Some(format!(
-            "{} --ident={{id}} --nbNode={{n}} --x={{x}} --y={{y}} --host={{host}} --port={{port}}",
-            test_pilot().display()
-        )),
+        pilot: Some(test_pilot_command("")),
         idle_exit: Some(Duration::from_millis(700)),
         ..Default::default()
     };
@@ -451,14 +457,10 @@ fn the_scenario_radio_model_applies_to_served_pilots() {
 
 #[test]
 fn pilot_processes_explore_a_scenario_through_the_radio() {
-    let pilot = test_pilot();
     let s = scenario("t_junction.ron");
     let trace = std::env::temp_dir().join(format!("essaim-serve-{}.jsonl", std::process::id()));
     let cfg = ServeConfig {
-        pilot: Some(format!(
-            "{} --ident={{id}} --nbNode={{n}} --x={{x}} --y={{y}} --host={{host}} --port={{port}}",
-            pilot.display()
-        )),
+        pilot: Some(test_pilot_command("")),
         idle_exit: Some(Duration::from_millis(700)),
         trace: Some(trace.clone()),
         ..Default::default()
@@ -506,9 +508,8 @@ fn three_study_like_pilots_explore_rooms_through_the_relay_while_one_never_reads
     s.comm.range = 1000.0;
     s.recheck().unwrap();
     let cfg = ServeConfig {
-        pilot: Some(format!(
-            "{} --ident={{id}} --nbNode={{count}} --x={{x}} --y={{y}} --host={{host}} --port={{port}} --newline=0 --tries=1 --chatter-ms=1 --deaf=2",
-            test_pilot().display()
+        pilot: Some(test_pilot_command(
+            "--newline=0 --tries=1 --chatter-ms=1 --deaf=2",
         )),
         idle_exit: Some(Duration::from_millis(700)),
         ..Default::default()

@@ -23,6 +23,17 @@ pub enum SenseEvent {
     },
 }
 
+impl SenseEvent {
+    /// Where the body stands when it has just started or arrived (a range
+    /// sensor looks around then); `None` for a bump.
+    pub fn standing(&self) -> Option<Pose> {
+        match *self {
+            SenseEvent::Start(p) | SenseEvent::Arrived(p) => Some(p),
+            SenseEvent::Bumped { .. } => None,
+        }
+    }
+}
+
 /// A sensor model: which true cell states a body learns on an event.
 /// Implement it to add a sensor without touching the engine.
 pub trait Sensor: Send {
@@ -73,9 +84,8 @@ impl Sensor for LineOfSightSensor {
         "line_of_sight"
     }
     fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>) {
-        let pose = match event {
-            SenseEvent::Start(p) | SenseEvent::Arrived(p) => p,
-            SenseEvent::Bumped { .. } => return, // nothing new from where it stands
+        let Some(pose) = event.standing() else {
+            return; // a bump: nothing new from where it stands
         };
         sense_offsets(grid, pose.cell, &self.offsets, out);
     }
@@ -175,9 +185,8 @@ impl Sensor for RaySensor {
         "rays"
     }
     fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>) {
-        let pose = match event {
-            SenseEvent::Start(p) | SenseEvent::Arrived(p) => p,
-            SenseEvent::Bumped { .. } => return,
+        let Some(pose) = event.standing() else {
+            return; // a bump: nothing new from where it stands
         };
         let dims = grid.dims();
         let inside = |x: i64, y: i64| {
@@ -231,9 +240,8 @@ impl Sensor for SquareSensor {
         "square"
     }
     fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>) {
-        let pose = match event {
-            SenseEvent::Start(p) | SenseEvent::Arrived(p) => p,
-            SenseEvent::Bumped { .. } => return,
+        let Some(pose) = event.standing() else {
+            return; // a bump: nothing new from where it stands
         };
         sense_offsets(grid, pose.cell, &self.offsets, out);
     }
