@@ -334,7 +334,7 @@ fn a_pilot_that_stops_reading_blocks_nobody_and_every_line_is_counted() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let script = dir.join("pilot.sh");
-    let talk = r#"sleep 1; i=1; while [ $i -le 1000 ]; do printf 'line%05d-%0990d\n' $i 0; [ $((i % 100)) -eq 0 ] && sleep 0.05; i=$((i+1)); done; exec sleep 60"#;
+    let talk = r#"while [ ! -f "$2/go" ]; do sleep 0.01; done; i=1; while [ $i -le 1000 ]; do printf 'line%05d-%0990d\n' $i 0; [ $((i % 100)) -eq 0 ] && sleep 0.05; i=$((i+1)); done; exec sleep 60"#;
     let text = format!(
         "case $1 in\n0) {talk};;\n2) exec sleep 60;;\n*) exec cat > {}/heard$1.txt;;\nesac\n",
         dir.display()
@@ -344,7 +344,7 @@ fn a_pilot_that_stops_reading_blocks_nobody_and_every_line_is_counted() {
     let srv = server(
         &s,
         ServeConfig {
-            pilot: Some(format!("sh {} {{id}}", script.display())),
+            pilot: Some(format!("sh {} {{id}} {}", script.display(), dir.display())),
             ..ServeConfig::default()
         },
     );
@@ -353,6 +353,8 @@ fn a_pilot_that_stops_reading_blocks_nobody_and_every_line_is_counted() {
         p.handshake();
         assert!(p.order(&format!("init:{},1,0", 8 + k)).starts_with("init:"));
     }
+    // Robot 0 talks once robots 0 to 2 answered `init` (robot 3 waits).
+    std::fs::write(dir.join("go"), "").unwrap();
     let lines = |k: usize| -> Vec<String> {
         std::fs::read_to_string(dir.join(format!("heard{k}.txt")))
             .unwrap_or_default()
@@ -560,7 +562,7 @@ fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
     std::fs::create_dir_all(&dir).unwrap();
     let script = dir.join("pilot.sh");
     let text = format!(
-        "case $1 in\n0) sleep 0.5; i=1; while [ $i -le 800 ]; do printf 'burst%04d-%0190d\\n' $i 0; i=$((i+1)); done; date +%s%N > {d}/done0.txt; exec sleep 60;;\n*) while read -r l; do printf '%s\\n' \"$l\" >> {d}/heard1.txt; sleep 0.002; done;;\nesac\n",
+        "case $1 in\n0) while [ ! -f {d}/go ]; do sleep 0.01; done; i=1; while [ $i -le 800 ]; do printf 'burst%04d-%0190d\\n' $i 0; i=$((i+1)); done; date +%s%N > {d}/done0.txt; exec sleep 60;;\n*) while read -r l; do printf '%s\\n' \"$l\" >> {d}/heard1.txt; sleep 0.002; done;;\nesac\n",
         d = dir.display()
     );
     std::fs::write(&script, text).unwrap();
@@ -577,6 +579,9 @@ fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
         p.handshake();
         assert!(p.order("init:9,2,0").starts_with("init:"));
     }
+    // The burst starts once both robots answered `init` (before it, lines
+    // would wait in a bounded hold, however loaded the machine).
+    std::fs::write(dir.join("go"), "").unwrap();
     let heard = || -> Vec<String> {
         std::fs::read_to_string(dir.join("heard1.txt"))
             .unwrap_or_default()
