@@ -553,16 +553,18 @@ fn three_study_like_pilots_explore_rooms_through_the_relay_while_one_never_reads
 #[test]
 fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
     // Robot 0's pilot says 800 lines of 200 bytes at once; robot 1's reads
-    // one line every 2 ms. The burst (160 kB) is more than the reader's
-    // pipe holds (64 KiB): the rest waits in its queue (640 lines), none is
-    // dropped, the reader hears all 800 in order, and the talker is done
-    // long before.
+    // nothing until the talker is done. The burst (160 kB) is more than the
+    // reader's pipe holds (64 KiB): the rest waits in its queue, none is
+    // dropped, and the reader then hears all 800 in order. (An earlier
+    // version read one line per 2 ms with a `sleep` each: under CI load the
+    // 800 forks took longer than the deadline. Reading nothing until the
+    // end is the harder case for the queue and forks nothing per line.)
     let dir = std::env::temp_dir().join(format!("essaim-serve-slow-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let script = dir.join("pilot.sh");
     let text = format!(
-        "case $1 in\n0) while [ ! -f {d}/go ]; do sleep 0.01; done; i=1; while [ $i -le 800 ]; do printf 'burst%04d-%0190d\\n' $i 0; i=$((i+1)); done; date +%s%N > {d}/done0.txt; exec sleep 60;;\n*) while read -r l; do printf '%s\\n' \"$l\" >> {d}/heard1.txt; sleep 0.002; done;;\nesac\n",
+        "case $1 in\n0) while [ ! -f {d}/go ]; do sleep 0.01; done; i=1; while [ $i -le 800 ]; do printf 'burst%04d-%0190d\\n' $i 0; i=$((i+1)); done; date +%s%N > {d}/done0.txt; exec sleep 60;;\n*) while [ ! -f {d}/done0.txt ]; do sleep 0.01; done; while read -r l; do printf '%s\\n' \"$l\"; done >> {d}/heard1.txt;;\nesac\n",
         d = dir.display()
     );
     std::fs::write(&script, text).unwrap();
@@ -590,12 +592,11 @@ fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
             .collect()
     };
     let talker_done = || dir.join("done0.txt").exists();
-    let deadline = Instant::now() + Duration::from_secs(30);
+    let deadline = Instant::now() + Duration::from_secs(60);
     while !talker_done() && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(5));
     }
     assert!(talker_done(), "the talker finished");
-    let heard_then = heard().len();
     while heard().len() < 800 && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(50));
     }
@@ -607,10 +608,6 @@ fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
             .enumerate()
             .all(|(i, l)| *l == format!("burst{:04}-{:0190}", i + 1, 0)),
         "in order"
-    );
-    assert!(
-        heard_then < 100,
-        "the talker was done when the reader had heard {heard_then} lines"
     );
     let c = report.radio[0];
     assert_eq!((c.sent, c.delivered, c.not_read), (800, 800, 0), "{c:?}");
