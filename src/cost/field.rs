@@ -7,6 +7,8 @@ use super::{AVOIDED, Cost, CostModel, UNREACHABLE};
 use crate::geom::{Cell, Dims, FastDiv};
 use crate::map::LocalMap;
 
+mod toward;
+
 /// One robot's cost to every cell of its map, by a wavefront from its cell
 /// through known free cells (Dial's bucket queue, which is a plain BFS when
 /// all steps cost the same).
@@ -73,6 +75,9 @@ impl DistanceField {
     /// cells cheaper than that (and some at equal cost) get a cost; the rest
     /// read [`UNREACHABLE`]. This is what a nearest-frontier decision needs,
     /// and it visits only the area closer than the nearest goal.
+    pub fn touched_len(&self) -> usize {
+        self.touched.len()
+    }
     pub fn compute_nearest(
         &mut self,
         map: &LocalMap,
@@ -121,77 +126,6 @@ impl DistanceField {
         self.buckets[slot].push(s as u32);
         self.exhausted = false;
         self.paused = None;
-    }
-
-    /// The cost from `source` to `target`, by a search ordered by cost
-    /// plus the model's lower bound to `target` (A* on Dial's buckets) that
-    /// stops only once no cell left could lie on a cheapest path: every
-    /// cell on a cheapest path then holds its final cost, and so
-    /// [`path_to`](Self::path_to) gives the path a full field gives (a
-    /// cell whose cost reads one step cheaper than its successor's is one
-    /// of them). A robot asked to make way walks the asker's path this way:
-    /// as a wavefront to the target's level, that path was a tenth of a
-    /// 64-robot run on a 512² map, over the disc the path's cost spans.
-    pub fn compute_toward(
-        &mut self,
-        map: &LocalMap,
-        model: CostModel,
-        source: Cell,
-        avoid: &[Cell],
-        target: Cell,
-    ) -> Option<Cost> {
-        let dims = map.dims();
-        if !dims.contains(source) || !dims.contains(target) {
-            self.start(map, source, 2, 0);
-            return None;
-        }
-        let h = |i: usize| model.heuristic(dims.cell(i), target);
-        // Keyed by f = cost + bound: a step raises f by at most its cost
-        // plus what the bound may grow by over it (as much again, the
-        // bound being consistent), and never lowers it.
-        let nb = 2 * model.max_step() as usize + 1;
-        let s = dims.index(source);
-        let f0 = h(s);
-        self.start(map, source, nb, f0 as usize % nb);
-        self.mark_avoided(avoid);
-        let t = dims.index(target);
-        let mut best: Option<Cost> = None;
-        let mut pending = 1usize;
-        let mut f = f0;
-        while pending > 0 && best.is_none_or(|b| f <= b) {
-            let slot = f as usize % nb;
-            let mut bucket = std::mem::take(&mut self.buckets[slot]);
-            let mut k = 0;
-            while k < bucket.len() {
-                let i = bucket[k] as usize;
-                k += 1;
-                let d = self.dist[i];
-                if d + h(i) != f {
-                    continue; // stale: reached cheaper later
-                }
-                if i == t {
-                    best = Some(d);
-                    continue; // nothing beyond the target is needed
-                }
-                let mut relax = Relax {
-                    dist: &mut self.dist,
-                    touched: &mut self.touched,
-                    buckets: &mut self.buckets,
-                    current: &mut bucket,
-                    slot,
-                    key: f,
-                    bound: &h,
-                    pending: &mut pending,
-                };
-                General(model).each(map, i, dims.cell(i), d, &mut relax);
-            }
-            pending -= k;
-            bucket.clear();
-            self.buckets[slot] = bucket;
-            f += 1;
-        }
-        self.clear_avoided(avoid);
-        best
     }
 
     /// Carries a search paused at its cost limit on to a higher `limit`,
