@@ -75,9 +75,6 @@ impl DistanceField {
     /// cells cheaper than that (and some at equal cost) get a cost; the rest
     /// read [`UNREACHABLE`]. This is what a nearest-frontier decision needs,
     /// and it visits only the area closer than the nearest goal.
-    pub fn touched_len(&self) -> usize {
-        self.touched.len()
-    }
     pub fn compute_nearest(
         &mut self,
         map: &LocalMap,
