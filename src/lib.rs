@@ -215,6 +215,7 @@ impl<'a> Simulation<'a> {
             ack_timeout: s.traffic.ack_timeout,
             isolation: s.isolation,
             robots_as_obstacles: s.planner.robots_as_obstacles,
+            max_move: s.planner.max_move,
         };
         let prior = s.prior_cells();
         let team = s.starts.len() as u32;

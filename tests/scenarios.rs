@@ -576,3 +576,122 @@ fn every_strategy_completes_the_shipped_scenarios_planning_optimistically() {
         }
     }
 }
+
+#[test]
+fn unknown_cells_as_targets_are_the_cells_to_see_not_the_cells_to_see_from() {
+    // A strip one cell high seen one cell around: the robot at (0, 0)
+    // knows (1, 0), a frontier cell, and not (2, 0) behind it.
+    let text = |targets: &str| {
+        // One cell per order, so that no target is skipped by a body
+        // already entering its next cell.
+        format!(
+            "Scenario(map: Inline([\"........\"]), robots: At([(0, 0)]), \
+             sensor: (model: line_of_sight, radius: 1.0), targets: {targets}, \
+             planner: (unknown_cost: Some(1), max_move: Some(1)), max_ticks: 500)"
+        )
+    };
+    let first_targets = |targets: &str| {
+        let s = Scenario::from_ron(&text(targets), "corridor", ".".as_ref()).unwrap();
+        let mut t = Vec::new();
+        let run = Simulation::new(&s).unwrap().with_trace(&mut t).run();
+        assert!(run.outcome.completed, "{targets}: {:?}", run.outcome.reason);
+        t.iter()
+            .filter_map(|e| match e {
+                essaim::trace::TraceEvent::Note {
+                    note:
+                        essaim::pilot::Note::Decision {
+                            target: Some(c), ..
+                        },
+                    ..
+                } => Some((c.x, c.y)),
+                _ => None,
+            })
+            .take(3)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(first_targets("cells"), vec![(1, 0), (2, 0), (3, 0)]);
+    assert_eq!(first_targets("unknown"), vec![(2, 0), (3, 0), (4, 0)]);
+
+    // Without optimistic planning no path ends in an unknown cell: refused,
+    // with what to add.
+    let e = Scenario::from_ron(
+        &text("unknown").replace("unknown_cost: Some(1), ", ""),
+        "corridor",
+        ".".as_ref(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("unknown_cost: Some(1)"), "{e}");
+}
+
+#[test]
+fn every_strategy_completes_the_shipped_scenarios_aiming_at_unknown_cells() {
+    for name in common::SHIPPED {
+        for strategy in essaim::strategy::names() {
+            let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
+            s.set_strategy(strategy).unwrap();
+            s.planner.unknown_cost = Some(1);
+            s.targets = essaim::strategy::Targets::Unknown;
+            s.recheck().unwrap();
+            let o = Simulation::new(&s).unwrap().run().outcome;
+            assert!(
+                o.completed && o.explored_fraction == 1.0,
+                "{name} {strategy}: {:?}",
+                o.reason
+            );
+        }
+    }
+}
+
+#[test]
+fn one_cell_move_orders_let_the_pilot_look_after_every_cell() {
+    let moves = |max_move: &str| {
+        let mut s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+        if !max_move.is_empty() {
+            s.planner.max_move = Some(max_move.parse().unwrap());
+            s.recheck().unwrap();
+        }
+        let mut t = Vec::new();
+        let run = Simulation::new(&s).unwrap().with_trace(&mut t).run();
+        assert!(run.outcome.completed, "{:?}", run.outcome.reason);
+        let mut longest = 0;
+        let mut cut_short = 0;
+        for e in &t {
+            match e {
+                essaim::trace::TraceEvent::Order {
+                    order: essaim::body::Order::Move { cells },
+                    ..
+                } => longest = longest.max(*cells),
+                essaim::trace::TraceEvent::Ack {
+                    ack:
+                        essaim::body::Ack::Moved {
+                            asked,
+                            done,
+                            stop: essaim::body::StopReason::Interrupted,
+                        },
+                    ..
+                } if done < asked => cut_short += 1,
+                _ => {}
+            }
+        }
+        (longest, cut_short, run.outcome.total_distance)
+    };
+    let (longest, cut_short, whole) = moves("");
+    assert!(longest > 1, "by default an order covers a whole leg");
+    assert!(
+        cut_short > 0,
+        "and a target that vanishes on the way cuts it short, a cell after the news"
+    );
+    let (longest, cut_short, single) = moves("1");
+    assert_eq!(longest, 1);
+    assert_eq!(cut_short, 0, "a one-cell order is over when the news comes");
+    println!("rooms: {whole} cells walked with whole legs, {single} cell by cell");
+    let e = Scenario::from_ron(
+        "Scenario(map: Inline([\"...\"]), robots: At([(0, 0)]), planner: (max_move: Some(0)))",
+        "x",
+        ".".as_ref(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("max_move: Some(0)"), "{e}");
+}

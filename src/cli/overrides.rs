@@ -54,6 +54,22 @@ pub struct Overrides {
     /// Optimistic planning: paths may cross unknown cells at K per step (`planner: (unknown_cost: Some(K))`).
     #[arg(long, value_name = "K")]
     pub unknown_cost: Option<u32>,
+    /// At most K cells per move order: 1 looks after every cell before going on (`planner: (max_move: Some(K))`).
+    #[arg(long, value_name = "K")]
+    pub max_move: Option<u32>,
+    /// What strategies choose among: cells (frontier cells, default), segments, or unknown (the unknown cells next to the frontier; needs --unknown-cost).
+    #[arg(long, value_name = "NAME", value_parser = parse_targets)]
+    pub targets: Option<essaim::strategy::Targets>,
+}
+
+pub fn parse_targets(s: &str) -> Result<essaim::strategy::Targets, String> {
+    use essaim::strategy::Targets;
+    match s {
+        "cells" => Ok(Targets::Cells),
+        "segments" => Ok(Targets::Segments),
+        "unknown" => Ok(Targets::Unknown),
+        _ => Err(format!("expected cells, segments or unknown, got {s:?}")),
+    }
 }
 
 pub fn parse_schedule(s: &str) -> Result<essaim::scenario::Schedule, String> {
@@ -146,6 +162,14 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if let Some(k) = o.unknown_cost {
         s.planner.unknown_cost = Some(k);
+        s.recheck().map_err(|e| e.to_string())?;
+    }
+    if let Some(k) = o.max_move {
+        s.planner.max_move = Some(k);
+        s.recheck().map_err(|e| e.to_string())?;
+    }
+    if let Some(t) = o.targets {
+        s.targets = t;
         s.recheck().map_err(|e| e.to_string())?;
     }
     if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {

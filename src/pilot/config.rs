@@ -56,6 +56,9 @@ pub struct PilotConfig {
     /// planners that treat other agents as obstacles do. Off by default:
     /// robots plan through each other and sort it out when blocked.
     pub robots_as_obstacles: bool,
+    /// The most cells one move order covers (`planner: (max_move: Some(k))`);
+    /// `None`: a whole straight leg.
+    pub max_move: Option<u32>,
 }
 
 impl Default for PilotConfig {
@@ -73,6 +76,7 @@ impl Default for PilotConfig {
             ack_timeout: 10,
             isolation: Isolation::default(),
             robots_as_obstacles: false,
+            max_move: None,
         }
     }
 }

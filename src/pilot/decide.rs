@@ -191,7 +191,8 @@ impl Explorer {
     }
 
     /// The candidate targets strategies see: frontier cells (minus those
-    /// given up), or one cell per segment, the one nearest this robot.
+    /// given up), or one cell per segment, the one nearest this robot, or
+    /// the unknown cells next to the frontier.
     pub(super) fn refresh_candidates(&mut self, here: Cell) {
         match self.cfg.targets {
             Targets::Cells => {
@@ -226,6 +227,36 @@ impl Explorer {
                         .retain(|f| abandoned.binary_search(f).is_err());
                 }
             }
+            Targets::Unknown => {
+                // Every unknown cell next to a known free one is next to a
+                // frontier cell: list the frontier's unknown neighbours.
+                self.map.frontier_cells_into(&mut self.scratch_cells);
+                self.frontiers.clear();
+                let (map, dims) = (&self.map, self.map.dims());
+                for &f in &self.scratch_cells {
+                    self.frontiers.extend(
+                        dims.neighbours4(f)
+                            .map(|(_, n)| n)
+                            .filter(|&n| map.get(n) == CellState::Unknown),
+                    );
+                }
+                self.frontiers.sort_by_key(|c| (c.y, c.x));
+                self.frontiers.dedup();
+                if !self.abandoned.is_empty() {
+                    let abandoned = &self.abandoned;
+                    self.frontiers
+                        .retain(|f| abandoned.binary_search(f).is_err());
+                }
+            }
+        }
+    }
+
+    /// Is `t` still a target worth heading for: a frontier cell, or with
+    /// `targets: unknown` a cell nobody has seen yet.
+    pub(super) fn still_a_target(&self, t: Cell) -> bool {
+        match self.cfg.targets {
+            Targets::Unknown => self.map.get(t) == CellState::Unknown,
+            Targets::Cells | Targets::Segments => self.map.is_frontier(t),
         }
     }
 
@@ -280,7 +311,7 @@ impl Explorer {
         if self.pending != Some(Pending::Move) || self.stopping || self.rejoining.is_some() {
             return;
         }
-        let gone = self.target.is_some_and(|t| !self.map.is_frontier(t));
+        let gone = self.target.is_some_and(|t| !self.still_a_target(t));
         let change = if gone {
             true
         } else if every_step {

@@ -70,7 +70,8 @@ impl Explorer {
                 out,
             );
         } else {
-            self.send(Order::Move { cells: leg.cells }, out);
+            let cells = self.cfg.max_move.map_or(leg.cells, |k| leg.cells.min(k));
+            self.send(Order::Move { cells }, out);
         }
     }
 

@@ -54,6 +54,26 @@ impl Scenario {
                 "planner: (unknown_cost: Some({k})); a step onto an unknown cell must cost 1 to {MAX_STEP_PRICE}"
             )));
         }
+        if self.targets == crate::strategy::Targets::Unknown {
+            if self.planner.unknown_cost.is_none() {
+                return Err(self.invalid(
+                    "targets: unknown needs optimistic planning, a path ending in an unknown cell: add planner: (unknown_cost: Some(1)) (CLI --unknown-cost 1)"
+                        .to_string(),
+                ));
+            }
+            if self.movement != crate::geom::Movement::Four {
+                return Err(self.invalid(
+                    "targets: unknown is for movement: four (its candidates are the unknown cells 4-adjacent to a known free cell)"
+                        .to_string(),
+                ));
+            }
+        }
+        if self.planner.max_move == Some(0) {
+            return Err(self.invalid(
+                "planner: (max_move: Some(0)); a move order covers at least one cell (None: a whole leg)"
+                    .to_string(),
+            ));
+        }
         match self.sensor.model {
             SensorModel::Rays { count, range, .. } => {
                 if count != 4 && count != 8 {

@@ -312,6 +312,13 @@ pub struct PlannerSpec {
     /// `allow_unknown`; a plan that meets an obstacle is corrected when the
     /// body stops before it. Default `None`: known free cells only.
     pub unknown_cost: Option<u32>,
+    /// The most cells one move order covers: `Some(1)` has the pilot look
+    /// at what it saw after every cell before going on, as grid simulators
+    /// that move each agent one step per round do. Default `None`: a whole
+    /// straight leg per order, so that the body is already entering the
+    /// next cell when news of a vanished target reaches the pilot (the stop
+    /// takes effect one cell later, as on a moving robot).
+    pub max_move: Option<u32>,
 }
 
 /// Largest line-of-sight sensor radius, in cells.

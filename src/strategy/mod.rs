@@ -32,7 +32,7 @@ pub use utility::Utility;
 
 use crate::cost::{Cost, CostOracle};
 use crate::geom::Cell;
-use crate::map::LocalMap;
+use crate::map::{CellState, LocalMap};
 use crate::net::{RobotId, StrategyMessage};
 use nalgebra::DMatrix;
 use rand_chacha::ChaCha8Rng;
@@ -57,9 +57,10 @@ pub struct DecisionContext<'a> {
     pub position: Cell,
     pub map: &'a LocalMap,
     /// Candidate targets, in reading order: every frontier cell of `map`, or
-    /// one cell per frontier segment (see [`Targets`]), less those the robot
-    /// gave up on. Always distinct frontier cells of `map`, without repeats:
-    /// strategies may rely on it (`nearest` does).
+    /// one cell per frontier segment, or the unknown cells next to the
+    /// frontier (see [`Targets`]), less those the robot gave up on. Always
+    /// distinct cells in reading order, all frontier cells or all unknown
+    /// cells: strategies may rely on it (`nearest` does).
     pub frontiers: &'a [Cell],
     /// The other robots this one has heard of, sorted by id.
     pub peers: &'a [PeerBelief],
@@ -211,6 +212,12 @@ pub enum Targets {
     /// One target per frontier segment: the segment's cell nearest the
     /// deciding robot.
     Segments,
+    /// The unknown cells next to a known free cell (4-adjacent): the cell
+    /// to be seen rather than the cell to see it from, as grid simulators
+    /// that send agents to the nearest unexplored cell do. Needs optimistic
+    /// planning (`planner: (unknown_cost: Some(k))`), 4-connected movement;
+    /// a target is gone once it is known.
+    Unknown,
 }
 
 /// Builds a fresh strategy for each robot.
@@ -297,13 +304,18 @@ pub fn by_name(name: &str) -> Result<StrategyFactory, UnknownStrategy> {
 /// per visited cell (a third of a 64-robot run; the full check of the
 /// contract cost a sixth, so it is a debug check).
 pub fn candidate_test<'m>(frontiers: &'m [Cell], map: &'m LocalMap) -> impl Fn(Cell) -> bool + 'm {
-    let all = frontiers.len() == map.frontier_count();
+    // Every frontier cell: the map's own bitset answers. (Unknown-cell
+    // candidates are never frontier cells, so a list of them that happens
+    // to be as long is not mistaken for it.)
+    let all = frontiers.len() == map.frontier_count()
+        && frontiers.first().is_none_or(|&f| map.is_frontier(f));
     debug_assert!(
-        frontiers.iter().all(|&f| map.is_frontier(f))
+        (frontiers.iter().all(|&f| map.is_frontier(f))
+            || frontiers.iter().all(|&f| map.get(f) == CellState::Unknown))
             && frontiers
                 .windows(2)
                 .all(|w| (w[0].y, w[0].x) < (w[1].y, w[1].x)),
-        "candidates must be distinct frontier cells in reading order"
+        "candidates must be distinct frontier (or unknown) cells in reading order"
     );
     move |c| {
         if all {

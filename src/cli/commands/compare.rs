@@ -69,6 +69,12 @@ pub struct Args {
     /// Optimistic planning: paths may cross unknown cells at K per step.
     #[arg(long, value_name = "K")]
     unknown_cost: Option<u32>,
+    /// At most K cells per move order (1: look after every cell).
+    #[arg(long, value_name = "K")]
+    max_move: Option<u32>,
+    /// Candidate targets: cells, segments or unknown (needs --unknown-cost).
+    #[arg(long, value_name = "NAME", value_parser = crate::cli::overrides::parse_targets)]
+    targets: Option<essaim::strategy::Targets>,
 }
 
 pub fn exec(a: Args) -> Result<(), String> {
@@ -82,6 +88,8 @@ pub fn exec(a: Args) -> Result<(), String> {
         robots_overlap: a.robots_overlap,
         robots_as_obstacles: a.robots_as_obstacles,
         unknown_cost: a.unknown_cost,
+        max_move: a.max_move,
+        targets: a.targets,
         ..Overrides::default()
     };
     crate::cli::outputs::check_plot(a.plot.as_deref(), &[&a.scenario])?;
