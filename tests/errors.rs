@@ -209,6 +209,24 @@ fn error_messages() {
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), body: (diagonal_ticks: Some(0)))"
             )),
         ),
+        (
+            "a move order of 0 cells",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), planner: (max_move: Some(0)))"
+            )),
+        ),
+        (
+            "unknown cells as targets without optimistic planning",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), targets: unknown)"
+            )),
+        ),
+        (
+            "unknown cells as targets with diagonal steps",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), targets: unknown, movement: eight, planner: (unknown_cost: Some(1)))"
+            )),
+        ),
         // Moving AI headers a hostile file had through (issue 12, item 16).
         (
             "Moving AI map: a second height",
