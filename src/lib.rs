@@ -216,6 +216,7 @@ impl<'a> Simulation<'a> {
             isolation: s.isolation,
             robots_as_obstacles: s.planner.robots_as_obstacles,
             max_move: s.planner.max_move,
+            round_decisions: s.schedule == engine::Schedule::Rounds,
         };
         let prior = s.prior_cells();
         let team = s.starts.len() as u32;

@@ -128,3 +128,80 @@ fn the_centralised_baseline_decides_on_everything_the_swarm_knows() {
     assert_eq!(deaf.messages_delivered, 0);
     assert!(deaf.finished_ticks > o.finished_ticks);
 }
+
+/// Decisions taken without what another robot had observed earlier in the
+/// same tick: for each decision of robot r, each other robot's observation
+/// made before it that tick with news for the swarm, unless that robot
+/// sent after observing and r heard that send, all before the decision.
+fn decided_without_an_earlier_observation(t: &[TraceEvent]) -> usize {
+    let mut misses = 0;
+    let mut tick = u64::MAX;
+    // This tick: (robot, event index) of observations with news, sends
+    // (robot, seq, index), receptions (robot, from, seq).
+    let mut observed: Vec<(u32, usize)> = Vec::new();
+    let mut sends: Vec<(u32, u32, usize)> = Vec::new();
+    let mut heard: Vec<(u32, u32, u32)> = Vec::new();
+    for (i, e) in t.iter().enumerate() {
+        let at = match e {
+            TraceEvent::Observe { tick, .. }
+            | TraceEvent::Send { tick, .. }
+            | TraceEvent::Receive { tick, .. }
+            | TraceEvent::Note { tick, .. } => *tick,
+            _ => continue,
+        };
+        if at != tick {
+            tick = at;
+            observed.clear();
+            sends.clear();
+            heard.clear();
+        }
+        match *e {
+            TraceEvent::Observe {
+                robot,
+                new_to_swarm,
+                ..
+            } if new_to_swarm > 0 => observed.push((robot, i)),
+            TraceEvent::Send { robot, seq, .. } => sends.push((robot, seq, i)),
+            TraceEvent::Receive {
+                robot, from, seq, ..
+            } => heard.push((robot, from, seq)),
+            TraceEvent::Note {
+                robot,
+                note: essaim::pilot::Note::Decision { .. },
+                ..
+            } => {
+                misses += observed
+                    .iter()
+                    .filter(|&&(q, at)| {
+                        q != robot
+                            && !sends.iter().any(|&(s, seq, k)| {
+                                s == q && k > at && heard.contains(&(robot, q, seq))
+                            })
+                    })
+                    .count();
+            }
+            _ => {}
+        }
+    }
+    misses
+}
+
+#[test]
+fn in_rounds_every_robot_decides_on_everything_observed_that_tick() {
+    // One cell per order, so that each robot moves and senses every tick.
+    let (rounds, t) = trace("rounds, planner: (max_move: Some(1))");
+    assert!(rounds.completed, "{:?}", rounds.reason);
+    assert_eq!(
+        decided_without_an_earlier_observation(&t),
+        0,
+        "every robot spoke after all bodies sensed, before anyone decided"
+    );
+    // One after another, a robot's own news of the tick often waits for
+    // the next tick: it had already spoken when news reached it.
+    let (seq, t) = trace("sequential, planner: (max_move: Some(1))");
+    assert!(seq.completed, "{:?}", seq.reason);
+    assert!(decided_without_an_earlier_observation(&t) > 0);
+    // A round is still one tick: one cell a tick for a robot on its way.
+    let (r, s) = (rounds.makespan_ticks.unwrap(), seq.makespan_ticks.unwrap());
+    assert!(r < s + s / 5, "{r} vs {s} ticks");
+}

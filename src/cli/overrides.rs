@@ -76,7 +76,10 @@ pub fn parse_schedule(s: &str) -> Result<essaim::scenario::Schedule, String> {
     match s {
         "simultaneous" => Ok(essaim::scenario::Schedule::Simultaneous),
         "sequential" => Ok(essaim::scenario::Schedule::Sequential),
-        _ => Err(format!("expected simultaneous or sequential, got {s:?}")),
+        "rounds" => Ok(essaim::scenario::Schedule::Rounds),
+        _ => Err(format!(
+            "expected simultaneous, sequential or rounds, got {s:?}"
+        )),
     }
 }
 

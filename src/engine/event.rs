@@ -18,6 +18,12 @@ pub(super) enum Event {
     Timer(usize, u64),
     /// The robot fails: it stops where it stands and never acts again.
     Crash(usize),
+    /// The robot asked to be called once every robot has had its turn this
+    /// tick ([`Schedule::Rounds`]): first to speak
+    /// ([`ROUND_SPEAK`](crate::pilot::ROUND_SPEAK), every robot in turn),
+    /// then to act ([`ROUND_ACT`](crate::pilot::ROUND_ACT), every robot in
+    /// turn).
+    RoundEnd(usize, RoundPhase),
 }
 
 impl Event {
@@ -33,8 +39,19 @@ impl Event {
             | Event::Ack(r, _)
             | Event::Timer(r, _)
             | Event::Crash(r) => 2 * r + 1,
+            // After every robot's turn, robot by robot: every robot speaks,
+            // then every robot acts.
+            Event::RoundEnd(r, RoundPhase::Speak) => usize::MAX / 4 + r,
+            Event::RoundEnd(r, RoundPhase::Act) => usize::MAX / 2 + r,
         }
     }
+}
+
+/// The two calls at the end of a round ([`Schedule::Rounds`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum RoundPhase {
+    Speak,
+    Act,
 }
 
 /// The order of the events of one tick.
@@ -55,4 +72,11 @@ pub enum Schedule {
     /// another in a round do. News that comes back to a robot that has
     /// already acted is taken before the next robot's turn.
     Sequential,
+    /// Sequential, and the pilots decide only once every robot has had its
+    /// turn: robots move and sense one after another, then each chooses its
+    /// next step knowing all that was learnt this tick, as grid simulators
+    /// that update every agent's goal at the end of a round do (the peer
+    /// multiagent-exploration). An order given at the end of tick t is
+    /// carried out during tick t + 1, so a round is still one tick.
+    Rounds,
 }

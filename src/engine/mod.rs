@@ -359,7 +359,7 @@ impl<'a> Engine<'a> {
         let reason = loop {
             let next = match self.schedule {
                 Schedule::Simultaneous => self.queue.pop(),
-                Schedule::Sequential => self.queue.pop_lowest(Event::turn),
+                Schedule::Sequential | Schedule::Rounds => self.queue.pop_lowest(Event::turn),
             };
             let Some((tick, event)) = next else {
                 break if self.all_done() {
@@ -520,7 +520,8 @@ impl<'a> Engine<'a> {
             | Event::Observe(r, _)
             | Event::Ack(r, _)
             | Event::Deliver(r, _, _)
-            | Event::Timer(r, _) => *r,
+            | Event::Timer(r, _)
+            | Event::RoundEnd(r, _) => *r,
             Event::Crash(r) => *r,
         };
         if self.crashed[robot] {
@@ -601,6 +602,13 @@ impl<'a> Engine<'a> {
                 self.deliver_to_pilot(r, Input::Message(&msg));
             }
             Event::Timer(r, token) => self.deliver_to_pilot(r, Input::Timer(token)),
+            Event::RoundEnd(r, phase) => {
+                let token = match phase {
+                    event::RoundPhase::Speak => crate::pilot::ROUND_SPEAK,
+                    event::RoundPhase::Act => crate::pilot::ROUND_ACT,
+                };
+                self.deliver_to_pilot(r, Input::Timer(token))
+            }
         }
     }
 
@@ -649,6 +657,10 @@ impl<'a> Engine<'a> {
         }
         for (delay, token) in out.timers.drain(..) {
             self.schedule(delay, Event::Timer(r, token));
+        }
+        if std::mem::take(&mut out.round_end) {
+            self.schedule(0, Event::RoundEnd(r, event::RoundPhase::Speak));
+            self.schedule(0, Event::RoundEnd(r, event::RoundPhase::Act));
         }
     }
 

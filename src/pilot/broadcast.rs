@@ -8,6 +8,13 @@ use crate::net::Message;
 impl Explorer {
     pub(super) fn maybe_broadcast(&mut self, now: Tick, out: &mut Outbox) {
         let Some(pose) = self.pose else { return };
+        if self.cfg.round_decisions && !self.in_round_speak {
+            // Speak once every body has moved and sensed this tick, before
+            // anyone decides: one broadcast a tick then carries this
+            // robot's own news (the radio allows one a period).
+            self.ask_round_end(out);
+            return;
+        }
         let news = std::mem::take(&mut self.force_broadcast)
             || self.protocol.has_news(&self.map, now)
             || self.sent_pose != Some(pose.cell)

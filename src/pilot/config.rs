@@ -59,6 +59,9 @@ pub struct PilotConfig {
     /// The most cells one move order covers (`planner: (max_move: Some(k))`);
     /// `None`: a whole straight leg.
     pub max_move: Option<u32>,
+    /// Decide only at the end of the tick, once every robot has moved and
+    /// sensed (`schedule: rounds`).
+    pub round_decisions: bool,
 }
 
 impl Default for PilotConfig {
@@ -77,6 +80,7 @@ impl Default for PilotConfig {
             isolation: Isolation::default(),
             robots_as_obstacles: false,
             max_move: None,
+            round_decisions: false,
         }
     }
 }

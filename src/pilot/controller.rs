@@ -69,7 +69,19 @@ pub struct Outbox {
     /// [`Input::Timer`] after the delay.
     pub timers: Vec<(Tick, u64)>,
     pub notes: Vec<Note>,
+    /// Asks to be called twice more this tick once every robot has had its
+    /// turn (under `schedule: rounds`): [`Input::Timer`]`(`[`ROUND_SPEAK`]`)`
+    /// when every robot that asked is called to broadcast, then
+    /// `Input::Timer(`[`ROUND_ACT`]`)` when each is called to decide.
+    /// Under the other schedules both come after the events already queued
+    /// for the tick.
+    pub round_end: bool,
 }
+
+/// The token of the first call [`Outbox::round_end`] asks for: speak.
+pub const ROUND_SPEAK: u64 = u64::MAX - 1;
+/// The token of the second call [`Outbox::round_end`] asks for: act.
+pub const ROUND_ACT: u64 = u64::MAX;
 
 impl Outbox {
     pub fn clear(&mut self) {
@@ -77,6 +89,7 @@ impl Outbox {
         self.broadcasts.clear();
         self.timers.clear();
         self.notes.clear();
+        self.round_end = false;
     }
 }
 

@@ -14,8 +14,17 @@ use crate::strategy::{DecisionContext, Strategy, Targets};
 
 impl Explorer {
     /// The controller is idle (no order pending): do the next thing.
-    pub(super) fn act(&mut self, now: Tick, cause: &str, out: &mut Outbox) {
+    pub(super) fn act(&mut self, now: Tick, cause: &'static str, out: &mut Outbox) {
         if self.pending.is_some() || self.stopping || self.pose.is_none() {
+            return;
+        }
+        if self.cfg.round_decisions && !self.in_round_end {
+            // Once every robot has moved and sensed this tick (the first
+            // reason given is the one noted).
+            if self.round_cause.is_none() {
+                self.round_cause = Some(cause);
+            }
+            self.ask_round_end(out);
             return;
         }
         if let Some(req) = self.yield_request.take()
@@ -26,10 +35,27 @@ impl Explorer {
         if self.waiting {
             return;
         }
-        if self.legs.is_empty() {
+        if self.cfg.max_move.is_some()
+            && !self.legs.is_empty()
+            && self.target.is_some_and(|t| !self.still_a_target(t))
+        {
+            // Short orders: look before each one. News heard between two
+            // steps may have taken the target away.
+            self.legs.clear();
+            self.decide(now, "target gone", out);
+        } else if self.legs.is_empty() {
             self.decide(now, cause, out);
         }
         self.issue_next(out);
+    }
+
+    /// Under `schedule: rounds`: be called back once every robot has had
+    /// its turn this tick.
+    pub(super) fn ask_round_end(&mut self, out: &mut Outbox) {
+        if !self.round_requested {
+            self.round_requested = true;
+            out.round_end = true;
+        }
     }
 
     /// With `robots_as_obstacles`: the cells to plan around are the

@@ -45,7 +45,9 @@ mod traffic;
 mod tests;
 
 pub use config::{PilotConfig, Redecide};
-pub use controller::{Controller, Input, Note, Outbox, PilotCounters, Tick};
+pub use controller::{
+    Controller, Input, Note, Outbox, PilotCounters, ROUND_ACT, ROUND_SPEAK, Tick,
+};
 pub use isolation::Isolation;
 
 /// Ticks within which a robot going back to the target it just gave up
@@ -98,6 +100,15 @@ pub struct Explorer {
     /// The candidates strategies see, refreshed before each call.
     frontiers: Vec<Cell>,
     /// How many cells given up the list already leaves out.
+    /// `schedule: rounds`: an act put off to the end of the tick, and why.
+    round_cause: Option<&'static str>,
+    /// `schedule: rounds`: the end of this tick has been asked for.
+    round_requested: bool,
+    /// Acting now at the end of the tick (no further putting off).
+    in_round_end: bool,
+    /// Broadcasting now at the end of the tick (under `schedule: rounds` a
+    /// robot speaks only then, once all bodies have moved and sensed).
+    in_round_speak: bool,
     listed_abandoned: usize,
     /// A buffer for updating `frontiers`.
     scratch_cells: Vec<Cell>,
@@ -198,6 +209,10 @@ impl Explorer {
             sent_pose: None,
             sent_intention: None,
             frontiers: Vec::new(),
+            round_cause: None,
+            round_requested: false,
+            in_round_end: false,
+            in_round_speak: false,
             listed_abandoned: 0,
             scratch_cells: Vec::new(),
             strategy_out: Vec::new(),

@@ -22,6 +22,21 @@ pub(super) fn token(kind: u64, epoch: u64) -> u64 {
 impl Explorer {
     /// A timer fired: stale ones (an older epoch) are ignored.
     pub(super) fn on_timer(&mut self, now: Tick, tok: u64, out: &mut Outbox) {
+        if tok == super::ROUND_SPEAK {
+            self.in_round_speak = true;
+            self.maybe_broadcast(now, out);
+            self.in_round_speak = false;
+            return;
+        }
+        if tok == super::ROUND_ACT {
+            self.round_requested = false;
+            if let Some(cause) = self.round_cause.take() {
+                self.in_round_end = true;
+                self.act(now, cause, out);
+                self.in_round_end = false;
+            }
+            return;
+        }
         match tok & 0b111 {
             TIMER_BROADCAST => {
                 self.broadcast_timer = false;
