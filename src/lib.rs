@@ -197,6 +197,12 @@ impl<'a> Simulation<'a> {
         };
         let mut world = World::with_movement(s.grid.clone(), &s.starts, sensor, s.body, s.movement);
         world.set_robots_block(s.traffic.robots_block);
+        if !s.sensor.noise.is_off() {
+            let streams = (0..s.starts.len())
+                .map(|r| engine::noise_stream(s.seed, r as RobotId))
+                .collect();
+            world.set_sensor_noise(s.sensor.noise, streams);
+        }
         let costs = cost::CostModel {
             movement: s.movement,
             unknown_step: s.planner.unknown_cost,

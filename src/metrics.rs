@@ -58,6 +58,15 @@ pub struct RobotOutcome {
     pub messages_received: u64,
     /// Times it stepped aside for another robot.
     pub yields: u64,
+    /// Cells its final map reads free that are obstacles (sensor noise).
+    #[serde(default)]
+    pub map_false_free: u64,
+    /// Cells its final map reads as obstacles that are free.
+    #[serde(default)]
+    pub map_false_obstacle: u64,
+    /// Cells its final map holds in conflict (seen both ways).
+    #[serde(default)]
+    pub map_conflicts: u64,
 }
 
 /// The result of one run. Every field is a pure function of the scenario
@@ -108,6 +117,16 @@ pub struct Outcome {
     pub mean_divergence: f64,
     /// Cells observed by more than one robot (duplicated sensing effort).
     pub overlap_cells: u64,
+    /// Cells some robot's final map reads free that are obstacles (the
+    /// union over robots; each robot's count is in `per_robot`).
+    #[serde(default)]
+    pub map_false_free: u64,
+    /// Cells some robot's final map reads as obstacles that are free.
+    #[serde(default)]
+    pub map_false_obstacle: u64,
+    /// Cells some robot's final map holds in conflict (seen both ways).
+    #[serde(default)]
+    pub map_conflicts: u64,
     /// Events in the trace.
     pub events: u64,
     /// FNV-1a 64 of the ordered event trace, in hex.
@@ -212,4 +231,38 @@ impl Coverage {
     pub fn dims(&self) -> Dims {
         self.dims
     }
+}
+
+/// Where final maps disagree with the truth: per map, and the union over
+/// maps (cells wrong that way in at least one), as (false free, false
+/// obstacle, conflict) counts.
+pub fn map_errors(
+    maps: &[&crate::map::LocalMap],
+    grid: &crate::world::Grid,
+) -> (Vec<[u64; 3]>, [u64; 3]) {
+    use crate::map::CellState;
+    let dims = grid.dims();
+    let mut union = vec![[false; 3]; if maps.is_empty() { 0 } else { dims.len() }];
+    let mut each = Vec::with_capacity(maps.len());
+    for m in maps {
+        let mut c = [0u64; 3];
+        for (i, u) in union.iter_mut().enumerate() {
+            let k = match (m.get_index(i), grid.is_obstacle(dims.cell(i))) {
+                (CellState::Free, true) => 0,
+                (CellState::Obstacle, false) => 1,
+                (CellState::Conflict, _) => 2,
+                _ => continue,
+            };
+            c[k] += 1;
+            u[k] = true;
+        }
+        each.push(c);
+    }
+    let mut total = [0u64; 3];
+    for u in &union {
+        for (t, &w) in total.iter_mut().zip(u) {
+            *t += u64::from(w);
+        }
+    }
+    (each, total)
 }

@@ -227,6 +227,12 @@ fn error_messages() {
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), targets: unknown, movement: eight, planner: (unknown_cost: Some(1)))"
             )),
         ),
+        (
+            "a misreading probability above 1",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), sensor: (noise: (false_free: 1.5)))"
+            )),
+        ),
         // Moving AI headers a hostile file had through (issue 12, item 16).
         (
             "Moving AI map: a second height",

@@ -60,6 +60,9 @@ pub struct Overrides {
     /// What strategies choose among: cells (frontier cells, default), segments, or unknown (the unknown cells next to the frontier; needs --unknown-cost).
     #[arg(long, value_name = "NAME", value_parser = parse_targets)]
     pub targets: Option<essaim::strategy::Targets>,
+    /// Sensor noise: each cell seen is misread with probability P, either way (`sensor: (noise: (false_free: P, false_obstacle: P))`).
+    #[arg(long, value_name = "P")]
+    pub sensor_noise: Option<f64>,
 }
 
 pub fn parse_targets(s: &str) -> Result<essaim::strategy::Targets, String> {
@@ -173,6 +176,11 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if let Some(t) = o.targets {
         s.targets = t;
+        s.recheck().map_err(|e| e.to_string())?;
+    }
+    if let Some(p) = o.sensor_noise {
+        s.sensor.noise.false_free = p;
+        s.sensor.noise.false_obstacle = p;
         s.recheck().map_err(|e| e.to_string())?;
     }
     if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {

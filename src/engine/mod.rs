@@ -43,6 +43,7 @@ use std::sync::Arc;
 const STREAM_ROBOT: u64 = 1 << 32;
 const STREAM_CHANNEL: u64 = 2 << 32;
 const STREAM_FAULTS: u64 = 3 << 32;
+const STREAM_NOISE: u64 = 4 << 32;
 
 /// Robot `r`'s random stream for a run seeded with `seed`.
 pub fn robot_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
@@ -55,6 +56,14 @@ pub fn robot_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
 pub fn fault_stream(seed: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(STREAM_FAULTS);
+    rng
+}
+
+/// Robot `r`'s sensor-noise stream (the world's, not the pilot's) for a
+/// run seeded with `seed`.
+pub fn noise_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(STREAM_NOISE | r as u64);
     rng
 }
 
@@ -672,6 +681,8 @@ impl<'a> Engine<'a> {
             EndReason::Complete => self.last_activity.iter().copied().max().unwrap_or(0),
             _ => self.now,
         };
+        let maps: Vec<&LocalMap> = self.pilots.iter().map(|p| p.map()).collect();
+        let (errors, wrong) = crate::metrics::map_errors(&maps, self.world.grid());
         let per_robot: Vec<RobotOutcome> = (0..self.pilots.len())
             .map(|r| {
                 let c = self.pilots[r].counters();
@@ -684,6 +695,9 @@ impl<'a> Engine<'a> {
                     oscillations: c.oscillations,
                     messages_received: c.messages_received,
                     yields: c.yields,
+                    map_false_free: errors[r][0],
+                    map_false_obstacle: errors[r][1],
+                    map_conflicts: errors[r][2],
                 }
             })
             .collect();
@@ -717,6 +731,9 @@ impl<'a> Engine<'a> {
                 self.divergence_area / self.divergence_ticks as f64
             },
             overlap_cells: self.coverage.overlap_cells,
+            map_false_free: wrong[0],
+            map_false_obstacle: wrong[1],
+            map_conflicts: wrong[2],
             events: self.events,
             trace_hash: format!("{:016x}", self.hasher.finish()),
             per_robot,

@@ -68,6 +68,7 @@ impl Scenario {
                 ));
             }
         }
+        self.sensor.noise.check().map_err(|e| self.invalid(e))?;
         if self.planner.max_move == Some(0) {
             return Err(self.invalid(
                 "planner: (max_move: Some(0)); a move order covers at least one cell (None: a whole leg)"

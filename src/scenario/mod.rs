@@ -87,6 +87,8 @@ pub struct SensorSpec {
     pub model: SensorModel,
     /// Cells, Euclidean between cell centres (default 2).
     pub radius: f64,
+    /// Misreadings (default none: the perfect sensor).
+    pub noise: crate::world::SensorNoise,
 }
 
 impl SensorSpec {
@@ -121,6 +123,7 @@ impl Default for SensorSpec {
         SensorSpec {
             model: SensorModel::LineOfSight,
             radius: 2.0,
+            noise: crate::world::SensorNoise::default(),
         }
     }
 }

@@ -185,6 +185,10 @@ impl Server {
                 oscillations: 0,
                 messages_received: s.received[r],
                 yields: 0,
+                // External pilots keep their maps to themselves.
+                map_false_free: 0,
+                map_false_obstacle: 0,
+                map_conflicts: 0,
             })
             .collect();
         let explored = if s.reachable_total == 0 {
@@ -226,6 +230,9 @@ impl Server {
             final_divergence: 0.0,
             mean_divergence: 0.0,
             overlap_cells: 0,
+            map_false_free: 0,
+            map_false_obstacle: 0,
+            map_conflicts: 0,
             events: s.orders,
             trace_hash: format!("{:016x}", s.hasher.finish()),
             per_robot,

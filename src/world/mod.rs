@@ -11,7 +11,9 @@ pub use crate::body::BodyTiming;
 use crate::body::{Ack, Leg, Observation, Order, StopReason};
 use crate::geom::{Cell, Dims, Heading, Movement, Pose, line_of_sight};
 
+mod noise;
 mod sensor;
+pub use noise::SensorNoise;
 pub use sensor::{BumpSensor, LineOfSightSensor, RaySensor, SenseEvent, Sensor, SquareSensor};
 
 /// The ground-truth grid: each cell free or obstacle.
@@ -183,6 +185,8 @@ pub struct World {
     /// Does a robot stop another's step? (`traffic.robots_block`)
     robots_block: bool,
     sensor: Box<dyn Sensor>,
+    /// Misreadings, with one stream per robot (`None`: a perfect sensor).
+    noise: Option<(SensorNoise, Vec<rand_chacha::ChaCha8Rng>)>,
     timing: BodyTiming,
     movement: Movement,
 }
@@ -223,6 +227,7 @@ impl World {
             occupant,
             robots_block: true,
             sensor,
+            noise: None,
             timing,
             movement,
         }
@@ -281,12 +286,31 @@ impl World {
         self.sensor.name()
     }
 
-    fn observe(&self, event: SenseEvent) -> Observation {
+    /// Makes the sensor misread as `noise` says, robot `r` drawing from
+    /// `streams[r]` (one per robot, so that one robot's readings never
+    /// shift another's).
+    pub fn set_sensor_noise(&mut self, noise: SensorNoise, streams: Vec<rand_chacha::ChaCha8Rng>) {
+        self.noise = (!noise.is_off()).then_some((noise, streams));
+    }
+
+    fn observe(&mut self, r: usize, event: SenseEvent) -> Observation {
         let pose = match event {
             SenseEvent::Start(p) | SenseEvent::Arrived(p) | SenseEvent::Bumped { pose: p, .. } => p,
         };
         let mut cells = Vec::new();
         self.sensor.sense(&self.grid, event, &mut cells);
+        // A range reading may be wrong; where the body stands, and what it
+        // bumped into, it knows.
+        if let (Some((noise, streams)), Some(at)) = (&mut self.noise, event.standing()) {
+            let rng = &mut streams[r];
+            for (c, s) in cells.iter_mut() {
+                if *c != at.cell {
+                    let (dx, dy) = (c.x.abs_diff(at.cell.x), c.y.abs_diff(at.cell.y));
+                    let d = f64::from(dx * dx + dy * dy).sqrt();
+                    *s = noise.read(*s, d, rng);
+                }
+            }
+        }
         Observation { pose, cells }
     }
 
@@ -311,7 +335,7 @@ impl World {
             Order::Init => {
                 let pose = self.bodies[r].pose;
                 out.acks.push(Ack::Init { pose });
-                out.observation = Some(self.observe(SenseEvent::Start(pose)));
+                out.observation = Some(self.observe(r, SenseEvent::Start(pose)));
             }
             Order::Turn { heading } => {
                 if heading.is_diagonal() && self.movement == Movement::Four {
@@ -427,7 +451,7 @@ impl World {
         }
         let pose = b.pose;
         self.set_occupant(old, NOBODY);
-        out.observation = Some(self.observe(SenseEvent::Arrived(pose)));
+        out.observation = Some(self.observe(r, SenseEvent::Arrived(pose)));
         if self.bodies[r].stop_requested {
             self.finish(r, StopReason::Interrupted, &mut out);
             out.acks.push(Ack::Stopped);
@@ -506,7 +530,7 @@ impl World {
         };
         if let Some(by) = blocked {
             let pose = self.bodies[r].pose;
-            let obs = self.observe(SenseEvent::Bumped { pose, into, by });
+            let obs = self.observe(r, SenseEvent::Bumped { pose, into, by });
             if !obs.cells.is_empty() {
                 match &mut out.observation {
                     Some(o) => o.cells.extend(obs.cells),

@@ -75,6 +75,9 @@ pub struct Args {
     /// Candidate targets: cells, segments or unknown (needs --unknown-cost).
     #[arg(long, value_name = "NAME", value_parser = crate::cli::overrides::parse_targets)]
     targets: Option<essaim::strategy::Targets>,
+    /// Sensor noise: each cell seen is misread with probability P.
+    #[arg(long, value_name = "P")]
+    sensor_noise: Option<f64>,
 }
 
 pub fn exec(a: Args) -> Result<(), String> {
@@ -90,6 +93,7 @@ pub fn exec(a: Args) -> Result<(), String> {
         unknown_cost: a.unknown_cost,
         max_move: a.max_move,
         targets: a.targets,
+        sensor_noise: a.sensor_noise,
         ..Overrides::default()
     };
     crate::cli::outputs::check_plot(a.plot.as_deref(), &[&a.scenario])?;
