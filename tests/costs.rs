@@ -351,3 +351,28 @@ fn optimistic_planning_crosses_unknown_cells_at_their_price() {
     });
     assert_eq!(o.cost(&m, a, b), UNREACHABLE);
 }
+
+#[test]
+fn a_robot_on_a_cell_its_map_reads_blocked_still_gets_its_path() {
+    // Another robot misread this robot's cell as an obstacle, and the join
+    // made it a conflict: the robot still stands there, and its nearest
+    // frontier's path must start there (it used to come back empty, and a
+    // noisy run stalled with a target and no order).
+    let dims = essaim::geom::Dims::new(5, 1);
+    let mut m = LocalMap::with_prior(
+        dims,
+        (0..4).map(|x| (Cell::new(x, 0), essaim::map::CellState::Free)),
+    );
+    m.observe(Cell::new(1, 0), essaim::map::CellState::Obstacle);
+    assert_eq!(m.get(Cell::new(1, 0)), essaim::map::CellState::Conflict);
+    let mut oracle = CostOracle::new(CostModel::default());
+    let from = Cell::new(1, 0);
+    let (t, cost) = oracle
+        .nearest(&m, from, |c| m.is_frontier(c))
+        .expect("the frontier at (3, 0)");
+    assert_eq!((t, cost), (Cell::new(3, 0), 2));
+    assert_eq!(
+        oracle.path(&m, from, t),
+        Some(vec![Cell::new(1, 0), Cell::new(2, 0), Cell::new(3, 0)])
+    );
+}

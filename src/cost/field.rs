@@ -527,7 +527,7 @@ impl DistanceField {
         while c != self.source {
             // A step is allowed both ways, so the cells one step from `c`
             // are its possible predecessors.
-            let prev = model.steps(map, c).find(|&n| {
+            let prev = model.steps_or(map, c, Some(self.source)).find(|&n| {
                 self.cost(n) != UNREACHABLE && self.cost(n) + model.step_cost(map, n, c) == d
             })?;
             d -= model.step_cost(map, prev, c);

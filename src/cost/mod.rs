@@ -161,6 +161,18 @@ impl CostModel {
     /// unknown, planning optimistically), and for a diagonal step both cells
     /// beside it too.
     fn steps<'m>(&self, map: &'m LocalMap, c: Cell) -> impl Iterator<Item = Cell> + 'm {
+        self.steps_or(map, c, None)
+    }
+
+    /// [`steps`](Self::steps), with `also` taken as passable: the cell a
+    /// robot stands on is where its paths start even when its map reads it
+    /// otherwise (another robot's misreading of it, joined in).
+    fn steps_or<'m>(
+        &self,
+        map: &'m LocalMap,
+        c: Cell,
+        also: Option<Cell>,
+    ) -> impl Iterator<Item = Cell> + 'm {
         let model = *self;
         let dims = map.dims();
         let headings: &'static [Heading] = if self.movement == Movement::Eight {
@@ -170,7 +182,7 @@ impl CostModel {
         };
         headings.iter().filter_map(move |&h| {
             let n = c.step(h, dims)?;
-            if !model.passable(map, dims.index(n)) {
+            if !model.passable(map, dims.index(n)) && Some(n) != also {
                 return None;
             }
             if h.is_diagonal() {

@@ -299,6 +299,18 @@ impl World {
         };
         let mut cells = Vec::new();
         self.sensor.sense(&self.grid, event, &mut cells);
+        // Every body has a bumper: the wall it ran into is known to be one,
+        // whatever its range sensor said of it (with a perfect range
+        // sensor a robot never runs into a wall it has not seen).
+        if let SenseEvent::Bumped {
+            into: Some(c),
+            by: crate::body::StopReason::Obstacle,
+            ..
+        } = event
+            && !cells.iter().any(|&(x, _)| x == c)
+        {
+            cells.push((c, crate::map::CellState::Obstacle));
+        }
         // A range reading may be wrong; where the body stands, and what it
         // bumped into, it knows.
         if let (Some((noise, streams)), Some(at)) = (&mut self.noise, event.standing()) {
@@ -598,6 +610,50 @@ mod tests {
             acks.append(&mut out.acks);
         }
         acks
+    }
+
+    #[test]
+    fn a_wall_read_free_is_known_once_bumped_into() {
+        // A range sensor that reads every wall free: the robot walks into
+        // one, and its bumper tells it what the sensor did not (without
+        // that, a pilot plans into the same wall again and again).
+        let g = grid(&["..#"]);
+        let mut w = World::new(
+            g,
+            &[pose(0, 0, Heading::E)],
+            Box::new(LineOfSightSensor::new(2.0)),
+            BodyTiming::default(),
+        );
+        let noise = SensorNoise {
+            false_free: 1.0,
+            ..SensorNoise::default()
+        };
+        w.set_sensor_noise(noise, vec![rand::SeedableRng::seed_from_u64(1)]);
+        let mut out = w.order(0, Order::Init);
+        let seen = out.observation.take().unwrap().cells;
+        assert!(
+            seen.contains(&(Cell::new(2, 0), CellState::Free)),
+            "{seen:?}"
+        );
+        let mut bumped = None;
+        out = w.order(0, Order::Move { cells: 3 });
+        while out.wake_in.is_some() || out.observation.is_some() {
+            if let Some(o) = out.observation.take()
+                && o.cells.contains(&(Cell::new(2, 0), CellState::Obstacle))
+            {
+                bumped = Some(o.pose.cell);
+            }
+            if out.wake_in.is_none() {
+                break;
+            }
+            out = w.wake(0);
+        }
+        if let Some(o) = out.observation.take()
+            && o.cells.contains(&(Cell::new(2, 0), CellState::Obstacle))
+        {
+            bumped = Some(o.pose.cell);
+        }
+        assert_eq!(bumped, Some(Cell::new(1, 0)), "the bump told the truth");
     }
 
     #[test]
