@@ -42,6 +42,10 @@ const WALL_SEEN: Rgb<u8> = Rgb([20, 20, 20]);
 const WALL_UNSEEN: Rgb<u8> = Rgb([105, 105, 115]);
 const FRONTIER: Rgb<u8> = Rgb([255, 140, 0]);
 const CONFLICT: Rgb<u8> = Rgb([220, 0, 220]);
+/// A wall the swarm believes free (sensor noise).
+const FALSE_FREE: Rgb<u8> = Rgb([230, 0, 0]);
+/// A free cell the swarm believes a wall (sensor noise).
+const FALSE_WALL: Rgb<u8> = Rgb([120, 0, 160]);
 
 /// Distinct colours for robots (Okabe-Ito and Tableau, readable on white).
 const PALETTE: [[u8; 3]; 12] = [
@@ -76,7 +80,9 @@ fn fill_cell(img: &mut RgbImage, c: Cell, s: u32, colour: Rgb<u8>, inset: u32) {
 }
 
 /// The ground truth shaded by what the swarm knows: known cells bright
-/// (white free, black walls), unknown cells grey, frontiers orange.
+/// (white free, black walls), unknown cells grey, frontiers orange; where
+/// the swarm is wrong (sensor noise), magenta for a cell read both ways,
+/// red for a wall believed free, purple for a free cell believed a wall.
 fn base_image(grid: &Grid, known: impl Fn(usize) -> Option<CellState>, s: u32) -> RgbImage {
     let dims = grid.dims();
     let mut img = RgbImage::new(dims.width * s, dims.height * s);
@@ -84,6 +90,8 @@ fn base_image(grid: &Grid, known: impl Fn(usize) -> Option<CellState>, s: u32) -
         let c = dims.cell(i);
         let colour = match (known(i), grid.is_obstacle(c)) {
             (Some(CellState::Conflict), _) => CONFLICT,
+            (Some(CellState::Free), true) => FALSE_FREE,
+            (Some(CellState::Obstacle), false) => FALSE_WALL,
             (Some(_), true) => WALL_SEEN,
             (Some(_), false) => FREE_SEEN,
             (None, true) => WALL_UNSEEN,

@@ -45,7 +45,7 @@ pub struct Overrides {
     /// Robots may share a cell and never stop each other (`traffic: (robots_block: false)`), as in the study's simulator.
     #[arg(long)]
     pub robots_overlap: bool,
-    /// The order of a tick's events: simultaneous (default) or sequential (robot by robot in id order, each acting on what the ones before it sent this tick).
+    /// The order of a tick's events: simultaneous (default), sequential (robot by robot in id order, each acting on what the ones before it sent this tick) or rounds (sequential moves, then every robot speaks, then every robot decides).
     #[arg(long, value_name = "NAME", value_parser = parse_schedule)]
     pub schedule: Option<essaim::scenario::Schedule>,
     /// Plan around the cells where other robots said they stand (`planner: (robots_as_obstacles: true)`).
