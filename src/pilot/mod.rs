@@ -99,7 +99,6 @@ pub struct Explorer {
     left_target: Option<(Cell, Tick)>,
     /// The candidates strategies see, refreshed before each call.
     frontiers: Vec<Cell>,
-    /// How many cells given up the list already leaves out.
     /// `schedule: rounds`: an act put off to the end of the tick, and why.
     round_cause: Option<&'static str>,
     /// `schedule: rounds`: the end of this tick has been asked for.
@@ -109,6 +108,7 @@ pub struct Explorer {
     /// Broadcasting now at the end of the tick (under `schedule: rounds` a
     /// robot speaks only then, once all bodies have moved and sensed).
     in_round_speak: bool,
+    /// How many cells given up the list already leaves out.
     listed_abandoned: usize,
     /// A buffer for updating `frontiers`.
     scratch_cells: Vec<Cell>,

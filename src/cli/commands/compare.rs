@@ -57,7 +57,7 @@ pub struct Args {
     /// Isolation: after T silent ticks a robot heads back to the others (0: off).
     #[arg(long, value_name = "T")]
     isolation_ticks: Option<u64>,
-    /// The order of a tick's events: simultaneous (default) or sequential.
+    /// The order of a tick's events: simultaneous (default), sequential or rounds.
     #[arg(long, value_name = "NAME", value_parser = crate::cli::overrides::parse_schedule)]
     schedule: Option<essaim::scenario::Schedule>,
     /// Robots may share a cell and never stop each other.
