@@ -141,6 +141,9 @@ pub struct SeriesRow {
     pub messages_sent: u64,
     pub bytes_sent: u64,
     pub divergence: f64,
+    /// Cells some robot's map has wrong: false free, false obstacle,
+    /// conflict (zero with a perfect sensor).
+    pub map_errors: [u64; 3],
     pub distances: Vec<u64>,
 }
 
@@ -165,14 +168,17 @@ impl TimeSeries {
     /// cells), `messages_sent` and `bytes_sent` (cumulative), `divergence`
     /// (mean over robots of the fraction of the swarm's known cells the
     /// robot does not know), then `distance_0`, `distance_1`, ... (cells
-    /// travelled so far by each robot).
+    /// travelled so far by each robot), then `map_false_free`,
+    /// `map_false_obstacle`, `map_conflicts` (cells some robot's map has
+    /// wrong now: 0 with a perfect sensor).
     pub fn to_csv(&self) -> String {
         let n = self.rows.first().map_or(0, |r| r.distances.len());
         let mut s = String::from("tick,explored_fraction,messages_sent,bytes_sent,divergence");
         for r in 0..n {
             let _ = write!(s, ",distance_{r}");
         }
-        s.push('\n');
+        // Last, so that the columns before keep their places.
+        s.push_str(",map_false_free,map_false_obstacle,map_conflicts\n");
         for row in &self.rows {
             let _ = write!(
                 s,
@@ -182,7 +188,8 @@ impl TimeSeries {
             for d in &row.distances {
                 let _ = write!(s, ",{d}");
             }
-            s.push('\n');
+            let [ff, fo, cf] = row.map_errors;
+            let _ = writeln!(s, ",{ff},{fo},{cf}");
         }
         s
     }
@@ -207,6 +214,7 @@ impl crate::engine::Probe for TimeSeries {
             messages_sent: s.messages_sent,
             bytes_sent: s.bytes_sent,
             divergence: s.divergence,
+            map_errors: s.map_errors,
             distances: s.distances.clone(),
         });
     }

@@ -94,3 +94,39 @@ fn a_probability_outside_0_to_1_is_refused() {
         .to_string();
     assert!(e.contains("false_obstacle is 1.5"), "{e}");
 }
+
+#[test]
+fn the_time_series_counts_wrong_cells_as_they_come() {
+    let mut s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+    s.sensor.noise.false_obstacle = 0.02;
+    s.recheck().unwrap();
+    let mut ts = essaim::report::TimeSeries::new(25);
+    let o = Simulation::new(&s)
+        .unwrap()
+        .with_probe(&mut ts)
+        .run()
+        .outcome;
+    let csv = ts.to_csv();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<u64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            ["map_false_free", "map_false_obstacle", "map_conflicts"]
+                .iter()
+                .map(|n| f[col(n)].parse().unwrap())
+                .collect()
+        })
+        .collect();
+    // The last row is the end of the run: the outcome's counts.
+    assert_eq!(
+        rows.last().unwrap(),
+        &vec![o.map_false_free, o.map_false_obstacle, o.map_conflicts]
+    );
+    assert!(
+        rows.last().unwrap().iter().sum::<u64>() > 0,
+        "2% of free cells read as walls leave some wrong"
+    );
+}

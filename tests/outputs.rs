@@ -20,7 +20,7 @@ fn csv_time_series_has_stable_columns_and_ends_explored() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "tick,explored_fraction,messages_sent,bytes_sent,divergence,distance_0,distance_1,distance_2,distance_3"
+        "tick,explored_fraction,messages_sent,bytes_sent,divergence,distance_0,distance_1,distance_2,distance_3,map_false_free,map_false_obstacle,map_conflicts"
     );
     let rows: Vec<Vec<String>> = lines
         .map(|l| l.split(',').map(String::from).collect())

@@ -107,6 +107,11 @@ pub struct Snapshot<'a> {
     /// Mean over robots of the fraction of the swarm's known cells that the
     /// robot does not know.
     pub divergence: f64,
+    /// Cells some robot's map has wrong now: (read free but a wall, read a
+    /// wall but free, read both ways), as in the outcome's `map_*` keys.
+    /// Counted only with sensor noise (each sample then reads every
+    /// robot's map); zero, exactly, with a perfect sensor.
+    pub map_errors: [u64; 3],
 }
 
 /// Watches a run every few ticks (time series, animation frames). Probes
@@ -521,6 +526,12 @@ impl<'a> Engine<'a> {
             messages_sent: self.messages_sent,
             bytes_sent: self.bytes_sent,
             divergence,
+            map_errors: if self.world.has_sensor_noise() {
+                let maps: Vec<&LocalMap> = self.pilots.iter().map(|p| p.map()).collect();
+                crate::metrics::map_errors(&maps, self.world.grid()).1
+            } else {
+                [0; 3]
+            },
         }
     }
 

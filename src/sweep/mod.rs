@@ -343,6 +343,14 @@ pub struct Row {
     pub overlap_cells: u64,
     pub events: u64,
     pub trace_hash: String,
+    /// Cells some robot's final map has wrong (sensor noise); last, so that
+    /// the columns before keep their places.
+    #[serde(default)]
+    pub map_false_free: u64,
+    #[serde(default)]
+    pub map_false_obstacle: u64,
+    #[serde(default)]
+    pub map_conflicts: u64,
 }
 
 impl Row {
@@ -380,6 +388,9 @@ impl Row {
             overlap_cells: o.overlap_cells,
             events: o.events,
             trace_hash: o.trace_hash.clone(),
+            map_false_free: o.map_false_free,
+            map_false_obstacle: o.map_false_obstacle,
+            map_conflicts: o.map_conflicts,
         }
     }
 

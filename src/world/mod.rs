@@ -293,6 +293,11 @@ impl World {
         self.noise = (!noise.is_off()).then_some((noise, streams));
     }
 
+    /// Does the sensor misread (a perfect sensor's maps are never wrong)?
+    pub fn has_sensor_noise(&self) -> bool {
+        self.noise.is_some()
+    }
+
     fn observe(&mut self, r: usize, event: SenseEvent) -> Observation {
         let pose = match event {
             SenseEvent::Start(p) | SenseEvent::Arrived(p) | SenseEvent::Bumped { pose: p, .. } => p,
