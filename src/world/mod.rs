@@ -640,24 +640,20 @@ mod tests {
             seen.contains(&(Cell::new(2, 0), CellState::Free)),
             "{seen:?}"
         );
-        let mut bumped = None;
+        // Every observation on the way, the last one being the bump's.
+        let mut observed = Vec::new();
         out = w.order(0, Order::Move { cells: 3 });
-        while out.wake_in.is_some() || out.observation.is_some() {
-            if let Some(o) = out.observation.take()
-                && o.cells.contains(&(Cell::new(2, 0), CellState::Obstacle))
-            {
-                bumped = Some(o.pose.cell);
-            }
+        loop {
+            observed.extend(out.observation.take());
             if out.wake_in.is_none() {
                 break;
             }
             out = w.wake(0);
         }
-        if let Some(o) = out.observation.take()
-            && o.cells.contains(&(Cell::new(2, 0), CellState::Obstacle))
-        {
-            bumped = Some(o.pose.cell);
-        }
+        let bumped = observed
+            .iter()
+            .find(|o| o.cells.contains(&(Cell::new(2, 0), CellState::Obstacle)))
+            .map(|o| o.pose.cell);
         assert_eq!(bumped, Some(Cell::new(1, 0)), "the bump told the truth");
     }
 
