@@ -206,6 +206,7 @@ impl<'a> Simulation<'a> {
         let costs = cost::CostModel {
             movement: s.movement,
             unknown_step: s.planner.unknown_cost,
+            ties: s.planner.path_ties,
             ..s.costs
         };
         let cfg = PilotConfig {
@@ -222,7 +223,11 @@ impl<'a> Simulation<'a> {
             isolation: s.isolation,
             robots_as_obstacles: s.planner.robots_as_obstacles,
             max_move: s.planner.max_move,
-            round_decisions: s.schedule == engine::Schedule::Rounds,
+            round_decisions: matches!(
+                s.schedule,
+                engine::Schedule::Rounds | engine::Schedule::Turns
+            ),
+            turns: s.schedule == engine::Schedule::Turns,
         };
         let prior = s.prior_cells();
         let team = s.starts.len() as u32;

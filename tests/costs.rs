@@ -4,7 +4,8 @@
 //! of sight is symmetric.
 
 use essaim::cost::{
-    AStar, CostModel, CostOracle, DistanceField, UNREACHABLE, field_cost_matrix, naive_cost_matrix,
+    AStar, CostModel, CostOracle, DistanceField, PathTies, UNREACHABLE, field_cost_matrix,
+    naive_cost_matrix,
 };
 use essaim::geom::{Cell, Dims, Movement, line_of_sight};
 use essaim::map::{CellState, LocalMap};
@@ -105,6 +106,66 @@ proptest! {
                     prop_assert_eq!(cost, f.cost(t));
                     prop_assert_eq!(a.cost(&m, model, src, t), Some(cost));
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn row_major_ties_walk_the_path_of_a_dijkstra_queue_ordered_by_row_and_column(
+        m in known_map(13, 11),
+        unknown_free in any::<bool>(),
+        pick in any::<prop::sample::Index>(),
+    ) {
+        // The reference is written as the peer writes its planner: a heap
+        // of (cost, (row, column)), a parent set on a strict improvement,
+        // the path read back from the target through the parents.
+        let model = CostModel {
+            unknown_step: unknown_free.then_some(1),
+            ties: PathTies::RowMajor,
+            ..CostModel::default()
+        };
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let src = free[pick.index(free.len())];
+        let d = m.dims();
+        let passable = |y: i64, x: i64| {
+            x >= 0 && y >= 0 && (x as u32) < d.width && (y as u32) < d.height && match m.get(Cell::new(x as u32, y as u32)) {
+                CellState::Free => true,
+                CellState::Unknown => unknown_free,
+                _ => false,
+            }
+        };
+        let mut dist = std::collections::BTreeMap::new();
+        let mut parent = std::collections::BTreeMap::new();
+        let mut heap = std::collections::BinaryHeap::new();
+        let s = (src.y as i64, src.x as i64);
+        dist.insert(s, 0u32);
+        heap.push(std::cmp::Reverse((0u32, s)));
+        while let Some(std::cmp::Reverse((c, (y, x)))) = heap.pop() {
+            for (dy, dx) in [(-1, 0), (1, 0), (0, -1), (0, 1)] {
+                let n = (y + dy, x + dx);
+                if passable(n.0, n.1) && dist.get(&n).is_none_or(|&old| c + 1 < old) {
+                    dist.insert(n, c + 1);
+                    parent.insert(n, (y, x));
+                    heap.push(std::cmp::Reverse((c + 1, n)));
+                }
+            }
+        }
+        let mut f = DistanceField::new(d);
+        f.compute(&m, model, src, &[]);
+        for &t in &free {
+            let mut want = vec![(t.y as i64, t.x as i64)];
+            while let Some(&p) = parent.get(want.last().unwrap()) {
+                want.push(p);
+            }
+            want.reverse();
+            let got: Option<Vec<(i64, i64)>> = f
+                .path_to(&m, model, t)
+                .map(|p| p.iter().map(|c| (c.y as i64, c.x as i64)).collect());
+            if dist.contains_key(&(t.y as i64, t.x as i64)) {
+                prop_assert_eq!(got, Some(want), "to {:?}", t);
+            } else {
+                prop_assert_eq!(got, None);
             }
         }
     }

@@ -11,16 +11,34 @@ fn trace(schedule: &str) -> (essaim::Outcome, Vec<TraceEvent>) {
     trace_with(&format!("schedule: {schedule},"))
 }
 
-/// `scenarios/peers/maze33-4.ron` with `fields` added; a `comm` among them
-/// replaces the scenario's.
+/// `scenarios/peers/maze33-4.ron` without its peer settings (schedule,
+/// planner, targets: the shipped defaults) and with `fields` added; a
+/// `comm` among them replaces the scenario's.
 fn trace_with(fields: &str) -> (essaim::Outcome, Vec<TraceEvent>) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/peers/maze33-4.ron");
-    let mut text = std::fs::read_to_string(&path).unwrap();
+    let (path, mut text) = plain_maze();
     if fields.contains("comm:") {
         text = text.replace("    comm: (range: 1000.0, latency: 0),\n", "");
     }
     let text = text.replacen("Scenario(", &format!("Scenario(\n    {fields}"), 1);
-    let s = Scenario::from_ron(&text, "maze33-4.ron", path.parent().unwrap()).unwrap();
+    run_text(&path, &text)
+}
+
+/// The shipped maze33-4 scenario's path, and its text with the peer's
+/// settings taken out.
+fn plain_maze() -> (std::path::PathBuf, String) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/peers/maze33-4.ron");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let from = text
+        .find("    // The peer's round")
+        .expect("the peer settings block");
+    let to =
+        text.find("    targets: unknown,\n").expect("its end") + "    targets: unknown,\n".len();
+    let plain = format!("{}{}", &text[..from], &text[to..]);
+    (path, plain)
+}
+
+fn run_text(path: &Path, text: &str) -> (essaim::Outcome, Vec<TraceEvent>) {
+    let s = Scenario::from_ron(text, "maze33-4.ron", path.parent().unwrap()).unwrap();
     let mut t = Vec::new();
     let run = Simulation::new(&s).unwrap().with_trace(&mut t).run();
     (run.outcome, t)
@@ -99,11 +117,9 @@ fn sequential_robots_act_on_what_the_robots_before_them_just_sent() {
         "simultaneously, robots act before this tick's news reaches them"
     );
     // The default is the simultaneous schedule, bit for bit.
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/peers/maze33-4.ron");
-    let plain = Simulation::new(&Scenario::from_file(&path).unwrap())
-        .unwrap()
-        .run();
-    assert_eq!(plain.outcome.trace_hash, sim.trace_hash);
+    let (path, text) = plain_maze();
+    let (plain, _) = run_text(&path, &text);
+    assert_eq!(plain.trace_hash, sim.trace_hash);
 }
 
 #[test]
@@ -204,4 +220,113 @@ fn in_rounds_every_robot_decides_on_everything_observed_that_tick() {
     // A round is still one tick: one cell a tick for a robot on its way.
     let (r, s) = (rounds.makespan_ticks.unwrap(), seq.makespan_ticks.unwrap());
     assert!(r < s + s / 5, "{r} vs {s} ticks");
+}
+
+/// The peer multiagent-exploration's rounds and summed distance on its
+/// seed-0 mazes, from running its own code (`move_nf_coverage`, nearest
+/// frontier, README "Round by round against the peer"): (scenario, rounds,
+/// cells walked by all agents).
+const PEER: [(&str, u64, u64); 6] = [
+    ("maze33-4", 138, 542),
+    ("maze33-8", 89, 683),
+    ("maze65-4", 543, 2164),
+    ("maze65-8", 301, 2375),
+    ("maze129-4", 2314, 9210),
+    ("maze129-8", 1108, 8777),
+];
+
+#[test]
+fn turn_by_turn_nearest_takes_the_peers_steps_on_its_six_mazes() {
+    for (name, rounds, walked) in PEER {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenarios/peers/{name}.ron"));
+        let s = Scenario::from_file(&path).unwrap();
+        let o = Simulation::new(&s).unwrap().run().outcome;
+        assert!(o.completed, "{name}: {:?}", o.reason);
+        assert_eq!(
+            (o.makespan_ticks, o.total_distance),
+            (Some(rounds), walked),
+            "{name}: essaim (rounds, cells walked) against the peer's"
+        );
+    }
+}
+
+/// Under `schedule: turns`: for each step, was it ordered in the tick it
+/// was made, and did the robot know, when it ordered it, what every robot
+/// before it in the round had just seen? Counts the steps for which either
+/// fails.
+fn steps_not_planned_in_turn(t: &[TraceEvent]) -> usize {
+    use essaim::body::{Ack, Order};
+    let mut bad = 0;
+    let mut tick = u64::MAX;
+    let mut observed: Vec<(u32, usize)> = Vec::new();
+    let mut sends: Vec<(u32, u32, usize)> = Vec::new();
+    let mut heard: Vec<(u32, u32, u32)> = Vec::new();
+    // Per robot, the tick of its last move order.
+    let mut ordered_at: std::collections::BTreeMap<u32, u64> = Default::default();
+    for (i, e) in t.iter().enumerate() {
+        let at = match e {
+            TraceEvent::Observe { tick, .. }
+            | TraceEvent::Send { tick, .. }
+            | TraceEvent::Receive { tick, .. }
+            | TraceEvent::Order { tick, .. }
+            | TraceEvent::Ack { tick, .. } => *tick,
+            _ => continue,
+        };
+        if at != tick {
+            tick = at;
+            observed.clear();
+            sends.clear();
+            heard.clear();
+        }
+        match e {
+            TraceEvent::Observe {
+                robot,
+                new_to_swarm,
+                ..
+            } if *new_to_swarm > 0 => observed.push((*robot, i)),
+            TraceEvent::Send { robot, seq, .. } => sends.push((*robot, *seq, i)),
+            TraceEvent::Receive {
+                robot, from, seq, ..
+            } => heard.push((*robot, *from, *seq)),
+            TraceEvent::Order {
+                robot,
+                order: Order::Move { .. },
+                ..
+            } => {
+                ordered_at.insert(*robot, tick);
+                let unheard = observed.iter().any(|&(q, at)| {
+                    q < *robot
+                        && !sends.iter().any(|&(s, seq, k)| {
+                            s == q && k > at && heard.contains(&(*robot, q, seq))
+                        })
+                });
+                bad += unheard as usize;
+            }
+            TraceEvent::Ack {
+                robot,
+                ack: Ack::Moved { done, .. },
+                ..
+            } if *done > 0 => bad += (ordered_at.get(robot) != Some(&tick)) as usize,
+            _ => {}
+        }
+    }
+    bad
+}
+
+#[test]
+fn in_turns_each_robot_plans_and_steps_knowing_what_the_robots_before_it_just_saw() {
+    let (turns, t) = trace("turns, planner: (max_move: Some(1))");
+    assert!(turns.completed, "{:?}", turns.reason);
+    assert_eq!(steps_not_planned_in_turn(&t), 0);
+    // In rounds the step is ordered at the end of the tick before.
+    let (rounds, t) = trace("rounds, planner: (max_move: Some(1))");
+    assert!(rounds.completed, "{:?}", rounds.reason);
+    assert!(steps_not_planned_in_turn(&t) > 0);
+    // Still one round a tick.
+    let (a, b) = (
+        turns.makespan_ticks.unwrap(),
+        rounds.makespan_ticks.unwrap(),
+    );
+    assert!(a < b + b / 5 && b < a + a / 5, "{a} vs {b} ticks");
 }

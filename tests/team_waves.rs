@@ -111,6 +111,7 @@ proptest! {
             frontier_step: c.frontier_step,
             movement: if c.eight { Movement::Eight } else { Movement::Four },
             unknown_step: c.unknown,
+            ..CostModel::default()
         };
         let team: Vec<Cell> = c.team.iter().map(|&i| dims.cell(i as usize)).collect();
         let frontier: Vec<Cell> = (0..dims.len())

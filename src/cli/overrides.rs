@@ -45,24 +45,49 @@ pub struct Overrides {
     /// Robots may share a cell and never stop each other (`traffic: (robots_block: false)`), as in the study's simulator.
     #[arg(long)]
     pub robots_overlap: bool,
-    /// The order of a tick's events: simultaneous (default), sequential (robot by robot in id order, each acting on what the ones before it sent this tick) or rounds (sequential moves, then every robot speaks, then every robot decides).
+    /// The order of a tick's events: simultaneous (default), sequential (robot by robot in id order, each acting on what the ones before it sent this tick) rounds (sequential moves, then every robot speaks, then every robot decides) or turns (each robot in id order plans, steps, senses and speaks in its own turn; targets chosen at the end of the round).
     #[arg(long, value_name = "NAME", value_parser = parse_schedule)]
     pub schedule: Option<essaim::scenario::Schedule>,
-    /// Plan around the cells where other robots said they stand (`planner: (robots_as_obstacles: true)`).
-    #[arg(long)]
-    pub robots_as_obstacles: bool,
-    /// Optimistic planning: paths may cross unknown cells at K per step (`planner: (unknown_cost: Some(K))`).
-    #[arg(long, value_name = "K")]
-    pub unknown_cost: Option<u32>,
-    /// At most K cells per move order: 1 looks after every cell before going on (`planner: (max_move: Some(K))`).
-    #[arg(long, value_name = "K")]
-    pub max_move: Option<u32>,
+    /// Plan around the cells where other robots said they stand (`planner: (robots_as_obstacles: true)`); `--robots-as-obstacles=false` turns it off.
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub robots_as_obstacles: Option<bool>,
+    /// Optimistic planning: paths may cross unknown cells at K per step (`planner: (unknown_cost: Some(K))`); `none`: known free cells only.
+    #[arg(long, value_name = "K|none", value_parser = parse_or_none)]
+    pub unknown_cost: Option<OrNone>,
+    /// At most K cells per move order: 1 looks after every cell before going on (`planner: (max_move: Some(K))`); `none`: a whole straight leg.
+    #[arg(long, value_name = "K|none", value_parser = parse_or_none)]
+    pub max_move: Option<OrNone>,
+    /// Which of equally short paths robots walk: headings (default) or row-major (the path of a Dijkstra search ordering ties by row then column, as the peer's) (`planner: (path_ties: row_major)`).
+    #[arg(long, value_name = "NAME", value_parser = parse_path_ties)]
+    pub path_ties: Option<essaim::cost::PathTies>,
     /// What strategies choose among: cells (frontier cells, default), segments, or unknown (the unknown cells next to the frontier; needs --unknown-cost).
     #[arg(long, value_name = "NAME", value_parser = parse_targets)]
     pub targets: Option<essaim::strategy::Targets>,
     /// Sensor noise: each cell seen is misread with probability P, either way (`sensor: (noise: (false_free: P, false_obstacle: P))`).
     #[arg(long, value_name = "P")]
     pub sensor_noise: Option<f64>,
+}
+
+/// A number, or `none` for a scenario field's `None`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OrNone(pub Option<u32>);
+
+pub fn parse_or_none(s: &str) -> Result<OrNone, String> {
+    if s == "none" {
+        return Ok(OrNone(None));
+    }
+    s.parse()
+        .map(|k| OrNone(Some(k)))
+        .map_err(|_| format!("expected a whole number or none, got {s:?}"))
+}
+
+pub fn parse_path_ties(s: &str) -> Result<essaim::cost::PathTies, String> {
+    use essaim::cost::PathTies;
+    match s {
+        "headings" => Ok(PathTies::Headings),
+        "row-major" | "row_major" => Ok(PathTies::RowMajor),
+        _ => Err(format!("expected headings or row-major, got {s:?}")),
+    }
 }
 
 pub fn parse_targets(s: &str) -> Result<essaim::strategy::Targets, String> {
@@ -80,8 +105,9 @@ pub fn parse_schedule(s: &str) -> Result<essaim::scenario::Schedule, String> {
         "simultaneous" => Ok(essaim::scenario::Schedule::Simultaneous),
         "sequential" => Ok(essaim::scenario::Schedule::Sequential),
         "rounds" => Ok(essaim::scenario::Schedule::Rounds),
+        "turns" => Ok(essaim::scenario::Schedule::Turns),
         _ => Err(format!(
-            "expected simultaneous, sequential or rounds, got {s:?}"
+            "expected simultaneous, sequential, rounds or turns, got {s:?}"
         )),
     }
 }
@@ -163,19 +189,28 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     if let Some(k) = o.schedule {
         s.schedule = k;
     }
-    if o.robots_as_obstacles {
-        s.planner.robots_as_obstacles = true;
+    if let Some(b) = o.robots_as_obstacles {
+        s.planner.robots_as_obstacles = b;
     }
-    if let Some(k) = o.unknown_cost {
-        s.planner.unknown_cost = Some(k);
-        s.recheck().map_err(|e| e.to_string())?;
+    // Checked once all are set: `--targets cells --unknown-cost none` is
+    // fine on a scenario aiming at unknown cells, either alone is not.
+    let mut recheck = false;
+    if let Some(OrNone(k)) = o.unknown_cost {
+        s.planner.unknown_cost = k;
+        recheck = true;
     }
-    if let Some(k) = o.max_move {
-        s.planner.max_move = Some(k);
-        s.recheck().map_err(|e| e.to_string())?;
+    if let Some(OrNone(k)) = o.max_move {
+        s.planner.max_move = k;
+        recheck = true;
+    }
+    if let Some(t) = o.path_ties {
+        s.planner.path_ties = t;
     }
     if let Some(t) = o.targets {
         s.targets = t;
+        recheck = true;
+    }
+    if recheck {
         s.recheck().map_err(|e| e.to_string())?;
     }
     if let Some(p) = o.sensor_noise {

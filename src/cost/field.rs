@@ -3,7 +3,7 @@
 //! or stopped at the first frontier level. Owns the field buffers; it may
 //! not read the true world.
 
-use super::{AVOIDED, Cost, CostModel, UNREACHABLE};
+use super::{AVOIDED, Cost, CostModel, PathTies, UNREACHABLE};
 use crate::geom::{Cell, Dims, FastDiv};
 use crate::map::LocalMap;
 
@@ -516,7 +516,8 @@ impl DistanceField {
 
     /// The cheapest path from the source to `target`, both included, by
     /// walking the field downhill from the target. Among equal choices the
-    /// first neighbour in N, E, S, W order wins.
+    /// model's [`PathTies`] decide: by default the first neighbour in
+    /// N, E, S, W order.
     pub fn path_to(&self, map: &LocalMap, model: CostModel, target: Cell) -> Option<Vec<Cell>> {
         let mut d = self.cost(target);
         if d == UNREACHABLE {
@@ -527,9 +528,14 @@ impl DistanceField {
         while c != self.source {
             // A step is allowed both ways, so the cells one step from `c`
             // are its possible predecessors.
-            let prev = model.steps_or(map, c, Some(self.source)).find(|&n| {
-                self.cost(n) != UNREACHABLE && self.cost(n) + model.step_cost(map, n, c) == d
-            })?;
+            let ok = |n: &Cell| {
+                self.cost(*n) != UNREACHABLE && self.cost(*n) + model.step_cost(map, *n, c) == d
+            };
+            let mut preds = model.steps_or(map, c, Some(self.source)).filter(ok);
+            let prev = match model.ties {
+                PathTies::Headings => preds.next(),
+                PathTies::RowMajor => preds.min_by_key(|n| (n.y, n.x)),
+            }?;
             d -= model.step_cost(map, prev, c);
             c = prev;
             path.push(c);

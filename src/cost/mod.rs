@@ -71,6 +71,28 @@ pub struct CostModel {
     /// body stops before it.
     #[serde(skip)]
     pub unknown_step: Option<Cost>,
+    /// Which of several cheapest paths a path is; set from the scenario's
+    /// `planner.path_ties`.
+    #[serde(skip)]
+    pub ties: PathTies,
+}
+
+/// Which of several equally cheap paths a pilot walks (`planner:
+/// (path_ties: ...)`). Costs, and so every strategy's choice, are the same
+/// either way; only the cells walked between differ, and with them what a
+/// robot sees on the way.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PathTies {
+    /// Walking back from the target, the first predecessor in heading
+    /// order (north, east, south, west, then the diagonals).
+    #[default]
+    Headings,
+    /// Walking back from the target, the predecessor first in row-major
+    /// order (smallest y, then smallest x): the path a Dijkstra search
+    /// whose queue orders equal costs by (row, column) gives, as the peer
+    /// multiagent-exploration's does.
+    RowMajor,
 }
 
 impl Default for CostModel {
@@ -80,6 +102,7 @@ impl Default for CostModel {
             frontier_step: 1,
             movement: Movement::Four,
             unknown_step: None,
+            ties: PathTies::Headings,
         }
     }
 }

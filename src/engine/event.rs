@@ -22,7 +22,9 @@ pub(super) enum Event {
     /// tick ([`Schedule::Rounds`]): first to speak
     /// ([`ROUND_SPEAK`](crate::pilot::ROUND_SPEAK), every robot in turn),
     /// then to act ([`ROUND_ACT`](crate::pilot::ROUND_ACT), every robot in
-    /// turn).
+    /// turn). Under [`Schedule::Turns`] also at its own turn: to plan its
+    /// step ([`TURN_PLAN`](crate::pilot::TURN_PLAN)) and, once its body has
+    /// stepped and sensed, to speak ([`TURN_SPEAK`](crate::pilot::TURN_SPEAK)).
     RoundEnd(usize, RoundPhase),
 }
 
@@ -32,13 +34,16 @@ impl Event {
     /// on what the robots before it sent this tick.
     pub(super) fn turn(&self) -> usize {
         match *self {
-            Event::Deliver(r, ..) => 2 * r,
+            Event::Deliver(r, ..) => 3 * r,
             Event::Start(r)
             | Event::Wake(r)
             | Event::Observe(r, _)
             | Event::Ack(r, _)
             | Event::Timer(r, _)
-            | Event::Crash(r) => 2 * r + 1,
+            | Event::Crash(r)
+            | Event::RoundEnd(r, RoundPhase::Plan) => 3 * r + 1,
+            // Once the robot's own events of its turn are over.
+            Event::RoundEnd(r, RoundPhase::TurnSpeak) => 3 * r + 2,
             // After every robot's turn, robot by robot: every robot speaks,
             // then every robot acts.
             Event::RoundEnd(r, RoundPhase::Speak) => usize::MAX / 4 + r,
@@ -47,11 +52,17 @@ impl Event {
     }
 }
 
-/// The two calls at the end of a round ([`Schedule::Rounds`]).
+/// The calls a robot asks for under [`Schedule::Rounds`] (the two at the
+/// end of a round) and [`Schedule::Turns`] (those two, and two in its own
+/// turn).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum RoundPhase {
     Speak,
     Act,
+    /// At the start of its turn: plan and order the step.
+    Plan,
+    /// Once its step is over and sensed, still in its turn: broadcast.
+    TurnSpeak,
 }
 
 /// The order of the events of one tick.
@@ -79,4 +90,14 @@ pub enum Schedule {
     /// multiagent-exploration). An order given at the end of tick t is
     /// carried out during tick t + 1, so a round is still one tick.
     Rounds,
+    /// Turn by turn, as the peer multiagent-exploration runs a round: in
+    /// id order each robot plans its step toward its target on what it
+    /// knows at that moment (what the robots before it saw this round
+    /// included), steps, senses and broadcasts, all within its turn (a
+    /// body action of d ticks ends d − 1 ticks after the turn it began
+    /// in, so a one-tick step is over before the next robot's turn); a
+    /// robot with no path to its target stands still for the round. Once
+    /// every robot has had its turn, each chooses its target as under
+    /// [`Rounds`](Self::Rounds). A tick is one round.
+    Turns,
 }

@@ -376,7 +376,9 @@ impl<'a> Engine<'a> {
         let reason = loop {
             let next = match self.schedule {
                 Schedule::Simultaneous => self.queue.pop(),
-                Schedule::Sequential | Schedule::Rounds => self.queue.pop_lowest(Event::turn),
+                Schedule::Sequential | Schedule::Rounds | Schedule::Turns => {
+                    self.queue.pop_lowest(Event::turn)
+                }
             };
             let Some((tick, event)) = next else {
                 break if self.all_done() {
@@ -629,6 +631,8 @@ impl<'a> Engine<'a> {
                 let token = match phase {
                     event::RoundPhase::Speak => crate::pilot::ROUND_SPEAK,
                     event::RoundPhase::Act => crate::pilot::ROUND_ACT,
+                    event::RoundPhase::Plan => crate::pilot::TURN_PLAN,
+                    event::RoundPhase::TurnSpeak => crate::pilot::TURN_SPEAK,
                 };
                 self.deliver_to_pilot(r, Input::Timer(token))
             }
@@ -645,6 +649,13 @@ impl<'a> Engine<'a> {
             self.schedule(0, Event::Ack(r, ack));
         }
         if let Some(d) = out.wake_in {
+            // Turn by turn, an action of one tick is over within the turn
+            // it began in (the robots after it see where it went).
+            let d = if self.schedule == Schedule::Turns {
+                d.saturating_sub(1)
+            } else {
+                d
+            };
             self.schedule(d, Event::Wake(r));
         }
     }
@@ -684,6 +695,12 @@ impl<'a> Engine<'a> {
         if std::mem::take(&mut out.round_end) {
             self.schedule(0, Event::RoundEnd(r, event::RoundPhase::Speak));
             self.schedule(0, Event::RoundEnd(r, event::RoundPhase::Act));
+        }
+        if std::mem::take(&mut out.next_turn) {
+            self.schedule(1, Event::RoundEnd(r, event::RoundPhase::Plan));
+        }
+        if std::mem::take(&mut out.turn_speak) {
+            self.schedule(0, Event::RoundEnd(r, event::RoundPhase::TurnSpeak));
         }
     }
 

@@ -62,6 +62,9 @@ pub struct PilotConfig {
     /// Decide only at the end of the tick, once every robot has moved and
     /// sensed (`schedule: rounds`).
     pub round_decisions: bool,
+    /// Plan each step at the robot's own turn, step, sense and speak
+    /// within it (`schedule: turns`; implies `round_decisions`).
+    pub turns: bool,
 }
 
 impl Default for PilotConfig {
@@ -81,6 +84,7 @@ impl Default for PilotConfig {
             robots_as_obstacles: false,
             max_move: None,
             round_decisions: false,
+            turns: false,
         }
     }
 }

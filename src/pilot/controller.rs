@@ -76,12 +76,23 @@ pub struct Outbox {
     /// Under the other schedules both come after the events already queued
     /// for the tick.
     pub round_end: bool,
+    /// Asks to be called at its own turn of the next tick to plan its step
+    /// (under `schedule: turns`): [`Input::Timer`]`(`[`TURN_PLAN`]`)`.
+    pub next_turn: bool,
+    /// Asks to be called once its own events of this turn are over, to
+    /// broadcast (under `schedule: turns`):
+    /// [`Input::Timer`]`(`[`TURN_SPEAK`]`)`.
+    pub turn_speak: bool,
 }
 
 /// The token of the first call [`Outbox::round_end`] asks for: speak.
 pub const ROUND_SPEAK: u64 = u64::MAX - 1;
 /// The token of the second call [`Outbox::round_end`] asks for: act.
 pub const ROUND_ACT: u64 = u64::MAX;
+/// The token of the call [`Outbox::next_turn`] asks for: plan the step.
+pub const TURN_PLAN: u64 = u64::MAX - 2;
+/// The token of the call [`Outbox::turn_speak`] asks for: broadcast.
+pub const TURN_SPEAK: u64 = u64::MAX - 3;
 
 impl Outbox {
     pub fn clear(&mut self) {
@@ -90,6 +101,8 @@ impl Outbox {
         self.timers.clear();
         self.notes.clear();
         self.round_end = false;
+        self.next_turn = false;
+        self.turn_speak = false;
     }
 }
 

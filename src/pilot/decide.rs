@@ -18,6 +18,11 @@ impl Explorer {
         if self.pending.is_some() || self.stopping || self.pose.is_none() {
             return;
         }
+        if self.turn_open {
+            // In its turn, the body has turned: now the step.
+            self.issue_next(out);
+            return;
+        }
         if self.cfg.round_decisions && !self.in_round_end {
             // Once every robot has moved and sensed this tick (the first
             // reason given is the one noted).
@@ -44,8 +49,60 @@ impl Explorer {
             self.legs.clear();
             self.decide(now, "target gone", out);
         } else if self.legs.is_empty() {
-            self.decide(now, cause, out);
+            let keep = std::mem::take(&mut self.stood_behind_robots)
+                && self.target.is_some_and(|t| self.still_a_target(t));
+            if !keep {
+                self.decide(now, cause, out);
+            }
         }
+        if self.cfg.turns {
+            // The step is planned and ordered in this robot's turn.
+            if self.target.is_some() && !self.turn_requested {
+                self.turn_requested = true;
+                out.next_turn = true;
+            }
+            return;
+        }
+        self.issue_next(out);
+    }
+
+    /// Under `schedule: turns`, its turn: a path to the target on what it
+    /// knows now (the robots before it this round included), and the
+    /// first step of it. No path: it stands still this round (as the peer
+    /// multiagent-exploration's agents do), and chooses again at the end.
+    pub(super) fn plan_turn(&mut self, now: Tick, out: &mut Outbox) {
+        if self.pending.is_some() || self.stopping {
+            return;
+        }
+        let (Some(pose), Some(t)) = (self.pose, self.target) else {
+            return;
+        };
+        if t != pose.cell {
+            if self.cfg.robots_as_obstacles {
+                self.avoid_peers(now, pose.cell);
+            }
+            self.legs.clear();
+            if let Some(path) = self.costs.path(&self.map, pose.cell, t) {
+                self.legs.extend(condense(&path).unwrap_or_default());
+            }
+        }
+        if self.legs.is_empty() {
+            // Only robots in the way (as the peer's agents, it keeps its
+            // target and waits for them to move on), or no way at all (it
+            // chooses again at the end of the round).
+            if t != pose.cell && !self.costs.avoided().is_empty() {
+                let avoid = self.costs.avoided().to_vec();
+                self.costs.set_avoid(Vec::new());
+                self.stood_behind_robots = self.costs.path(&self.map, pose.cell, t).is_some();
+                self.costs.set_avoid(avoid);
+            }
+            if self.round_cause.is_none() {
+                self.round_cause = Some("stood still");
+            }
+            self.ask_round_end(out);
+            return;
+        }
+        self.turn_open = true;
         self.issue_next(out);
     }
 

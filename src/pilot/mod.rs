@@ -46,7 +46,8 @@ mod tests;
 
 pub use config::{PilotConfig, Redecide};
 pub use controller::{
-    Controller, Input, Note, Outbox, PilotCounters, ROUND_ACT, ROUND_SPEAK, Tick,
+    Controller, Input, Note, Outbox, PilotCounters, ROUND_ACT, ROUND_SPEAK, TURN_PLAN, TURN_SPEAK,
+    Tick,
 };
 pub use isolation::Isolation;
 
@@ -108,6 +109,19 @@ pub struct Explorer {
     /// Broadcasting now at the end of the tick (under `schedule: rounds` a
     /// robot speaks only then, once all bodies have moved and sensed).
     in_round_speak: bool,
+    /// `schedule: turns`: its turn of the next tick has been asked for.
+    turn_requested: bool,
+    /// `schedule: turns`: in its turn, the step not yet ordered (a turn of
+    /// the body on the way is answered first).
+    turn_open: bool,
+    /// `schedule: turns`: a call to speak once this turn's events are over
+    /// has been asked for.
+    turn_speak_requested: bool,
+    /// Broadcasting now, in its own turn after its step.
+    in_turn_speak: bool,
+    /// `schedule: turns`: it stood still this round only because robots
+    /// blocked every way to its target, which it keeps.
+    stood_behind_robots: bool,
     /// How many cells given up the list already leaves out.
     listed_abandoned: usize,
     /// A buffer for updating `frontiers`.
@@ -213,6 +227,11 @@ impl Explorer {
             round_requested: false,
             in_round_end: false,
             in_round_speak: false,
+            turn_requested: false,
+            turn_open: false,
+            turn_speak_requested: false,
+            in_turn_speak: false,
+            stood_behind_robots: false,
             listed_abandoned: 0,
             scratch_cells: Vec::new(),
             strategy_out: Vec::new(),

@@ -22,6 +22,19 @@ pub(super) fn token(kind: u64, epoch: u64) -> u64 {
 impl Explorer {
     /// A timer fired: stale ones (an older epoch) are ignored.
     pub(super) fn on_timer(&mut self, now: Tick, tok: u64, out: &mut Outbox) {
+        if tok == super::TURN_PLAN {
+            self.turn_requested = false;
+            self.plan_turn(now, out);
+            return;
+        }
+        if tok == super::TURN_SPEAK {
+            self.turn_speak_requested = false;
+            self.turn_open = false;
+            self.in_turn_speak = true;
+            self.maybe_broadcast(now, out);
+            self.in_turn_speak = false;
+            return;
+        }
         if tok == super::ROUND_SPEAK {
             self.in_round_speak = true;
             self.maybe_broadcast(now, out);

@@ -322,6 +322,11 @@ pub struct PlannerSpec {
     /// next cell when news of a vanished target reaches the pilot (the stop
     /// takes effect one cell later, as on a moving robot).
     pub max_move: Option<u32>,
+    /// Which of several equally cheap paths a robot walks: `headings`
+    /// (default) or `row_major`, the path of a Dijkstra search that orders
+    /// equal costs by (row, column), as the peer multiagent-exploration's
+    /// (see [`PathTies`](crate::cost::PathTies)).
+    pub path_ties: crate::cost::PathTies,
 }
 
 /// Largest line-of-sight sensor radius, in cells.

@@ -57,21 +57,24 @@ pub struct Args {
     /// Isolation: after T silent ticks a robot heads back to the others (0: off).
     #[arg(long, value_name = "T")]
     isolation_ticks: Option<u64>,
-    /// The order of a tick's events: simultaneous (default), sequential or rounds.
+    /// The order of a tick's events: simultaneous (default), sequential, rounds or turns.
     #[arg(long, value_name = "NAME", value_parser = crate::cli::overrides::parse_schedule)]
     schedule: Option<essaim::scenario::Schedule>,
     /// Robots may share a cell and never stop each other.
     #[arg(long)]
     robots_overlap: bool,
-    /// Plan around the cells where other robots said they stand.
-    #[arg(long)]
-    robots_as_obstacles: bool,
-    /// Optimistic planning: paths may cross unknown cells at K per step.
-    #[arg(long, value_name = "K")]
-    unknown_cost: Option<u32>,
-    /// At most K cells per move order (1: look after every cell).
-    #[arg(long, value_name = "K")]
-    max_move: Option<u32>,
+    /// Plan around the cells where other robots said they stand (`=false`: not).
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    robots_as_obstacles: Option<bool>,
+    /// Optimistic planning: paths may cross unknown cells at K per step (none: known cells only).
+    #[arg(long, value_name = "K|none", value_parser = crate::cli::overrides::parse_or_none)]
+    unknown_cost: Option<crate::cli::overrides::OrNone>,
+    /// At most K cells per move order (1: look after every cell; none: whole legs).
+    #[arg(long, value_name = "K|none", value_parser = crate::cli::overrides::parse_or_none)]
+    max_move: Option<crate::cli::overrides::OrNone>,
+    /// Which of equally short paths robots walk: headings (default) or row-major.
+    #[arg(long, value_name = "NAME", value_parser = crate::cli::overrides::parse_path_ties)]
+    path_ties: Option<essaim::cost::PathTies>,
     /// Candidate targets: cells, segments or unknown (needs --unknown-cost).
     #[arg(long, value_name = "NAME", value_parser = crate::cli::overrides::parse_targets)]
     targets: Option<essaim::strategy::Targets>,
@@ -92,6 +95,7 @@ pub fn exec(a: Args) -> Result<(), String> {
         robots_as_obstacles: a.robots_as_obstacles,
         unknown_cost: a.unknown_cost,
         max_move: a.max_move,
+        path_ties: a.path_ties,
         targets: a.targets,
         sensor_noise: a.sensor_noise,
         ..Overrides::default()
