@@ -1,6 +1,6 @@
 //! Random scenarios, as a fuzzer would write them but valid: random maps,
 //! strategies, protocols, loss, ranges, sensors, movement, re-decision
-//! policies and crashes. Each one must load or be refused with a message
+//! policies, schedules, planner options and crashes. Each one must load or be refused with a message
 //! (never a panic), end with a reason, give the same trace hash twice, and
 //! say `complete` only when the union knows every reachable cell.
 //!
@@ -28,6 +28,13 @@ const PROTOCOLS: [&str; 7] = [
     "anti_entropy(period: 9)",
 ];
 const REDECIDE: [&str; 4] = ["target_gone", "on_arrival", "every_step", "every(5)"];
+const SCHEDULES: [&str; 4] = ["simultaneous", "sequential", "rounds", "turns"];
+const PLANNERS: [&str; 4] = [
+    "()",
+    "(max_move: Some(1))",
+    "(robots_as_obstacles: true, path_ties: row_major)",
+    "(robots_as_obstacles: true, unknown_cost: Some(1), max_move: Some(2))",
+];
 
 fn map_rows(w: usize, h: usize, cells: &[bool]) -> Vec<String> {
     (0..h)
@@ -58,6 +65,8 @@ prop_compose! {
         eight in prop::bool::weighted(0.3),
         crash in prop::option::weighted(0.3, (0usize..6, 0u64..200)),
         latency in 0u64..3,
+        schedule in prop::sample::select(SCHEDULES.to_vec()),
+        planner in prop::sample::select(PLANNERS.to_vec()),
         seed in any::<u64>(),
     ) -> String {
         let rows = map_rows(w, h, &cells);
@@ -81,7 +90,7 @@ prop_compose! {
             "Scenario(map: Inline({rows:?}), robots: Around(count: {robots}, start: {start:?}), \
              strategy: {strategy:?}, redecide: {redecide}, movement: {}, sensor: {sensor}, \
              comm: (range: {range:.2}, latency: {latency}, loss: constant({loss:.3}), protocol: {protocol}, settle_ticks: 30), \
-             faults: {faults}, seed: {seed}, max_ticks: 4000)",
+             schedule: {schedule}, planner: {planner}, faults: {faults}, seed: {seed}, max_ticks: 4000)",
             if eight { "eight" } else { "four" },
         )
     }

@@ -254,7 +254,8 @@ fn turn_by_turn_nearest_takes_the_peers_steps_on_its_six_mazes() {
 /// Under `schedule: turns`: for each step, was it ordered in the tick it
 /// was made, and did the robot know, when it ordered it, what every robot
 /// before it in the round had just seen? Counts the steps for which either
-/// fails.
+/// fails. A step out of the way of a robot that asked for it (a yield) is
+/// taken when asked, not planned: left out.
 fn steps_not_planned_in_turn(t: &[TraceEvent]) -> usize {
     use essaim::body::{Ack, Order};
     let mut bad = 0;
@@ -263,14 +264,16 @@ fn steps_not_planned_in_turn(t: &[TraceEvent]) -> usize {
     let mut sends: Vec<(u32, u32, usize)> = Vec::new();
     let mut heard: Vec<(u32, u32, u32)> = Vec::new();
     // Per robot, the tick of its last move order.
-    let mut ordered_at: std::collections::BTreeMap<u32, u64> = Default::default();
+    let mut ordered_at: std::collections::BTreeMap<u32, Option<u64>> = Default::default();
+    let mut yielding = std::collections::BTreeSet::new();
     for (i, e) in t.iter().enumerate() {
         let at = match e {
             TraceEvent::Observe { tick, .. }
             | TraceEvent::Send { tick, .. }
             | TraceEvent::Receive { tick, .. }
             | TraceEvent::Order { tick, .. }
-            | TraceEvent::Ack { tick, .. } => *tick,
+            | TraceEvent::Ack { tick, .. }
+            | TraceEvent::Note { tick, .. } => *tick,
             _ => continue,
         };
         if at != tick {
@@ -294,7 +297,11 @@ fn steps_not_planned_in_turn(t: &[TraceEvent]) -> usize {
                 order: Order::Move { .. },
                 ..
             } => {
-                ordered_at.insert(*robot, tick);
+                if yielding.remove(robot) {
+                    ordered_at.insert(*robot, None);
+                    continue;
+                }
+                ordered_at.insert(*robot, Some(tick));
                 let unheard = observed.iter().any(|&(q, at)| {
                     q < *robot
                         && !sends.iter().any(|&(s, seq, k)| {
@@ -307,7 +314,17 @@ fn steps_not_planned_in_turn(t: &[TraceEvent]) -> usize {
                 robot,
                 ack: Ack::Moved { done, .. },
                 ..
-            } if *done > 0 => bad += (ordered_at.get(robot) != Some(&tick)) as usize,
+            } if *done > 0 => {
+                let planned = ordered_at.get(robot).copied().flatten();
+                bad += planned.is_some_and(|t| t != tick) as usize;
+            }
+            TraceEvent::Note {
+                robot,
+                note: essaim::pilot::Note::Yield { .. },
+                ..
+            } => {
+                yielding.insert(*robot);
+            }
             _ => {}
         }
     }

@@ -188,6 +188,9 @@ pub struct Engine<'a> {
     outbox: Outbox,
     scratch_rx: Vec<Reception>,
     scratch_others: Vec<(RobotId, crate::geom::Cell)>,
+    /// Under [`Schedule::Turns`]: the robot whose turn it is, while its
+    /// body has not used the tick its turn gives it.
+    turn_credit: Option<usize>,
 }
 
 /// Which messages a robot has heard, per origin (sequence numbers grow by
@@ -272,6 +275,7 @@ impl<'a> Engine<'a> {
             outbox: Outbox::default(),
             scratch_rx: Vec::new(),
             scratch_others: Vec::new(),
+            turn_credit: None,
         }
     }
 
@@ -549,6 +553,15 @@ impl<'a> Engine<'a> {
             | Event::RoundEnd(r, _) => *r,
             Event::Crash(r) => *r,
         };
+        // A turn lasts while the robot's own events of it run.
+        match event {
+            Event::RoundEnd(r, event::RoundPhase::Plan) => self.turn_credit = Some(r),
+            Event::RoundEnd(_, event::RoundPhase::Speak | event::RoundPhase::Act) => {
+                self.turn_credit = None
+            }
+            _ if self.turn_credit != Some(robot) => self.turn_credit = None,
+            _ => {}
+        }
         if self.crashed[robot] {
             return; // a crashed robot neither moves, hears nor answers
         }
@@ -649,10 +662,12 @@ impl<'a> Engine<'a> {
             self.schedule(0, Event::Ack(r, ack));
         }
         if let Some(d) = out.wake_in {
-            // Turn by turn, an action of one tick is over within the turn
-            // it began in (the robots after it see where it went).
-            let d = if self.schedule == Schedule::Turns {
-                d.saturating_sub(1)
+            // Turn by turn, a robot's body has one tick in its turn: the
+            // first action of one tick ordered then is over within the turn
+            // (the robots after it see where it went), the next ones end in
+            // its later turns.
+            let d = if d > 0 && self.turn_credit.take_if(|&mut c| c == r).is_some() {
+                d - 1
             } else {
                 d
             };

@@ -18,8 +18,9 @@ impl Explorer {
         if self.pending.is_some() || self.stopping || self.pose.is_none() {
             return;
         }
-        if self.turn_open {
-            // In its turn, the body has turned: now the step.
+        if self.turn_open || (self.cfg.turns && self.after_yield && !self.legs.is_empty()) {
+            // In its turn, the body has turned: now the step. (A step out
+            // of another robot's way is taken when asked, not planned.)
             self.issue_next(out);
             return;
         }
@@ -57,7 +58,7 @@ impl Explorer {
         }
         if self.cfg.turns {
             // The step is planned and ordered in this robot's turn.
-            if self.target.is_some() && !self.turn_requested {
+            if (self.target.is_some() || !self.legs.is_empty()) && !self.turn_requested {
                 self.turn_requested = true;
                 out.next_turn = true;
             }
@@ -74,9 +75,10 @@ impl Explorer {
         if self.pending.is_some() || self.stopping {
             return;
         }
-        let (Some(pose), Some(t)) = (self.pose, self.target) else {
-            return;
-        };
+        let Some(pose) = self.pose else { return };
+        // No target: heading back to the others (isolation), on the legs
+        // planned for that.
+        let t = self.target.unwrap_or(pose.cell);
         if t != pose.cell {
             if self.cfg.robots_as_obstacles {
                 self.avoid_peers(now, pose.cell);
