@@ -527,3 +527,39 @@ fn outputs_and_flags_that_would_lose_work_are_refused() {
     assert!(!dir.join("F").exists() && !dir.join("p.txt").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_peer_settings_switch_off_one_at_a_time_from_the_command_line() {
+    let makespan = |extra: &[&str]| {
+        let mut args = vec!["run", "scenarios/peers/maze33-4.ron", "--format", "json"];
+        args.extend_from_slice(extra);
+        let o = essaim(&args);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        v["makespan_ticks"].as_u64().unwrap()
+    };
+    // As shipped: the peer's 138 rounds; each switch gives another run.
+    assert_eq!(makespan(&[]), 138);
+    assert_eq!(makespan(&["--path-ties", "headings"]), 169);
+    assert_ne!(makespan(&["--robots-as-obstacles=false"]), 138);
+    assert_ne!(makespan(&["--max-move", "none"]), 138);
+    assert_ne!(
+        makespan(&["--targets", "cells", "--unknown-cost", "none"]),
+        138
+    );
+    // Aiming at unknown cells needs optimistic planning: said, not run.
+    let o = essaim(&[
+        "run",
+        "scenarios/peers/maze33-4.ron",
+        "--unknown-cost",
+        "none",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--unknown-cost 1"), "{}", stderr(&o));
+    let o = essaim(&["run", "scenarios/peers/maze33-4.ron", "--max-move", "some"]);
+    assert!(
+        stderr(&o).contains("expected a whole number or none"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -45,7 +45,7 @@ pub struct Overrides {
     /// Robots may share a cell and never stop each other (`traffic: (robots_block: false)`), as in the study's simulator.
     #[arg(long)]
     pub robots_overlap: bool,
-    /// The order of a tick's events: simultaneous (default), sequential (robot by robot in id order, each acting on what the ones before it sent this tick) rounds (sequential moves, then every robot speaks, then every robot decides) or turns (each robot in id order plans, steps, senses and speaks in its own turn; targets chosen at the end of the round).
+    /// The order of a tick's events: simultaneous (default), sequential (robot by robot in id order, each acting on what the ones before it sent this tick), rounds (sequential moves, then every robot speaks, then every robot decides) or turns (each robot in id order plans, steps, senses and speaks in its own turn; targets chosen at the end of the round).
     #[arg(long, value_name = "NAME", value_parser = parse_schedule)]
     pub schedule: Option<essaim::scenario::Schedule>,
     /// Plan around the cells where other robots said they stand (`planner: (robots_as_obstacles: true)`); `--robots-as-obstacles=false` turns it off.

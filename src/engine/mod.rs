@@ -14,7 +14,9 @@
 //! Determinism: the queue is ordered by (tick, insertion number), so events
 //! of one tick run first-in first-out (or, with [`Schedule::Sequential`],
 //! robot by robot, each robot's first-in first-out; [`Schedule::Rounds`]
-//! then calls the robots that asked once more, to speak, then to act);
+//! then calls the robots that asked once more, to speak, then to act;
+//! [`Schedule::Turns`] also calls each at its own turn, to plan its step
+//! and, once the step is over, to speak);
 //! every random draw comes from a
 //! `ChaCha8Rng` stream derived from the scenario seed (one per robot, one
 //! for the channel: [`robot_stream`], [`channel_stream`]), so adding a robot

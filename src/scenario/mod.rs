@@ -379,8 +379,10 @@ pub struct ScenarioFile {
     pub body: BodyTiming,
     #[serde(default)]
     pub traffic: TrafficSpec,
-    /// The order of the events of one tick: `simultaneous` (default) or
-    /// `sequential` (robot by robot in id order, see [`Schedule`]).
+    /// The order of the events of one tick: `simultaneous` (default),
+    /// `sequential` (robot by robot in id order), `rounds` (decisions once
+    /// every robot has moved) or `turns` (each robot plans, steps and
+    /// speaks in its own turn): see [`Schedule`].
     #[serde(default)]
     pub schedule: Schedule,
     /// How pilots plan, e.g. `(robots_as_obstacles: true)`. Default: through
