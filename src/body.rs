@@ -88,8 +88,8 @@ pub struct Leg {
     pub cells: u32,
 }
 
-/// Timing of a body, in ticks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+/// Timing of a body, in ticks, and how far its odometry can be trusted.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BodyTiming {
     /// Ticks per cell step (default 1).
@@ -101,6 +101,14 @@ pub struct BodyTiming {
     /// least whole number not below √2 · move_ticks, so 2 for the default
     /// move_ticks of 1).
     pub diagonal_ticks: Option<u64>,
+    /// Probability that a cell step fails (the wheels slip, the body stays)
+    /// while the odometry counts it done (default 0). The world's: a pilot
+    /// learns of it only through what it sees and bumps into.
+    pub slip: f64,
+    /// Probability that a turn ends a quarter turn (an eighth with
+    /// 8-connected movement) off, over or under, while the odometry
+    /// believes the heading asked for (default 0).
+    pub heading_error: f64,
 }
 
 impl Default for BodyTiming {
@@ -109,6 +117,8 @@ impl Default for BodyTiming {
             move_ticks: 1,
             turn_ticks: 1,
             diagonal_ticks: None,
+            slip: 0.0,
+            heading_error: 0.0,
         }
     }
 }

@@ -157,6 +157,29 @@ impl Heading {
         }
     }
 
+    /// The heading `eighths` eighths of a turn clockwise from `self`
+    /// (negative: anticlockwise).
+    pub fn rotated(self, eighths: i32) -> Heading {
+        const BY_COMPASS: [Heading; 8] = [
+            Heading::N,
+            Heading::NE,
+            Heading::E,
+            Heading::SE,
+            Heading::S,
+            Heading::SW,
+            Heading::W,
+            Heading::NW,
+        ];
+        BY_COMPASS[(self.compass() + eighths).rem_euclid(8) as usize]
+    }
+
+    /// Signed eighths of a turn from `self` to `to`, clockwise positive,
+    /// -3..=4.
+    pub fn eighths_to(self, to: Heading) -> i32 {
+        let d = (to.compass() - self.compass()).rem_euclid(8);
+        if d > 4 { d - 8 } else { d }
+    }
+
     /// Eighths of a turn from `self` to `to`, 0..=4 (a U-turn is 4).
     pub fn eighth_turns(self, to: Heading) -> u32 {
         let d = (to.compass() - self.compass()).rem_euclid(8) as u32;

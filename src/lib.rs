@@ -203,6 +203,12 @@ impl<'a> Simulation<'a> {
                 .collect();
             world.set_sensor_noise(s.sensor.noise, streams);
         }
+        if s.body.slip > 0.0 || s.body.heading_error > 0.0 {
+            let streams = (0..s.starts.len())
+                .map(|r| engine::odometry_stream(s.seed, r as RobotId))
+                .collect();
+            world.set_odometry_drift(streams);
+        }
         let costs = cost::CostModel {
             movement: s.movement,
             unknown_step: s.planner.unknown_cost,

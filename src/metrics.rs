@@ -67,6 +67,10 @@ pub struct RobotOutcome {
     /// Cells its final map holds in conflict (seen both ways).
     #[serde(default)]
     pub map_conflicts: u64,
+    /// Cells between where it believed it was at the end and where it was
+    /// (odometry drift, `body: (slip: p)`; 0 without).
+    #[serde(default)]
+    pub pose_error: u32,
 }
 
 /// The result of one run. Every field is a pure function of the scenario
@@ -127,6 +131,14 @@ pub struct Outcome {
     /// Cells some robot's final map holds in conflict (seen both ways).
     #[serde(default)]
     pub map_conflicts: u64,
+    /// Mean over robots of the cells between believed and true cell at the
+    /// end (odometry drift; 0 without).
+    #[serde(default)]
+    pub pose_error_mean: f64,
+    /// The most cells between a body's believed and true cell at any step
+    /// of the run.
+    #[serde(default)]
+    pub pose_error_max: u32,
     /// Events in the trace.
     pub events: u64,
     /// FNV-1a 64 of the ordered event trace, in hex.

@@ -144,6 +144,8 @@ pub struct SeriesRow {
     /// Cells some robot's map has wrong: false free, false obstacle,
     /// conflict (zero with a perfect sensor).
     pub map_errors: [u64; 3],
+    /// Mean and largest pose error over robots (cells).
+    pub pose_error: (f64, u32),
     pub distances: Vec<u64>,
 }
 
@@ -170,7 +172,9 @@ impl TimeSeries {
     /// robot does not know), then `distance_0`, `distance_1`, ... (cells
     /// travelled so far by each robot), then `map_false_free`,
     /// `map_false_obstacle`, `map_conflicts` (cells some robot's map has
-    /// wrong now: 0 with a perfect sensor).
+    /// wrong now: 0 with a perfect sensor and odometry), then
+    /// `pose_error_mean`, `pose_error_max` (cells between believed and true
+    /// cell now, over robots: 0 without odometry drift).
     pub fn to_csv(&self) -> String {
         let n = self.rows.first().map_or(0, |r| r.distances.len());
         let mut s = String::from("tick,explored_fraction,messages_sent,bytes_sent,divergence");
@@ -178,7 +182,9 @@ impl TimeSeries {
             let _ = write!(s, ",distance_{r}");
         }
         // Last, so that the columns before keep their places.
-        s.push_str(",map_false_free,map_false_obstacle,map_conflicts\n");
+        s.push_str(
+            ",map_false_free,map_false_obstacle,map_conflicts,pose_error_mean,pose_error_max\n",
+        );
         for row in &self.rows {
             let _ = write!(
                 s,
@@ -189,7 +195,8 @@ impl TimeSeries {
                 let _ = write!(s, ",{d}");
             }
             let [ff, fo, cf] = row.map_errors;
-            let _ = writeln!(s, ",{ff},{fo},{cf}");
+            let (pm, px) = row.pose_error;
+            let _ = writeln!(s, ",{ff},{fo},{cf},{pm:.3},{px}");
         }
         s
     }
@@ -215,6 +222,11 @@ impl crate::engine::Probe for TimeSeries {
             bytes_sent: s.bytes_sent,
             divergence: s.divergence,
             map_errors: s.map_errors,
+            pose_error: (
+                s.pose_errors.iter().map(|&e| e as f64).sum::<f64>()
+                    / s.pose_errors.len().max(1) as f64,
+                s.pose_errors.iter().copied().max().unwrap_or(0),
+            ),
             distances: s.distances.clone(),
         });
     }

@@ -20,7 +20,7 @@ fn csv_time_series_has_stable_columns_and_ends_explored() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "tick,explored_fraction,messages_sent,bytes_sent,divergence,distance_0,distance_1,distance_2,distance_3,map_false_free,map_false_obstacle,map_conflicts"
+        "tick,explored_fraction,messages_sent,bytes_sent,divergence,distance_0,distance_1,distance_2,distance_3,map_false_free,map_false_obstacle,map_conflicts,pose_error_mean,pose_error_max"
     );
     let rows: Vec<Vec<String>> = lines
         .map(|l| l.split(',').map(String::from).collect())
@@ -44,7 +44,11 @@ fn csv_time_series_has_stable_columns_and_ends_explored() {
     let last = rows.last().unwrap();
     assert_eq!(last[1], "1.000000");
     assert_eq!(last[2].parse::<u64>().unwrap(), run.outcome.messages_sent);
-    let dist: u64 = last[5..].iter().map(|d| d.parse::<u64>().unwrap()).sum();
+    let robots = run.outcome.robots;
+    let dist: u64 = last[5..5 + robots]
+        .iter()
+        .map(|d| d.parse::<u64>().unwrap())
+        .sum();
     assert_eq!(dist, run.outcome.total_distance);
     // Explored fraction never goes down; divergence is a fraction.
     let ex: Vec<f64> = rows.iter().map(|r| r[1].parse().unwrap()).collect();

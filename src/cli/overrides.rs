@@ -66,6 +66,9 @@ pub struct Overrides {
     /// Sensor noise: each cell seen is misread with probability P, either way (`sensor: (noise: (false_free: P, false_obstacle: P))`).
     #[arg(long, value_name = "P")]
     pub sensor_noise: Option<f64>,
+    /// Odometry drift: each cell step fails with probability P while the body believes it made it (`body: (slip: P)`).
+    #[arg(long, value_name = "P")]
+    pub slip: Option<f64>,
 }
 
 /// A number, or `none` for a scenario field's `None`.
@@ -211,6 +214,10 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
         recheck = true;
     }
     if recheck {
+        s.recheck().map_err(|e| e.to_string())?;
+    }
+    if let Some(p) = o.slip {
+        s.body.slip = p;
         s.recheck().map_err(|e| e.to_string())?;
     }
     if let Some(p) = o.sensor_noise {

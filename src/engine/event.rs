@@ -11,7 +11,9 @@ pub(super) enum Event {
     Start(usize),
     /// A body's step or turn in progress is over.
     Wake(usize),
-    Observe(usize, Observation),
+    /// What the body saw, where it truly was; with odometry drift, where
+    /// it believed it was (the pilot gets it in that frame).
+    Observe(usize, Observation, Option<crate::geom::Pose>),
     Ack(usize, Ack),
     /// A reception; the relay may broadcast it again this many more hops.
     Deliver(usize, Arc<Message>, u8),
@@ -37,7 +39,7 @@ impl Event {
             Event::Deliver(r, ..) => 3 * r,
             Event::Start(r)
             | Event::Wake(r)
-            | Event::Observe(r, _)
+            | Event::Observe(r, ..)
             | Event::Ack(r, _)
             | Event::Timer(r, _)
             | Event::Crash(r)

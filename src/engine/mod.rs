@@ -23,12 +23,13 @@
 //! or a metric shifts no other robot's draws.
 
 mod event;
+mod finish;
 mod queue;
 mod radio;
 
 use crate::geom::{Cell, Pose};
 use crate::map::LocalMap;
-use crate::metrics::{Coverage, EndReason, Outcome, RobotOutcome};
+use crate::metrics::{Coverage, EndReason, Outcome};
 use crate::net::protocol::seqset::SeqSet;
 use crate::net::{Channel, Reception, RobotId};
 use crate::pilot::{Controller, Input, Outbox, Tick};
@@ -39,13 +40,13 @@ pub use event::Schedule;
 use queue::EventQueue;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::hash::Hasher;
 use std::sync::Arc;
 
 const STREAM_ROBOT: u64 = 1 << 32;
 const STREAM_CHANNEL: u64 = 2 << 32;
 const STREAM_FAULTS: u64 = 3 << 32;
 const STREAM_NOISE: u64 = 4 << 32;
+const STREAM_ODOMETRY: u64 = 5 << 32;
 
 /// Robot `r`'s random stream for a run seeded with `seed`.
 pub fn robot_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
@@ -66,6 +67,14 @@ pub fn fault_stream(seed: u64) -> ChaCha8Rng {
 pub fn noise_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(STREAM_NOISE | r as u64);
+    rng
+}
+
+/// Robot `r`'s odometry-drift stream (the world's: slips and heading
+/// errors) for a run seeded with `seed`.
+pub fn odometry_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(STREAM_ODOMETRY | r as u64);
     rng
 }
 
@@ -111,9 +120,12 @@ pub struct Snapshot<'a> {
     pub divergence: f64,
     /// Cells some robot's map has wrong now: (read free but a wall, read a
     /// wall but free, read both ways), as in the outcome's `map_*` keys.
-    /// Counted only with sensor noise (each sample then reads every
-    /// robot's map); zero, exactly, with a perfect sensor.
+    /// Counted only with sensor noise or odometry drift (each sample then
+    /// reads every robot's map); zero, exactly, without.
     pub map_errors: [u64; 3],
+    /// Per robot, cells between where it believes it is and where it is
+    /// (all 0 without odometry drift).
+    pub pose_errors: Vec<u32>,
 }
 
 /// Watches a run every few ticks (time series, animation frames). Probes
@@ -193,6 +205,9 @@ pub struct Engine<'a> {
     /// Under [`Schedule::Turns`]: the robot whose turn it is, while its
     /// body has not used the tick its turn gives it.
     turn_credit: Option<usize>,
+    /// The largest distance between a body's believed and true cell seen
+    /// at any step of the run.
+    pose_error_max: u32,
 }
 
 /// Which messages a robot has heard, per origin (sequence numbers grow by
@@ -278,6 +293,7 @@ impl<'a> Engine<'a> {
             scratch_rx: Vec::new(),
             scratch_others: Vec::new(),
             turn_credit: None,
+            pose_error_max: 0,
         }
     }
 
@@ -534,7 +550,10 @@ impl<'a> Engine<'a> {
             messages_sent: self.messages_sent,
             bytes_sent: self.bytes_sent,
             divergence,
-            map_errors: if self.world.has_sensor_noise() {
+            pose_errors: (0..self.world.robot_count())
+                .map(|r| self.world.pose_error(r))
+                .collect(),
+            map_errors: if self.world.has_sensor_noise() || self.world.has_odometry_drift() {
                 let maps: Vec<&LocalMap> = self.pilots.iter().map(|p| p.map()).collect();
                 crate::metrics::map_errors(&maps, self.world.grid()).1
             } else {
@@ -548,7 +567,7 @@ impl<'a> Engine<'a> {
         let robot = match &event {
             Event::Start(r)
             | Event::Wake(r)
-            | Event::Observe(r, _)
+            | Event::Observe(r, ..)
             | Event::Ack(r, _)
             | Event::Deliver(r, _, _)
             | Event::Timer(r, _)
@@ -580,17 +599,22 @@ impl<'a> Engine<'a> {
             Event::Start(r) => self.deliver_to_pilot(r, Input::Start),
             Event::Wake(r) => {
                 let out = self.world.wake(r);
+                let err = self.world.pose_error(r);
+                self.pose_error_max = self.pose_error_max.max(err);
                 let here = self.world.pose(r).cell;
                 if self.paths[r].last() != Some(&here) {
                     self.paths[r].push(here);
                 }
                 self.body_output(r, out);
             }
-            Event::Observe(r, obs) => {
+            Event::Observe(r, mut obs, believed) => {
                 let dims = self.world.grid().dims();
                 let mut fresh = 0u32;
                 for &(c, _) in &obs.cells {
                     fresh += self.coverage.observe(r, dims.index(c), now) as u32;
+                }
+                if let Some(b) = believed {
+                    crate::world::to_believed_frame(&mut obs, b, dims);
                 }
                 self.trace(TraceEvent::Observe {
                     tick: now,
@@ -658,7 +682,11 @@ impl<'a> Engine<'a> {
     /// has updated its map when it reads the acknowledgement.
     fn body_output(&mut self, r: usize, out: crate::world::BodyOutput) {
         if let Some(obs) = out.observation {
-            self.schedule(0, Event::Observe(r, obs));
+            let believed = self
+                .world
+                .has_odometry_drift()
+                .then(|| self.world.believed_pose(r));
+            self.schedule(0, Event::Observe(r, obs, believed));
         }
         for ack in out.acks {
             self.schedule(0, Event::Ack(r, ack));
@@ -718,78 +746,6 @@ impl<'a> Engine<'a> {
         }
         if std::mem::take(&mut out.turn_speak) {
             self.schedule(0, Event::RoundEnd(r, event::RoundPhase::TurnSpeak));
-        }
-    }
-
-    fn finish(self, reason: EndReason) -> Finished {
-        let finished = match reason {
-            EndReason::Complete => self.last_activity.iter().copied().max().unwrap_or(0),
-            _ => self.now,
-        };
-        let maps: Vec<&LocalMap> = self.pilots.iter().map(|p| p.map()).collect();
-        let (errors, wrong) = crate::metrics::map_errors(&maps, self.world.grid());
-        let per_robot: Vec<RobotOutcome> = (0..self.pilots.len())
-            .map(|r| {
-                let c = self.pilots[r].counters();
-                RobotOutcome {
-                    id: r as u32,
-                    distance: self.world.distance(r),
-                    idle_ticks: finished.saturating_sub(self.world.busy_ticks(r)),
-                    decisions: c.decisions,
-                    target_changes: c.target_changes,
-                    oscillations: c.oscillations,
-                    messages_received: c.messages_received,
-                    yields: c.yields,
-                    map_false_free: errors[r][0],
-                    map_false_obstacle: errors[r][1],
-                    map_conflicts: errors[r][2],
-                }
-            })
-            .collect();
-        let sum = |f: fn(&RobotOutcome) -> u64| per_robot.iter().map(f).sum::<u64>();
-        let outcome = Outcome {
-            scenario: self.labels.scenario.clone(),
-            strategy: self.labels.strategy.clone(),
-            seed: self.labels.seed,
-            robots: self.pilots.len(),
-            completed: reason == EndReason::Complete,
-            reason,
-            makespan_ticks: self.coverage.makespan,
-            finished_ticks: finished,
-            explored_fraction: self.coverage.explored_fraction(),
-            reachable_cells: self.coverage.reachable_total(),
-            total_distance: sum(|r| r.distance),
-            idle_ticks: sum(|r| r.idle_ticks),
-            decisions: sum(|r| r.decisions),
-            target_changes: sum(|r| r.target_changes),
-            oscillations: sum(|r| r.oscillations),
-            messages_sent: self.messages_sent,
-            messages_relayed: self.messages_relayed,
-            messages_delivered: self.messages_delivered,
-            bytes_sent: self.bytes_sent,
-            messages_dropped: self.messages_dropped,
-            duplicates_received: self.pilots.iter().map(|p| p.counters().duplicates).sum(),
-            final_divergence: self.divergence(),
-            mean_divergence: if self.divergence_ticks == 0 {
-                self.divergence()
-            } else {
-                self.divergence_area / self.divergence_ticks as f64
-            },
-            overlap_cells: self.coverage.overlap_cells,
-            map_false_free: wrong[0],
-            map_false_obstacle: wrong[1],
-            map_conflicts: wrong[2],
-            events: self.events,
-            trace_hash: format!("{:016x}", self.hasher.finish()),
-            per_robot,
-        };
-        Finished {
-            outcome,
-            maps: self.pilots.iter().map(|p| p.map().clone()).collect(),
-            poses: (0..self.world.robot_count())
-                .map(|r| self.world.pose(r))
-                .collect(),
-            paths: self.paths,
         }
     }
 }

@@ -146,6 +146,16 @@ impl Scenario {
         if self.body.move_ticks == 0 {
             return Err(self.invalid("body.move_ticks is 0; a cell step takes at least 1 tick"));
         }
+        for (name, p) in [
+            ("slip", self.body.slip),
+            ("heading_error", self.body.heading_error),
+        ] {
+            if !(0.0..1.0).contains(&p) {
+                return Err(self.invalid(format!(
+                    "body.{name} is {p}; expected a probability from 0 (a body that knows where it is) up to, not including, 1"
+                )));
+            }
+        }
         for &(x0, y0, x1, y1) in &self.known {
             if x0 > x1 || y0 > y1 || x1 >= dims.width || y1 >= dims.height {
                 return Err(self.invalid(format!(

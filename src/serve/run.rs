@@ -189,6 +189,7 @@ impl Server {
                 map_false_free: 0,
                 map_false_obstacle: 0,
                 map_conflicts: 0,
+                pose_error: 0,
             })
             .collect();
         let explored = if s.reachable_total == 0 {
@@ -233,6 +234,8 @@ impl Server {
             map_false_free: 0,
             map_false_obstacle: 0,
             map_conflicts: 0,
+            pose_error_mean: 0.0,
+            pose_error_max: 0,
             events: s.orders,
             trace_hash: format!("{:016x}", s.hasher.finish()),
             per_robot,

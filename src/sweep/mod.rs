@@ -351,6 +351,12 @@ pub struct Row {
     pub map_false_obstacle: u64,
     #[serde(default)]
     pub map_conflicts: u64,
+    /// Odometry drift: mean (over robots, at the end) and largest (over
+    /// the run) cells between believed and true cell.
+    #[serde(default)]
+    pub pose_error_mean: f64,
+    #[serde(default)]
+    pub pose_error_max: u32,
 }
 
 impl Row {
@@ -391,6 +397,8 @@ impl Row {
             map_false_free: o.map_false_free,
             map_false_obstacle: o.map_false_obstacle,
             map_conflicts: o.map_conflicts,
+            pose_error_mean: o.pose_error_mean,
+            pose_error_max: o.pose_error_max,
         }
     }
 

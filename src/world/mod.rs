@@ -12,8 +12,10 @@ use crate::body::{Ack, Leg, Observation, Order, StopReason};
 use crate::geom::{Cell, Dims, Heading, Movement, Pose, line_of_sight};
 
 mod noise;
+mod odometry;
 mod sensor;
 pub use noise::SensorNoise;
+pub use odometry::to_believed_frame;
 pub use sensor::{BumpSensor, LineOfSightSensor, RaySensor, SenseEvent, Sensor, SquareSensor};
 
 /// The ground-truth grid: each cell free or obstacle.
@@ -187,6 +189,8 @@ pub struct World {
     sensor: Box<dyn Sensor>,
     /// Misreadings, with one stream per robot (`None`: a perfect sensor).
     noise: Option<(SensorNoise, Vec<rand_chacha::ChaCha8Rng>)>,
+    /// Where the bodies believe they are (`None`: exactly where they are).
+    odometry: Option<odometry::Odometry>,
     timing: BodyTiming,
     movement: Movement,
 }
@@ -228,6 +232,7 @@ impl World {
             robots_block: true,
             sensor,
             noise: None,
+            odometry: None,
             timing,
             movement,
         }
@@ -293,6 +298,57 @@ impl World {
         self.noise = (!noise.is_off()).then_some((noise, streams));
     }
 
+    /// Makes the bodies' odometry drift as `timing.slip` and
+    /// `timing.heading_error` say, robot `r` drawing from `streams[r]`.
+    /// Without either, a body knows where it is.
+    pub fn set_odometry_drift(&mut self, streams: Vec<rand_chacha::ChaCha8Rng>) {
+        let (slip, heading_error) = (self.timing.slip, self.timing.heading_error);
+        self.odometry = (slip > 0.0 || heading_error > 0.0).then(|| {
+            let starts: Vec<Pose> = self.bodies.iter().map(|b| b.pose).collect();
+            odometry::Odometry::new(slip, heading_error, self.movement, &starts, streams)
+        });
+    }
+
+    /// Can a body's belief about its pose drift from the truth?
+    pub fn has_odometry_drift(&self) -> bool {
+        self.odometry.is_some()
+    }
+
+    /// Where robot `r` believes it is (the frame of its acknowledgements
+    /// and observations).
+    pub fn believed_pose(&self, r: usize) -> Pose {
+        match &self.odometry {
+            Some(o) => o.believed(r),
+            None => self.bodies[r].pose,
+        }
+    }
+
+    /// Cells between where robot `r` believes it is and where it is.
+    pub fn pose_error(&self, r: usize) -> u32 {
+        self.odometry
+            .as_ref()
+            .map_or(0, |o| o.error(r, self.bodies[r].pose.cell))
+    }
+
+    /// The believed heading of robot `r`.
+    fn believed_heading(&self, r: usize) -> Heading {
+        match &self.odometry {
+            Some(o) => o.believed(r).heading,
+            None => self.bodies[r].pose.heading,
+        }
+    }
+
+    /// A turn to the believed heading `to` is over: the true heading is
+    /// `to` turned by the odometry's bias (after this turn's error, if any).
+    fn finish_turn(&mut self, r: usize, to: Heading) {
+        let bias = match &mut self.odometry {
+            Some(o) if self.bodies[r].pose.heading != to.rotated(o.bias(r)) => o.turned(r, to),
+            Some(o) => o.bias(r),
+            None => 0,
+        };
+        self.bodies[r].pose.heading = to.rotated(bias);
+    }
+
     /// Does the sensor misread (a perfect sensor's maps are never wrong)?
     pub fn has_sensor_noise(&self) -> bool {
         self.noise.is_some()
@@ -350,7 +406,7 @@ impl World {
         }
         match order {
             Order::Init => {
-                let pose = self.bodies[r].pose;
+                let pose = self.believed_pose(r);
                 out.acks.push(Ack::Init { pose });
                 out.observation = Some(self.observe(r, SenseEvent::Start(pose)));
             }
@@ -361,9 +417,9 @@ impl World {
                 }
                 let t = self
                     .timing
-                    .turn(self.bodies[r].pose.heading.eighth_turns(heading));
+                    .turn(self.believed_heading(r).eighth_turns(heading));
                 if t == 0 {
-                    self.bodies[r].pose.heading = heading;
+                    self.finish_turn(r, heading);
                     out.acks.push(Ack::Turned { heading });
                 } else {
                     self.bodies[r].task = Some(Task::Turn { heading });
@@ -398,10 +454,8 @@ impl World {
 
     /// The legs of a join must lead from the robot's cell to `target`.
     fn join_is_consistent(&self, r: usize, target: Cell, legs: &[Leg]) -> bool {
-        let mut c = (
-            self.bodies[r].pose.cell.x as i64,
-            self.bodies[r].pose.cell.y as i64,
-        );
+        let at = self.believed_pose(r).cell;
+        let mut c = (at.x as i64, at.y as i64);
         for l in legs {
             let (dx, dy) = l.heading.delta();
             c.0 += dx as i64 * l.cells as i64;
@@ -425,7 +479,7 @@ impl World {
     pub fn wake(&mut self, r: usize) -> BodyOutput {
         let mut out = BodyOutput::default();
         if let Some(Task::Turn { heading }) = self.bodies[r].task {
-            self.bodies[r].pose.heading = heading;
+            self.finish_turn(r, heading);
             self.bodies[r].task = None;
             out.acks.push(Ack::Turned { heading });
             if std::mem::take(&mut self.bodies[r].stop_requested) {
@@ -433,15 +487,16 @@ impl World {
             }
             return out;
         }
+        let believed = self.believed_heading(r);
         if let Some(Task::Join { legs, leg_done, .. }) = &self.bodies[r].task
             && self.bodies[r].entering.is_none()
             && legs
                 .first()
-                .is_some_and(|l| *leg_done == 0 && l.heading != self.bodies[r].pose.heading)
+                .is_some_and(|l| *leg_done == 0 && l.heading != believed)
         {
             // The turn at the start of a join leg is over.
             let h = legs[0].heading;
-            self.bodies[r].pose.heading = h;
+            self.finish_turn(r, h);
             if self.bodies[r].stop_requested {
                 self.finish(r, StopReason::Interrupted, &mut out);
                 out.acks.push(Ack::Stopped);
@@ -454,10 +509,25 @@ impl World {
         let Some(next) = self.bodies[r].entering.take() else {
             return out;
         };
+        // Slipping, the body stays; its odometry counts the step all the same.
+        let slipped = match &mut self.odometry {
+            Some(o) => {
+                let slipped = o.slips(r);
+                o.stepped(r, self.grid.dims());
+                slipped
+            }
+            None => false,
+        };
         let b = &mut self.bodies[r];
-        let old = b.pose.cell;
-        b.pose.cell = next;
-        b.distance += 1;
+        // The cell given up: the one left, or the one it failed to enter.
+        let freed = if slipped {
+            next
+        } else {
+            let old = b.pose.cell;
+            b.pose.cell = next;
+            b.distance += 1;
+            old
+        };
         match &mut b.task {
             Some(Task::Move { done, .. }) => *done += 1,
             Some(Task::Join { leg_done, done, .. }) => {
@@ -467,7 +537,7 @@ impl World {
             _ => {}
         }
         let pose = b.pose;
-        self.set_occupant(old, NOBODY);
+        self.set_occupant(freed, NOBODY);
         out.observation = Some(self.observe(r, SenseEvent::Arrived(pose)));
         if self.bodies[r].stop_requested {
             self.finish(r, StopReason::Interrupted, &mut out);
@@ -480,7 +550,9 @@ impl World {
 
     /// Starts the next cell step of the task in progress, or finishes it.
     fn start_step(&mut self, r: usize, out: &mut BodyOutput) {
-        let heading = {
+        // Legs are in the frame the body believes in.
+        let believed = self.believed_heading(r);
+        let turn_to = {
             let b = &mut self.bodies[r];
             match &mut b.task {
                 Some(Task::Move { asked, done }) => {
@@ -488,7 +560,7 @@ impl World {
                         self.finish(r, StopReason::Done, out);
                         return;
                     }
-                    b.pose.heading
+                    None
                 }
                 Some(Task::Join { legs, leg_done, .. }) => {
                     while legs.first().is_some_and(|l| *leg_done >= l.cells) {
@@ -499,20 +571,25 @@ impl World {
                         self.finish(r, StopReason::Done, out);
                         return;
                     };
-                    if leg.heading != b.pose.heading && *leg_done == 0 {
-                        let t = self.timing.turn(b.pose.heading.eighth_turns(leg.heading));
+                    if leg.heading != believed && *leg_done == 0 {
+                        let t = self.timing.turn(believed.eighth_turns(leg.heading));
                         b.busy_ticks += t;
                         if t > 0 {
                             out.wake_in = Some(t);
                             return;
                         }
-                        b.pose.heading = leg.heading;
+                        Some(leg.heading)
+                    } else {
+                        None
                     }
-                    leg.heading
                 }
                 _ => return,
             }
         };
+        if let Some(h) = turn_to {
+            self.finish_turn(r, h);
+        }
+        let heading = self.bodies[r].pose.heading;
         let here = self.bodies[r].pose.cell;
         let dims = self.grid.dims();
         let ahead = here.step(heading, dims);

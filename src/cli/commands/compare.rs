@@ -81,6 +81,9 @@ pub struct Args {
     /// Sensor noise: each cell seen is misread with probability P.
     #[arg(long, value_name = "P")]
     sensor_noise: Option<f64>,
+    /// Odometry drift: each cell step fails with probability P, unknown to the body.
+    #[arg(long, value_name = "P")]
+    slip: Option<f64>,
 }
 
 pub fn exec(a: Args) -> Result<(), String> {
@@ -98,6 +101,7 @@ pub fn exec(a: Args) -> Result<(), String> {
         path_ties: a.path_ties,
         targets: a.targets,
         sensor_noise: a.sensor_noise,
+        slip: a.slip,
         ..Overrides::default()
     };
     crate::cli::outputs::check_plot(a.plot.as_deref(), &[&a.scenario])?;

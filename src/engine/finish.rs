@@ -1,0 +1,89 @@
+//! The end of a run: what the engine hands back (the outcome, each
+//! robot's final map, pose and trajectory), read off its state once the
+//! queue stops. It may not change the run.
+
+use super::{Engine, Finished};
+use crate::map::LocalMap;
+use crate::metrics::{EndReason, Outcome, RobotOutcome};
+use std::hash::Hasher;
+
+impl Engine<'_> {
+    pub(super) fn finish(self, reason: EndReason) -> Finished {
+        let finished = match reason {
+            EndReason::Complete => self.last_activity.iter().copied().max().unwrap_or(0),
+            _ => self.now,
+        };
+        let maps: Vec<&LocalMap> = self.pilots.iter().map(|p| p.map()).collect();
+        let (errors, wrong) = crate::metrics::map_errors(&maps, self.world.grid());
+        let per_robot: Vec<RobotOutcome> = (0..self.pilots.len())
+            .map(|r| {
+                let c = self.pilots[r].counters();
+                RobotOutcome {
+                    id: r as u32,
+                    distance: self.world.distance(r),
+                    idle_ticks: finished.saturating_sub(self.world.busy_ticks(r)),
+                    decisions: c.decisions,
+                    target_changes: c.target_changes,
+                    oscillations: c.oscillations,
+                    messages_received: c.messages_received,
+                    yields: c.yields,
+                    map_false_free: errors[r][0],
+                    map_false_obstacle: errors[r][1],
+                    map_conflicts: errors[r][2],
+                    pose_error: self.world.pose_error(r),
+                }
+            })
+            .collect();
+        let sum = |f: fn(&RobotOutcome) -> u64| per_robot.iter().map(f).sum::<u64>();
+        let outcome = Outcome {
+            scenario: self.labels.scenario.clone(),
+            strategy: self.labels.strategy.clone(),
+            seed: self.labels.seed,
+            robots: self.pilots.len(),
+            completed: reason == EndReason::Complete,
+            reason,
+            makespan_ticks: self.coverage.makespan,
+            finished_ticks: finished,
+            explored_fraction: self.coverage.explored_fraction(),
+            reachable_cells: self.coverage.reachable_total(),
+            total_distance: sum(|r| r.distance),
+            idle_ticks: sum(|r| r.idle_ticks),
+            decisions: sum(|r| r.decisions),
+            target_changes: sum(|r| r.target_changes),
+            oscillations: sum(|r| r.oscillations),
+            messages_sent: self.messages_sent,
+            messages_relayed: self.messages_relayed,
+            messages_delivered: self.messages_delivered,
+            bytes_sent: self.bytes_sent,
+            messages_dropped: self.messages_dropped,
+            duplicates_received: self.pilots.iter().map(|p| p.counters().duplicates).sum(),
+            final_divergence: self.divergence(),
+            mean_divergence: if self.divergence_ticks == 0 {
+                self.divergence()
+            } else {
+                self.divergence_area / self.divergence_ticks as f64
+            },
+            overlap_cells: self.coverage.overlap_cells,
+            map_false_free: wrong[0],
+            map_false_obstacle: wrong[1],
+            map_conflicts: wrong[2],
+            pose_error_mean: if per_robot.is_empty() {
+                0.0
+            } else {
+                per_robot.iter().map(|r| r.pose_error as f64).sum::<f64>() / per_robot.len() as f64
+            },
+            pose_error_max: self.pose_error_max,
+            events: self.events,
+            trace_hash: format!("{:016x}", self.hasher.finish()),
+            per_robot,
+        };
+        Finished {
+            outcome,
+            maps: self.pilots.iter().map(|p| p.map().clone()).collect(),
+            poses: (0..self.world.robot_count())
+                .map(|r| self.world.pose(r))
+                .collect(),
+            paths: self.paths,
+        }
+    }
+}
