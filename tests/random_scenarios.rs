@@ -1,6 +1,6 @@
 //! Random scenarios, as a fuzzer would write them but valid: random maps,
 //! strategies, protocols, loss, ranges, sensors, movement, re-decision
-//! policies, schedules, planner options and crashes. Each one must load or be refused with a message
+//! policies, schedules, planner options, odometry drift and crashes. Each one must load or be refused with a message
 //! (never a panic), end with a reason, give the same trace hash twice, and
 //! say `complete` only when the union knows every reachable cell.
 //!
@@ -67,6 +67,7 @@ prop_compose! {
         latency in 0u64..3,
         schedule in prop::sample::select(SCHEDULES.to_vec()),
         planner in prop::sample::select(PLANNERS.to_vec()),
+        drift in prop_oneof![3 => Just((0.0, 0.0)), 1 => (0.0f64..0.1, 0.0f64..0.1)],
         seed in any::<u64>(),
     ) -> String {
         let rows = map_rows(w, h, &cells);
@@ -90,8 +91,11 @@ prop_compose! {
             "Scenario(map: Inline({rows:?}), robots: Around(count: {robots}, start: {start:?}), \
              strategy: {strategy:?}, redecide: {redecide}, movement: {}, sensor: {sensor}, \
              comm: (range: {range:.2}, latency: {latency}, loss: constant({loss:.3}), protocol: {protocol}, settle_ticks: 30), \
-             schedule: {schedule}, planner: {planner}, faults: {faults}, seed: {seed}, max_ticks: 4000)",
+             schedule: {schedule}, planner: {planner}, body: (slip: {:.3}, heading_error: {:.3}), \
+             faults: {faults}, seed: {seed}, max_ticks: 4000)",
             if eight { "eight" } else { "four" },
+            drift.0,
+            drift.1,
         )
     }
 }

@@ -7,6 +7,7 @@ use super::{
     Explorer, Note, Outbox, TIMER_ACK, TIMER_HEARTBEAT, TIMER_REQUERY, TIMER_WAIT, Tick, token,
 };
 use crate::body::{Ack, Order, StopReason};
+use crate::map::CellState;
 
 /// The order the body is carrying out, as far as the pilot knows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -144,6 +145,7 @@ impl Explorer {
                     }
                     StopReason::Obstacle => {
                         self.legs.clear();
+                        self.learn_bumped_cell();
                         self.act(now, "bumped", out);
                     }
                     StopReason::Robot => self.on_blocked_by_robot(now, out),
@@ -178,6 +180,22 @@ impl Explorer {
                 let d = self.blocked_delay();
                 self.wait(d, out);
             }
+        }
+    }
+
+    /// A straight step stopped by a wall: the cell ahead is one, whatever
+    /// the range sensor said of it (with a perfect sensor the bumper has
+    /// already reported it, and this changes nothing). A body that is not
+    /// where it believes bumps into cells its map reads as free, or, at the
+    /// true map's edge, into no cell the world can name: without this it
+    /// would try the same step again and again within the tick.
+    fn learn_bumped_cell(&mut self) {
+        let Some(p) = self.pose else { return };
+        if p.heading.is_diagonal() {
+            return; // a diagonal step may be stopped by a cell beside it
+        }
+        if let Some(ahead) = p.cell.step(p.heading, self.map.dims()) {
+            self.map.observe(ahead, CellState::Obstacle);
         }
     }
 
