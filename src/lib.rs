@@ -72,6 +72,7 @@ pub mod serve;
 pub mod strategy;
 pub mod sweep;
 pub mod trace;
+pub mod viewer;
 pub mod world;
 
 pub use engine::Finished;

@@ -154,6 +154,9 @@ pub struct Coverage {
     reachable_total: u64,
     known_reachable: u64,
     seen_count: Vec<u8>,
+    /// The tick each cell was first observed by any robot (`u32::MAX`:
+    /// never), for replays.
+    first_seen: Vec<u32>,
     known_total: u64,
     observed: Vec<Vec<u64>>,
     pub overlap_cells: u64,
@@ -168,6 +171,7 @@ impl Coverage {
             reachable_total: reachable_total as u64,
             known_reachable: 0,
             seen_count: vec![0; dims.len()],
+            first_seen: vec![u32::MAX; dims.len()],
             known_total: 0,
             observed: vec![vec![0; dims.len().div_ceil(64)]; robots],
             overlap_cells: 0,
@@ -202,6 +206,7 @@ impl Coverage {
         match *n {
             1 => {
                 self.known_total += 1;
+                self.first_seen[i] = tick.min(u64::from(u32::MAX - 1)) as u32;
                 if self.reachable[i] {
                     self.known_reachable += 1;
                     if self.known_reachable == self.reachable_total && self.makespan.is_none() {
@@ -224,6 +229,17 @@ impl Coverage {
     }
 
     /// Does any robot know the cell at flat index `i`?
+    /// The tick cell `i` was first observed by any robot, if it was.
+    pub fn first_seen(&self, i: usize) -> Option<u64> {
+        let t = self.first_seen[i];
+        (t != u32::MAX).then_some(u64::from(t))
+    }
+
+    /// Whether the cell is reachable from the robots' starts.
+    pub fn is_reachable(&self, i: usize) -> bool {
+        self.reachable[i]
+    }
+
     pub fn is_known(&self, i: usize) -> bool {
         self.seen_count[i] > 0
     }

@@ -144,3 +144,75 @@ fn animation_and_plots_are_written() {
     );
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn an_html_replay_is_self_contained_and_holds_the_run() {
+    let s = rooms();
+    let mut replay = essaim::viewer::Replay::new(s.starts.len());
+    let run = Simulation::new(&s).unwrap().with_probe(&mut replay).run();
+    let page = essaim::viewer::to_html(&s, &replay, &run);
+    // Opens from disk: nothing fetched.
+    for outside in ["http://", "https://", "<script src", "<link", "@import"] {
+        assert!(!page.contains(outside), "the page names {outside}");
+    }
+    let open = "<script id=\"data\" type=\"application/json\">";
+    let from = page.find(open).unwrap() + open.len();
+    let to = from + page[from..].find("</script>").unwrap();
+    let d: serde_json::Value = serde_json::from_str(&page[from..to]).unwrap();
+    let dims = s.grid.dims();
+    assert_eq!(d["width"], dims.width);
+    assert_eq!(d["end"], run.outcome.finished_ticks);
+    // Each robot's track starts where it started and ends where it stands.
+    let tracks = d["tracks"].as_array().unwrap();
+    assert_eq!(tracks.len(), s.starts.len());
+    for (r, t) in tracks.iter().enumerate() {
+        let t: Vec<u64> = t
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap())
+            .collect();
+        assert_eq!(
+            (t[0], t[1], t[2]),
+            (
+                0,
+                u64::from(s.starts[r].cell.x),
+                u64::from(s.starts[r].cell.y)
+            )
+        );
+        let n = t.len();
+        let end = run.poses[r].cell;
+        assert_eq!(
+            (t[n - 3], t[n - 2]),
+            (u64::from(end.x), u64::from(end.y)),
+            "robot {r}"
+        );
+        // One entry per change of pose, in tick order.
+        assert!(
+            t.chunks(4)
+                .collect::<Vec<_>>()
+                .windows(2)
+                .all(|w| w[0][0] < w[1][0])
+        );
+    }
+    // What the swarm knew by the makespan is every reachable cell.
+    let seen: Vec<i64> = d["seen"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_i64().unwrap())
+        .collect();
+    let reachable = d["reachable"].as_str().unwrap().as_bytes();
+    let m = run.outcome.makespan_ticks.unwrap() as i64;
+    let by_makespan = (0..dims.len())
+        .filter(|&i| reachable[i] == b'1' && seen[i] >= 0 && seen[i] <= m)
+        .count();
+    assert_eq!(by_makespan as u64, run.outcome.reachable_cells);
+    let before = (0..dims.len())
+        .filter(|&i| reachable[i] == b'1' && seen[i] >= 0 && seen[i] < m)
+        .count();
+    assert!(
+        (before as u64) < run.outcome.reachable_cells,
+        "the last cell came at the makespan"
+    );
+}

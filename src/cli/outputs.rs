@@ -1,5 +1,5 @@
 //! The files a run can write besides its outcome (`--trace`, `--csv`,
-//! `--png`, `--gif`, `--plot`) and the run that writes them. Owns output
+//! `--png`, `--gif`, `--plot`, `--html`) and the run that writes them. Owns output
 //! paths and their errors; it may not change the scenario.
 
 use essaim::picture::{self, Animation, Series};
@@ -26,6 +26,9 @@ pub struct Outputs {
     /// Write the coverage plot (explored fraction against ticks) to FILE (.png or .svg).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Write a replay of the run to FILE (one self-contained HTML page: the map, what the swarm knew at each tick, robots and trails, a timeline to play and scrub, the coverage curve).
+    #[arg(long, value_name = "FILE")]
+    pub html: Option<PathBuf>,
     /// Sampling period in ticks for --csv, --gif and --plot.
     #[arg(long, default_value_t = 1, value_name = "K")]
     pub every: u64,
@@ -45,6 +48,7 @@ impl Outputs {
             ("--png", &self.png),
             ("--gif", &self.gif),
             ("--plot", &self.plot),
+            ("--html", &self.html),
         ]
         .into_iter()
         .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
@@ -56,6 +60,7 @@ impl Outputs {
                 "--png" => &["png"],
                 "--gif" => &["gif"],
                 "--plot" => &["png", "svg"],
+                "--html" => &["html", "htm"],
                 _ => &[],
             };
             let image = ["png", "gif", "svg", "jpg", "jpeg"].contains(&ext.as_str());
@@ -135,12 +140,16 @@ pub fn write_file(path: &Path, text: &str) -> Result<(), String> {
 pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     let mut series = TimeSeries::new(out.every);
     let mut anim = Animation::new(s.grid.dims(), out.every);
+    let mut replay = essaim::viewer::Replay::new(s.starts.len());
     let mut sim = Simulation::new(s).map_err(|e| e.to_string())?;
     if out.csv.is_some() || out.plot.is_some() {
         sim = sim.with_probe(&mut series);
     }
     if out.gif.is_some() {
         sim = sim.with_probe(&mut anim);
+    }
+    if out.html.is_some() {
+        sim = sim.with_probe(&mut replay);
     }
     let run = match &out.trace {
         None => sim.run(),
@@ -170,6 +179,9 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     }
     if let Some(p) = &out.gif {
         anim.save_gif(p, 80).map_err(|e| e.to_string())?;
+    }
+    if let Some(p) = &out.html {
+        write_file(p, &essaim::viewer::to_html(s, &replay, &run))?;
     }
     Ok(run)
 }

@@ -84,6 +84,7 @@ impl Engine<'_> {
                 .map(|r| self.world.pose(r))
                 .collect(),
             paths: self.paths,
+            coverage: Some(self.coverage),
         }
     }
 }

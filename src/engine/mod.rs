@@ -102,6 +102,9 @@ pub struct Finished {
     pub poses: Vec<Pose>,
     /// Every cell each robot stood on, in order (its trajectory).
     pub paths: Vec<Vec<Cell>>,
+    /// Which cells the swarm saw, when first, and which were reachable
+    /// (`None` for runs of external pilots, `essaim serve`).
+    pub coverage: Option<Coverage>,
 }
 
 /// The state of a run at one sampled tick, handed to a [`Probe`].

@@ -262,6 +262,7 @@ impl Server {
             maps: vec![union],
             poses,
             paths: s.paths.clone(),
+            coverage: None,
         };
         ServeReport {
             outcome,

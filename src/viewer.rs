@@ -1,0 +1,158 @@
+//! A run as one self-contained HTML page (`essaim run S --html run.html`):
+//! the true map, what the swarm knew at each tick, every robot's cell,
+//! heading and trail, a timeline to play, scrub and step, and the coverage
+//! curve with a cursor. Everything is inline (no network access, no CDN),
+//! so the file opens from disk. Owns the recording of a run for the page
+//! and the page's text; it reads the run through a [`Probe`] and may not
+//! change it.
+//!
+//! The data is small by construction: per robot only the ticks its pose
+//! changed, per cell the tick the swarm first saw it.
+//!
+//! ```
+//! use essaim::{Scenario, Simulation, viewer::Replay};
+//! let s = Scenario::from_ron(
+//!     "Scenario(map: Inline([\"#####\", \"#...#\", \"#####\"]), robots: At([(1, 1)]))",
+//!     "tiny.ron",
+//!     std::path::Path::new("."),
+//! )
+//! .unwrap();
+//! let mut replay = Replay::new(s.starts.len());
+//! let run = Simulation::new(&s).unwrap().with_probe(&mut replay).run();
+//! let page = essaim::viewer::to_html(&s, &replay, &run);
+//! assert!(page.starts_with("<!DOCTYPE html>"));
+//! assert_eq!(replay.track(0).last().map(|p| p.1), Some(run.poses[0].cell));
+//! ```
+
+use crate::engine::{Probe, Snapshot};
+use crate::geom::{Cell, Heading, Pose};
+use crate::{Finished, Scenario};
+use std::fmt::Write;
+
+/// Records, tick by tick, what the page replays: each robot's pose when
+/// it changes.
+#[derive(Debug, Default)]
+pub struct Replay {
+    tracks: Vec<Vec<(u64, Cell, Heading)>>,
+}
+
+impl Replay {
+    pub fn new(robots: usize) -> Self {
+        Replay {
+            tracks: vec![Vec::new(); robots],
+        }
+    }
+
+    /// Robot `r`'s poses, each with the first tick it held it.
+    pub fn track(&self, r: usize) -> &[(u64, Cell, Heading)] {
+        &self.tracks[r]
+    }
+}
+
+impl Probe for Replay {
+    fn every(&self) -> u64 {
+        1
+    }
+
+    fn sample(&mut self, s: &Snapshot<'_>) {
+        if self.tracks.len() < s.poses.len() {
+            self.tracks.resize(s.poses.len(), Vec::new());
+        }
+        for (track, &Pose { cell, heading }) in self.tracks.iter_mut().zip(&s.poses) {
+            if track
+                .last()
+                .is_none_or(|&(_, c, h)| c != cell || h != heading)
+            {
+                track.push((s.tick, cell, heading));
+            }
+        }
+    }
+}
+
+/// Compass index of a heading, clockwise from north (the page's angles).
+fn compass(h: Heading) -> u8 {
+    match h {
+        Heading::N => 0,
+        Heading::NE => 1,
+        Heading::E => 2,
+        Heading::SE => 3,
+        Heading::S => 4,
+        Heading::SW => 5,
+        Heading::W => 6,
+        Heading::NW => 7,
+    }
+}
+
+/// The page's data as JSON: map rows, the tick each cell was first seen
+/// (-1: never) and whether it is reachable, the tracks, the outcome.
+fn data_json(s: &Scenario, replay: &Replay, run: &Finished) -> String {
+    let dims = s.grid.dims();
+    let mut j = String::with_capacity(dims.len() * 4 + 1024);
+    j.push_str("{\"name\":");
+    j.push_str(&serde_json::to_string(&s.name).unwrap_or_else(|_| "\"\"".into()));
+    let _ = write!(
+        j,
+        ",\"width\":{},\"height\":{},\"end\":{},\"makespan\":{},\"rows\":",
+        dims.width,
+        dims.height,
+        run.outcome.finished_ticks,
+        run.outcome
+            .makespan_ticks
+            .map_or("null".to_string(), |m| m.to_string())
+    );
+    j.push_str(&serde_json::to_string(&s.grid.to_ascii()).unwrap_or_else(|_| "[]".into()));
+    // First-seen ticks, and reachability as a string of 0/1.
+    j.push_str(",\"seen\":[");
+    let coverage = run.coverage.as_ref();
+    for i in 0..dims.len() {
+        if i > 0 {
+            j.push(',');
+        }
+        match coverage.and_then(|c| c.first_seen(i)) {
+            Some(t) => {
+                let _ = write!(j, "{t}");
+            }
+            None => j.push_str("-1"),
+        }
+    }
+    j.push_str("],\"reachable\":\"");
+    for i in 0..dims.len() {
+        let reachable = coverage.map_or(!s.grid.is_obstacle(dims.cell(i)), |c| c.is_reachable(i));
+        j.push(if reachable { '1' } else { '0' });
+    }
+    j.push_str("\",\"tracks\":[");
+    for (r, track) in replay.tracks.iter().enumerate() {
+        if r > 0 {
+            j.push(',');
+        }
+        j.push('[');
+        for (k, &(t, c, h)) in track.iter().enumerate() {
+            if k > 0 {
+                j.push(',');
+            }
+            let _ = write!(j, "{t},{},{},{}", c.x, c.y, compass(h));
+        }
+        j.push(']');
+    }
+    j.push_str("],\"outcome\":");
+    j.push_str(&serde_json::to_string(&run.outcome).unwrap_or_else(|_| "{}".into()));
+    j.push('}');
+    j
+}
+
+/// The whole page for a run recorded by `replay`.
+pub fn to_html(s: &Scenario, replay: &Replay, run: &Finished) -> String {
+    // `</` cannot appear inside the JSON's script element.
+    let data = data_json(s, replay, run).replace("</", "<\\/");
+    let title = html_escape(&s.name);
+    PAGE.replace("{{TITLE}}", &title).replace("{{DATA}}", &data)
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+const PAGE: &str = include_str!("viewer/page.html");

@@ -1,0 +1,94 @@
+//! The HTML replay in a real browser: headless Chromium (Debian's
+//! `chromium` package; `.ci/run` installs it where it can) opens the page
+//! from disk at a tick, runs its script, and the page must show that tick
+//! and draw every robot at the cell the run had it on. Without a browser
+//! the tests say so on stderr and pass: `.ci/run` prints whether one was
+//! found.
+
+use essaim::viewer::Replay;
+use essaim::{Scenario, Simulation};
+use std::path::PathBuf;
+use std::process::Command;
+
+mod common;
+
+fn chromium() -> Option<PathBuf> {
+    ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .map(|n| PathBuf::from("/usr/bin").join(n))
+        .find(|p| p.exists())
+}
+
+/// The page's DOM once its script has run, opened at `#t=tick`.
+fn dom_at(browser: &PathBuf, page: &std::path::Path, tick: u64) -> String {
+    let url = format!("file://{}#t={tick}", page.display());
+    let out = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--dump-dom",
+            &url,
+        ])
+        .output()
+        .expect("the browser runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn between<'a>(s: &'a str, open: &str, close: &str) -> &'a str {
+    let from = s.find(open).unwrap_or_else(|| panic!("no {open}")) + open.len();
+    &s[from..from + s[from..].find(close).unwrap()]
+}
+
+#[test]
+fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
+    let Some(browser) = chromium() else {
+        eprintln!(
+            "SKIPPED: no Chromium in /usr/bin (apt-get install chromium): the HTML replay was not opened in a browser"
+        );
+        return;
+    };
+    let s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+    let mut replay = Replay::new(s.starts.len());
+    let run = Simulation::new(&s).unwrap().with_probe(&mut replay).run();
+    let dir = std::env::temp_dir().join(format!("essaim-browser-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let page = dir.join("rooms.html");
+    std::fs::write(&page, essaim::viewer::to_html(&s, &replay, &run)).unwrap();
+    for tick in [0, 57, 150, run.outcome.finished_ticks] {
+        let dom = dom_at(&browser, &page, tick);
+        assert_eq!(
+            between(&dom, "<span id=\"tick\">", "</span>"),
+            tick.to_string()
+        );
+        let drawn = between(&dom, "data-cells=\"", "\"");
+        let want: Vec<String> = (0..s.starts.len())
+            .map(|r| {
+                let track = replay.track(r);
+                let k = track.partition_point(|&(t, _, _)| t <= tick).max(1) - 1;
+                format!("{},{}", track[k].1.x, track[k].1.y)
+            })
+            .collect();
+        assert_eq!(drawn, want.join(";"), "tick {tick}");
+    }
+    // A picture for a person to look at.
+    let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("replay-rooms-t150.png");
+    let status = Command::new(&browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--window-size=1300,620",
+        ])
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(format!("file://{}#t=150", page.display()))
+        .output()
+        .unwrap();
+    assert!(status.status.success() && shot.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
