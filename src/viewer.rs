@@ -7,7 +7,12 @@
 //! change it.
 //!
 //! The data is small by construction: per robot only the ticks its pose
-//! changed, per cell the tick the swarm first saw it.
+//! changed, per cell the tick the swarm first saw it. With a [`Messages`]
+//! recorder on the run's trace the page also shows the radio (each
+//! reception as an arc from sender to receiver at its tick, and a list to
+//! filter and click) and the decisions (each robot's target as it
+//! believed, with the cost and the candidates it chose among); receptions
+//! beyond [`MAX_RECEPTIONS`] are left out, and the page says so.
 //!
 //! ```
 //! use essaim::{Scenario, Simulation, viewer::Replay};
@@ -19,15 +24,104 @@
 //! .unwrap();
 //! let mut replay = Replay::new(s.starts.len());
 //! let run = Simulation::new(&s).unwrap().with_probe(&mut replay).run();
-//! let page = essaim::viewer::to_html(&s, &replay, &run);
+//! let page = essaim::viewer::to_html(&s, &replay, None, &run);
 //! assert!(page.starts_with("<!DOCTYPE html>"));
 //! assert_eq!(replay.track(0).last().map(|p| p.1), Some(run.poses[0].cell));
 //! ```
 
 use crate::engine::{Probe, Snapshot};
 use crate::geom::{Cell, Heading, Pose};
+use crate::pilot::Note;
+use crate::trace::{TraceEvent, TraceSink};
 use crate::{Finished, Scenario};
 use std::fmt::Write;
+
+/// The most receptions a page lists and draws (a 64-robot run on a 512²
+/// map makes 27 million).
+pub const MAX_RECEPTIONS: usize = 200_000;
+
+/// One decision as the page lists it.
+#[derive(Debug, Clone, Copy)]
+struct Decision {
+    tick: u64,
+    robot: u32,
+    target: Option<Cell>,
+    cost: Option<u32>,
+    candidates: usize,
+    /// Index into [`Messages::causes`].
+    cause: usize,
+}
+
+/// Records, from a run's trace, what the page shows of the radio and of
+/// the decisions.
+#[derive(Debug, Default)]
+pub struct Messages {
+    /// (tick, from, to, bytes).
+    receptions: Vec<(u64, u32, u32, u32)>,
+    /// Receptions not kept (beyond [`MAX_RECEPTIONS`]).
+    left_out: u64,
+    decisions: Vec<Decision>,
+    causes: Vec<String>,
+}
+
+impl Messages {
+    pub fn new() -> Self {
+        Messages::default()
+    }
+
+    /// Receptions kept, and how many were left out.
+    pub fn receptions(&self) -> (usize, u64) {
+        (self.receptions.len(), self.left_out)
+    }
+}
+
+impl TraceSink for Messages {
+    fn record(&mut self, e: &TraceEvent) {
+        match e {
+            TraceEvent::Receive {
+                tick,
+                robot,
+                from,
+                bytes,
+                ..
+            } => {
+                if self.receptions.len() < MAX_RECEPTIONS {
+                    self.receptions.push((*tick, *from, *robot, *bytes));
+                } else {
+                    self.left_out += 1;
+                }
+            }
+            TraceEvent::Note {
+                tick,
+                robot,
+                note:
+                    Note::Decision {
+                        target,
+                        cost,
+                        candidates,
+                        cause,
+                    },
+            } => {
+                let k = match self.causes.iter().position(|c| c == cause) {
+                    Some(k) => k,
+                    None => {
+                        self.causes.push(cause.clone());
+                        self.causes.len() - 1
+                    }
+                };
+                self.decisions.push(Decision {
+                    tick: *tick,
+                    robot: *robot,
+                    target: *target,
+                    cost: *cost,
+                    candidates: *candidates,
+                    cause: k,
+                });
+            }
+            _ => {}
+        }
+    }
+}
 
 /// Records, tick by tick, what the page replays: each robot's pose when
 /// it changes.
@@ -85,7 +179,7 @@ fn compass(h: Heading) -> u8 {
 
 /// The page's data as JSON: map rows, the tick each cell was first seen
 /// (-1: never) and whether it is reachable, the tracks, the outcome.
-fn data_json(s: &Scenario, replay: &Replay, run: &Finished) -> String {
+fn data_json(s: &Scenario, replay: &Replay, messages: Option<&Messages>, run: &Finished) -> String {
     let dims = s.grid.dims();
     let mut j = String::with_capacity(dims.len() * 4 + 1024);
     j.push_str("{\"name\":");
@@ -134,16 +228,51 @@ fn data_json(s: &Scenario, replay: &Replay, run: &Finished) -> String {
         }
         j.push(']');
     }
-    j.push_str("],\"outcome\":");
+    j.push(']');
+    if let Some(m) = messages {
+        // Flat arrays: [tick, from, to, bytes, ...] and [tick, robot, x, y,
+        // cost, candidates, cause, ...] (-1: none).
+        j.push_str(",\"rx\":[");
+        for (k, &(t, f, r, b)) in m.receptions.iter().enumerate() {
+            if k > 0 {
+                j.push(',');
+            }
+            let _ = write!(j, "{t},{f},{r},{b}");
+        }
+        let _ = write!(j, "],\"rx_left_out\":{},\"decisions\":[", m.left_out);
+        for (k, d) in m.decisions.iter().enumerate() {
+            if k > 0 {
+                j.push(',');
+            }
+            let (x, y) = d
+                .target
+                .map_or((-1, -1), |c| (i64::from(c.x), i64::from(c.y)));
+            let cost = d.cost.map_or(-1, i64::from);
+            let _ = write!(
+                j,
+                "{},{},{x},{y},{cost},{},{}",
+                d.tick, d.robot, d.candidates, d.cause
+            );
+        }
+        j.push_str("],\"causes\":");
+        j.push_str(&serde_json::to_string(&m.causes).unwrap_or_else(|_| "[]".into()));
+    }
+    j.push_str(",\"outcome\":");
     j.push_str(&serde_json::to_string(&run.outcome).unwrap_or_else(|_| "{}".into()));
     j.push('}');
     j
 }
 
-/// The whole page for a run recorded by `replay`.
-pub fn to_html(s: &Scenario, replay: &Replay, run: &Finished) -> String {
+/// The whole page for a run recorded by `replay` (and by `messages`, if
+/// the run's trace went to one).
+pub fn to_html(
+    s: &Scenario,
+    replay: &Replay,
+    messages: Option<&Messages>,
+    run: &Finished,
+) -> String {
     // `</` cannot appear inside the JSON's script element.
-    let data = data_json(s, replay, run).replace("</", "<\\/");
+    let data = data_json(s, replay, messages, run).replace("</", "<\\/");
     let title = html_escape(&s.name);
     PAGE.replace("{{TITLE}}", &title).replace("{{DATA}}", &data)
 }

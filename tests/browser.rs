@@ -5,7 +5,8 @@
 //! the tests say so on stderr and pass: `.ci/run` prints whether one was
 //! found.
 
-use essaim::viewer::Replay;
+use essaim::trace::{TraceEvent, TraceSink};
+use essaim::viewer::{Messages, Replay};
 use essaim::{Scenario, Simulation};
 use std::path::PathBuf;
 use std::process::Command;
@@ -55,11 +56,24 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
     };
     let s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
     let mut replay = Replay::new(s.starts.len());
-    let run = Simulation::new(&s).unwrap().with_probe(&mut replay).run();
+    let mut trace: Vec<TraceEvent> = Vec::new();
+    let run = Simulation::new(&s)
+        .unwrap()
+        .with_probe(&mut replay)
+        .with_trace(&mut trace)
+        .run();
+    let mut messages = Messages::new();
+    for e in &trace {
+        messages.record(e);
+    }
     let dir = std::env::temp_dir().join(format!("essaim-browser-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let page = dir.join("rooms.html");
-    std::fs::write(&page, essaim::viewer::to_html(&s, &replay, &run)).unwrap();
+    std::fs::write(
+        &page,
+        essaim::viewer::to_html(&s, &replay, Some(&messages), &run),
+    )
+    .unwrap();
     for tick in [0, 57, 150, run.outcome.finished_ticks] {
         let dom = dom_at(&browser, &page, tick);
         assert_eq!(
@@ -75,6 +89,13 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
             })
             .collect();
         assert_eq!(drawn, want.join(";"), "tick {tick}");
+        // The radio panel counts this tick's receptions, as the trace has them.
+        let heard = trace
+            .iter()
+            .filter(|e| matches!(e, TraceEvent::Receive { tick: t, .. } if *t == tick))
+            .count();
+        let said = between(&dom, "<div class=\"small\" id=\"rxcount\">", " reception");
+        assert_eq!(said, heard.to_string(), "tick {tick}");
     }
     // A picture for a person to look at.
     let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("replay-rooms-t150.png");

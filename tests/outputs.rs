@@ -149,8 +149,13 @@ fn animation_and_plots_are_written() {
 fn an_html_replay_is_self_contained_and_holds_the_run() {
     let s = rooms();
     let mut replay = essaim::viewer::Replay::new(s.starts.len());
-    let run = Simulation::new(&s).unwrap().with_probe(&mut replay).run();
-    let page = essaim::viewer::to_html(&s, &replay, &run);
+    let mut messages = essaim::viewer::Messages::new();
+    let run = Simulation::new(&s)
+        .unwrap()
+        .with_probe(&mut replay)
+        .with_trace(&mut messages)
+        .run();
+    let page = essaim::viewer::to_html(&s, &replay, Some(&messages), &run);
     // Opens from disk: nothing fetched.
     for outside in ["http://", "https://", "<script src", "<link", "@import"] {
         assert!(!page.contains(outside), "the page names {outside}");
@@ -195,6 +200,15 @@ fn an_html_replay_is_self_contained_and_holds_the_run() {
                 .all(|w| w[0][0] < w[1][0])
         );
     }
+    // Every reception, and every decision, is on the page.
+    assert_eq!(
+        d["rx"].as_array().unwrap().len() as u64,
+        4 * run.outcome.messages_delivered
+    );
+    assert_eq!(
+        d["decisions"].as_array().unwrap().len() as u64,
+        7 * run.outcome.decisions
+    );
     // What the swarm knew by the makespan is every reachable cell.
     let seen: Vec<i64> = d["seen"]
         .as_array()

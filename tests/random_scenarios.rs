@@ -115,10 +115,13 @@ proptest! {
         let s = match Scenario::from_ron(&text, "random.ron", Path::new(".")) {
             Ok(s) => s,
             Err(e) => {
-                // Only an impossible placement may be refused: the rest of
-                // the text is valid by construction.
+                // Only an impossible map or placement may be refused: the
+                // rest of the text is valid by construction.
                 let m = e.to_string();
-                prop_assert!(m.contains("free cells are reachable") || m.contains("start cell"), "{m}\n{text}");
+                prop_assert!(
+                    m.contains("free cells are reachable") || m.contains("start cell") || m.contains("no free cell"),
+                    "{m}\n{text}"
+                );
                 return Ok(());
             }
         };

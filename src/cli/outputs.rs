@@ -141,6 +141,7 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     let mut series = TimeSeries::new(out.every);
     let mut anim = Animation::new(s.grid.dims(), out.every);
     let mut replay = essaim::viewer::Replay::new(s.starts.len());
+    let mut messages = essaim::viewer::Messages::new();
     let mut sim = Simulation::new(s).map_err(|e| e.to_string())?;
     if out.csv.is_some() || out.plot.is_some() {
         sim = sim.with_probe(&mut series);
@@ -151,13 +152,19 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     if out.html.is_some() {
         sim = sim.with_probe(&mut replay);
     }
+    let html = out.html.is_some();
     let run = match &out.trace {
+        None if html => sim.with_trace(&mut messages).run(),
         None => sim.run(),
         Some(path) => {
             let file = std::fs::File::create(path)
                 .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
             let mut sink = JsonLines::new(std::io::BufWriter::new(file));
-            let run = sim.with_trace(&mut sink).run();
+            let run = if html {
+                sim.with_trace(Both(&mut sink, &mut messages)).run()
+            } else {
+                sim.with_trace(&mut sink).run()
+            };
             sink.finish()
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
             run
@@ -181,7 +188,22 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
         anim.save_gif(p, 80).map_err(|e| e.to_string())?;
     }
     if let Some(p) = &out.html {
-        write_file(p, &essaim::viewer::to_html(s, &replay, &run))?;
+        write_file(
+            p,
+            &essaim::viewer::to_html(s, &replay, Some(&messages), &run),
+        )?;
     }
     Ok(run)
+}
+
+/// One trace to two sinks (`--trace` and `--html`).
+struct Both<'a, A, B>(&'a mut A, &'a mut B);
+
+impl<A: essaim::trace::TraceSink, B: essaim::trace::TraceSink> essaim::trace::TraceSink
+    for Both<'_, A, B>
+{
+    fn record(&mut self, e: &essaim::trace::TraceEvent) {
+        self.0.record(e);
+        self.1.record(e);
+    }
 }
