@@ -97,6 +97,23 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
         let said = between(&dom, "<div class=\"small\" id=\"rxcount\">", " reception");
         assert_eq!(said, heard.to_string(), "tick {tick}");
     }
+    // The page's own scrubbing benchmark runs and reports a time.
+    let url = format!("file://{}#bench", page.display());
+    let out = Command::new(&browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--dump-dom",
+            &url,
+        ])
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let ms: f64 = between(&dom, "<div id=\"bench\" hidden=\"\">", "<")
+        .parse()
+        .unwrap();
+    assert!(ms > 0.0);
     // A picture for a person to look at.
     let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("replay-rooms-t150.png");
     let status = Command::new(&browser)
