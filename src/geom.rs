@@ -143,8 +143,9 @@ impl Heading {
         matches!(self, Heading::NE | Heading::SE | Heading::SW | Heading::NW)
     }
 
-    /// Position on the compass in eighths, clockwise from north.
-    const fn compass(self) -> i32 {
+    /// Position on the compass in eighths, clockwise from north (N 0, NE 1,
+    /// ... NW 7).
+    pub const fn compass(self) -> i32 {
         match self {
             Heading::N => 0,
             Heading::NE => 1,

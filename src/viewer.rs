@@ -163,20 +163,6 @@ impl Probe for Replay {
     }
 }
 
-/// Compass index of a heading, clockwise from north (the page's angles).
-fn compass(h: Heading) -> u8 {
-    match h {
-        Heading::N => 0,
-        Heading::NE => 1,
-        Heading::E => 2,
-        Heading::SE => 3,
-        Heading::S => 4,
-        Heading::SW => 5,
-        Heading::W => 6,
-        Heading::NW => 7,
-    }
-}
-
 /// The page's data as JSON: map rows, the tick each cell was first seen
 /// (-1: never) and whether it is reachable, the tracks, the outcome.
 fn data_json(s: &Scenario, replay: &Replay, messages: Option<&Messages>, run: &Finished) -> String {
@@ -224,7 +210,7 @@ fn data_json(s: &Scenario, replay: &Replay, messages: Option<&Messages>, run: &F
             if k > 0 {
                 j.push(',');
             }
-            let _ = write!(j, "{t},{},{},{}", c.x, c.y, compass(h));
+            let _ = write!(j, "{t},{},{},{}", c.x, c.y, h.compass());
         }
         j.push(']');
     }

@@ -20,9 +20,9 @@ fn chromium() -> Option<PathBuf> {
         .find(|p| p.exists())
 }
 
-/// The page's DOM once its script has run, opened at `#t=tick`.
-fn dom_at(browser: &PathBuf, page: &std::path::Path, tick: u64) -> String {
-    let url = format!("file://{}#t={tick}", page.display());
+/// The page's DOM once its script has run, opened with `#fragment`.
+fn dom_at(browser: &PathBuf, page: &std::path::Path, fragment: &str) -> String {
+    let url = format!("file://{}#{fragment}", page.display());
     let out = Command::new(browser)
         .args([
             "--headless",
@@ -75,7 +75,7 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
     )
     .unwrap();
     for tick in [0, 57, 150, run.outcome.finished_ticks] {
-        let dom = dom_at(&browser, &page, tick);
+        let dom = dom_at(&browser, &page, &format!("t={tick}"));
         assert_eq!(
             between(&dom, "<span id=\"tick\">", "</span>"),
             tick.to_string()
@@ -98,18 +98,7 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
         assert_eq!(said, heard.to_string(), "tick {tick}");
     }
     // The page's own scrubbing benchmark runs and reports a time.
-    let url = format!("file://{}#bench", page.display());
-    let out = Command::new(&browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--dump-dom",
-            &url,
-        ])
-        .output()
-        .unwrap();
-    let dom = String::from_utf8_lossy(&out.stdout);
+    let dom = dom_at(&browser, &page, "bench");
     let ms: f64 = between(&dom, "<div id=\"bench\" hidden=\"\">", "<")
         .parse()
         .unwrap();

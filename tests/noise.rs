@@ -9,12 +9,7 @@ use essaim::metrics::EndReason;
 use essaim::{Scenario, Simulation};
 
 fn with_noise(name: &str, p: f64, seed: u64) -> essaim::Outcome {
-    let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
-    s.sensor.noise.false_free = p;
-    s.sensor.noise.false_obstacle = p;
-    s.seed = seed;
-    s.recheck().unwrap();
-    Simulation::new(&s).unwrap().run().outcome
+    common::run_imperfect(name, p, 0.0, seed)
 }
 
 #[test]

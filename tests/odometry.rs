@@ -125,13 +125,7 @@ fn a_missed_turn_sends_the_body_another_way_than_it_believes() {
 }
 
 fn with_drift(name: &str, slip: f64, noise: f64, seed: u64) -> essaim::Outcome {
-    let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
-    s.body.slip = slip;
-    s.sensor.noise.false_free = noise;
-    s.sensor.noise.false_obstacle = noise;
-    s.seed = seed;
-    s.recheck().unwrap();
-    Simulation::new(&s).unwrap().run().outcome
+    common::run_imperfect(name, noise, slip, seed)
 }
 
 #[test]

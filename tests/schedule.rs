@@ -145,6 +145,20 @@ fn the_centralised_baseline_decides_on_everything_the_swarm_knows() {
     assert!(deaf.finished_ticks > o.finished_ticks);
 }
 
+/// Did robot `q` send after its event at index `at`, and `to` hear that
+/// send? (`sends`: (robot, seq, index); `heard`: (robot, from, seq).)
+fn told(
+    sends: &[(u32, u32, usize)],
+    heard: &[(u32, u32, u32)],
+    q: u32,
+    at: usize,
+    to: u32,
+) -> bool {
+    sends
+        .iter()
+        .any(|&(s, seq, k)| s == q && k > at && heard.contains(&(to, q, seq)))
+}
+
 /// Decisions taken without what another robot had observed earlier in the
 /// same tick: for each decision of robot r, each other robot's observation
 /// made before it that tick with news for the swarm, unless that robot
@@ -188,12 +202,7 @@ fn decided_without_an_earlier_observation(t: &[TraceEvent]) -> usize {
             } => {
                 misses += observed
                     .iter()
-                    .filter(|&&(q, at)| {
-                        q != robot
-                            && !sends.iter().any(|&(s, seq, k)| {
-                                s == q && k > at && heard.contains(&(robot, q, seq))
-                            })
-                    })
+                    .filter(|&&(q, at)| q != robot && !told(&sends, &heard, q, at, robot))
                     .count();
             }
             _ => {}
@@ -302,12 +311,9 @@ fn steps_not_planned_in_turn(t: &[TraceEvent]) -> usize {
                     continue;
                 }
                 ordered_at.insert(*robot, Some(tick));
-                let unheard = observed.iter().any(|&(q, at)| {
-                    q < *robot
-                        && !sends.iter().any(|&(s, seq, k)| {
-                            s == q && k > at && heard.contains(&(*robot, q, seq))
-                        })
-                });
+                let unheard = observed
+                    .iter()
+                    .any(|&(q, at)| q < *robot && !told(&sends, &heard, q, at, *robot));
                 bad += unheard as usize;
             }
             TraceEvent::Ack {

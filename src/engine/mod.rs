@@ -127,7 +127,7 @@ pub struct Snapshot<'a> {
     /// reads every robot's map); zero, exactly, without.
     pub map_errors: [u64; 3],
     /// Per robot, cells between where it believes it is and where it is
-    /// (all 0 without odometry drift).
+    /// (empty without odometry drift: every error is 0).
     pub pose_errors: Vec<u32>,
 }
 
@@ -553,9 +553,13 @@ impl<'a> Engine<'a> {
             messages_sent: self.messages_sent,
             bytes_sent: self.bytes_sent,
             divergence,
-            pose_errors: (0..self.world.robot_count())
-                .map(|r| self.world.pose_error(r))
-                .collect(),
+            pose_errors: if self.world.has_odometry_drift() {
+                (0..self.world.robot_count())
+                    .map(|r| self.world.pose_error(r))
+                    .collect()
+            } else {
+                Vec::new()
+            },
             map_errors: if self.world.has_sensor_noise() || self.world.has_odometry_drift() {
                 let maps: Vec<&LocalMap> = self.pilots.iter().map(|p| p.map()).collect();
                 crate::metrics::map_errors(&maps, self.world.grid()).1

@@ -19,6 +19,19 @@ pub fn snapshots() -> insta::Settings {
     s
 }
 
+/// The shipped scenario `name` run with seed `seed`, its sensor misreading
+/// either way with probability `noise` and its bodies slipping with
+/// probability `slip`.
+pub fn run_imperfect(name: &str, noise: f64, slip: f64, seed: u64) -> essaim::Outcome {
+    let mut s = essaim::Scenario::from_file(scenario_path(name)).unwrap();
+    s.sensor.noise.false_free = noise;
+    s.sensor.noise.false_obstacle = noise;
+    s.body.slip = slip;
+    s.seed = seed;
+    s.recheck().unwrap();
+    essaim::Simulation::new(&s).unwrap().run().outcome
+}
+
 pub const SHIPPED: &[&str] = &[
     "corridor.ron",
     "t_junction.ron",
