@@ -72,6 +72,7 @@ pub mod serve;
 pub mod strategy;
 pub mod sweep;
 pub mod trace;
+pub mod ui;
 pub mod viewer;
 pub mod world;
 
@@ -109,6 +110,7 @@ pub struct Simulation<'a> {
     protocol: Option<ProtocolFactory>,
     channel: Option<Box<dyn net::Channel>>,
     sensor: Option<Box<dyn Sensor>>,
+    stop: Option<&'a std::sync::atomic::AtomicBool>,
 }
 
 impl<'a> Simulation<'a> {
@@ -124,6 +126,7 @@ impl<'a> Simulation<'a> {
             protocol: None,
             channel: None,
             sensor: None,
+            stop: None,
         })
     }
 
@@ -186,6 +189,24 @@ impl<'a> Simulation<'a> {
     /// [`picture::Animation`]).
     pub fn with_probe(mut self, probe: impl engine::Probe + 'a) -> Self {
         self.probes.push(Box::new(probe));
+        self
+    }
+
+    /// Lets another thread stop the run: once `flag` is set, the run ends
+    /// at the next tick with [`EndReason::Stopped`](metrics::EndReason)
+    /// and everything measured until then.
+    ///
+    /// ```
+    /// # use essaim::{Scenario, Simulation};
+    /// # let scenario = Scenario::from_ron(r#"Scenario(map: Inline(["....", "...."]), robots: At([(0, 0)]))"#, "doc", ".".as_ref()).unwrap();
+    /// use std::sync::atomic::AtomicBool;
+    /// let stop = AtomicBool::new(true);
+    /// let run = Simulation::new(&scenario)?.with_stop(&stop).run();
+    /// assert_eq!(run.outcome.reason.to_string(), "stopped");
+    /// # Ok::<(), essaim::strategy::UnknownStrategy>(())
+    /// ```
+    pub fn with_stop(mut self, flag: &'a std::sync::atomic::AtomicBool) -> Self {
+        self.stop = Some(flag);
         self
     }
 
@@ -299,6 +320,9 @@ impl<'a> Simulation<'a> {
         }
         for p in self.probes {
             engine = engine.with_probe(p);
+        }
+        if let Some(flag) = self.stop {
+            engine = engine.with_stop(flag);
         }
         engine.run()
     }

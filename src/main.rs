@@ -10,7 +10,7 @@ mod cli;
 
 use clap::{Parser, Subcommand};
 use cli::commands::{
-    compare, generate, merge, plot, render, run, serve, strategies, sweep, validate,
+    compare, generate, merge, plot, render, run, serve, strategies, sweep, ui, validate,
 };
 use std::process::ExitCode;
 
@@ -43,6 +43,7 @@ enum Command {
     Validate(validate::Args),
     Render(render::Args),
     Generate(generate::Args),
+    Ui(ui::Args),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +59,7 @@ fn main() -> ExitCode {
         Some(Command::Validate(a)) => validate::exec(a),
         Some(Command::Render(a)) => render::exec(a),
         Some(Command::Generate(a)) => generate::exec(a),
+        Some(Command::Ui(a)) => ui::exec(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

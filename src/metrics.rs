@@ -27,6 +27,9 @@ pub enum EndReason {
     Unreachable,
     /// Every robot crashed before the reachable area was known.
     AllCrashed,
+    /// Stopped from outside before the end (`essaim ui`'s Stop button,
+    /// [`crate::Simulation::with_stop`]).
+    Stopped,
 }
 
 impl std::fmt::Display for EndReason {
@@ -37,6 +40,7 @@ impl std::fmt::Display for EndReason {
             EndReason::Stalled => "stalled",
             EndReason::Unreachable => "unreachable",
             EndReason::AllCrashed => "all_crashed",
+            EndReason::Stopped => "stopped",
         })
     }
 }

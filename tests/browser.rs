@@ -119,3 +119,114 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
     assert!(status.status.success() && shot.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `essaim ui` as a person uses it: the page opened at the printed
+/// address, a wall painted and a robot placed by mouse events on the map,
+/// Save and Launch clicked; the file written must pass `essaim validate`
+/// with the wall and the robot in it, and the replay must be served.
+#[test]
+fn the_editor_saves_what_was_drawn_and_launches_it() {
+    use std::io::{BufRead, BufReader};
+    let Some(browser) = chromium() else {
+        eprintln!(
+            "SKIPPED: no Chromium in /usr/bin (apt-get install chromium): the editor was not opened in a browser"
+        );
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("essaim-editor-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(common::scenario_path("rooms.ron"), dir.join("rooms.ron")).unwrap();
+    let exe = env!("CARGO_BIN_EXE_essaim");
+    let mut ui = Command::new(exe)
+        .args(["ui", "rooms.ron", "--port", "0"])
+        .current_dir(&dir)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(ui.stderr.take().unwrap()).lines();
+    let first = lines.next().unwrap().unwrap();
+    assert!(first.contains("this machine only"), "{first}");
+    let url = lines
+        .find_map(|l| l.ok()?.strip_prefix("open ").map(str::to_string))
+        .unwrap();
+    // (10, 5) is free in rooms.ron, (20, 16) is free and holds no robot.
+    let steps = "wall:10,5;robot:20,16;save;launch";
+    let out = Command::new(&browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--virtual-time-budget=20000",
+            "--dump-dom",
+        ])
+        .arg(format!("{url}#selftest={steps}"))
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&out.stdout).into_owned();
+    let said = between(&dom, "<pre id=\"selftest\" data-done=\"1\">", "</pre>");
+    assert!(said.contains("wall 10,5: valid"), "{said}");
+    assert!(said.contains("saved rooms.ron"), "{said}");
+    // The file on disk: valid, with the wall and the fifth robot.
+    let check = Command::new(exe)
+        .args(["validate", "rooms.ron"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let report = String::from_utf8_lossy(&check.stdout);
+    assert!(
+        check.status.success() && report.contains("5 robots"),
+        "{report}"
+    );
+    let saved = Scenario::from_file(dir.join("rooms.ron")).unwrap();
+    assert!(saved.grid.is_obstacle(essaim::geom::Cell::new(10, 5)));
+    assert_eq!(saved.starts[4].cell, essaim::geom::Cell::new(20, 16));
+    // The run it launched is the saved scenario's run.
+    let want = Simulation::new(&saved).unwrap().run().outcome;
+    assert!(
+        said.contains(&format!(
+            "run 1 complete 5 robots trace {}",
+            want.trace_hash
+        )),
+        "{said}"
+    );
+    // The page opened again shows the file as saved.
+    let again = Command::new(&browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--virtual-time-budget=5000",
+            "--dump-dom",
+            &url,
+        ])
+        .output()
+        .unwrap();
+    let again = String::from_utf8_lossy(&again.stdout);
+    let summary = between(&again, "<div id=\"summary\">", "</div>");
+    assert!(summary.contains("648 free cells, 5 robots"), "{summary}");
+    // Pictures for a person to look at: the editor, and the replay the
+    // launch opened.
+    for (name, page) in [
+        ("editor-rooms.png", url.clone()),
+        ("editor-replay.png", url.replace("/?", "/run/1?")),
+    ] {
+        let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+        let status = Command::new(&browser)
+            .args([
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--window-size=1400,900",
+                "--virtual-time-budget=3000",
+            ])
+            .arg(format!("--screenshot={}", shot.display()))
+            .arg(page)
+            .output()
+            .unwrap();
+        assert!(status.status.success() && shot.exists(), "{name}");
+    }
+    let _ = ui.kill();
+    let _ = ui.wait();
+    let _ = std::fs::remove_dir_all(&dir);
+}

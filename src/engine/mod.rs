@@ -211,6 +211,8 @@ pub struct Engine<'a> {
     /// The largest distance between a body's believed and true cell seen
     /// at any step of the run.
     pose_error_max: u32,
+    /// Set from outside (another thread) to end the run at the next tick.
+    stop: Option<&'a std::sync::atomic::AtomicBool>,
 }
 
 /// Which messages a robot has heard, per origin (sequence numbers grow by
@@ -297,6 +299,7 @@ impl<'a> Engine<'a> {
             scratch_others: Vec::new(),
             turn_credit: None,
             pose_error_max: 0,
+            stop: None,
         }
     }
 
@@ -373,6 +376,14 @@ impl<'a> Engine<'a> {
         self
     }
 
+    /// Ends the run, [`EndReason::Stopped`], at the first tick that begins
+    /// after `flag` is set (read once a tick, so a run that is not stopped
+    /// is the same run).
+    pub fn with_stop(mut self, flag: &'a std::sync::atomic::AtomicBool) -> Self {
+        self.stop = Some(flag);
+        self
+    }
+
     /// Sends every trace event to `sink` as well as into the hash.
     pub fn with_trace(mut self, sink: Box<dyn TraceSink + 'a>) -> Self {
         self.sink = Some(sink);
@@ -432,6 +443,14 @@ impl<'a> Engine<'a> {
                 self.sample_until(self.max_ticks);
                 self.now = self.max_ticks;
                 break EndReason::MaxTicks;
+            }
+            if tick > self.now
+                && self
+                    .stop
+                    .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+            {
+                self.accumulate_divergence(self.now + 1);
+                break EndReason::Stopped;
             }
             // Time moves on: the state at every sampled tick before this
             // event is the state now.

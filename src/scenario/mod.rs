@@ -33,6 +33,7 @@ use std::path::Path;
 mod check;
 pub mod generate;
 pub mod maps;
+mod write;
 
 pub use maps::{ImportOptions, UnknownPixels, load_map_file, parse_ascii, parse_movingai};
 
@@ -508,12 +509,7 @@ impl Scenario {
     /// Parses and checks scenario text. `origin` names it in errors; map
     /// files are looked up relative to `base`.
     pub fn from_ron(text: &str, origin: &str, base: &Path) -> Result<Scenario, ScenarioError> {
-        let file: ScenarioFile = ron::from_str(text).map_err(|e| ScenarioError::Syntax {
-            path: origin.to_string(),
-            line: e.span.start.line,
-            col: e.span.start.col,
-            message: e.code.to_string(),
-        })?;
+        let file = ScenarioFile::parse(text, origin)?;
         Scenario::from_parts(file, origin, base)
     }
 
@@ -523,31 +519,7 @@ impl Scenario {
         origin: &str,
         base: &Path,
     ) -> Result<Scenario, ScenarioError> {
-        let grid = match &file.map {
-            MapSpec::Inline(rows) => parse_ascii(rows.iter().map(|s| s.as_str()), origin, 1)
-                .map_err(|e| match e {
-                    ScenarioError::Map {
-                        path,
-                        line,
-                        message,
-                        ..
-                    } => ScenarioError::Map {
-                        path,
-                        line,
-                        message,
-                        inline: true,
-                    },
-                    other => other,
-                })?,
-            MapSpec::File(rel) => maps::load_map_file_with(&base.join(rel), file.map_import)
-                .map_err(|e| match e {
-                    ScenarioError::Io { path, source } => ScenarioError::Io {
-                        path: format!("{path} (the map file named in {origin})"),
-                        source,
-                    },
-                    other => other,
-                })?,
-        };
+        let grid = file.load_grid(origin, base)?;
         let name = if file.name.is_empty() {
             Path::new(origin)
                 .file_stem()

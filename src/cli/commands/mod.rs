@@ -11,4 +11,5 @@ pub mod run;
 pub mod serve;
 pub mod strategies;
 pub mod sweep;
+pub mod ui;
 pub mod validate;

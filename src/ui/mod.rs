@@ -1,0 +1,501 @@
+//! `essaim ui`: the study's simulator window as a local web app. One page
+//! edits a scenario (walls and free cells, size, robots, strategy,
+//! protocol, loss, range, seed), loads and saves it as RON checked by the
+//! same code as `essaim validate`, imports Moving AI, ASCII, ROS and PNG
+//! maps, launches a run and shows its replay ([`crate::viewer`]) with
+//! every message.
+//!
+//! ```text
+//!  browser ──HTTP 127.0.0.1──▶ Ui::serve ─┬─ api::apply / save / load / import (the scenario module's code)
+//!   (editor.html)                          └─ one run at a time on its own thread ─▶ viewer::to_html
+//! ```
+//!
+//! Owns the HTTP routes, the access token and the run in progress; it may
+//! not change how a scenario is read, checked or run (it calls the same
+//! functions as the command line). The server listens on 127.0.0.1 unless
+//! told otherwise, and every request must carry the token printed at start
+//! (a web page elsewhere cannot read it, so it cannot drive the editor or
+//! write files through it).
+//!
+//! ```no_run
+//! use essaim::ui::{Ui, UiConfig};
+//! let ui = Ui::bind(UiConfig::local(0, Some("scenarios/rooms.ron".into())))?;
+//! println!("open {}", ui.url());
+//! ui.serve(&std::sync::atomic::AtomicBool::new(false))?;
+//! # Ok::<(), essaim::ui::UiError>(())
+//! ```
+
+pub mod api;
+
+use crate::engine::{Probe, Snapshot};
+use crate::metrics::Outcome;
+use crate::viewer::{Messages, Replay};
+use crate::{Scenario, Simulation};
+use serde::Serialize;
+use std::io::Read;
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// Largest request body read (a 1024×1024 map inline is about 1 MiB).
+const MAX_BODY: u64 = 64 << 20;
+/// Replay pages kept for the browser to fetch (the newest ones).
+const KEEP_PAGES: usize = 4;
+
+/// Where and on what the editor works.
+#[derive(Clone, Debug)]
+pub struct UiConfig {
+    pub addr: SocketAddr,
+    /// Paths in requests are relative to this directory (where `essaim ui`
+    /// was started).
+    pub root: PathBuf,
+    /// The scenario (or bare map) to open, relative to `root`; `None`: a
+    /// new one.
+    pub open: Option<String>,
+}
+
+impl UiConfig {
+    /// 127.0.0.1:`port` (0: any free port), from the current directory.
+    pub fn local(port: u16, open: Option<String>) -> UiConfig {
+        UiConfig {
+            addr: SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), port),
+            root: PathBuf::from("."),
+            open,
+        }
+    }
+}
+
+/// What can go wrong, each with the HTTP status the page gets.
+#[derive(Debug, thiserror::Error)]
+pub enum UiError {
+    #[error("cannot listen on {addr}: {message}")]
+    Bind { addr: SocketAddr, message: String },
+    /// The request asks for something impossible or invalid (400).
+    #[error("{0}")]
+    Request(String),
+    /// The file to save exists and is not the one being edited (409).
+    #[error("{0} exists: confirm to replace it")]
+    Exists(String),
+    /// A run is already in progress (409).
+    #[error("a run is in progress: stop it or wait for it")]
+    Busy,
+    #[error("{0}")]
+    Io(String),
+}
+
+impl UiError {
+    fn status(&self) -> u16 {
+        match self {
+            UiError::Request(_) => 400,
+            UiError::Exists(_) | UiError::Busy => 409,
+            UiError::Bind { .. } | UiError::Io(_) => 500,
+        }
+    }
+}
+
+/// The run in progress or last finished.
+struct RunSlot {
+    id: u64,
+    stop: Arc<AtomicBool>,
+    tick: Arc<AtomicU64>,
+    max_ticks: u64,
+    /// `Some` once it ended.
+    done: Option<Outcome>,
+}
+
+#[derive(Default)]
+struct Runs {
+    current: Option<RunSlot>,
+    next_id: u64,
+    /// (id, page), newest last.
+    pages: Vec<(u64, Arc<String>)>,
+}
+
+/// The editor's server.
+pub struct Ui {
+    server: tiny_http::Server,
+    token: String,
+    cfg: UiConfig,
+    runs: Arc<Mutex<Runs>>,
+    /// The scenario a page opens: (path, text when it is not on disk).
+    /// A save or a load makes its file the one a page opens next.
+    current: Mutex<(String, String)>,
+}
+
+/// The status the page polls.
+#[derive(Serialize)]
+struct Status {
+    /// `none`, `running` or `done`.
+    state: &'static str,
+    id: u64,
+    tick: u64,
+    max_ticks: u64,
+    outcome: Option<Outcome>,
+}
+
+impl Ui {
+    /// Listens on `cfg.addr` and reads the scenario to open.
+    pub fn bind(cfg: UiConfig) -> Result<Ui, UiError> {
+        let first = first_scenario(&cfg)?;
+        let server = tiny_http::Server::http(cfg.addr).map_err(|e| UiError::Bind {
+            addr: cfg.addr,
+            message: e.to_string(),
+        })?;
+        Ok(Ui {
+            server,
+            token: new_token(),
+            cfg,
+            runs: Arc::new(Mutex::new(Runs::default())),
+            current: Mutex::new(first),
+        })
+    }
+
+    /// The address to open, with its token.
+    pub fn url(&self) -> String {
+        let addr = self.server.server_addr().to_ip().unwrap_or(self.cfg.addr);
+        format!("http://{addr}/?token={}", self.token)
+    }
+
+    /// Answers requests until `stop` is set (checked every 200 ms); a run in
+    /// progress is stopped then.
+    pub fn serve(&self, stop: &AtomicBool) -> Result<(), UiError> {
+        while !stop.load(Ordering::Relaxed) {
+            match self.server.recv_timeout(Duration::from_millis(200)) {
+                Ok(Some(req)) => self.answer(req),
+                Ok(None) => {}
+                Err(e) => return Err(UiError::Io(format!("the server stopped: {e}"))),
+            }
+        }
+        if let Some(r) = &lock(&self.runs).current {
+            r.stop.store(true, Ordering::Relaxed);
+        }
+        Ok(())
+    }
+
+    fn answer(&self, mut req: tiny_http::Request) {
+        let url = req.url().to_string();
+        let (path, query) = url.split_once('?').unwrap_or((&url, ""));
+        let path = path.to_string();
+        let query = parse_query(query);
+        let token_ok = query.iter().any(|(k, v)| k == "token" && *v == self.token)
+            || req
+                .headers()
+                .iter()
+                .any(|h| h.field.equiv("X-Essaim-Token") && h.value.as_str() == self.token);
+        if !token_ok {
+            let _ = req.respond(text(
+                403,
+                "text/plain; charset=utf-8",
+                "essaim ui: open the address `essaim ui` printed when it started (it carries the access token).\n".into(),
+            ));
+            return;
+        }
+        let mut body = Vec::new();
+        if let Err(e) = req.as_reader().take(MAX_BODY + 1).read_to_end(&mut body) {
+            let _ = req.respond(error(&UiError::Io(format!("reading the request: {e}"))));
+            return;
+        }
+        if body.len() as u64 > MAX_BODY {
+            let _ = req.respond(error(&UiError::Request(format!(
+                "request larger than {} MiB",
+                MAX_BODY >> 20
+            ))));
+            return;
+        }
+        let post = *req.method() == tiny_http::Method::Post;
+        let q = |k: &str| query.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
+        let root = &self.cfg.root;
+        let reply = match (post, path.as_str()) {
+            (false, "/") => Ok(text(200, "text/html; charset=utf-8", EDITOR.to_string())),
+            (false, "/api/info") => json(&serde_json::json!({
+                "path": self.current().0,
+                "ron": self.current().1,
+                "root": root.display().to_string(),
+                "strategies": crate::strategy::names(),
+                "protocols": crate::net::ProtocolSpec::NAMES,
+            })),
+            (true, "/api/apply") => edit_of(&body)
+                .map(|e| api::apply(&e, root))
+                .and_then(|v| json(&v)),
+            (true, "/api/load") => {
+                let path = q("path").unwrap_or_default();
+                let view = api::load(&path, root);
+                if view.is_ok() {
+                    self.opened(&path);
+                }
+                view.and_then(|v| json(&v))
+            }
+            (true, "/api/save") => edit_of(&body).and_then(|e| {
+                let to = q("to").unwrap_or_else(|| e.path.clone());
+                let overwrite = q("overwrite").as_deref() == Some("1");
+                let saved = api::save(&e, &to, overwrite, root)?;
+                self.opened(&saved.path);
+                json(&saved)
+            }),
+            (true, "/api/import") => {
+                let count = q("count").and_then(|c| c.parse().ok()).unwrap_or(4);
+                let opts = crate::scenario::ImportOptions {
+                    cell_size: q("cell_size").and_then(|c| c.parse().ok()).unwrap_or(1),
+                    ..Default::default()
+                };
+                match (q("path"), q("name")) {
+                    (Some(p), _) => api::import_file(&root.join(p), opts, count),
+                    (None, Some(n)) => api::import_bytes(&n, &body, opts, count),
+                    (None, None) => Err(UiError::Request(
+                        "import: give ?path=FILE or ?name=FILE with the file as the body".into(),
+                    )),
+                }
+                .and_then(|i| json(&i))
+            }
+            (true, "/api/run") => edit_of(&body)
+                .and_then(|e| api::scenario_for_run(&e, root))
+                .and_then(|s| self.launch(s))
+                .and_then(|id| json(&serde_json::json!({ "id": id }))),
+            (true, "/api/stop") => {
+                if let Some(r) = &lock(&self.runs).current {
+                    r.stop.store(true, Ordering::Relaxed);
+                }
+                json(&serde_json::json!({}))
+            }
+            (false, "/api/status") => json(&self.status()),
+            (false, p) if p.starts_with("/run/") => {
+                let id: Option<u64> = p[5..].trim_end_matches(".html").parse().ok();
+                let runs = lock(&self.runs);
+                match runs.pages.iter().find(|(k, _)| Some(*k) == id) {
+                    Some((_, page)) => Ok(text(200, "text/html; charset=utf-8", page.to_string())),
+                    None => Ok(text(
+                        404,
+                        "text/plain; charset=utf-8",
+                        format!("no replay {p}: only the last {KEEP_PAGES} runs are kept\n"),
+                    )),
+                }
+            }
+            _ => Ok(text(
+                404,
+                "text/plain; charset=utf-8",
+                format!("no page {path}\n"),
+            )),
+        };
+        let _ = req.respond(reply.unwrap_or_else(|e| error(&e)));
+    }
+
+    /// (path, text) of the scenario a page opens: the file last saved or
+    /// loaded, as it is on disk now.
+    fn current(&self) -> (String, String) {
+        let c = self
+            .current
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone();
+        match std::fs::read_to_string(self.cfg.root.join(&c.0)) {
+            Ok(text) if c.0.ends_with(".ron") => (c.0, text),
+            _ => c,
+        }
+    }
+
+    fn opened(&self, path: &str) {
+        let mut c = self.current.lock().unwrap_or_else(|p| p.into_inner());
+        c.0 = path.to_string();
+    }
+
+    fn status(&self) -> Status {
+        let runs = lock(&self.runs);
+        match &runs.current {
+            None => Status {
+                state: "none",
+                id: 0,
+                tick: 0,
+                max_ticks: 0,
+                outcome: None,
+            },
+            Some(r) => Status {
+                state: if r.done.is_some() { "done" } else { "running" },
+                id: r.id,
+                tick: r.tick.load(Ordering::Relaxed),
+                max_ticks: r.max_ticks,
+                outcome: r.done.clone(),
+            },
+        }
+    }
+
+    /// Starts `s` on a thread of its own; its page is kept when it ends.
+    fn launch(&self, s: Scenario) -> Result<u64, UiError> {
+        let mut runs = lock(&self.runs);
+        if runs.current.as_ref().is_some_and(|r| r.done.is_none()) {
+            return Err(UiError::Busy);
+        }
+        runs.next_id += 1;
+        let id = runs.next_id;
+        let stop = Arc::new(AtomicBool::new(false));
+        let tick = Arc::new(AtomicU64::new(0));
+        runs.current = Some(RunSlot {
+            id,
+            stop: stop.clone(),
+            tick: tick.clone(),
+            max_ticks: s.max_ticks,
+            done: None,
+        });
+        let shared = self.runs.clone();
+        std::thread::spawn(move || {
+            let mut replay = Replay::new(s.starts.len());
+            let mut messages = Messages::new();
+            // `s` was checked, so its strategy exists.
+            let run = match Simulation::new(&s) {
+                Ok(sim) => sim
+                    .with_probe(&mut replay)
+                    .with_probe(Progress(tick))
+                    .with_trace(&mut messages)
+                    .with_stop(&stop)
+                    .run(),
+                Err(_) => return,
+            };
+            let page = Arc::new(crate::viewer::to_html(&s, &replay, Some(&messages), &run));
+            let mut runs = lock(&shared);
+            runs.pages.push((id, page));
+            let excess = runs.pages.len().saturating_sub(KEEP_PAGES);
+            runs.pages.drain(..excess);
+            if let Some(r) = runs.current.as_mut().filter(|r| r.id == id) {
+                r.done = Some(run.outcome);
+            }
+        });
+        Ok(id)
+    }
+}
+
+/// Publishes the run's tick for the status the page polls.
+struct Progress(Arc<AtomicU64>);
+
+impl Probe for Progress {
+    fn every(&self) -> u64 {
+        50
+    }
+    fn sample(&mut self, s: &Snapshot<'_>) {
+        self.0.store(s.tick, Ordering::Relaxed);
+    }
+}
+
+fn lock(m: &Mutex<Runs>) -> std::sync::MutexGuard<'_, Runs> {
+    // A run thread that panicked leaves the list usable.
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// (path, RON text) of the scenario the page opens with.
+fn first_scenario(cfg: &UiConfig) -> Result<(String, String), UiError> {
+    use crate::scenario::{MapSpec, RobotsSpec, ScenarioFile};
+    let Some(open) = &cfg.open else {
+        let mut rows = vec!["#".repeat(32)];
+        rows.extend((0..14).map(|_| format!("#{}#", ".".repeat(30))));
+        rows.push("#".repeat(32));
+        let f = ScenarioFile::new(MapSpec::Inline(rows), RobotsSpec::At(vec![(1, 1), (2, 1)]));
+        return Ok(("scenario.ron".into(), f.to_ron()));
+    };
+    let full = cfg.root.join(open);
+    if open.ends_with(".ron") {
+        let text = std::fs::read_to_string(&full)
+            .map_err(|e| UiError::Io(format!("cannot read {}: {e}", full.display())))?;
+        return Ok((open.clone(), text));
+    }
+    // A bare map: a new scenario beside it that names it.
+    let imported = api::import_file(&full, Default::default(), 4)?;
+    let name = full
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let f = ScenarioFile::new(MapSpec::File(name), RobotsSpec::At(imported.starts));
+    let path = PathBuf::from(open).with_extension("ron");
+    Ok((path.display().to_string(), f.to_ron()))
+}
+
+/// 128 bits from the operating system's generator (not a simulation draw:
+/// it only guards the server).
+fn new_token() -> String {
+    use rand::RngExt;
+    let mut rng = rand::rng();
+    format!("{:016x}{:016x}", rng.random::<u64>(), rng.random::<u64>())
+}
+
+fn edit_of(body: &[u8]) -> Result<api::Edit, UiError> {
+    serde_json::from_slice(body).map_err(|e| UiError::Request(format!("bad request: {e}")))
+}
+
+type Reply = tiny_http::Response<std::io::Cursor<Vec<u8>>>;
+
+fn text(status: u16, kind: &str, body: String) -> Reply {
+    tiny_http::Response::from_string(body)
+        .with_status_code(status)
+        .with_header(header("Content-Type", kind))
+        .with_header(header("Cache-Control", "no-store"))
+}
+
+fn header(k: &str, v: &str) -> tiny_http::Header {
+    // Both are ASCII constants of this file.
+    tiny_http::Header::from_bytes(k.as_bytes(), v.as_bytes()).expect("an ASCII header")
+}
+
+fn json<T: Serialize>(v: &T) -> Result<Reply, UiError> {
+    let body = serde_json::to_string(v).map_err(|e| UiError::Io(e.to_string()))?;
+    Ok(text(200, "application/json", body))
+}
+
+fn error(e: &UiError) -> Reply {
+    let body =
+        serde_json::json!({ "error": e.to_string(), "exists": matches!(e, UiError::Exists(_)) });
+    text(e.status(), "application/json", body.to_string())
+}
+
+/// `a=1&b=x%20y` as pairs, percent-decoded.
+fn parse_query(q: &str) -> Vec<(String, String)> {
+    q.split('&')
+        .filter(|p| !p.is_empty())
+        .map(|p| {
+            let (k, v) = p.split_once('=').unwrap_or((p, ""));
+            (decode(k), decode(v))
+        })
+        .collect()
+}
+
+fn decode(s: &str) -> String {
+    let hex = |c: u8| (c as char).to_digit(16).map(|d| d as u8);
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'+' => out.push(b' '),
+            b'%' if i + 2 < b.len() => match (hex(b[i + 1]), hex(b[i + 2])) {
+                (Some(h), Some(l)) => {
+                    out.push(h * 16 + l);
+                    i += 2;
+                }
+                _ => out.push(b'%'),
+            },
+            c => out.push(c),
+        }
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+const EDITOR: &str = include_str!("editor.html");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn queries_are_decoded() {
+        assert_eq!(
+            parse_query("path=maps%2Fa%20b.map&count=3&x"),
+            vec![
+                ("path".to_string(), "maps/a b.map".to_string()),
+                ("count".to_string(), "3".to_string()),
+                ("x".to_string(), String::new()),
+            ]
+        );
+        assert_eq!(decode("100%"), "100%");
+        assert_eq!(decode("%4"), "%4");
+        assert_eq!(decode("%zz"), "%zz");
+    }
+}
