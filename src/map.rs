@@ -326,6 +326,27 @@ impl LocalMap {
         self.get_index(i) == CellState::Free
     }
 
+    /// The cells whose state differs from `shadow` (a copy of this map's
+    /// packed cells, empty at first: all unknown), pushed to `out` in index
+    /// order with their state now; `shadow` is brought up to date. For an
+    /// observer that follows a map without keeping its own copy of the
+    /// whole structure (the HTML replay): a word compare per 32 cells.
+    pub fn catch_up(&self, shadow: &mut Vec<u64>, out: &mut Vec<(u32, CellState)>) {
+        shadow.resize(self.words.len(), 0);
+        for (w, (now, was)) in self.words.iter().zip(shadow.iter_mut()).enumerate() {
+            let mut diff = *now ^ *was;
+            while diff != 0 {
+                let k = diff.trailing_zeros() as usize / 2;
+                diff &= !(0b11 << (2 * k));
+                out.push((
+                    (w * CELLS_PER_WORD + k) as u32,
+                    CellState::from_bits(*now >> (2 * k)),
+                ));
+            }
+            *was = *now;
+        }
+    }
+
     /// Number of known cells (any state but Unknown).
     pub fn known_count(&self) -> usize {
         self.known_count
@@ -785,6 +806,37 @@ mod tests {
     fn a_1024_map_fits_in_256_kib() {
         let m = LocalMap::new(Dims::new(1024, 1024));
         assert!(m.packed_bytes() <= 256 * 1024, "{}", m.packed_bytes());
+    }
+
+    #[test]
+    fn catch_up_lists_exactly_the_cells_that_changed() {
+        use rand::{RngExt, SeedableRng};
+        let dims = Dims::new(37, 11);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut m = LocalMap::new(dims);
+        let mut shadow = Vec::new();
+        let mut seen = vec![CellState::Unknown; dims.len()];
+        for _ in 0..60 {
+            for _ in 0..rng.random_range(0..12) {
+                let i = rng.random_range(0..dims.len());
+                let st = if rng.random_bool(0.7) {
+                    CellState::Free
+                } else {
+                    CellState::Obstacle
+                };
+                m.observe(dims.cell(i), st);
+            }
+            let mut out = Vec::new();
+            m.catch_up(&mut shadow, &mut out);
+            let want: Vec<(u32, CellState)> = (0..dims.len())
+                .filter(|&i| m.get_index(i) != seen[i])
+                .map(|i| (i as u32, m.get_index(i)))
+                .collect();
+            assert_eq!(out, want);
+            for (i, st) in out {
+                seen[i as usize] = st;
+            }
+        }
     }
 
     #[test]

@@ -84,11 +84,21 @@ pub enum TraceEvent {
 /// Receives every event of a run, in order.
 pub trait TraceSink {
     fn record(&mut self, event: &TraceEvent);
+
+    /// The robots that were in reach of a transmission at `tick` from
+    /// `from` but lost it (when the channel says who: the scenario radio
+    /// does). Side information for replays: not a trace event, not in the
+    /// trace hash, so a run's trace is the same whether a sink takes it or
+    /// not. Default: ignored.
+    fn lost(&mut self, _tick: u64, _from: RobotId, _to: &[RobotId]) {}
 }
 
 impl<T: TraceSink + ?Sized> TraceSink for &mut T {
     fn record(&mut self, event: &TraceEvent) {
         (**self).record(event)
+    }
+    fn lost(&mut self, tick: u64, from: RobotId, to: &[RobotId]) {
+        (**self).lost(tick, from, to)
     }
 }
 

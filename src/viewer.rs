@@ -31,6 +31,7 @@
 
 use crate::engine::{Probe, Snapshot};
 use crate::geom::{Cell, Heading, Pose};
+use crate::map::CellState;
 use crate::pilot::Note;
 use crate::trace::{TraceEvent, TraceSink};
 use crate::{Finished, Scenario};
@@ -60,6 +61,10 @@ pub struct Messages {
     receptions: Vec<(u64, u32, u32, u32)>,
     /// Receptions not kept (beyond [`MAX_RECEPTIONS`]).
     left_out: u64,
+    /// (tick sent, from, to) of each reception the channel lost, as many
+    /// as [`MAX_RECEPTIONS`].
+    lost: Vec<(u64, u32, u32)>,
+    lost_left_out: u64,
     decisions: Vec<Decision>,
     causes: Vec<String>,
 }
@@ -73,9 +78,24 @@ impl Messages {
     pub fn receptions(&self) -> (usize, u64) {
         (self.receptions.len(), self.left_out)
     }
+
+    /// Lost receptions kept, and how many were left out.
+    pub fn lost_receptions(&self) -> (usize, u64) {
+        (self.lost.len(), self.lost_left_out)
+    }
 }
 
 impl TraceSink for Messages {
+    fn lost(&mut self, tick: u64, from: u32, to: &[u32]) {
+        for &r in to {
+            if self.lost.len() < MAX_RECEPTIONS {
+                self.lost.push((tick, from, r));
+            } else {
+                self.lost_left_out += 1;
+            }
+        }
+    }
+
     fn record(&mut self, e: &TraceEvent) {
         match e {
             TraceEvent::Receive {
@@ -123,23 +143,53 @@ impl TraceSink for Messages {
     }
 }
 
+/// The most cells × robots of own maps a page carries: robots 0, 1, ...
+/// are recorded while their maps fit (every robot on `rooms`, 16 on a
+/// 256×256 map, 4 on a 512×512 one); the page says which.
+pub const MAX_MAP_CELLS: usize = 1 << 20;
+
+/// One robot's map as the page replays it.
+#[derive(Debug, Default)]
+struct OwnMap {
+    shadow: Vec<u64>,
+    version: Option<usize>,
+    /// (tick, cell index, state from then on), in tick order.
+    changes: Vec<(u64, u32, CellState)>,
+}
+
 /// Records, tick by tick, what the page replays: each robot's pose when
-/// it changes.
+/// it changes, and the cells of the first robots' own maps when they
+/// change (as many robots as [`MAX_MAP_CELLS`] allows).
 #[derive(Debug, Default)]
 pub struct Replay {
     tracks: Vec<Vec<(u64, Cell, Heading)>>,
+    /// `None` until the first sample says how large a map is.
+    maps: Option<Vec<OwnMap>>,
+    scratch: Vec<(u32, CellState)>,
 }
 
 impl Replay {
     pub fn new(robots: usize) -> Self {
         Replay {
             tracks: vec![Vec::new(); robots],
+            ..Replay::default()
         }
     }
 
     /// Robot `r`'s poses, each with the first tick it held it.
     pub fn track(&self, r: usize) -> &[(u64, Cell, Heading)] {
         &self.tracks[r]
+    }
+
+    /// How many robots' own maps were recorded (robots `0..n`).
+    pub fn recorded_maps(&self) -> usize {
+        self.maps.as_ref().map_or(0, Vec::len)
+    }
+
+    /// Robot `r`'s map changes, (tick, cell index, state from then on), if
+    /// its map was recorded.
+    pub fn map_changes(&self, r: usize) -> Option<&[(u64, u32, CellState)]> {
+        Some(&self.maps.as_ref()?.get(r)?.changes)
     }
 }
 
@@ -151,6 +201,22 @@ impl Probe for Replay {
     fn sample(&mut self, s: &Snapshot<'_>) {
         if self.tracks.len() < s.poses.len() {
             self.tracks.resize(s.poses.len(), Vec::new());
+        }
+        let cells = s.grid.dims().len().max(1);
+        let maps = self.maps.get_or_insert_with(|| {
+            let n = s.maps.len().min(MAX_MAP_CELLS / cells);
+            (0..n).map(|_| OwnMap::default()).collect()
+        });
+        for (own, map) in maps.iter_mut().zip(&s.maps) {
+            // A map's version moves with every change it takes.
+            if own.version == Some(map.version()) {
+                continue;
+            }
+            own.version = Some(map.version());
+            self.scratch.clear();
+            map.catch_up(&mut own.shadow, &mut self.scratch);
+            own.changes
+                .extend(self.scratch.iter().map(|&(i, st)| (s.tick, i, st)));
         }
         for (track, &Pose { cell, heading }) in self.tracks.iter_mut().zip(&s.poses) {
             if track
@@ -215,6 +281,29 @@ fn data_json(s: &Scenario, replay: &Replay, messages: Option<&Messages>, run: &F
         j.push(']');
     }
     j.push(']');
+    // Own maps: per recorded robot, flat [tick step, cell step, state,
+    // ...]: the tick as a step from the previous change (mostly 0 or 1),
+    // the cell as a step from the previous one of the same tick (a tick's
+    // changes are in index order) or as itself on a new tick. A third
+    // smaller than plain ticks and indices on 64room_005.
+    j.push_str(",\"own\":[");
+    for (r, own) in replay.maps.iter().flatten().enumerate() {
+        if r > 0 {
+            j.push(',');
+        }
+        j.push('[');
+        let (mut last_t, mut last_i) = (0, 0);
+        for (k, &(t, i, st)) in own.changes.iter().enumerate() {
+            if k > 0 {
+                j.push(',');
+            }
+            let di = if k > 0 && t == last_t { i - last_i } else { i };
+            let _ = write!(j, "{},{di},{}", t - last_t, st as u8);
+            (last_t, last_i) = (t, i);
+        }
+        j.push(']');
+    }
+    j.push(']');
     if let Some(m) = messages {
         // Flat arrays: [tick, from, to, bytes, ...] and [tick, robot, x, y,
         // cost, candidates, cause, ...] (-1: none).
@@ -225,7 +314,16 @@ fn data_json(s: &Scenario, replay: &Replay, messages: Option<&Messages>, run: &F
             }
             let _ = write!(j, "{t},{f},{r},{b}");
         }
-        let _ = write!(j, "],\"rx_left_out\":{},\"decisions\":[", m.left_out);
+        // Lost receptions at the tick they would have arrived (the
+        // radio's latency after the send; jitter aside): [tick, from, to, ...].
+        let _ = write!(j, "],\"rx_left_out\":{},\"lost\":[", m.left_out);
+        for (k, &(t, f, r)) in m.lost.iter().enumerate() {
+            if k > 0 {
+                j.push(',');
+            }
+            let _ = write!(j, "{},{f},{r}", t + s.comm.latency);
+        }
+        let _ = write!(j, "],\"lost_left_out\":{},\"decisions\":[", m.lost_left_out);
         for (k, d) in m.decisions.iter().enumerate() {
             if k > 0 {
                 j.push(',');

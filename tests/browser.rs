@@ -97,6 +97,41 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
         let said = between(&dom, "<div class=\"small\" id=\"rxcount\">", " reception");
         assert_eq!(said, heard.to_string(), "tick {tick}");
     }
+    // One robot's own map, as the run recorded it, at a tick.
+    let (tick, r) = (150, 2);
+    let dims = s.grid.dims();
+    let mut own = vec![essaim::map::CellState::Unknown; dims.len()];
+    for &(t, i, st) in replay.map_changes(r).unwrap() {
+        if t <= tick {
+            own[i as usize] = st;
+        }
+    }
+    use essaim::map::CellState::{Conflict, Free, Obstacle, Unknown};
+    let wall = |i: usize| s.grid.is_obstacle(dims.cell(i));
+    let known = own.iter().filter(|&&st| st != Unknown).count();
+    let wrong = (0..dims.len())
+        .filter(|&i| {
+            matches!(
+                (own[i], wall(i)),
+                (Free, true) | (Obstacle, false) | (Conflict, _)
+            )
+        })
+        .count();
+    let frontier = (0..dims.len())
+        .filter(|&i| {
+            own[i] == Free
+                && !wall(i)
+                && dims
+                    .neighbours4(dims.cell(i))
+                    .any(|(_, n)| own[dims.index(n)] == Unknown)
+        })
+        .count();
+    let dom = dom_at(&browser, &page, &format!("t={tick}&view={r}"));
+    assert_eq!(
+        between(&dom, "data-own=\"", "\""),
+        format!("robot={r} known={known} frontier={frontier} wrong={wrong}")
+    );
+    assert!(known < s.grid.free_count() && known > 50, "{known}");
     // The page's own scrubbing benchmark runs and reports a time.
     let dom = dom_at(&browser, &page, "bench");
     let ms: f64 = between(&dom, "<div id=\"bench\" hidden=\"\">", "<")

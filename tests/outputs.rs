@@ -230,3 +230,110 @@ fn an_html_replay_is_self_contained_and_holds_the_run() {
         "the last cell came at the makespan"
     );
 }
+
+/// The own maps a replay records, played back, are each robot's map: at
+/// the end its final map, cell for cell, on a perfect and on a noisy run;
+/// and a large map records as many robots as the budget allows.
+#[test]
+fn a_replay_records_each_robots_own_map_as_it_was() {
+    use essaim::map::CellState;
+    for noise in [0.0, 0.05] {
+        let mut s = rooms();
+        s.sensor.noise.false_free = noise;
+        s.sensor.noise.false_obstacle = noise;
+        s.recheck().unwrap();
+        let mut replay = essaim::viewer::Replay::new(s.starts.len());
+        let run = Simulation::new(&s).unwrap().with_probe(&mut replay).run();
+        assert_eq!(replay.recorded_maps(), s.starts.len());
+        let dims = s.grid.dims();
+        for r in 0..s.starts.len() {
+            let changes = replay.map_changes(r).unwrap();
+            let mut state = vec![CellState::Unknown; dims.len()];
+            for w in changes.windows(2) {
+                assert!(w[0].0 <= w[1].0, "in tick order");
+            }
+            for &(_, i, st) in changes {
+                state[i as usize] = st;
+            }
+            for (i, st) in state.iter().enumerate() {
+                assert_eq!(
+                    *st,
+                    run.maps[r].get_index(i),
+                    "robot {r}, cell {i}, noise {noise}"
+                );
+            }
+            // A robot knows its start cell from tick 0, and learns the
+            // rest as it goes.
+            assert_eq!(changes[0].0, 0);
+            assert!(changes.last().unwrap().0 > 10);
+        }
+    }
+    let s = Scenario::from_map_file(
+        common::root().join("tests/data/movingai/Berlin_1_256.map"),
+        20,
+        None,
+    )
+    .unwrap();
+    let mut s = s;
+    s.max_ticks = 30;
+    let mut replay = essaim::viewer::Replay::new(s.starts.len());
+    Simulation::new(&s).unwrap().with_probe(&mut replay).run();
+    assert_eq!(
+        replay.recorded_maps(),
+        essaim::viewer::MAX_MAP_CELLS / (256 * 256)
+    );
+    assert!(replay.map_changes(15).is_some() && replay.map_changes(16).is_none());
+}
+
+/// Lost receptions reach the replay as side information: as many as the
+/// outcome counts dropped, each to a robot that did not hear that send,
+/// and the trace (its hash) is the same whether a sink takes them or not.
+#[test]
+fn a_replay_lists_the_receptions_the_radio_lost_without_changing_the_trace() {
+    let mut s = rooms();
+    s.comm.loss = essaim::net::Loss::Constant(0.3);
+    s.recheck().unwrap();
+    let mut messages = essaim::viewer::Messages::new();
+    let with = Simulation::new(&s)
+        .unwrap()
+        .with_trace(&mut messages)
+        .run()
+        .outcome;
+    let without = Simulation::new(&s).unwrap().run().outcome;
+    assert_eq!(with.trace_hash, without.trace_hash);
+    let (kept, left_out) = messages.lost_receptions();
+    assert_eq!(left_out, 0);
+    assert_eq!(kept as u64, with.messages_dropped);
+    assert!(with.messages_dropped > 100, "{}", with.messages_dropped);
+    // Each loss is a robot that did not hear that send.
+    #[derive(Default)]
+    struct Both(Vec<essaim::trace::TraceEvent>, Vec<(u64, u32, u32)>);
+    impl essaim::trace::TraceSink for Both {
+        fn record(&mut self, e: &essaim::trace::TraceEvent) {
+            self.0.push(e.clone());
+        }
+        fn lost(&mut self, tick: u64, from: u32, to: &[u32]) {
+            self.1.extend(to.iter().map(|&r| (tick, from, r)));
+        }
+    }
+    let mut both = Both::default();
+    Simulation::new(&s).unwrap().with_trace(&mut both).run();
+    assert_eq!(both.1.len() as u64, with.messages_dropped);
+    let heard: std::collections::BTreeSet<(u64, u32, u32)> = both
+        .0
+        .iter()
+        .filter_map(|e| match *e {
+            essaim::trace::TraceEvent::Receive {
+                tick, robot, from, ..
+            } => Some((tick, from, robot)),
+            _ => None,
+        })
+        .collect();
+    for &(t, f, r) in &both.1 {
+        assert_ne!(f, r);
+        assert!(
+            !heard.contains(&(t + s.comm.latency, f, r)),
+            "{t} {f} → {r}"
+        );
+    }
+}

@@ -206,4 +206,8 @@ impl<A: essaim::trace::TraceSink, B: essaim::trace::TraceSink> essaim::trace::Tr
         self.0.record(e);
         self.1.record(e);
     }
+    fn lost(&mut self, tick: u64, from: essaim::net::RobotId, to: &[essaim::net::RobotId]) {
+        self.0.lost(tick, from, to);
+        self.1.lost(tick, from, to);
+    }
 }

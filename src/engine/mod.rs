@@ -129,6 +129,9 @@ pub struct Snapshot<'a> {
     /// Per robot, cells between where it believes it is and where it is
     /// (empty without odometry drift: every error is 0).
     pub pose_errors: Vec<u32>,
+    /// Each robot's own map as it stands (an observer's view: probes are
+    /// not controllers, and nothing here reaches a pilot).
+    pub maps: Vec<&'a LocalMap>,
 }
 
 /// Watches a run every few ticks (time series, animation frames). Probes
@@ -579,6 +582,7 @@ impl<'a> Engine<'a> {
             } else {
                 Vec::new()
             },
+            maps: self.pilots.iter().map(|p| p.map()).collect(),
             map_errors: if self.world.has_sensor_noise() || self.world.has_odometry_drift() {
                 let maps: Vec<&LocalMap> = self.pilots.iter().map(|p| p.map()).collect();
                 crate::metrics::map_errors(&maps, self.world.grid()).1

@@ -56,6 +56,11 @@ impl Engine<'_> {
         };
         self.bytes_sent += bytes as u64;
         self.messages_dropped += lost as u64;
+        if lost > 0
+            && let Some(sink) = &mut self.sink
+        {
+            sink.lost(now, r as RobotId, self.channel.last_lost());
+        }
         if msg.from as usize == r {
             self.messages_sent += 1;
             self.trace(TraceEvent::Send {

@@ -44,6 +44,13 @@ pub trait Channel: Send {
         rng: &mut ChaCha8Rng,
         out: &mut Vec<Reception>,
     ) -> usize;
+
+    /// The robots that were in reach of the last [`transmit`](Self::transmit)
+    /// but lost it, in id order, if this channel keeps them (for replays
+    /// that draw lost receptions; never read by the run). Default: not kept.
+    fn last_lost(&self) -> &[RobotId] {
+        &[]
+    }
 }
 
 /// The simplest radio: every robot within `range` cells (Euclidean, between
@@ -171,6 +178,8 @@ pub struct Radio {
     /// Per sender: the first tick with room, and the bytes already used in
     /// it.
     budget: Vec<(u64, u64)>,
+    /// Who lost the last transmission ([`Channel::last_lost`]).
+    lost: Vec<RobotId>,
 }
 
 impl Radio {
@@ -186,6 +195,7 @@ impl Radio {
             blackouts: Vec::new(),
             bad: Vec::new(),
             budget: Vec::new(),
+            lost: Vec::new(),
         }
     }
 
@@ -285,11 +295,13 @@ impl Channel for Radio {
                 .copied()
                 .filter(|&(_, c)| disk.in_range(tx.at, c))
         };
+        self.lost.clear();
         let reach = in_range().count();
         if reach == 0 {
             return 0;
         }
         let Some(wait) = self.bandwidth_delay(tx) else {
+            self.lost.extend(in_range().map(|(to, _)| to));
             return reach;
         };
         let n = others.len() + 1;
@@ -358,8 +370,13 @@ impl Channel for Radio {
                 });
             } else {
                 lost += 1;
+                self.lost.push(to);
             }
         }
         lost
+    }
+
+    fn last_lost(&self) -> &[RobotId] {
+        &self.lost
     }
 }
