@@ -132,6 +132,23 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
         format!("robot={r} known={known} frontier={frontier} wrong={wrong}")
     );
     assert!(known < s.grid.free_count() && known > 50, "{known}");
+    // A decision's candidates, from the robot's own map: for `nearest` on
+    // unit steps the target chosen is one of the nearest, at the cost the
+    // robot noted.
+    for r in 0..s.starts.len() {
+        let dom = dom_at(&browser, &page, &format!("t={tick}&cand={r}"));
+        let said = between(&dom, "data-cand=\"", "\"");
+        let field = |k: &str| -> i64 {
+            said.split(' ')
+                .find_map(|kv| kv.strip_prefix(&format!("{k}=")))
+                .unwrap()
+                .parse()
+                .unwrap()
+        };
+        assert!(field("frontier") > 0, "{said}");
+        assert_eq!(field("chosen"), field("min"), "{said}");
+        assert_eq!(field("chosen"), field("cost"), "{said}");
+    }
     // The page's own scrubbing benchmark runs and reports a time.
     let dom = dom_at(&browser, &page, "bench");
     let ms: f64 = between(&dom, "<div id=\"bench\" hidden=\"\">", "<")
