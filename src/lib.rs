@@ -37,6 +37,7 @@
 //! | [`net`] | messages, channel models, dissemination protocols |
 //! | [`scenario`] | RON schema, map importers, validation errors |
 //! | [`serve`] | the robots behind TCP for external pilots: sessions, the pilots' radio relay, the run |
+//! | [`viewer`], [`ui`] | the HTML replay of a run; the scenario editor served to a browser (`essaim ui`) |
 //! | [`metrics`], [`trace`] | outcome, coverage bookkeeping, event log and hash |
 //! | [`report`], [`picture`], [`experiment`], [`sweep`] | tables, CSV, pictures and plots; compare and sweep runs |
 //!
