@@ -149,6 +149,30 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
         assert_eq!(field("chosen"), field("min"), "{said}");
         assert_eq!(field("chosen"), field("cost"), "{said}");
     }
+    // Playing moves the tick on at the chosen speed (60 ticks a second
+    // by default; the browser's virtual clock runs the page's timers).
+    let played = |ms: u32| -> u64 {
+        let out = Command::new(&browser)
+            .args(["--headless", "--no-sandbox", "--disable-gpu"])
+            .arg(format!("--virtual-time-budget={ms}"))
+            .arg("--dump-dom")
+            .arg(format!("file://{}#play", page.display()))
+            .output()
+            .unwrap();
+        between(
+            &String::from_utf8_lossy(&out.stdout),
+            "<span id=\"tick\">",
+            "</span>",
+        )
+        .parse()
+        .unwrap()
+    };
+    let (one, three) = (played(1000), played(3000));
+    assert!((30..=90).contains(&one), "{one} ticks after 1 s");
+    assert!(
+        three > one && (120..=240).contains(&three),
+        "{three} ticks after 3 s"
+    );
     // The page's own scrubbing benchmark runs and reports a time.
     let dom = dom_at(&browser, &page, "bench");
     let ms: f64 = between(&dom, "<div id=\"bench\" hidden=\"\">", "<")
