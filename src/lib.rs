@@ -273,17 +273,20 @@ impl<'a> Simulation<'a> {
                 Box::new(
                     Explorer::new(
                         r,
-                        LocalMap::with_prior(
-                            s.grid.dims(),
-                            prior.iter().map(|&i| {
-                                let c = s.grid.dims().cell(i);
-                                let st = if s.grid.is_obstacle(c) {
-                                    map::CellState::Obstacle
-                                } else {
-                                    map::CellState::Free
-                                };
-                                (c, st)
-                            }),
+                        with_mapping(
+                            LocalMap::with_prior(
+                                s.grid.dims(),
+                                prior.iter().map(|&i| {
+                                    let c = s.grid.dims().cell(i);
+                                    let st = if s.grid.is_obstacle(c) {
+                                        map::CellState::Obstacle
+                                    } else {
+                                        map::CellState::Free
+                                    };
+                                    (c, st)
+                                }),
+                            ),
+                            s.mapping,
                         ),
                         (self.factory)(r),
                         protocol(r),
@@ -326,5 +329,13 @@ impl<'a> Simulation<'a> {
             engine = engine.with_stop(flag);
         }
         engine.run()
+    }
+}
+
+/// A robot's map under the scenario's mapping.
+fn with_mapping(m: LocalMap, mapping: map::Mapping) -> LocalMap {
+    match mapping.occupancy() {
+        Some(o) => m.with_occupancy(o),
+        None => m,
     }
 }

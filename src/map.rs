@@ -60,6 +60,12 @@ impl CellState {
 
 const CELLS_PER_WORD: usize = 32;
 
+mod delta;
+mod occupancy;
+
+pub use delta::Delta;
+pub use occupancy::{Mapping, Occupancy};
+
 /// Frontier changes kept for [`LocalMap::update_frontier_list`] before it
 /// lists afresh instead (16 KiB a map).
 const FRONTIER_JOURNAL_MAX: usize = 4096;
@@ -71,148 +77,6 @@ const FROM_PEER: u32 = 1 << 31;
 /// A position in a map's change log. Deltas are taken "since a mark".
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Mark(usize);
-
-/// Cells learnt since a mark, each with its state at the time the delta was
-/// taken. Applied to any map by the lattice join.
-///
-/// A delta is read-only once made (build it with [`Delta::new`] or
-/// [`Delta::push`]): a broadcast's delta is shared by every receiver, and
-/// each of them first checks it word by word against its own map (see
-/// [`LocalMap::apply`]), from a summary made once, on first use.
-///
-/// ```
-/// use essaim::map::{CellState, Delta};
-///
-/// let mut d = Delta::new(vec![(3, CellState::Free)]);
-/// d.push(4, CellState::Obstacle);
-/// assert_eq!(d.cells(), &[(3, CellState::Free), (4, CellState::Obstacle)]);
-/// ```
-#[derive(Clone, Default, Serialize, Deserialize)]
-pub struct Delta {
-    /// (flat cell index, state), in the order the cells were learnt.
-    cells: Vec<(u32, CellState)>,
-    #[serde(skip)]
-    summary: std::sync::OnceLock<Summary>,
-}
-
-/// The cells of a delta that fall in one word of a packed map: the word,
-/// the OR of their states at their places in it, and where their positions
-/// in the delta are listed in [`Summary::order`].
-#[derive(Clone, Copy, Debug)]
-struct Word {
-    word: u32,
-    bits: u64,
-    first: u32,
-    count: u32,
-}
-
-/// A delta seen word by word: its words in increasing order, and the
-/// positions of its cells grouped by word (increasing within a word).
-#[derive(Clone, Debug)]
-struct Summary {
-    words: Box<[Word]>,
-    order: Box<[u32]>,
-}
-
-impl Delta {
-    /// A delta of these (flat cell index, state) pairs, in this order.
-    pub fn new(cells: Vec<(u32, CellState)>) -> Delta {
-        Delta {
-            cells,
-            summary: Default::default(),
-        }
-    }
-
-    /// Adds a cell at the end.
-    pub fn push(&mut self, index: u32, state: CellState) {
-        self.summary.take();
-        self.cells.push((index, state));
-    }
-
-    /// The (flat cell index, state) pairs, in the order they were learnt.
-    pub fn cells(&self) -> &[(u32, CellState)] {
-        &self.cells
-    }
-
-    /// The pairs, by value.
-    pub fn into_cells(self) -> Vec<(u32, CellState)> {
-        self.cells
-    }
-
-    pub fn len(&self) -> usize {
-        self.cells.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.cells.is_empty()
-    }
-
-    /// The word summary, made on first use. A broadcast's delta is
-    /// checked by every receiver, and most receivers know it all already:
-    /// 64 robots on a 512² map hearing each other spent a fifth of the run
-    /// joining cells they knew, one at a time, where one test per word does.
-    fn summary(&self) -> &Summary {
-        self.summary.get_or_init(|| {
-            // (word, position) in one integer: a plain sort of u64s.
-            let mut keys: Vec<u64> = self
-                .cells
-                .iter()
-                .enumerate()
-                .map(|(k, &(i, _))| (i as u64 / CELLS_PER_WORD as u64) << 32 | k as u64)
-                .collect();
-            keys.sort_unstable();
-            let mut words: Vec<Word> = Vec::new();
-            let mut order: Vec<u32> = Vec::with_capacity(keys.len());
-            for (p, &key) in keys.iter().enumerate() {
-                let (word, k) = ((key >> 32) as u32, key as u32);
-                order.push(k);
-                let (i, s) = self.cells[k as usize];
-                let bits = (s as u64) << (2 * (i as usize % CELLS_PER_WORD));
-                match words.last_mut() {
-                    Some(w) if w.word == word => {
-                        w.bits |= bits;
-                        w.count += 1;
-                    }
-                    _ => words.push(Word {
-                        word,
-                        bits,
-                        first: p as u32,
-                        count: 1,
-                    }),
-                }
-            }
-            Summary {
-                words: words.into_boxed_slice(),
-                order: order.into_boxed_slice(),
-            }
-        })
-    }
-}
-
-impl From<Vec<(u32, CellState)>> for Delta {
-    fn from(cells: Vec<(u32, CellState)>) -> Delta {
-        Delta::new(cells)
-    }
-}
-
-impl PartialEq for Delta {
-    fn eq(&self, other: &Self) -> bool {
-        self.cells == other.cells
-    }
-}
-
-impl Eq for Delta {}
-
-impl std::hash::Hash for Delta {
-    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
-        self.cells.hash(h);
-    }
-}
-
-impl std::fmt::Debug for Delta {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Delta").field("cells", &self.cells).finish()
-    }
-}
 
 /// The bit-packed local map (2 bits a cell), with its change log and an
 /// incrementally maintained frontier set.
@@ -255,13 +119,16 @@ pub struct LocalMap {
     frontier_journal: Option<Vec<u32>>,
     frontier_count: usize,
     known_count: usize,
+    /// Evidence counts under occupancy mapping (`None`: ternary).
+    evidence: Option<Box<occupancy::Evidence>>,
 }
 
 impl PartialEq for LocalMap {
-    /// Two maps are equal when they hold the same knowledge, whatever the
-    /// order it arrived in.
+    /// Two maps are equal when they hold the same knowledge (and, under
+    /// occupancy mapping, the same evidence), whatever the order it
+    /// arrived in.
     fn eq(&self, other: &Self) -> bool {
-        self.dims == other.dims && self.words == other.words
+        self.dims == other.dims && self.words == other.words && self.evidence == other.evidence
     }
 }
 impl Eq for LocalMap {}
@@ -285,6 +152,7 @@ impl LocalMap {
             frontier_journal: Some(Vec::new()),
             frontier_count: 0,
             known_count: 0,
+            evidence: None,
         }
     }
 
@@ -389,11 +257,49 @@ impl LocalMap {
         self.refresh_frontier_around(i);
     }
 
+    /// Sets cell `i` to `view` whatever it was (occupancy mapping, whose
+    /// view can go back), logging the change: its evidence changed, so
+    /// deltas must carry it even when the view stands. True if the view
+    /// changed.
+    fn overwrite_index(&mut self, i: usize, view: CellState, from_peer: bool) -> bool {
+        let w = i / CELLS_PER_WORD;
+        let shift = 2 * (i % CELLS_PER_WORD);
+        let old = (self.words[w] >> shift) & 0b11;
+        self.log
+            .push(i as u32 | if from_peer { FROM_PEER } else { 0 });
+        if !from_peer {
+            self.last_own = Some(i as u32);
+        }
+        if old == view as u64 {
+            return false;
+        }
+        self.words[w] = (self.words[w] & !(0b11 << shift)) | ((view as u64) << shift);
+        match (old == 0, view == CellState::Unknown) {
+            (true, false) => self.known_count += 1,
+            (false, true) => self.known_count -= 1,
+            _ => {}
+        }
+        self.refresh_frontier_around(i);
+        true
+    }
+
     /// Records the robot's own observation of `c`. Returns true if it taught
-    /// the map something.
+    /// the map something (under occupancy mapping: if its view changed).
     pub fn observe(&mut self, c: Cell, s: CellState) -> bool {
         let i = self.dims.index(c);
+        if self.evidence.is_some() {
+            return self.observe_evidence(i, s);
+        }
         self.join_index(i, s, false)
+    }
+
+    /// A delta of these cells, with their evidence under occupancy mapping
+    /// (for protocols that choose their cells themselves).
+    pub fn delta_of(&self, cells: Vec<(u32, CellState)>) -> Delta {
+        match self.evidence_for(&cells) {
+            Some(e) => Delta::with_evidence(cells, e),
+            None => Delta::new(cells),
+        }
     }
 
     /// A number that grows whenever the map learns something (the length of
@@ -441,7 +347,7 @@ impl LocalMap {
                 keep[k - 1]
             });
         }
-        Delta::new(cells)
+        self.delta_of(cells)
     }
 
     /// The cell (flat index) of the robot's latest own observation.
@@ -492,13 +398,30 @@ impl LocalMap {
                 cells.push((i as u32, s));
             }
         }
-        Delta::new(cells)
+        self.delta_of(cells)
     }
 
     /// Applies a delta by the lattice join. Returns the number of cells that
     /// changed. Indices outside the map are ignored (a malformed message must
     /// not crash a robot).
     pub fn apply(&mut self, d: &Delta) -> usize {
+        if self.evidence.is_some() {
+            // Occupancy: the componentwise maximum, cell by cell (no word
+            // summary: evidence can teach where the view does not).
+            let n = self.dims.len();
+            let mut learnt = 0;
+            for (k, &(i, s)) in d.cells.iter().enumerate() {
+                if i as usize >= n {
+                    continue;
+                }
+                let e = match &d.evidence {
+                    Some(e) => e[k],
+                    None => self.evidence_from_state(s),
+                };
+                learnt += self.join_evidence(i as usize, e) as usize;
+            }
+            return learnt;
+        }
         let summary = d.summary();
         // The words whose cells may teach something: a word whose states
         // are all in this map's word already teaches nothing (the join only
@@ -536,6 +459,18 @@ impl LocalMap {
     /// grid's dimensions, so that is a programming error.
     pub fn merge(&mut self, other: &LocalMap) {
         assert_eq!(self.dims, other.dims, "merging maps of different sizes");
+        if self.evidence.is_some() {
+            for i in 0..self.dims.len() {
+                let e = match &other.evidence {
+                    Some(ev) => ev.counts[i],
+                    None => self.evidence_from_state(other.get_index(i)),
+                };
+                if e != 0 {
+                    self.join_evidence(i, e);
+                }
+            }
+            return;
+        }
         for w in 0..self.words.len() {
             let add = other.words[w] & !self.words[w];
             if add == 0 {

@@ -68,13 +68,18 @@ prop_compose! {
         schedule in prop::sample::select(SCHEDULES.to_vec()),
         planner in prop::sample::select(PLANNERS.to_vec()),
         drift in prop_oneof![3 => Just((0.0, 0.0)), 1 => (0.0f64..0.1, 0.0f64..0.1)],
+        noise in prop_oneof![3 => Just(0.0), 1 => 0.0f64..0.1],
+        mapping in prop_oneof![
+            3 => Just("ternary".to_string()),
+            1 => (1u8..=15, 1u8..=15).prop_map(|(m, c)| format!("occupancy(margin: {}, cap: {c})", m.min(c))),
+        ],
         seed in any::<u64>(),
     ) -> String {
         let rows = map_rows(w, h, &cells);
         let sensor = if bump {
             "(model: bump)".to_string()
         } else {
-            format!("(radius: {radius:.2})")
+            format!("(radius: {radius:.2}, noise: (false_free: {noise:.3}, false_obstacle: {noise:.3}))")
         };
         let faults = match crash {
             Some((r, at)) if r < robots => format!("[Crash(robot: {r}, at: {at})]"),
@@ -92,7 +97,7 @@ prop_compose! {
              strategy: {strategy:?}, redecide: {redecide}, movement: {}, sensor: {sensor}, \
              comm: (range: {range:.2}, latency: {latency}, loss: constant({loss:.3}), protocol: {protocol}, settle_ticks: 30), \
              schedule: {schedule}, planner: {planner}, body: (slip: {:.3}, heading_error: {:.3}), \
-             faults: {faults}, seed: {seed}, max_ticks: 4000)",
+             faults: {faults}, mapping: {mapping}, seed: {seed}, max_ticks: 4000)",
             if eight { "eight" } else { "four" },
             drift.0,
             drift.1,

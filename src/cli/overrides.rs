@@ -69,6 +69,22 @@ pub struct Overrides {
     /// Odometry drift: each cell step fails with probability P while the body believes it made it (`body: (slip: P)`).
     #[arg(long, value_name = "P")]
     pub slip: Option<f64>,
+    /// How maps count observations: ternary (each cell the join of its observations: one misread is a conflict for good) or occupancy (evidence counts thresholded, margin 1, cap 15) (`mapping: occupancy(margin: 1, cap: 15)`).
+    #[arg(long, value_name = "NAME", value_parser = parse_mapping)]
+    pub mapping: Option<essaim::map::Mapping>,
+}
+
+fn parse_mapping(s: &str) -> Result<essaim::map::Mapping, String> {
+    match s {
+        "ternary" => Ok(essaim::map::Mapping::Ternary),
+        "occupancy" => Ok(essaim::map::Mapping::Occupancy {
+            margin: essaim::map::Occupancy::default().margin,
+            cap: essaim::map::Occupancy::default().cap,
+        }),
+        _ => Err(format!(
+            "unknown mapping `{s}`; expected ternary or occupancy (for other thresholds write mapping: occupancy(margin: m, cap: c) in the scenario)"
+        )),
+    }
 }
 
 /// A number, or `none` for a scenario field's `None`.
@@ -219,6 +235,9 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     if let Some(p) = o.slip {
         s.body.slip = p;
         s.recheck().map_err(|e| e.to_string())?;
+    }
+    if let Some(m) = o.mapping {
+        s.mapping = m;
     }
     if let Some(p) = o.sensor_noise {
         s.sensor.noise.false_free = p;

@@ -180,12 +180,12 @@ impl Payload {
     /// 10 bytes a range.
     pub fn wire_size(&self) -> usize {
         match self {
-            Payload::Delta(d) => 4 + 4 * d.len(),
+            Payload::Delta(d) => d.wire_size(),
             Payload::Log(l) => {
                 2 + l
                     .entries
                     .iter()
-                    .map(|e| 2 + 4 + 4 + 4 * e.delta.len())
+                    .map(|e| 2 + 4 + e.delta.wire_size())
                     .sum::<usize>()
                     + 2
                     + 6 * l.vector.len()

@@ -399,7 +399,7 @@ impl Protocol for RadiusMap {
                 }
             }
         }
-        Payload::Delta(Delta::new(cells))
+        Payload::Delta(map.delta_of(cells))
     }
     fn incoming(&mut self, msg: &Message, map: &mut LocalMap, _now: u64) -> usize {
         msg.payload.apply_to(map)

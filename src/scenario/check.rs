@@ -18,6 +18,9 @@ impl Scenario {
         if self.grid.free_count() == 0 {
             return Err(self.invalid("the map has no free cell"));
         }
+        if let Some(o) = self.mapping.occupancy() {
+            o.check().map_err(|m| self.invalid(m))?;
+        }
         strategy::by_name(&self.strategy).map_err(|source| ScenarioError::Strategy {
             path: self.origin.clone(),
             source,

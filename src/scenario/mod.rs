@@ -408,6 +408,11 @@ pub struct ScenarioFile {
     /// Failures to inject, e.g. `[Crash(robot: 1, at: 50)]`.
     #[serde(default)]
     pub faults: Vec<Fault>,
+    /// How robots' maps count observations: `ternary` (default: each cell
+    /// the join of its observations) or `occupancy(margin: 1, cap: 15)`
+    /// (evidence counts, thresholded; see [`crate::map::Mapping`]).
+    #[serde(default)]
+    pub mapping: crate::map::Mapping,
 }
 
 /// A failure injected into a run.
@@ -488,6 +493,7 @@ pub struct Scenario {
     /// Prior knowledge: rectangles every robot knows from the start.
     pub known: Vec<(u32, u32, u32, u32)>,
     pub faults: Vec<Fault>,
+    pub mapping: crate::map::Mapping,
 }
 
 fn read(path: &Path) -> Result<String, ScenarioError> {
@@ -550,6 +556,7 @@ impl Scenario {
             max_ticks: file.max_ticks,
             known: file.known.clone(),
             faults: file.faults.clone(),
+            mapping: file.mapping,
         };
         s.check()?;
         Ok(s)
@@ -634,6 +641,7 @@ impl Scenario {
             max_ticks: default_max_ticks(),
             known: Vec::new(),
             faults: Vec::new(),
+            mapping: crate::map::Mapping::default(),
         };
         s.check()?;
         Ok(s)

@@ -72,6 +72,7 @@ impl ScenarioFile {
         field!(max_ticks);
         field!(known);
         field!(faults);
+        field!(mapping);
         o.push_str(")\n");
         o
     }
@@ -100,6 +101,7 @@ impl ScenarioFile {
             known: Vec::new(),
             map_import: ImportOptions::default(),
             faults: Vec::new(),
+            mapping: crate::map::Mapping::default(),
         }
     }
 

@@ -1,0 +1,191 @@
+//! Deltas: the cells a map learnt since a mark, as they travel between
+//! robots, with a word summary for the receivers' fast path and, under
+//! occupancy mapping, each cell's evidence. Owns the delta's layout; the
+//! map (the parent module) makes and applies them.
+
+use super::{CELLS_PER_WORD, CellState};
+use serde::{Deserialize, Serialize};
+
+/// Cells learnt since a mark, each with its state at the time the delta was
+/// taken. Applied to any map by the lattice join.
+///
+/// A delta is read-only once made (build it with [`Delta::new`] or
+/// [`Delta::push`]): a broadcast's delta is shared by every receiver, and
+/// each of them first checks it word by word against its own map (see
+/// [`LocalMap::apply`]), from a summary made once, on first use.
+///
+/// ```
+/// use essaim::map::{CellState, Delta};
+///
+/// let mut d = Delta::new(vec![(3, CellState::Free)]);
+/// d.push(4, CellState::Obstacle);
+/// assert_eq!(d.cells(), &[(3, CellState::Free), (4, CellState::Obstacle)]);
+/// ```
+#[derive(Clone, Default, Serialize, Deserialize)]
+pub struct Delta {
+    /// (flat cell index, state), in the order the cells were learnt.
+    pub(super) cells: Vec<(u32, CellState)>,
+    /// Under occupancy mapping, each cell's evidence (hits in the high
+    /// nibble, misses in the low one), in the order of `cells`; `None`
+    /// under ternary mapping, and then absent from the wire.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(super) evidence: Option<Vec<u8>>,
+    #[serde(skip)]
+    summary: std::sync::OnceLock<Summary>,
+}
+
+/// The cells of a delta that fall in one word of a packed map: the word,
+/// the OR of their states at their places in it, and where their positions
+/// in the delta are listed in [`Summary::order`].
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Word {
+    pub(super) word: u32,
+    pub(super) bits: u64,
+    pub(super) first: u32,
+    pub(super) count: u32,
+}
+
+/// A delta seen word by word: its words in increasing order, and the
+/// positions of its cells grouped by word (increasing within a word).
+#[derive(Clone, Debug)]
+pub(super) struct Summary {
+    pub(super) words: Box<[Word]>,
+    pub(super) order: Box<[u32]>,
+}
+
+impl Delta {
+    /// A delta of these (flat cell index, state) pairs, in this order.
+    pub fn new(cells: Vec<(u32, CellState)>) -> Delta {
+        Delta {
+            cells,
+            evidence: None,
+            summary: Default::default(),
+        }
+    }
+
+    /// A delta whose cells carry evidence (occupancy mapping): `evidence[k]`
+    /// is cell `k`'s, hits in the high nibble and misses in the low one.
+    ///
+    /// # Panics
+    /// If the two lists differ in length.
+    pub fn with_evidence(cells: Vec<(u32, CellState)>, evidence: Vec<u8>) -> Delta {
+        assert_eq!(cells.len(), evidence.len(), "one evidence byte a cell");
+        Delta {
+            cells,
+            evidence: Some(evidence),
+            summary: Default::default(),
+        }
+    }
+
+    /// Each cell's evidence (hits, misses), under occupancy mapping.
+    pub fn evidence(&self) -> Option<impl Iterator<Item = (u8, u8)> + '_> {
+        Some(self.evidence.as_ref()?.iter().map(|&e| (e >> 4, e & 15)))
+    }
+
+    /// Bytes on the wire: a count (4), 4 bytes a cell (index and state),
+    /// and one more a cell for its evidence when it carries some.
+    pub fn wire_size(&self) -> usize {
+        4 + 4 * self.cells.len() + self.evidence.as_ref().map_or(0, Vec::len)
+    }
+
+    /// Adds a cell at the end (without evidence: a delta that carries some
+    /// stops carrying it, and its cells then count as one observation each).
+    pub fn push(&mut self, index: u32, state: CellState) {
+        self.summary.take();
+        self.evidence = None;
+        self.cells.push((index, state));
+    }
+
+    /// The (flat cell index, state) pairs, in the order they were learnt.
+    pub fn cells(&self) -> &[(u32, CellState)] {
+        &self.cells
+    }
+
+    /// The pairs, by value.
+    pub fn into_cells(self) -> Vec<(u32, CellState)> {
+        self.cells
+    }
+
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
+    /// The word summary, made on first use. A broadcast's delta is
+    /// checked by every receiver, and most receivers know it all already:
+    /// 64 robots on a 512² map hearing each other spent a fifth of the run
+    /// joining cells they knew, one at a time, where one test per word does.
+    pub(super) fn summary(&self) -> &Summary {
+        self.summary.get_or_init(|| {
+            // (word, position) in one integer: a plain sort of u64s.
+            let mut keys: Vec<u64> = self
+                .cells
+                .iter()
+                .enumerate()
+                .map(|(k, &(i, _))| (i as u64 / CELLS_PER_WORD as u64) << 32 | k as u64)
+                .collect();
+            keys.sort_unstable();
+            let mut words: Vec<Word> = Vec::new();
+            let mut order: Vec<u32> = Vec::with_capacity(keys.len());
+            for (p, &key) in keys.iter().enumerate() {
+                let (word, k) = ((key >> 32) as u32, key as u32);
+                order.push(k);
+                let (i, s) = self.cells[k as usize];
+                let bits = (s as u64) << (2 * (i as usize % CELLS_PER_WORD));
+                match words.last_mut() {
+                    Some(w) if w.word == word => {
+                        w.bits |= bits;
+                        w.count += 1;
+                    }
+                    _ => words.push(Word {
+                        word,
+                        bits,
+                        first: p as u32,
+                        count: 1,
+                    }),
+                }
+            }
+            Summary {
+                words: words.into_boxed_slice(),
+                order: order.into_boxed_slice(),
+            }
+        })
+    }
+}
+
+impl From<Vec<(u32, CellState)>> for Delta {
+    fn from(cells: Vec<(u32, CellState)>) -> Delta {
+        Delta::new(cells)
+    }
+}
+
+impl PartialEq for Delta {
+    fn eq(&self, other: &Self) -> bool {
+        self.cells == other.cells && self.evidence == other.evidence
+    }
+}
+
+impl Eq for Delta {}
+
+impl std::hash::Hash for Delta {
+    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
+        self.cells.hash(h);
+        // Only when present: a ternary delta hashes as it always has.
+        if let Some(e) = &self.evidence {
+            e.hash(h);
+        }
+    }
+}
+
+impl std::fmt::Debug for Delta {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("Delta");
+        d.field("cells", &self.cells);
+        if let Some(e) = &self.evidence {
+            d.field("evidence", e);
+        }
+        d.finish()
+    }
+}
