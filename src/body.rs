@@ -109,6 +109,18 @@ pub struct BodyTiming {
     /// 8-connected movement) off, over or under, while the odometry
     /// believes the heading asked for (default 0).
     pub heading_error: f64,
+    /// The body's side in cells, odd (default 1): a robot of size k covers
+    /// the k×k cells centred on its cell, collides with walls and robots
+    /// over all of them, senses from its centre and plans on the map with
+    /// walls grown by (k − 1) / 2 (the configuration space).
+    pub size: u32,
+}
+
+impl BodyTiming {
+    /// How far the body reaches from its centre cell: (size − 1) / 2.
+    pub fn half(&self) -> u32 {
+        self.size.saturating_sub(1) / 2
+    }
 }
 
 impl Default for BodyTiming {
@@ -119,6 +131,7 @@ impl Default for BodyTiming {
             diagonal_ticks: None,
             slip: 0.0,
             heading_error: 0.0,
+            size: 1,
         }
     }
 }

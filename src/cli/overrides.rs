@@ -69,6 +69,9 @@ pub struct Overrides {
     /// Odometry drift: each cell step fails with probability P while the body believes it made it (`body: (slip: P)`).
     #[arg(long, value_name = "P")]
     pub slip: Option<f64>,
+    /// Robot size: each body covers K×K cells (K odd), collides over all of them and plans with walls grown by (K − 1) / 2 (`body: (size: K)`).
+    #[arg(long, value_name = "K")]
+    pub size: Option<u32>,
     /// How maps count observations: ternary (each cell the join of its observations: one misread is a conflict for good) or occupancy (evidence counts thresholded, margin 1, cap 15) (`mapping: occupancy(margin: 1, cap: 15)`).
     #[arg(long, value_name = "NAME", value_parser = parse_mapping)]
     pub mapping: Option<essaim::map::Mapping>,
@@ -238,6 +241,10 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if let Some(m) = o.mapping {
         s.mapping = m;
+    }
+    if let Some(k) = o.size {
+        s.body.size = k;
+        s.recheck().map_err(|e| e.to_string())?;
     }
     if let Some(p) = o.sensor_noise {
         s.sensor.noise.false_free = p;

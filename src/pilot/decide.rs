@@ -3,7 +3,8 @@
 //! turns the choice into. It may not name the world or the engine.
 
 use super::{
-    Explorer, Note, Outbox, Pending, Redecide, TIMER_REDECIDE, TIMER_STRATEGY, Tick, token,
+    Explorer, Note, Outbox, Pending, Redecide, TIMER_REDECIDE, TIMER_STRATEGY, Tick, planning,
+    planning_mut, token,
 };
 use crate::body::{Leg, Observation, Order};
 use crate::cost::condense;
@@ -84,7 +85,10 @@ impl Explorer {
                 self.avoid_peers(now, pose.cell);
             }
             self.legs.clear();
-            if let Some(path) = self.costs.path(&self.map, pose.cell, t) {
+            if let Some(path) = self
+                .costs
+                .path(planning(&self.cspace, &self.map), pose.cell, t)
+            {
                 self.legs.extend(condense(&path).unwrap_or_default());
             }
         }
@@ -95,7 +99,10 @@ impl Explorer {
             if t != pose.cell && !self.costs.avoided().is_empty() {
                 let avoid = self.costs.avoided().to_vec();
                 self.costs.set_avoid(Vec::new());
-                self.stood_behind_robots = self.costs.path(&self.map, pose.cell, t).is_some();
+                self.stood_behind_robots = self
+                    .costs
+                    .path(planning(&self.cspace, &self.map), pose.cell, t)
+                    .is_some();
                 self.costs.set_avoid(avoid);
             }
             if self.round_cause.is_none() {
@@ -190,7 +197,7 @@ impl Explorer {
                     // news is stale). Done if no frontier is reachable
                     // even through the robots.
                     self.costs.set_avoid(Vec::new());
-                    let map = &self.map;
+                    let map = planning(&self.cspace, &self.map);
                     let behind_robots = self
                         .costs
                         .nearest(map, pose.cell, |c| map.is_frontier(c))
@@ -223,8 +230,9 @@ impl Explorer {
                 // sensor): probe an unknown neighbour by stepping into it.
                 // A neighbour where a robot was just found standing is
                 // tried last: the other unknown sides may be free.
-                let dims = self.map.dims();
-                let unknown = |n: Cell| self.map.get(n) == CellState::Unknown;
+                let plan = planning(&self.cspace, &self.map);
+                let dims = plan.dims();
+                let unknown = |n: Cell| plan.get(n) == CellState::Unknown;
                 let avoided = self.costs.avoided();
                 if let Some((h, _)) = dims
                     .neighbours4(t)
@@ -239,7 +247,10 @@ impl Explorer {
                 self.done = false;
             }
             Some(t) => {
-                if let Some(path) = self.costs.path(&self.map, pose.cell, t) {
+                if let Some(path) = self
+                    .costs
+                    .path(planning(&self.cspace, &self.map), pose.cell, t)
+                {
                     self.legs.extend(condense(&path).unwrap_or_default());
                 }
                 self.done = false;
@@ -263,7 +274,7 @@ impl Explorer {
             me: self.id,
             tick: now,
             position: here,
-            map: &self.map,
+            map: planning(&self.cspace, &self.map),
             frontiers: &self.frontiers,
             peers: &self.peers,
             costs: &mut self.costs,
@@ -292,15 +303,17 @@ impl Explorer {
                         .retain(|f| abandoned.binary_search(f).is_err());
                     self.listed_abandoned = abandoned.len();
                 }
-                self.map
-                    .update_frontier_list(&mut self.frontiers, &mut self.scratch_cells, |c| {
-                        abandoned.binary_search(&c).is_err()
-                    });
+                planning_mut(&mut self.cspace, &mut self.map).update_frontier_list(
+                    &mut self.frontiers,
+                    &mut self.scratch_cells,
+                    |c| abandoned.binary_search(&c).is_err(),
+                );
             }
             Targets::Segments => {
                 self.frontiers.clear();
-                let segments = self.map.frontier_segments();
-                let field = self.costs.field(&self.map, here);
+                let plan = planning(&self.cspace, &self.map);
+                let segments = plan.frontier_segments();
+                let field = self.costs.field(plan, here);
                 for seg in segments {
                     let best = seg.cells.iter().min_by_key(|c| (field.cost(**c), c.y, c.x));
                     self.frontiers.extend(best);
@@ -315,9 +328,10 @@ impl Explorer {
             Targets::Unknown => {
                 // Every unknown cell next to a known free one is next to a
                 // frontier cell: list the frontier's unknown neighbours.
-                self.map.frontier_cells_into(&mut self.scratch_cells);
+                planning(&self.cspace, &self.map).frontier_cells_into(&mut self.scratch_cells);
                 self.frontiers.clear();
-                let (map, dims) = (&self.map, self.map.dims());
+                let map = planning(&self.cspace, &self.map);
+                let dims = map.dims();
                 for &f in &self.scratch_cells {
                     self.frontiers.extend(
                         dims.neighbours4(f)
@@ -340,8 +354,8 @@ impl Explorer {
     /// `targets: unknown` a cell nobody has seen yet.
     pub(super) fn still_a_target(&self, t: Cell) -> bool {
         match self.cfg.targets {
-            Targets::Unknown => self.map.get(t) == CellState::Unknown,
-            Targets::Cells | Targets::Segments => self.map.is_frontier(t),
+            Targets::Unknown => planning(&self.cspace, &self.map).get(t) == CellState::Unknown,
+            Targets::Cells | Targets::Segments => planning(&self.cspace, &self.map).is_frontier(t),
         }
     }
 
@@ -424,6 +438,7 @@ impl Explorer {
         for &(c, s) in &obs.cells {
             learnt |= self.map.observe(c, s);
         }
+        self.sync_cspace();
         self.maybe_broadcast(now, out);
         if learnt || self.cfg.redecide == Redecide::EveryStep {
             let every = self.cfg.redecide == Redecide::EveryStep;

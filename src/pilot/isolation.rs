@@ -2,7 +2,7 @@
 //! robot heads for where it last heard of a peer. Owns [`Isolation`] and the
 //! explorer's isolation timer; it may not read where peers really are.
 
-use super::{Explorer, Note, Outbox, Pending, TIMER_ISOLATION, Tick, token};
+use super::{Explorer, Note, Outbox, Pending, TIMER_ISOLATION, Tick, planning, token};
 use crate::body::Order;
 use crate::cost::condense;
 use crate::geom::Cell;
@@ -107,7 +107,7 @@ impl Explorer {
                 {
                     return false;
                 }
-                let field = self.costs.field(&self.map, here);
+                let field = self.costs.field(planning(&self.cspace, &self.map), here);
                 let Some((peer, cell)) = self
                     .peers
                     .iter()
@@ -126,7 +126,10 @@ impl Explorer {
                 cell
             }
         };
-        match self.costs.path(&self.map, here, goal) {
+        match self
+            .costs
+            .path(planning(&self.cspace, &self.map), here, goal)
+        {
             Some(path) => {
                 self.legs.extend(condense(&path).unwrap_or_default());
                 !self.legs.is_empty()

@@ -34,6 +34,7 @@
 mod broadcast;
 mod config;
 mod controller;
+mod cspace;
 mod decide;
 mod isolation;
 mod orders;
@@ -86,6 +87,9 @@ pub struct Explorer {
     id: RobotId,
     cfg: PilotConfig,
     map: LocalMap,
+    /// A wide body's configuration space, which it plans on (`None`: a
+    /// one-cell body plans on its own map).
+    cspace: Option<cspace::CSpace>,
     strategy: Box<dyn Strategy>,
     protocol: Box<dyn Protocol>,
     costs: CostOracle,
@@ -189,9 +193,11 @@ impl Explorer {
         rng: ChaCha8Rng,
         cfg: PilotConfig,
     ) -> Self {
+        let half = cfg.body.half();
         Explorer {
             id,
             cfg,
+            cspace: (half > 0).then(|| cspace::CSpace::new(&map, half)),
             map,
             strategy,
             protocol,
@@ -244,6 +250,14 @@ impl Explorer {
             isolation_timer: false,
             rejoining: None,
             counters: PilotCounters::default(),
+        }
+    }
+
+    /// Brings a wide body's configuration space up to date after its own
+    /// map changed (a no-op for a one-cell body).
+    fn sync_cspace(&mut self) {
+        if let Some(c) = &mut self.cspace {
+            c.sync(&self.map);
         }
     }
 
@@ -311,5 +325,26 @@ impl std::fmt::Debug for Explorer {
             .field("target", &self.target)
             .field("done", &self.done)
             .finish_non_exhaustive()
+    }
+}
+
+/// The map a robot plans on: its configuration space for a wide body, its
+/// own map otherwise. A function of the two fields (not of `self`), so that
+/// a caller may hold the cost oracle mutably at the same time.
+fn planning<'a>(cspace: &'a Option<cspace::CSpace>, map: &'a LocalMap) -> &'a LocalMap {
+    match cspace {
+        Some(c) => c.map(),
+        None => map,
+    }
+}
+
+/// [`planning`], mutably (the frontier list is kept from its journal).
+fn planning_mut<'a>(
+    cspace: &'a mut Option<cspace::CSpace>,
+    map: &'a mut LocalMap,
+) -> &'a mut LocalMap {
+    match cspace {
+        Some(c) => c.map_mut(),
+        None => map,
     }
 }

@@ -195,7 +195,15 @@ impl Explorer {
             return; // a diagonal step may be stopped by a cell beside it
         }
         if let Some(ahead) = p.cell.step(p.heading, self.map.dims()) {
-            self.map.observe(ahead, CellState::Obstacle);
+            match &mut self.cspace {
+                // A wide body: its centre cannot go ahead (which cell of
+                // its front stopped it, the bumper reported; the cell
+                // ahead of its centre may well be free).
+                Some(c) => c.block(ahead),
+                None => {
+                    self.map.observe(ahead, CellState::Obstacle);
+                }
+            }
         }
     }
 

@@ -3,7 +3,7 @@
 //! sets off (making way, rejoining, re-deciding). It may not read a peer's
 //! state other than through its messages.
 
-use super::{Explorer, Outbox, Pending, Redecide, Tick, YieldRequest};
+use super::{Explorer, Outbox, Pending, Redecide, Tick, YieldRequest, planning};
 use crate::body::Order;
 use crate::net::Message;
 use crate::strategy::PeerBelief;
@@ -29,6 +29,7 @@ impl Explorer {
     pub(super) fn on_message(&mut self, now: Tick, msg: &Message, out: &mut Outbox) {
         self.counters.messages_received += 1;
         let learnt = self.protocol.incoming(msg, &mut self.map, now);
+        self.sync_cspace();
         if learnt == 0 && msg.payload.cells() > 0 {
             self.counters.duplicates += 1;
         }
@@ -45,8 +46,12 @@ impl Explorer {
                 self.act(now, "rejoined", out);
             }
         }
+        // Blocked where this body stands (a wide body: where it covers the
+        // cell the other's centre could not take, or the other's body
+        // would overlap it there).
+        let h = self.cfg.body.half();
         if let (Some(b), Some(pose)) = (msg.blocked_by, self.pose)
-            && b == pose.cell
+            && (b == pose.cell || (h > 0 && chebyshev(b, pose.cell) <= 2 * h))
         {
             self.yield_request = Some(YieldRequest {
                 from: msg.from,
@@ -61,11 +66,19 @@ impl Explorer {
         if (learnt > 0 || strategy_changed) && self.cfg.redecide != Redecide::OnArrival {
             self.reconsider_while_moving(now, strategy_changed, out);
         }
-        if self.done && (learnt > 0 || strategy_changed) && self.map.frontier_count() > 0 {
+        if self.done
+            && (learnt > 0 || strategy_changed)
+            && planning(&self.cspace, &self.map).frontier_count() > 0
+        {
             self.done = false;
             self.act(now, "news", out);
         } else if self.yield_request.is_some() {
             self.act(now, "asked to yield", out);
         }
     }
+}
+
+/// Cells between `a` and `b` along the larger axis.
+pub(super) fn chebyshev(a: crate::geom::Cell, b: crate::geom::Cell) -> u32 {
+    a.x.abs_diff(b.x).max(a.y.abs_diff(b.y))
 }

@@ -2,7 +2,8 @@
 //! around it, give up a target out of reach), and making way for a robot
 //! that is blocked by this one. It may not read where robots really are.
 
-use super::{Explorer, Note, Outbox, Tick};
+use super::peers::chebyshev;
+use super::{Explorer, Note, Outbox, Tick, planning};
 use crate::body::Leg;
 use crate::geom::Cell;
 use crate::map::CellState;
@@ -74,7 +75,13 @@ impl Explorer {
     /// if an order was sent.
     pub(super) fn try_yield(&mut self, now: Tick, req: YieldRequest, out: &mut Outbox) -> bool {
         let Some(pose) = self.pose else { return false };
-        if req.at.manhattan(pose.cell) != 1 {
+        let h = self.cfg.body.half();
+        let near = if h == 0 {
+            req.at.manhattan(pose.cell) == 1
+        } else {
+            chebyshev(req.at, pose.cell) <= 2 * h + 1
+        };
+        if !near {
             return false; // it has moved on, or so have we
         }
         if let Some(b) = self.blocked
@@ -84,22 +91,37 @@ impl Explorer {
             return false; // head-on: the smaller id keeps the way
         }
         let on_their_path: Vec<Cell> = match req.target {
-            Some(t) => self.costs.path(&self.map, req.at, t).unwrap_or_default(),
+            Some(t) => self
+                .costs
+                .path(planning(&self.cspace, &self.map), req.at, t)
+                .unwrap_or_default(),
             None => Vec::new(),
         };
         let dims = self.map.dims();
         let fresh = |p: &PeerBelief| now.saturating_sub(p.heard_at) <= self.cfg.peer_fresh_ticks;
+        // A wide body is in the way of every path cell within its reach of
+        // the other's body.
+        let in_way = |n: Cell| {
+            if h == 0 {
+                on_their_path.contains(&n)
+            } else {
+                on_their_path.iter().any(|&c| chebyshev(c, n) <= 2 * h)
+            }
+        };
+        let on_peer = |p: &PeerBelief, n: Cell| {
+            if h == 0 {
+                p.cell == n
+            } else {
+                p.id != req.from && chebyshev(p.cell, n) <= 2 * h
+            }
+        };
         let best = dims
             .neighbours4(pose.cell)
-            .filter(|&(_, n)| n != req.at && self.map.get(n) == CellState::Free)
-            .filter(|&(_, n)| !self.peers.iter().any(|p| p.cell == n && fresh(p)))
-            .min_by_key(|&(h, n)| {
-                (
-                    on_their_path.contains(&n),
-                    std::cmp::Reverse(n.dist2(req.at)),
-                    h,
-                )
-            });
+            .filter(|&(_, n)| {
+                n != req.at && planning(&self.cspace, &self.map).get(n) == CellState::Free
+            })
+            .filter(|&(_, n)| !self.peers.iter().any(|p| on_peer(p, n) && fresh(p)))
+            .min_by_key(|&(h, n)| (in_way(n), std::cmp::Reverse(n.dist2(req.at)), h));
         let Some((h, to)) = best else { return false };
         self.counters.yields += 1;
         out.notes.push(Note::Yield {

@@ -146,6 +146,25 @@ impl Scenario {
                 self.costs.step, self.costs.frontier_step
             )));
         }
+        if self.body.size != 1 {
+            let k = self.body.size;
+            if k.is_multiple_of(2) || k > 9 {
+                return Err(self.invalid(format!(
+                    "body.size is {k}; expected an odd number of cells from 1 to 9 (a body is centred on its cell)"
+                )));
+            }
+            if self.movement != crate::geom::Movement::Four {
+                return Err(self.invalid(format!(
+                    "body.size {k} needs movement: four (a wide body's diagonal steps are not modelled)"
+                )));
+            }
+            let need = f64::from(self.body.half() + 1);
+            if self.sensor.model != SensorModel::LineOfSight || self.sensor.radius < need {
+                return Err(self.invalid(format!(
+                    "body.size {k} needs a line_of_sight sensor of radius at least {need}, to see past its own body"
+                )));
+            }
+        }
         if self.body.move_ticks == 0 {
             return Err(self.invalid("body.move_ticks is 0; a cell step takes at least 1 tick"));
         }
@@ -271,7 +290,25 @@ impl Scenario {
                 if self.grid.is_obstacle(s) {
                     return Err(self.invalid(format!("robots start cell {s} is an obstacle")));
                 }
-                let placed = self.grid.bfs_order(s, *count);
+                let half = self.body.half();
+                if half > 0 && !self.grid.fits(s, half) {
+                    return Err(self.invalid(format!(
+                        "robots start cell {s}: a {k}×{k} body centred there covers a wall or the map's edge",
+                        k = self.body.size
+                    )));
+                }
+                let placed = if half == 0 {
+                    self.grid.bfs_order(s, *count)
+                } else {
+                    self.grid.bfs_order_sized(s, *count, half)
+                };
+                if placed.len() < *count && half > 0 {
+                    return Err(self.invalid(format!(
+                        "{count} robots asked around {s}, but only {} bodies of {k}×{k} cells fit apart from each other in reach of it",
+                        placed.len(),
+                        k = self.body.size
+                    )));
+                }
                 if placed.len() < *count {
                     return Err(self.invalid(format!(
                         "{count} robots asked around {s}, but only {} free cells are reachable from it",
@@ -296,6 +333,29 @@ impl Scenario {
             }
             if self.grid.is_obstacle(c) {
                 return Err(robot_err("the cell is an obstacle".into()));
+            }
+            let half = self.body.half();
+            if half > 0 {
+                let k = self.body.size;
+                let Some(cover) = self.grid.footprint(c, half) else {
+                    return Err(robot_err(format!(
+                        "a {k}×{k} body centred there crosses the map's edge"
+                    )));
+                };
+                let cover: Vec<Cell> = cover.collect();
+                if let Some(w) = cover.iter().find(|&&x| self.grid.is_obstacle(x)) {
+                    return Err(robot_err(format!("its {k}×{k} body covers a wall at {w}")));
+                }
+                if self.traffic.robots_block
+                    && let Some(o) = cells[..r].iter().position(|&d| {
+                        d.x.abs_diff(c.x) <= 2 * half && d.y.abs_diff(c.y) <= 2 * half
+                    })
+                {
+                    return Err(robot_err(format!(
+                        "its {k}×{k} body overlaps robot {o}'s at {}",
+                        cells[o]
+                    )));
+                }
             }
             if self.traffic.robots_block
                 && let Some(o) = cells[..r].iter().position(|&d| d == c)

@@ -11,6 +11,7 @@ pub use crate::body::BodyTiming;
 use crate::body::{Ack, Leg, Observation, Order, StopReason};
 use crate::geom::{Cell, Dims, Heading, Movement, Pose, line_of_sight};
 
+mod footprint;
 mod noise;
 mod odometry;
 mod sensor;
@@ -211,8 +212,16 @@ impl World {
         movement: Movement,
     ) -> Self {
         let mut occupant = vec![NOBODY; grid.dims().len()];
+        let half = timing.half();
         for (r, p) in starts.iter().enumerate() {
-            occupant[grid.dims().index(p.cell)] = r as u32;
+            match grid.footprint(p.cell, half) {
+                Some(cover) if half > 0 => {
+                    for c in cover {
+                        occupant[grid.dims().index(c)] = r as u32;
+                    }
+                }
+                _ => occupant[grid.dims().index(p.cell)] = r as u32,
+            }
         }
         let bodies = starts
             .iter()
@@ -384,6 +393,18 @@ impl World {
                 }
             }
         }
+        // A wide body stands on all of its cells: they are free.
+        let half = self.timing.half();
+        if half > 0
+            && let Some(cover) = self.grid.footprint(pose.cell, half)
+        {
+            for c in cover {
+                match cells.iter_mut().find(|(x, _)| *x == c) {
+                    Some(e) => e.1 = crate::map::CellState::Free,
+                    None => cells.push((c, crate::map::CellState::Free)),
+                }
+            }
+        }
         Observation { pose, cells }
     }
 
@@ -469,7 +490,12 @@ impl World {
     /// obstacle to the others.
     pub fn crash(&mut self, r: usize) {
         if let Some(c) = self.bodies[r].entering.take() {
-            self.set_occupant(c, NOBODY);
+            if self.timing.half() > 0 {
+                let here = self.bodies[r].pose.cell;
+                self.set_gain(here, c, NOBODY);
+            } else {
+                self.set_occupant(c, NOBODY);
+            }
         }
         self.bodies[r].task = None;
         self.bodies[r].stop_requested = false;
@@ -537,7 +563,14 @@ impl World {
             _ => {}
         }
         let pose = b.pose;
-        self.set_occupant(freed, NOBODY);
+        if self.timing.half() > 0 {
+            // What the body no longer covers: behind it, or (slipped) the
+            // cells it failed to enter.
+            let kept = pose.cell;
+            self.set_gain(kept, freed, NOBODY);
+        } else {
+            self.set_occupant(freed, NOBODY);
+        }
         out.observation = Some(self.observe(r, SenseEvent::Arrived(pose)));
         if self.bodies[r].stop_requested {
             self.finish(r, StopReason::Interrupted, &mut out);
@@ -605,8 +638,34 @@ impl World {
         // The cell that stops the step, if any: the one ahead, or for a
         // diagonal step one of the two beside it (no corner cutting, no
         // squeezing between two robots).
+        let wide = self.timing.half() > 0;
         let (blocked, into) = match ahead {
             None => (Some(StopReason::Obstacle), None),
+            // A wide body: every cell it would newly cover must be free of
+            // walls and of other robots; the map's edge stops it too.
+            Some(c) if wide => match self.grid.footprint(c, self.timing.half()) {
+                None => (Some(StopReason::Obstacle), None),
+                Some(_) => {
+                    let by_robot = |x: Cell| {
+                        self.robots_block && {
+                            let o = self.occupant[dims.index(x)];
+                            o != NOBODY && o != r as u32
+                        }
+                    };
+                    self.footprint_gain(here, c)
+                        .into_iter()
+                        .find_map(|x| {
+                            if self.grid.is_obstacle(x) {
+                                Some((Some(StopReason::Obstacle), Some(x)))
+                            } else if by_robot(x) {
+                                Some((Some(StopReason::Robot), Some(x)))
+                            } else {
+                                None
+                            }
+                        })
+                        .unwrap_or((None, Some(c)))
+                }
+            },
             Some(c) => {
                 let (dx, dy) = heading.delta();
                 let sides = if heading.is_diagonal() {
@@ -640,7 +699,11 @@ impl World {
         } else {
             self.timing.move_ticks
         };
-        self.set_occupant(next, r as u32);
+        if wide {
+            self.set_gain(here, next, r as u32);
+        } else {
+            self.set_occupant(next, r as u32);
+        }
         self.bodies[r].entering = Some(next);
         self.bodies[r].busy_ticks += ticks;
         out.wake_in = Some(ticks);
