@@ -238,10 +238,11 @@ fn data_json(s: &Scenario, replay: &Replay, messages: Option<&Messages>, run: &F
     j.push_str(&serde_json::to_string(&s.name).unwrap_or_else(|_| "\"\"".into()));
     let _ = write!(
         j,
-        ",\"width\":{},\"height\":{},\"eight\":{},\"end\":{},\"makespan\":{},\"rows\":",
+        ",\"width\":{},\"height\":{},\"eight\":{},\"size\":{},\"end\":{},\"makespan\":{},\"rows\":",
         dims.width,
         dims.height,
         s.movement == crate::geom::Movement::Eight,
+        s.body.size,
         run.outcome.finished_ticks,
         run.outcome
             .makespan_ticks
