@@ -103,9 +103,12 @@ proptest! {
         let mut probe = Bodies { half, bad: Vec::new() };
         let run = Simulation::new(&s).unwrap().with_probe(&mut probe).run();
         prop_assert!(probe.bad.is_empty(), "{:?}", &probe.bad[..probe.bad.len().min(5)]);
+        // The same run again: the same trace.
+        let again = Simulation::new(&s).unwrap().run();
+        prop_assert_eq!(&again.outcome.trace_hash, &run.outcome.trace_hash);
         prop_assert_ne!(run.outcome.reason, essaim::metrics::EndReason::Stalled);
-        // Robots move: wide bodies are not stuck at their start.
-        prop_assert!(run.outcome.total_distance > 0);
+        // (Whether they move depends on the walls: a few scattered cells
+        // can close every way a 5×5 body has out of its corner.)
     }
 }
 

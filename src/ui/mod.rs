@@ -341,7 +341,8 @@ impl Ui {
         std::thread::spawn(move || {
             let mut replay = Replay::new(s.starts.len());
             let mut messages = Messages::new();
-            // `s` was checked, so its strategy exists.
+            // `s` was checked, so its strategy exists; were it not, the
+            // slot is freed so that the page does not wait for ever.
             let run = match Simulation::new(&s) {
                 Ok(sim) => sim
                     .with_probe(&mut replay)
@@ -349,7 +350,13 @@ impl Ui {
                     .with_trace(&mut messages)
                     .with_stop(&stop)
                     .run(),
-                Err(_) => return,
+                Err(_) => {
+                    let mut runs = lock(&shared);
+                    if runs.current.as_ref().is_some_and(|r| r.id == id) {
+                        runs.current = None;
+                    }
+                    return;
+                }
             };
             let page = Arc::new(crate::viewer::to_html(&s, &replay, Some(&messages), &run));
             let mut runs = lock(&shared);
