@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// A delta is read-only once made (build it with [`Delta::new`] or
 /// [`Delta::push`]): a broadcast's delta is shared by every receiver, and
 /// each of them first checks it word by word against its own map (see
-/// [`LocalMap::apply`]), from a summary made once, on first use.
+/// [`LocalMap::apply`](super::LocalMap::apply)), from a summary made once, on first use.
 ///
 /// ```
 /// use essaim::map::{CellState, Delta};
