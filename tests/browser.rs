@@ -149,6 +149,17 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
         assert_eq!(field("chosen"), field("min"), "{said}");
         assert_eq!(field("chosen"), field("cost"), "{said}");
     }
+    // Zoomed in: the map is drawn at the scale asked for, the robots where
+    // they were.
+    let dom = dom_at(&browser, &page, "t=150&zoom=30");
+    assert_eq!(
+        between(&dom, "<span id=\"zoomlabel\" class=\"small\">", "</span>"),
+        "30 px/cell"
+    );
+    assert!(
+        dom.contains(&format!("width=\"{}\"", s.grid.dims().width * 30)),
+        "canvas width"
+    );
     // Playing moves the tick on at the chosen speed (60 ticks a second
     // by default; the browser's virtual clock runs the page's timers).
     let played = |ms: u32| -> u64 {
