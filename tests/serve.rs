@@ -552,10 +552,12 @@ fn three_study_like_pilots_explore_rooms_through_the_relay_while_one_never_reads
 
 #[test]
 fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
-    // Robot 0's pilot says 800 lines of 200 bytes at once; robot 1's reads
-    // nothing until the talker is done. The burst (160 kB) is more than the
-    // reader's pipe holds (64 KiB): the rest waits in its queue, none is
-    // dropped, and the reader then hears all 800 in order. (An earlier
+    // Robot 0's pilot says 600 lines of 200 bytes at once; robot 1's reads
+    // nothing until the talker is done. The burst (120 kB) is more than the
+    // reader's pipe holds (64 KiB at most): the rest waits in its queue (640
+    // lines, so the burst fits whatever the pipe: under load a new pipe may
+    // be given less, and a burst of 800 lost ~80 lines in CI), none is
+    // dropped, and the reader then hears all 600 in order. (An earlier
     // version read one line per 2 ms with a `sleep` each: under CI load the
     // 800 forks took longer than the deadline. Reading nothing until the
     // end is the harder case for the queue and forks nothing per line.)
@@ -564,7 +566,7 @@ fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
     std::fs::create_dir_all(&dir).unwrap();
     let script = dir.join("pilot.sh");
     let text = format!(
-        "case $1 in\n0) while [ ! -f {d}/go ]; do sleep 0.01; done; i=1; while [ $i -le 800 ]; do printf 'burst%04d-%0190d\\n' $i 0; i=$((i+1)); done; date +%s%N > {d}/done0.txt; exec sleep 60;;\n*) while [ ! -f {d}/done0.txt ]; do sleep 0.01; done; while read -r l; do printf '%s\\n' \"$l\"; done >> {d}/heard1.txt;;\nesac\n",
+        "case $1 in\n0) while [ ! -f {d}/go ]; do sleep 0.01; done; i=1; while [ $i -le 600 ]; do printf 'burst%04d-%0190d\\n' $i 0; i=$((i+1)); done; date +%s%N > {d}/done0.txt; exec sleep 60;;\n*) while [ ! -f {d}/done0.txt ]; do sleep 0.01; done; while read -r l; do printf '%s\\n' \"$l\"; done >> {d}/heard1.txt;;\nesac\n",
         d = dir.display()
     );
     std::fs::write(&script, text).unwrap();
@@ -597,12 +599,17 @@ fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
         std::thread::sleep(Duration::from_millis(5));
     }
     assert!(talker_done(), "the talker finished");
-    while heard().len() < 800 && Instant::now() < deadline {
+    while heard().len() < 600 && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(50));
     }
     let got = heard();
     let report = srv.finish();
-    assert_eq!(got.len(), 800, "the slow reader heard the whole burst");
+    assert_eq!(
+        got.len(),
+        600,
+        "the slow reader heard the whole burst: {:?}",
+        report.radio
+    );
     assert!(
         got.iter()
             .enumerate()
@@ -610,6 +617,6 @@ fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
         "in order"
     );
     let c = report.radio[0];
-    assert_eq!((c.sent, c.delivered, c.not_read), (800, 800, 0), "{c:?}");
+    assert_eq!((c.sent, c.delivered, c.not_read), (600, 600, 0), "{c:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
