@@ -20,17 +20,17 @@ fn chromium() -> Option<PathBuf> {
         .find(|p| p.exists())
 }
 
-/// The page's DOM once its script has run, opened with `#fragment`.
-fn dom_at(browser: &PathBuf, page: &std::path::Path, fragment: &str) -> String {
-    let url = format!("file://{}#{fragment}", page.display());
-    let out = Command::new(browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--dump-dom",
-            &url,
-        ])
+/// The DOM of `url` once its script has run (with a virtual-time budget
+/// in milliseconds for pages that wait on timers or the network).
+fn dom_of(browser: &PathBuf, url: &str, budget_ms: Option<u32>) -> String {
+    let mut cmd = Command::new(browser);
+    cmd.args(["--headless", "--no-sandbox", "--disable-gpu"]);
+    if let Some(ms) = budget_ms {
+        cmd.arg(format!("--virtual-time-budget={ms}"));
+    }
+    let out = cmd
+        .arg("--dump-dom")
+        .arg(url)
         .output()
         .expect("the browser runs");
     assert!(
@@ -39,6 +39,32 @@ fn dom_at(browser: &PathBuf, page: &std::path::Path, fragment: &str) -> String {
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The page on disk's DOM, opened with `#fragment`.
+fn dom_at(browser: &PathBuf, page: &std::path::Path, fragment: &str) -> String {
+    dom_of(
+        browser,
+        &format!("file://{}#{fragment}", page.display()),
+        None,
+    )
+}
+
+/// A picture of `url` in a window of `size` ("W,H"), for a person to look at.
+fn screenshot(browser: &PathBuf, url: &str, size: &str, shot: &std::path::Path) {
+    let out = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--virtual-time-budget=3000",
+        ])
+        .arg(format!("--window-size={size}"))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(url)
+        .output()
+        .unwrap();
+    assert!(out.status.success() && shot.exists(), "{}", shot.display());
 }
 
 fn between<'a>(s: &'a str, open: &str, close: &str) -> &'a str {
@@ -163,20 +189,14 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
     // Playing moves the tick on at the chosen speed (60 ticks a second
     // by default; the browser's virtual clock runs the page's timers).
     let played = |ms: u32| -> u64 {
-        let out = Command::new(&browser)
-            .args(["--headless", "--no-sandbox", "--disable-gpu"])
-            .arg(format!("--virtual-time-budget={ms}"))
-            .arg("--dump-dom")
-            .arg(format!("file://{}#play", page.display()))
-            .output()
-            .unwrap();
-        between(
-            &String::from_utf8_lossy(&out.stdout),
-            "<span id=\"tick\">",
-            "</span>",
-        )
-        .parse()
-        .unwrap()
+        let dom = dom_of(
+            &browser,
+            &format!("file://{}#play", page.display()),
+            Some(ms),
+        );
+        between(&dom, "<span id=\"tick\">", "</span>")
+            .parse()
+            .unwrap()
     };
     let (one, three) = (played(1000), played(3000));
     assert!((30..=90).contains(&one), "{one} ticks after 1 s");
@@ -192,18 +212,12 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
     assert!(ms > 0.0);
     // A picture for a person to look at.
     let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("replay-rooms-t150.png");
-    let status = Command::new(&browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--window-size=1300,620",
-        ])
-        .arg(format!("--screenshot={}", shot.display()))
-        .arg(format!("file://{}#t=150", page.display()))
-        .output()
-        .unwrap();
-    assert!(status.status.success() && shot.exists());
+    screenshot(
+        &browser,
+        &format!("file://{}#t=150", page.display()),
+        "1300,620",
+        &shot,
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -239,18 +253,7 @@ fn the_editor_saves_what_was_drawn_and_launches_it() {
         .unwrap();
     // (10, 5) is free in rooms.ron, (20, 16) is free and holds no robot.
     let steps = "wall:10,5;robot:20,16;save;launch";
-    let out = Command::new(&browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--virtual-time-budget=20000",
-            "--dump-dom",
-        ])
-        .arg(format!("{url}#selftest={steps}"))
-        .output()
-        .unwrap();
-    let dom = String::from_utf8_lossy(&out.stdout).into_owned();
+    let dom = dom_of(&browser, &format!("{url}#selftest={steps}"), Some(20000));
     let said = between(&dom, "<pre id=\"selftest\" data-done=\"1\">", "</pre>");
     assert!(said.contains("wall 10,5: valid"), "{said}");
     assert!(said.contains("saved rooms.ron"), "{said}");
@@ -278,18 +281,7 @@ fn the_editor_saves_what_was_drawn_and_launches_it() {
         "{said}"
     );
     // The page opened again shows the file as saved.
-    let again = Command::new(&browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--virtual-time-budget=5000",
-            "--dump-dom",
-            &url,
-        ])
-        .output()
-        .unwrap();
-    let again = String::from_utf8_lossy(&again.stdout);
+    let again = dom_of(&browser, &url, Some(5000));
     let summary = between(&again, "<div id=\"summary\">", "</div>");
     assert!(summary.contains("648 free cells, 5 robots"), "{summary}");
     // Pictures for a person to look at: the editor, and the replay the
@@ -299,19 +291,7 @@ fn the_editor_saves_what_was_drawn_and_launches_it() {
         ("editor-replay.png", url.replace("/?", "/run/1?")),
     ] {
         let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-        let status = Command::new(&browser)
-            .args([
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--window-size=1400,900",
-                "--virtual-time-budget=3000",
-            ])
-            .arg(format!("--screenshot={}", shot.display()))
-            .arg(page)
-            .output()
-            .unwrap();
-        assert!(status.status.success() && shot.exists(), "{name}");
+        screenshot(&browser, &page, "1400,900", &shot);
     }
     let _ = ui.kill();
     let _ = ui.wait();

@@ -241,14 +241,7 @@ fn scenarios_read_check_and_write_the_mapping() {
 #[test]
 fn every_shipped_scenario_ends_honestly_with_occupancy_under_noise_and_drift() {
     let dir = common::root().join("scenarios");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.ends_with(".ron") && !n.contains("sweep"))
-        .collect();
-    names.sort();
-    assert!(names.len() >= 10, "{names:?}");
-    for name in names {
+    for name in common::top_level_scenarios() {
         let mut s = essaim::Scenario::from_file(dir.join(&name)).unwrap();
         s.mapping = essaim::map::Mapping::Occupancy { margin: 1, cap: 15 };
         s.sensor.noise.false_free = 0.02;

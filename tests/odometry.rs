@@ -157,15 +157,7 @@ fn with_slip_beliefs_drift_maps_go_wrong_and_the_outcome_says_so() {
 
 #[test]
 fn every_shipped_scenario_ends_with_an_honest_reason_under_drift_and_noise() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.ends_with(".ron") && !n.contains("sweep"))
-        .collect();
-    names.sort();
-    assert!(names.len() >= 10, "{names:?}");
-    for name in names {
+    for name in common::top_level_scenarios() {
         let o = with_drift(&name, 0.02, 0.02, 1);
         // "complete" only when the union truly knows every reachable cell.
         assert_eq!(

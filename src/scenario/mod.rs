@@ -534,15 +534,26 @@ impl Scenario {
         } else {
             file.name.clone()
         };
+        Scenario::with_grid(file, grid, name, origin)
+    }
+
+    /// The checked scenario of `file`'s settings on `grid` (whatever its
+    /// map spec says): the one place a file's fields become a scenario's.
+    fn with_grid(
+        file: ScenarioFile,
+        grid: Grid,
+        name: String,
+        origin: &str,
+    ) -> Result<Scenario, ScenarioError> {
         let mut s = Scenario {
             name,
             origin: origin.to_string(),
             grid,
-            robots: file.robots.clone(),
+            robots: file.robots,
             starts: Vec::new(),
             sensor: file.sensor,
-            comm: file.comm.clone(),
-            strategy: file.strategy.clone(),
+            comm: file.comm,
+            strategy: file.strategy,
             redecide: file.redecide,
             targets: file.targets,
             movement: file.movement,
@@ -554,8 +565,8 @@ impl Scenario {
             isolation: file.isolation,
             seed: file.seed,
             max_ticks: file.max_ticks,
-            known: file.known.clone(),
-            faults: file.faults.clone(),
+            known: file.known,
+            faults: file.faults,
             mapping: file.mapping,
         };
         s.check()?;
@@ -616,35 +627,16 @@ impl Scenario {
                 message: "the map has no free cell".into(),
             })?,
         };
-        let mut s = Scenario {
-            name: name.to_string(),
-            origin: origin.to_string(),
-            grid,
-            robots: RobotsSpec::Around {
+        // Every setting at its default: the file `ScenarioFile::new` makes
+        // (its map spec unused: the grid is given).
+        let file = ScenarioFile::new(
+            MapSpec::Inline(Vec::new()),
+            RobotsSpec::Around {
                 count,
                 start: (start.x, start.y),
             },
-            starts: Vec::new(),
-            sensor: SensorSpec::default(),
-            comm: CommSpec::default(),
-            strategy: default_strategy(),
-            redecide: Redecide::default(),
-            targets: Targets::default(),
-            movement: Movement::default(),
-            costs: CostModel::default(),
-            body: BodyTiming::default(),
-            traffic: TrafficSpec::default(),
-            schedule: Schedule::default(),
-            planner: PlannerSpec::default(),
-            isolation: Isolation::default(),
-            seed: default_seed(),
-            max_ticks: default_max_ticks(),
-            known: Vec::new(),
-            faults: Vec::new(),
-            mapping: crate::map::Mapping::default(),
-        };
-        s.check()?;
-        Ok(s)
+        );
+        Scenario::with_grid(file, grid, name.to_string(), origin)
     }
 
     /// Replaces the robots and places them again (for `--robots`/`--start`).

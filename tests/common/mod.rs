@@ -7,6 +7,19 @@ pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The names of the scenarios directly in `scenarios/` (not the sweep
+/// files), sorted; at least ten of them.
+pub fn top_level_scenarios() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(root().join("scenarios"))
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".ron") && !n.contains("sweep"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 10, "{names:?}");
+    names
+}
+
 pub fn scenario_path(name: &str) -> PathBuf {
     root().join("scenarios").join(name)
 }
