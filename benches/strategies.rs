@@ -98,6 +98,7 @@ fn strategies(c: &mut Criterion) {
                             position: inp.me,
                             map: &inp.map,
                             frontiers: &inp.frontiers,
+                            all_frontiers: false,
                             peers: &inp.peers,
                             costs: &mut costs,
                             rng: &mut rng,

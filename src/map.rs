@@ -648,7 +648,19 @@ impl LocalMap {
         scratch.reserve(list.len() + changes.len());
         let mut k = 0;
         for &i in &changes {
-            let j = k + list[k..].partition_point(|c| index(c) < i);
+            // Galloping from where the last change left off: changes are
+            // sorted and usually spread along the list, so the next one is
+            // a short gap away. (A binary search over the rest of the list
+            // per change was nine tenths of this function in a 64-robot
+            // run: each of its probes a cache miss.)
+            let rest = &list[k..];
+            let mut hi = 1;
+            while hi < rest.len() && index(&rest[hi - 1]) < i {
+                hi *= 2;
+            }
+            let lo = hi / 2;
+            let hi = hi.min(rest.len());
+            let j = k + lo + rest[lo..hi].partition_point(|c| index(c) < i);
             scratch.extend_from_slice(&list[k..j]);
             k = j;
             if k < list.len() && index(&list[k]) == i {

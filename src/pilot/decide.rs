@@ -181,7 +181,7 @@ impl Explorer {
         out.notes.push(Note::Decision {
             target: new_target,
             cost: decision.map(|d| d.cost),
-            candidates: self.frontiers.len(),
+            candidates: self.candidates,
             cause: cause.to_string(),
         });
         self.target = new_target;
@@ -213,6 +213,7 @@ impl Explorer {
                     // make way, round after round (e.g. robots parked in a
                     // dead end): give those frontiers up so the run ends.
                     self.stuck_rounds = 0;
+                    self.list_candidates(pose.cell);
                     self.abandoned.extend_from_slice(&self.frontiers);
                     self.abandoned.sort();
                     self.abandoned.dedup();
@@ -275,7 +276,12 @@ impl Explorer {
             tick: now,
             position: here,
             map: planning(&self.cspace, &self.map),
-            frontiers: &self.frontiers,
+            frontiers: if self.frontiers_elided {
+                &[]
+            } else {
+                &self.frontiers
+            },
+            all_frontiers: self.cfg.targets == Targets::Cells && self.abandoned.is_empty(),
             peers: &self.peers,
             costs: &mut self.costs,
             rng: &mut self.rng,
@@ -290,6 +296,28 @@ impl Explorer {
     /// given up), or one cell per segment, the one nearest this robot, or
     /// the unknown cells next to the frontier.
     pub(super) fn refresh_candidates(&mut self, here: Cell) {
+        if self.cfg.targets == Targets::Cells
+            && self.abandoned.is_empty()
+            && !self.strategy.reads_frontier_list()
+        {
+            // Every frontier cell, for a strategy that only tests cells
+            // against the map's frontier bits: the list can wait.
+            self.candidates = planning(&self.cspace, &self.map).frontier_count();
+            self.frontiers_elided = true;
+            return;
+        }
+        self.list_candidates(here);
+    }
+
+    /// [`refresh_candidates`](Self::refresh_candidates), the list always
+    /// brought up to date.
+    pub(super) fn list_candidates(&mut self, here: Cell) {
+        self.frontiers_elided = false;
+        self.refresh_list(here);
+        self.candidates = self.frontiers.len();
+    }
+
+    fn refresh_list(&mut self, here: Cell) {
         match self.cfg.targets {
             Targets::Cells => {
                 // Kept up to date from the cells whose frontier state

@@ -103,7 +103,7 @@ impl Explorer {
             Some(g) => g,
             None => {
                 if now < self.last_heard.saturating_add(self.isolation_after)
-                    || self.frontiers.is_empty()
+                    || self.candidates == 0
                 {
                     return false;
                 }

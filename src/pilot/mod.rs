@@ -102,8 +102,15 @@ pub struct Explorer {
     target: Option<Cell>,
     /// The target before `target`, and when it was given up (oscillations).
     left_target: Option<(Cell, Tick)>,
-    /// The candidates strategies see, refreshed before each call.
+    /// The candidates strategies see, refreshed before each call (but left
+    /// as they were when the strategy does not read them: `frontiers_elided`).
     frontiers: Vec<Cell>,
+    /// How many candidates there were at the last refresh.
+    candidates: usize,
+    /// At the last refresh the candidates were every frontier cell and the
+    /// strategy does not read the list: `frontiers` was not brought up to
+    /// date (its journal still holds every change since).
+    frontiers_elided: bool,
     /// `schedule: rounds`: an act put off to the end of the tick, and why.
     round_cause: Option<&'static str>,
     /// `schedule: rounds`: the end of this tick has been asked for.
@@ -229,6 +236,8 @@ impl Explorer {
             sent_pose: None,
             sent_intention: None,
             frontiers: Vec::new(),
+            candidates: 0,
+            frontiers_elided: false,
             round_cause: None,
             round_requested: false,
             in_round_end: false,

@@ -68,6 +68,12 @@ pub struct DecisionContext<'a> {
     pub costs: &'a mut CostOracle,
     /// This robot's own random stream.
     pub rng: &'a mut ChaCha8Rng,
+    /// The candidates are every frontier cell of `map` (`targets: cells`,
+    /// none given up): `map.is_frontier(c)` tells whether `c` is one, and
+    /// `map.frontier_count()` how many there are. When it is true and the
+    /// strategy said it does not read the list
+    /// ([`Strategy::reads_frontier_list`]), `frontiers` is empty.
+    pub all_frontiers: bool,
     /// The target the robot is heading for, if any.
     pub current_target: Option<Cell>,
     /// The robot's own sensor radius (what it can expect to see from a cell).
@@ -197,6 +203,17 @@ pub trait Strategy: Send {
     fn next_wakeup(&self) -> Option<u64> {
         None
     }
+
+    /// Does this strategy read `ctx.frontiers` as a list? One that only
+    /// asks whether a cell is a candidate (through [`candidate_test_in`])
+    /// may say no: when every frontier cell is a candidate
+    /// (`ctx.all_frontiers`) the pilot then skips bringing the list up to
+    /// date and hands over an empty one. Keeping a list of thousands of
+    /// frontier cells in order for each of millions of decisions was a
+    /// fifth of a 64-robot run at radio range 10 (`nearest` never reads it).
+    fn reads_frontier_list(&self) -> bool {
+        true
+    }
 }
 
 /// What strategies see as candidate targets.
@@ -304,11 +321,23 @@ pub fn by_name(name: &str) -> Result<StrategyFactory, UnknownStrategy> {
 /// per visited cell (a third of a 64-robot run; the full check of the
 /// contract cost a sixth, so it is a debug check).
 pub fn candidate_test<'m>(frontiers: &'m [Cell], map: &'m LocalMap) -> impl Fn(Cell) -> bool + 'm {
+    candidate_test_in(false, frontiers, map)
+}
+
+/// [`candidate_test`] for a context that may say its candidates are every
+/// frontier cell (`all_frontiers`, the list then possibly empty):
+/// `candidate_test_in(ctx.all_frontiers, ctx.frontiers, ctx.map)`.
+pub fn candidate_test_in<'m>(
+    all_frontiers: bool,
+    frontiers: &'m [Cell],
+    map: &'m LocalMap,
+) -> impl Fn(Cell) -> bool + 'm {
     // Every frontier cell: the map's own bitset answers. (Unknown-cell
     // candidates are never frontier cells, so a list of them that happens
     // to be as long is not mistaken for it.)
-    let all = frontiers.len() == map.frontier_count()
-        && frontiers.first().is_none_or(|&f| map.is_frontier(f));
+    let all = all_frontiers
+        || (frontiers.len() == map.frontier_count()
+            && frontiers.first().is_none_or(|&f| map.is_frontier(f)));
     debug_assert!(
         (frontiers.iter().all(|&f| map.is_frontier(f))
             || frontiers.iter().all(|&f| map.get(f) == CellState::Unknown))
