@@ -554,7 +554,12 @@ impl LocalMap {
 
     /// Is `c` a frontier cell: known free, 4-adjacent to an unknown cell?
     pub fn is_frontier(&self, c: Cell) -> bool {
-        let i = self.dims.index(c);
+        self.is_frontier_index(self.dims.index(c))
+    }
+
+    /// [`is_frontier`](Self::is_frontier) by cell index.
+    #[inline]
+    pub fn is_frontier_index(&self, i: usize) -> bool {
         self.frontier[i / 64] & (1 << (i % 64)) != 0
     }
 

@@ -221,6 +221,25 @@ proptest! {
             prop_assert_eq!(p[1..].iter().map(|&c| w(c)).sum::<u32>(), c, "the bounded path costs what the search said");
             prop_assert_eq!(full.cost(t), c);
         }
+        // The same search with the map's frontier bits as its goal test, on
+        // a fresh oracle and on one whose buffer a search from elsewhere
+        // left dirty, and around avoided cells: the same answer and path.
+        let mut again = CostOracle::new(model);
+        let other = free[(pick.index(free.len()) + 1) % free.len()];
+        again.nearest(&m, other, |c| frontiers.contains(&c));
+        again.release();
+        for o in [&mut CostOracle::new(model), &mut again] {
+            prop_assert_eq!(o.nearest_frontier(&m, src), got);
+            if let Some((t, _)) = got {
+                prop_assert_eq!(o.path(&m, src, t), oracle.path(&m, src, t));
+            }
+        }
+        let avoid: Vec<Cell> = free.iter().copied().filter(|&c| c != src).step_by(7).collect();
+        let mut a = CostOracle::new(model);
+        a.set_avoid(avoid.clone());
+        let mut b = CostOracle::new(model);
+        b.set_avoid(avoid);
+        prop_assert_eq!(a.nearest_frontier(&m, src), b.nearest(&m, src, |c| frontiers.contains(&c)));
     }
 
     #[test]

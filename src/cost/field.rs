@@ -86,6 +86,26 @@ impl DistanceField {
         self.search(map, model, source, avoid, UNREACHABLE - 1, goal)
     }
 
+    /// [`compute_nearest`](Self::compute_nearest) with the map's frontier
+    /// cells as goals, tested by index (no cell built per visited cell:
+    /// nearest searches are a third of a 64-robot run).
+    pub fn compute_nearest_frontier(
+        &mut self,
+        map: &LocalMap,
+        model: CostModel,
+        source: Cell,
+        avoid: &[Cell],
+    ) -> Option<(Cell, Cost)> {
+        if !model.uniform4() {
+            return self.compute_nearest(map, model, source, avoid, |c| map.is_frontier(c));
+        }
+        self.start(map, source, (model.max_step() as usize + 1).max(2), 0);
+        self.mark_avoided(avoid);
+        let r = self.bfs4(map, model.step, |i, _, _| map.is_frontier_index(i));
+        self.clear_avoided(avoid);
+        r
+    }
+
     fn search(
         &mut self,
         map: &LocalMap,
@@ -160,7 +180,7 @@ impl DistanceField {
         if model.uniform4() {
             if d == 0 && pending == 1 && limit == UNREACHABLE - 1 {
                 // A fresh search that no limit cuts: the plain BFS.
-                let r = self.bfs4(map, model.step, goal);
+                let r = self.bfs4(map, model.step, |_, x, y| goal(Cell::new(x, y)));
                 self.clear_avoided(avoid);
                 return r;
             }
@@ -267,26 +287,33 @@ impl DistanceField {
         &mut self,
         map: &LocalMap,
         w: Cost,
-        goal: impl Fn(Cell) -> bool,
+        goal: impl Fn(usize, u32, u32) -> bool,
     ) -> Option<(Cell, Cost)> {
         let (width, height) = (map.dims().width as usize, map.dims().height as usize);
         let div = FastDiv::new(width as u64);
-        let mut level = std::mem::take(&mut self.buckets[0]);
-        let mut next = std::mem::take(&mut self.buckets[1]);
-        next.clear();
+        // The list of touched cells is the queue: each level is appended to
+        // it as it is reached (one push a cell instead of two, and no level
+        // buffers). The source is listed twice (once by `start`), which
+        // only resets it twice.
+        let first = std::mem::take(&mut self.buckets[0]);
+        let mut lo = self.touched.len();
+        self.touched.extend_from_slice(&first);
+        let mut hi = self.touched.len();
+        self.buckets[0] = first;
+        self.buckets[0].clear();
         let mut d: Cost = 0;
-        let result = loop {
-            if level.is_empty() {
+        loop {
+            if lo == hi {
                 self.exhausted = true;
-                break None;
+                return None;
             }
             let nd = d + w;
             let mut found: Option<usize> = None;
-            for &i in &level {
-                let i = i as usize;
+            for k in lo..hi {
+                let i = self.touched[k] as usize;
                 let y = div.div(i as u64) as usize;
                 let x = i - y * width;
-                if goal(Cell::new(x as u32, y as u32)) {
+                if goal(i, x as u32, y as u32) {
                     // Reading order is index order.
                     found = Some(found.map_or(i, |f| f.min(i)));
                     continue;
@@ -298,7 +325,6 @@ impl DistanceField {
                     if self.dist[j] == UNREACHABLE && map.is_passable_index(j) {
                         self.dist[j] = nd;
                         self.touched.push(j as u32);
-                        next.push(j as u32);
                     }
                 };
                 if y > 0 {
@@ -315,17 +341,11 @@ impl DistanceField {
                 }
             }
             if let Some(f) = found {
-                break Some((map.dims().cell(f), d));
+                return Some((map.dims().cell(f), d));
             }
-            std::mem::swap(&mut level, &mut next);
-            next.clear();
+            (lo, hi) = (hi, self.touched.len());
             d = nd;
-        };
-        level.clear();
-        next.clear();
-        self.buckets[0] = level;
-        self.buckets[1] = next;
-        result
+        }
     }
 
     /// MinPos's question, by one wavefront from the whole team at once:

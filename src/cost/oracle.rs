@@ -165,6 +165,35 @@ impl CostOracle {
         from: Cell,
         goal: impl Fn(Cell) -> bool,
     ) -> Option<(Cell, Cost)> {
+        let (model, avoid) = (self.model, std::mem::take(&mut self.avoid));
+        let r = self.nearest_by(map, from, &goal, |f| {
+            f.compute_nearest(map, model, from, &avoid, &goal)
+        });
+        self.avoid = avoid;
+        r
+    }
+
+    /// [`nearest`](Self::nearest) with every frontier cell of `map` as a
+    /// goal: the same answer, the goal tested by cell index.
+    pub fn nearest_frontier(&mut self, map: &LocalMap, from: Cell) -> Option<(Cell, Cost)> {
+        let (model, avoid) = (self.model, std::mem::take(&mut self.avoid));
+        let r = self.nearest_by(
+            map,
+            from,
+            |c| map.is_frontier(c),
+            |f| f.compute_nearest_frontier(map, model, from, &avoid),
+        );
+        self.avoid = avoid;
+        r
+    }
+
+    fn nearest_by(
+        &mut self,
+        map: &LocalMap,
+        from: Cell,
+        goal: impl Fn(Cell) -> bool,
+        search: impl FnOnce(&mut DistanceField) -> Option<(Cell, Cost)>,
+    ) -> Option<(Cell, Cost)> {
         self.sync(map);
         if let Some(k) = self.find(from, |k| k == Kind::Full) {
             // A full field is already there: scan it instead of searching.
@@ -183,7 +212,7 @@ impl CostOracle {
             Some(k) => self.held.remove(k).field,
             None => self.pool.take_recent(map.dims()),
         };
-        let r = field.compute_nearest(map, self.model, from, &self.avoid, goal);
+        let r = search(&mut field);
         self.wavefronts += 1;
         self.held.push(Held {
             kind: Kind::Nearest {

@@ -332,12 +332,8 @@ pub fn candidate_test_in<'m>(
     frontiers: &'m [Cell],
     map: &'m LocalMap,
 ) -> impl Fn(Cell) -> bool + 'm {
-    // Every frontier cell: the map's own bitset answers. (Unknown-cell
-    // candidates are never frontier cells, so a list of them that happens
-    // to be as long is not mistaken for it.)
-    let all = all_frontiers
-        || (frontiers.len() == map.frontier_count()
-            && frontiers.first().is_none_or(|&f| map.is_frontier(f)));
+    // Every frontier cell: the map's own bitset answers.
+    let all = all_frontiers || is_every_frontier(frontiers, map);
     debug_assert!(
         (frontiers.iter().all(|&f| map.is_frontier(f))
             || frontiers.iter().all(|&f| map.get(f) == CellState::Unknown))
@@ -355,6 +351,21 @@ pub fn candidate_test_in<'m>(
                 .is_ok()
         }
     }
+}
+
+/// Are the context's candidates every frontier cell of its map? Then
+/// `map.is_frontier` answers for them (and searches may test the map's
+/// frontier bits directly).
+pub fn all_frontiers(ctx: &DecisionContext<'_>) -> bool {
+    ctx.all_frontiers || is_every_frontier(ctx.frontiers, ctx.map)
+}
+
+/// A list of distinct frontier (or unknown) cells as long as the map's
+/// frontier is the whole frontier. (Unknown-cell candidates are never
+/// frontier cells, so a list of them that happens to be as long is not
+/// mistaken for it.)
+fn is_every_frontier(frontiers: &[Cell], map: &LocalMap) -> bool {
+    frontiers.len() == map.frontier_count() && frontiers.first().is_none_or(|&f| map.is_frontier(f))
 }
 
 /// A decision for target column `j` of `row` in `costs`.

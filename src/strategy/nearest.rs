@@ -17,8 +17,12 @@ impl Strategy for Nearest {
         // A wavefront that stops at the first frontier level: it visits only
         // the cells nearer than the nearest frontier, where a full field
         // would cover the whole known map at every decision.
-        let goal = super::candidate_test_in(ctx.all_frontiers, ctx.frontiers, ctx.map);
-        let (target, cost) = ctx.costs.nearest(ctx.map, ctx.position, goal)?;
+        let (target, cost) = if super::all_frontiers(ctx) {
+            ctx.costs.nearest_frontier(ctx.map, ctx.position)?
+        } else {
+            let goal = super::candidate_test(ctx.frontiers, ctx.map);
+            ctx.costs.nearest(ctx.map, ctx.position, goal)?
+        };
         debug_assert_ne!(cost, UNREACHABLE);
         Some(Decision { target, cost })
     }
