@@ -178,6 +178,13 @@ impl LocalMap {
         self.words.len() * 8
     }
 
+    /// The packed cells, 32 to a word (cell `i` in bits `2 (i % 32)` and up
+    /// of word `i / 32`, states as [`CellState`]'s bits), for counts over
+    /// whole maps a word at a time.
+    pub(crate) fn packed_words(&self) -> &[u64] {
+        &self.words
+    }
+
     #[inline]
     pub fn get_index(&self, i: usize) -> CellState {
         CellState::from_bits(self.words[i / CELLS_PER_WORD] >> (2 * (i % CELLS_PER_WORD)))
@@ -317,8 +324,8 @@ impl LocalMap {
     /// `own_only`, only the changes the robot's own sensing made (so that a
     /// robot does not echo back what it has just been told).
     pub fn delta_since(&self, mark: Mark, own_only: bool) -> Delta {
-        let mut cells: Vec<(u32, CellState)> = Vec::new();
         let entries = self.log_since(mark);
+        let mut cells: Vec<(u32, CellState)> = Vec::with_capacity(entries.len());
         for &e in entries {
             if own_only && e & FROM_PEER != 0 {
                 continue;
@@ -329,8 +336,13 @@ impl LocalMap {
         // A cell can change twice (Free, then Conflict): keep only its last
         // log entry, so the delta lists cells in the order of their latest
         // change. Small deltas dominate, so a sort is cheaper than a per-map
-        // scratch bitset.
-        if cells.len() > 1 {
+        // scratch bitset. A ternary join only adds bits (unknown, then free
+        // or obstacle, then conflict), so a cell is listed twice only if it
+        // ends in conflict: without one there is nothing to sort (most
+        // deltas; the sort's allocations were a twentieth of a 64-robot run).
+        let twice_possible =
+            self.evidence.is_some() || cells.iter().any(|&(_, s)| s == CellState::Conflict);
+        if cells.len() > 1 && twice_possible {
             let mut order: Vec<usize> = (0..cells.len()).collect();
             order.sort_by_key(|&k| (cells[k].0, std::cmp::Reverse(k)));
             let mut keep = vec![false; cells.len()];

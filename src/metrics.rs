@@ -272,29 +272,91 @@ pub fn map_errors(
     maps: &[&crate::map::LocalMap],
     grid: &crate::world::Grid,
 ) -> (Vec<[u64; 3]>, [u64; 3]) {
-    use crate::map::CellState;
+    // A word (32 cells) at a time: the states' low and high bits against
+    // the truth's walls (counting cell by cell took a fifth of a second per
+    // 64 maps of 512², at the end of every run).
+    const LOW: u64 = 0x5555_5555_5555_5555;
     let dims = grid.dims();
-    let mut union = vec![[false; 3]; if maps.is_empty() { 0 } else { dims.len() }];
+    let words = dims.len().div_ceil(32);
+    let mut walls = vec![0u64; words];
+    for i in 0..dims.len() {
+        if grid.is_obstacle(dims.cell(i)) {
+            walls[i / 32] |= 1 << (2 * (i % 32));
+        }
+    }
+    let mut union = vec![[0u64; 3]; if maps.is_empty() { 0 } else { words }];
     let mut each = Vec::with_capacity(maps.len());
     for m in maps {
         let mut c = [0u64; 3];
-        for (i, u) in union.iter_mut().enumerate() {
-            let k = match (m.get_index(i), grid.is_obstacle(dims.cell(i))) {
-                (CellState::Free, true) => 0,
-                (CellState::Obstacle, false) => 1,
-                (CellState::Conflict, _) => 2,
-                _ => continue,
-            };
-            c[k] += 1;
-            u[k] = true;
+        for ((&w, &t), u) in m.packed_words().iter().zip(&walls).zip(union.iter_mut()) {
+            let (lo, hi) = (w & LOW, (w >> 1) & LOW);
+            let kinds = [lo & !hi & t, hi & !lo & !t & LOW, lo & hi];
+            for k in 0..3 {
+                c[k] += u64::from(kinds[k].count_ones());
+                u[k] |= kinds[k];
+            }
         }
         each.push(c);
     }
     let mut total = [0u64; 3];
     for u in &union {
-        for (t, &w) in total.iter_mut().zip(u) {
-            *t += u64::from(w);
+        for (t, w) in total.iter_mut().zip(u) {
+            *t += u64::from(w.count_ones());
         }
     }
     (each, total)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::{Cell, Dims};
+    use crate::map::{CellState, LocalMap};
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn map_errors_word_by_word_count_what_a_cell_by_cell_count_does() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for (w, h) in [(1, 1), (7, 5), (33, 3), (64, 9)] {
+            let dims = Dims::new(w, h);
+            let walls: Vec<bool> = (0..dims.len()).map(|_| rng.random_bool(0.3)).collect();
+            let grid = crate::world::Grid::from_cells(dims, &walls);
+            let maps: Vec<LocalMap> = (0..3)
+                .map(|_| {
+                    let mut m = LocalMap::new(dims);
+                    for i in 0..dims.len() {
+                        for _ in 0..rng.random_range(0..3) {
+                            let s = [CellState::Free, CellState::Obstacle][rng.random_range(0..2)];
+                            m.observe(dims.cell(i), s);
+                        }
+                    }
+                    m
+                })
+                .collect();
+            let refs: Vec<&LocalMap> = maps.iter().collect();
+            let mut union = [0u64; 3];
+            let mut each = Vec::new();
+            for i in 0..dims.len() {
+                let c: Cell = dims.cell(i);
+                let mut seen = [false; 3];
+                for (k, m) in maps.iter().enumerate() {
+                    if each.len() <= k {
+                        each.push([0u64; 3]);
+                    }
+                    let kind = match (m.get(c), walls[i]) {
+                        (CellState::Free, true) => 0,
+                        (CellState::Obstacle, false) => 1,
+                        (CellState::Conflict, _) => 2,
+                        _ => continue,
+                    };
+                    each[k][kind] += 1;
+                    seen[kind] = true;
+                }
+                for k in 0..3 {
+                    union[k] += u64::from(seen[k]);
+                }
+            }
+            assert_eq!(map_errors(&refs, &grid), (each, union), "{w}x{h}");
+        }
+    }
 }

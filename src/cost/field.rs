@@ -543,7 +543,8 @@ impl DistanceField {
         if d == UNREACHABLE {
             return None;
         }
-        let mut path = vec![target];
+        let mut path = Vec::with_capacity(d as usize / model.step.max(1) as usize + 1);
+        path.push(target);
         let mut c = target;
         while c != self.source {
             // A step is allowed both ways, so the cells one step from `c`

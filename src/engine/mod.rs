@@ -653,6 +653,7 @@ impl<'a> Engine<'a> {
                     new_to_swarm: fresh,
                 });
                 self.deliver_to_pilot(r, Input::Observation(&obs));
+                self.world.recycle(obs);
             }
             Event::Ack(r, ack) => {
                 if self.ack_loss > 0.0 {

@@ -5,23 +5,34 @@
 //! moves 64-byte entries along a dozen levels). Events are only ever
 //! inserted in increasing insertion order, so a FIFO bucket per tick keeps
 //! the same order: a bucket's events are in insertion order, and buckets are
-//! taken by tick. The pending ticks are few (delays are short), so a small
-//! ordered map of buckets costs a lookup in a handful of keys.
+//! taken by tick. Most delays are a few ticks, so the buckets of the next
+//! [`RING`] ticks sit in a ring indexed by tick (an ordered map of buckets
+//! for every tick cost a tenth of a 64-robot run in lookups and in
+//! re-growing emptied buckets); later ticks wait in an ordered map and
+//! move into the ring as it reaches them.
 
 use super::Tick;
 use std::collections::{BTreeMap, VecDeque};
 
-const MAX_SPARE_BUCKETS: usize = 64;
+/// Ticks covered by the ring, from the current one.
+const RING: usize = 64;
+const MAX_SPARE_BUCKETS: usize = 8;
 const SPARE_CAPACITY: usize = 1024;
+/// A ring bucket that grew beyond this (a burst of deliveries) is given
+/// back its memory once empty; smaller ones keep theirs for the next ticks.
+const RING_KEEP: usize = 1 << 13;
 
-/// Events by tick, each tick's in the order they were pushed.
 #[derive(Debug)]
 pub(super) struct EventQueue<E> {
-    buckets: BTreeMap<Tick, VecDeque<E>>,
-    /// Emptied buckets kept for reuse (their allocations).
+    /// Bucket `t % RING` holds tick `t`'s events, for `base <= t < base + RING`.
+    ring: Vec<VecDeque<E>>,
+    /// No event is pending before this tick (the tick last popped).
+    base: Tick,
+    /// Events in the ring.
+    in_ring: usize,
+    /// Ticks that were `base + RING` or later when their first event came.
+    far: BTreeMap<Tick, VecDeque<E>>,
     spare: Vec<VecDeque<E>>,
-    /// Events of the tick being run that go before all its other events
-    /// (the centralised baseline's instant sharing), first in first out.
     urgent: VecDeque<E>,
     urgent_tick: Tick,
     len: usize,
@@ -30,7 +41,10 @@ pub(super) struct EventQueue<E> {
 impl<E> Default for EventQueue<E> {
     fn default() -> Self {
         EventQueue {
-            buckets: BTreeMap::new(),
+            ring: (0..RING).map(|_| VecDeque::new()).collect(),
+            base: 0,
+            in_ring: 0,
+            far: BTreeMap::new(),
             spare: Vec::new(),
             urgent: VecDeque::new(),
             urgent_tick: 0,
@@ -40,18 +54,34 @@ impl<E> Default for EventQueue<E> {
 }
 
 impl<E> EventQueue<E> {
-    /// Adds `event` at `tick`, after every event already there.
+    /// Queues `event` at `tick`, which is not before the last tick popped.
     pub(super) fn push(&mut self, tick: Tick, event: E) {
-        let spare = &mut self.spare;
-        self.buckets
-            .entry(tick)
-            .or_insert_with(|| spare.pop().unwrap_or_default())
-            .push_back(event);
+        debug_assert!(tick >= self.base, "an event in the past");
+        // (Every pop leaves no far tick within the ring's reach.)
+        debug_assert!(
+            self.far
+                .first_key_value()
+                .is_none_or(|(&t, _)| t >= self.base + RING as Tick)
+        );
+        if tick < self.base + RING as Tick {
+            let slot = &mut self.ring[tick as usize % RING];
+            if slot.capacity() == 0 {
+                // The buffer emptied last, still in cache (a buffer per
+                // slot cycled through 64 of them and missed the cache).
+                *slot = self.spare.pop().unwrap_or_default();
+            }
+            slot.push_back(event);
+            self.in_ring += 1;
+        } else {
+            let spare = &mut self.spare;
+            self.far
+                .entry(tick)
+                .or_insert_with(|| spare.pop().unwrap_or_default())
+                .push_back(event);
+        }
         self.len += 1;
     }
 
-    /// Adds `event` at `now`, the tick being run, before every event not
-    /// pushed this way.
     pub(super) fn push_urgent(&mut self, now: Tick, event: E) {
         debug_assert!(self.urgent.is_empty() || self.urgent_tick == now);
         self.urgent_tick = now;
@@ -65,7 +95,6 @@ impl<E> EventQueue<E> {
         Some((self.urgent_tick, e))
     }
 
-    /// The earliest tick's first event.
     pub(super) fn pop(&mut self) -> Option<(Tick, E)> {
         if !self.urgent.is_empty() {
             return self.pop_urgent();
@@ -73,54 +102,93 @@ impl<E> EventQueue<E> {
         self.pop_at(|_| 0)
     }
 
-    /// The earliest tick's first event among those with the lowest `key`
-    /// (the sequential schedule: robot by robot within a tick, each
-    /// robot's events in insertion order). A scan of the tick's events:
-    /// fine for the teams grid peers run, quadratic in the team per tick.
     pub(super) fn pop_lowest(&mut self, key: impl Fn(&E) -> usize) -> Option<(Tick, E)> {
         if !self.urgent.is_empty() {
             return self.pop_urgent();
         }
-        let first = self.buckets.first_key_value()?.1;
-        let mut best = 0;
-        let mut best_key = usize::MAX;
-        for (k, e) in first.iter().enumerate() {
-            let v = key(e);
-            if v < best_key {
-                (best, best_key) = (k, v);
-                if v == 0 {
-                    break;
+        self.pop_at(|first| {
+            let mut best = 0;
+            let mut best_key = usize::MAX;
+            for (k, e) in first.iter().enumerate() {
+                let v = key(e);
+                if v < best_key {
+                    (best, best_key) = (k, v);
+                    if v == 0 {
+                        break;
+                    }
                 }
             }
-        }
-        self.pop_at(|_| best)
+            best
+        })
     }
 
-    /// Removes the event at position `at(bucket)` of the earliest tick.
-    fn pop_at(&mut self, at: impl Fn(&VecDeque<E>) -> usize) -> Option<(Tick, E)> {
-        let mut first = self.buckets.first_entry()?;
-        let tick = *first.key();
-        let k = at(first.get());
-        let event = if k == 0 {
-            first.get_mut().pop_front()
-        } else {
-            first.get_mut().remove(k)
+    /// Moves `base` to the first tick with events, bringing the ticks of
+    /// the far map that the ring now covers into it. False if none is left.
+    fn advance(&mut self) -> bool {
+        if self.len == self.urgent.len() {
+            return false;
         }
-        .expect("no empty bucket is kept");
-        if first.get().is_empty() {
-            let mut bucket = first.remove();
-            // Keep a few emptied buckets, none oversized: a burst (every
-            // robot hearing every other at once) must not pin its memory.
-            if self.spare.len() < MAX_SPARE_BUCKETS {
-                bucket.shrink_to(SPARE_CAPACITY);
-                self.spare.push(bucket);
+        loop {
+            // A far tick inside the ring's reach has had no event pushed to
+            // the ring yet (they went to the far map while it had any), so
+            // its bucket there is empty and takes the far events first.
+            while let Some(mut e) = self.far.first_entry()
+                && *e.key() < self.base + RING as Tick
+            {
+                let tick = *e.key();
+                let slot = &mut self.ring[tick as usize % RING];
+                debug_assert!(slot.is_empty());
+                std::mem::swap(slot, e.get_mut());
+                self.in_ring += slot.len();
+                let bucket = e.remove();
+                if self.spare.len() < MAX_SPARE_BUCKETS && bucket.capacity() > 0 {
+                    self.spare.push(bucket);
+                }
+            }
+            if !self.ring[self.base as usize % RING].is_empty() {
+                return true;
+            }
+            if self.in_ring == 0 {
+                // Nothing near: jump to the first far tick.
+                match self.far.first_key_value() {
+                    Some((&t, _)) => self.base = t,
+                    None => return false,
+                }
+            } else {
+                self.base += 1;
             }
         }
+    }
+
+    fn pop_at(&mut self, at: impl Fn(&VecDeque<E>) -> usize) -> Option<(Tick, E)> {
+        if !self.advance() {
+            return None;
+        }
+        let tick = self.base;
+        let bucket = &mut self.ring[tick as usize % RING];
+        let k = at(bucket);
+        let event = if k == 0 {
+            bucket.pop_front()
+        } else {
+            bucket.remove(k)
+        }
+        .expect("advance stops at a bucket with events");
+        if bucket.is_empty() {
+            let mut b = std::mem::take(bucket);
+            if self.spare.len() < MAX_SPARE_BUCKETS {
+                if b.capacity() > RING_KEEP {
+                    // A burst (every robot hearing every other at once)
+                    // must not pin its memory.
+                    b.shrink_to(SPARE_CAPACITY);
+                }
+                self.spare.push(b);
+            }
+        }
+        self.in_ring -= 1;
         self.len -= 1;
         Some((tick, event))
     }
 
-    /// Events waiting.
     pub(super) fn len(&self) -> usize {
         self.len
     }
@@ -149,6 +217,41 @@ mod tests {
                 let a = q.pop();
                 let b = heap.pop().map(|std::cmp::Reverse(x)| x);
                 assert_eq!(a, b);
+                if let Some((t, _)) = a {
+                    now = t;
+                }
+            }
+            assert_eq!(q.len(), heap.len());
+        }
+        while let Some(b) = heap.pop() {
+            assert_eq!(q.pop(), Some(b.0));
+        }
+        assert_eq!(q.pop(), None);
+    }
+
+    /// Delays beyond the ring's reach: ticks wait in the far map and join
+    /// the ring in order, before what is pushed to them once it covers them.
+    #[test]
+    fn far_ticks_keep_tick_then_insertion_order() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let mut q = EventQueue::default();
+        let mut heap = BinaryHeap::new();
+        let (mut now, mut seq) = (0u64, 0u64);
+        for _ in 0..40_000 {
+            if rng.random_range(0..3) > 0 {
+                let d = match rng.random_range(0..4) {
+                    0 => rng.random_range(0..3),
+                    1 => rng.random_range(60..70),
+                    2 => rng.random_range(0..300),
+                    _ => rng.random_range(1000..5000),
+                };
+                q.push(now + d, seq);
+                heap.push(std::cmp::Reverse((now + d, seq)));
+                seq += 1;
+            } else {
+                let a = q.pop();
+                assert_eq!(a, heap.pop().map(|std::cmp::Reverse(x)| x));
                 if let Some((t, _)) = a {
                     now = t;
                 }

@@ -194,6 +194,10 @@ pub struct World {
     odometry: Option<odometry::Odometry>,
     timing: BodyTiming,
     movement: Movement,
+    /// Observation buffers handed back ([`World::recycle`]): a body senses
+    /// every step, and growing a fresh list each time was a tenth of a
+    /// 64-robot run's allocations.
+    spare_cells: Vec<Vec<(Cell, crate::map::CellState)>>,
 }
 
 impl World {
@@ -244,6 +248,7 @@ impl World {
             odometry: None,
             timing,
             movement,
+            spare_cells: Vec::new(),
         }
     }
 
@@ -367,7 +372,8 @@ impl World {
         let pose = match event {
             SenseEvent::Start(p) | SenseEvent::Arrived(p) | SenseEvent::Bumped { pose: p, .. } => p,
         };
-        let mut cells = Vec::new();
+        let mut cells = self.spare_cells.pop().unwrap_or_default();
+        cells.clear();
         self.sensor.sense(&self.grid, event, &mut cells);
         // Every body has a bumper: the wall it ran into is known to be one,
         // whatever its range sensor said of it (with a perfect range
@@ -406,6 +412,14 @@ impl World {
             }
         }
         Observation { pose, cells }
+    }
+
+    /// Hands an observation's buffer back for a later one, once it has
+    /// been read.
+    pub fn recycle(&mut self, obs: Observation) {
+        if self.spare_cells.len() < 16 {
+            self.spare_cells.push(obs.cells);
+        }
     }
 
     /// Robot `r` receives `order`.
