@@ -336,14 +336,14 @@ mod tests {
             let refs: Vec<&LocalMap> = maps.iter().collect();
             let mut union = [0u64; 3];
             let mut each = Vec::new();
-            for i in 0..dims.len() {
+            for (i, &wall) in walls.iter().enumerate() {
                 let c: Cell = dims.cell(i);
                 let mut seen = [false; 3];
                 for (k, m) in maps.iter().enumerate() {
                     if each.len() <= k {
                         each.push([0u64; 3]);
                     }
-                    let kind = match (m.get(c), walls[i]) {
+                    let kind = match (m.get(c), wall) {
                         (CellState::Free, true) => 0,
                         (CellState::Obstacle, false) => 1,
                         (CellState::Conflict, _) => 2,
