@@ -17,6 +17,11 @@ pub(super) enum Event {
     Ack(usize, Ack),
     /// A reception; the relay may broadcast it again this many more hops.
     Deliver(usize, Arc<Message>, u8),
+    /// Receptions of one message by several robots, in this order, as if
+    /// each were its own `Deliver` event queued one after the other (the
+    /// batch number in the engine's batches). Only under
+    /// [`Schedule::Simultaneous`], where nothing can come between them.
+    Deliveries(u32, Arc<Message>, u8),
     Timer(usize, u64),
     /// The robot fails: it stops where it stands and never acts again.
     Crash(usize),
@@ -37,6 +42,7 @@ impl Event {
     pub(super) fn turn(&self) -> usize {
         match *self {
             Event::Deliver(r, ..) => 3 * r,
+            Event::Deliveries(..) => unreachable!("batches only under the simultaneous schedule"),
             Event::Start(r)
             | Event::Wake(r)
             | Event::Observe(r, ..)

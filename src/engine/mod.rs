@@ -40,7 +40,6 @@ pub use event::Schedule;
 use queue::EventQueue;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::sync::Arc;
 
 const STREAM_ROBOT: u64 = 1 << 32;
 const STREAM_CHANNEL: u64 = 2 << 32;
@@ -206,6 +205,8 @@ pub struct Engine<'a> {
     divergence_area: f64,
     divergence_ticks: u64,
     outbox: Outbox,
+    /// One broadcast's receivers queued as one event (radio.rs).
+    batches: radio::Batches,
     scratch_rx: Vec<Reception>,
     scratch_others: Vec<(RobotId, crate::geom::Cell)>,
     /// Under [`Schedule::Turns`]: the robot whose turn it is, while its
@@ -298,6 +299,7 @@ impl<'a> Engine<'a> {
             divergence_area: 0.0,
             divergence_ticks: 0,
             outbox: Outbox::default(),
+            batches: radio::Batches::default(),
             scratch_rx: Vec::new(),
             scratch_others: Vec::new(),
             turn_credit: None,
@@ -410,8 +412,7 @@ impl<'a> Engine<'a> {
         for r in 0..self.pilots.len() {
             self.schedule(0, Event::Start(r));
         }
-        let mut events_this_tick = 0u64;
-        let cap = MAX_EVENTS_PER_TICK_PER_ROBOT * self.pilots.len().max(1) as u64;
+        self.batches.cap = MAX_EVENTS_PER_TICK_PER_ROBOT * self.pilots.len().max(1) as u64;
         let reason = loop {
             let next = match self.schedule {
                 Schedule::Simultaneous => self.queue.pop(),
@@ -478,14 +479,18 @@ impl<'a> Engine<'a> {
                 self.sample_until(tick - 1);
             }
             if tick != self.now {
-                events_this_tick = 0;
+                self.batches.events_this_tick = 0;
             }
-            events_this_tick += 1;
-            if events_this_tick > cap {
+            self.batches.events_this_tick += 1;
+            if self.batches.events_this_tick > self.batches.cap {
                 break EndReason::Stalled;
             }
             self.now = tick;
             self.dispatch(event);
+            if self.batches.over_cap {
+                // A batch of deliveries ran past the cap at one of them.
+                break EndReason::Stalled;
+            }
         };
         // "Complete" only when the union knows every reachable cell; what
         // the robots did not learn gets its own reason.
@@ -594,6 +599,10 @@ impl<'a> Engine<'a> {
 
     fn dispatch(&mut self, event: Event) {
         let now = self.now;
+        if let Event::Deliveries(batch, msg, hops_left) = event {
+            self.deliver_batch(batch, &msg, hops_left);
+            return;
+        }
         let robot = match &event {
             Event::Start(r)
             | Event::Wake(r)
@@ -603,6 +612,7 @@ impl<'a> Engine<'a> {
             | Event::Timer(r, _)
             | Event::RoundEnd(r, _) => *r,
             Event::Crash(r) => *r,
+            Event::Deliveries(..) => unreachable!("handled above"),
         };
         // A turn lasts while the robot's own events of it run.
         match event {
@@ -675,27 +685,8 @@ impl<'a> Engine<'a> {
                 });
                 self.deliver_to_pilot(r, Input::Ack(&ack));
             }
-            Event::Deliver(r, msg, hops_left) => {
-                if self.relay_hops > 0 {
-                    // Flooding: the first copy of a message is handed up and
-                    // sent on; later copies die here.
-                    if !self.relay_seen[r].insert(msg.from, msg.seq) {
-                        return;
-                    }
-                    if hops_left > 0 {
-                        self.transmit(r, Arc::clone(&msg), hops_left - 1);
-                    }
-                }
-                self.messages_delivered += 1;
-                self.trace(TraceEvent::Receive {
-                    tick: now,
-                    robot: r as RobotId,
-                    from: msg.from,
-                    seq: msg.seq,
-                    bytes: msg.wire_size() as u32,
-                });
-                self.deliver_to_pilot(r, Input::Message(&msg));
-            }
+            Event::Deliver(r, msg, hops_left) => self.deliver(r, &msg, hops_left),
+            Event::Deliveries(..) => {}
             Event::Timer(r, token) => self.deliver_to_pilot(r, Input::Timer(token)),
             Event::RoundEnd(r, phase) => {
                 let token = match phase {

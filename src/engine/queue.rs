@@ -61,9 +61,9 @@ impl<E> EventQueue<E> {
         debug_assert!(
             self.far
                 .first_key_value()
-                .is_none_or(|(&t, _)| t >= self.base + RING as Tick)
+                .is_none_or(|(&t, _)| t >= self.reach())
         );
-        if tick < self.base + RING as Tick {
+        if tick < self.reach() {
             let slot = &mut self.ring[tick as usize % RING];
             if slot.capacity() == 0 {
                 // The buffer emptied last, still in cache (a buffer per
@@ -122,6 +122,12 @@ impl<E> EventQueue<E> {
         })
     }
 
+    /// The first tick beyond the ring (the last tick there is, near the
+    /// end of time: a crash "never" is queued at `u64::MAX`).
+    fn reach(&self) -> Tick {
+        self.base.saturating_add(RING as Tick)
+    }
+
     /// Moves `base` to the first tick with events, bringing the ticks of
     /// the far map that the ring now covers into it. False if none is left.
     fn advance(&mut self) -> bool {
@@ -132,8 +138,9 @@ impl<E> EventQueue<E> {
             // A far tick inside the ring's reach has had no event pushed to
             // the ring yet (they went to the far map while it had any), so
             // its bucket there is empty and takes the far events first.
+            let (reach, base) = (self.reach(), self.base);
             while let Some(mut e) = self.far.first_entry()
-                && *e.key() < self.base + RING as Tick
+                && (*e.key() < reach || *e.key() == base)
             {
                 let tick = *e.key();
                 let slot = &mut self.ring[tick as usize % RING];
@@ -261,6 +268,22 @@ mod tests {
         while let Some(b) = heap.pop() {
             assert_eq!(q.pop(), Some(b.0));
         }
+        assert_eq!(q.pop(), None);
+    }
+
+    #[test]
+    fn ticks_at_the_end_of_time_are_popped() {
+        let mut q = EventQueue::default();
+        q.push(u64::MAX, 1);
+        q.push(5, 0);
+        q.push(u64::MAX - 3, 2);
+        assert_eq!(q.pop(), Some((5, 0)));
+        q.push(u64::MAX - 3, 3);
+        assert_eq!(q.pop(), Some((u64::MAX - 3, 2)));
+        assert_eq!(q.pop(), Some((u64::MAX - 3, 3)));
+        q.push(u64::MAX, 4);
+        assert_eq!(q.pop(), Some((u64::MAX, 1)));
+        assert_eq!(q.pop(), Some((u64::MAX, 4)));
         assert_eq!(q.pop(), None);
     }
 

@@ -4,10 +4,40 @@
 //! model itself is the radio's (`net::channel`); this may not touch a
 //! pilot's state.
 
-use super::{Engine, Event};
+use super::{Engine, Event, Schedule};
 use crate::net::{Message, Reception, RobotId, Transmission};
+use crate::pilot::Input;
 use crate::trace::TraceEvent;
 use std::sync::Arc;
+
+/// The receivers of broadcasts queued as one event each
+/// ([`Event::Deliveries`]): with 64 robots in range of each other, a
+/// broadcast is 63 deliveries, and queueing, moving and counting each as
+/// its own event was a fifth of the run. Also the run's count of events
+/// this tick, which a batch adds to one delivery at a time.
+#[derive(Debug, Default)]
+pub(super) struct Batches {
+    lists: Vec<Vec<u32>>,
+    free: Vec<u32>,
+    pub(super) events_this_tick: u64,
+    pub(super) cap: u64,
+    /// A batch went past `cap` at one of its deliveries (the run stalls
+    /// there, as it would have at that delivery's own event).
+    pub(super) over_cap: bool,
+}
+
+impl Batches {
+    fn store(&mut self, robots: impl Iterator<Item = u32>) -> u32 {
+        let id = self.free.pop().unwrap_or_else(|| {
+            self.lists.push(Vec::new());
+            (self.lists.len() - 1) as u32
+        });
+        let list = &mut self.lists[id as usize];
+        list.clear();
+        list.extend(robots);
+        id
+    }
+}
 
 impl Engine<'_> {
     pub(super) fn broadcast(&mut self, r: usize, msg: Message) {
@@ -86,14 +116,85 @@ impl Engine<'_> {
             });
         }
         let rx = std::mem::take(&mut self.scratch_rx);
-        for rec in &rx {
-            let e = Event::Deliver(rec.to as usize, Arc::clone(&msg), hops_left);
-            if self.central {
-                self.queue.push_urgent(now, e);
-            } else {
-                self.schedule(rec.delay, e);
+        if self.schedule == Schedule::Simultaneous && rx.len() > 1 {
+            // One event per delay: the receptions of one delay are queued
+            // one after the other with nothing between them, so one event
+            // that hands them over in that order is the same run.
+            let mut k = 0;
+            while k < rx.len() {
+                let delay = rx[k].delay;
+                if rx[..k].iter().any(|r| r.delay == delay) {
+                    k += 1;
+                    continue;
+                }
+                let robots = rx[k..].iter().filter(|r| r.delay == delay).map(|r| r.to);
+                let batch = self.batches.store(robots);
+                let e = Event::Deliveries(batch, Arc::clone(&msg), hops_left);
+                if self.central {
+                    self.queue.push_urgent(now, e);
+                } else {
+                    self.schedule(delay, e);
+                }
+                k += 1;
+            }
+        } else {
+            for rec in &rx {
+                let e = Event::Deliver(rec.to as usize, Arc::clone(&msg), hops_left);
+                if self.central {
+                    self.queue.push_urgent(now, e);
+                } else {
+                    self.schedule(rec.delay, e);
+                }
             }
         }
         self.scratch_rx = rx;
+    }
+
+    /// The receptions of a batch, in order, each as its own event would
+    /// have been: counted against the tick's cap, skipped by a crashed
+    /// robot, ending the turn of whoever held it.
+    pub(super) fn deliver_batch(&mut self, batch: u32, msg: &Arc<Message>, hops_left: u8) {
+        let list = std::mem::take(&mut self.batches.lists[batch as usize]);
+        for (k, &r) in list.iter().enumerate() {
+            if k > 0 {
+                self.batches.events_this_tick += 1;
+                if self.batches.events_this_tick > self.batches.cap {
+                    self.batches.over_cap = true;
+                    break;
+                }
+            }
+            let r = r as usize;
+            if self.turn_credit != Some(r) {
+                self.turn_credit = None;
+            }
+            if !self.crashed[r] {
+                self.deliver(r, msg, hops_left);
+            }
+        }
+        self.batches.lists[batch as usize] = list;
+        self.batches.free.push(batch);
+    }
+
+    /// Robot `r` receives `msg`.
+    pub(super) fn deliver(&mut self, r: usize, msg: &Arc<Message>, hops_left: u8) {
+        if self.relay_hops > 0 {
+            // Flooding: the first copy of a message is handed up and sent
+            // on; later copies die here.
+            if !self.relay_seen[r].insert(msg.from, msg.seq) {
+                return;
+            }
+            if hops_left > 0 {
+                self.transmit(r, Arc::clone(msg), hops_left - 1);
+            }
+        }
+        self.messages_delivered += 1;
+        self.trace(TraceEvent::Receive {
+            tick: self.now,
+            robot: r as RobotId,
+            from: msg.from,
+            seq: msg.seq,
+            bytes: msg.wire_size() as u32,
+        });
+        self.deliver_to_pilot(r, Input::Message(msg));
     }
 }
