@@ -342,13 +342,23 @@ pub fn candidate_test_in<'m>(
                 .all(|w| (w[0].y, w[0].x) < (w[1].y, w[1].x)),
         "candidates must be distinct frontier (or unknown) cells in reading order"
     );
+    // Frontier candidates less some (cells given up): the frontier bit
+    // rejects nearly every cell a search visits before the list is looked
+    // up (a binary search per visited cell was a tenth of a 64-robot run
+    // once robots had given cells up).
+    let frontier_cells = frontiers.first().is_none_or(|&f| map.is_frontier(f));
+    let listed = move |c: Cell| {
+        frontiers
+            .binary_search_by_key(&(c.y, c.x), |f| (f.y, f.x))
+            .is_ok()
+    };
     move |c| {
         if all {
             map.is_frontier(c)
+        } else if frontier_cells {
+            map.is_frontier(c) && listed(c)
         } else {
-            frontiers
-                .binary_search_by_key(&(c.y, c.x), |f| (f.y, f.x))
-                .is_ok()
+            listed(c)
         }
     }
 }
