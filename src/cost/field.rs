@@ -128,9 +128,14 @@ impl DistanceField {
         }
         self.source = source;
         // Reset only what the previous search wrote: a bounded search on a
-        // large map touches a small part of it.
-        for &i in &self.touched {
-            self.dist[i as usize] = UNREACHABLE;
+        // large map touches a small part of it. (Past an eighth of the map,
+        // one sweep over the whole array is cheaper than scattered writes.)
+        if self.touched.len() > self.dist.len() / 8 {
+            self.dist.fill(UNREACHABLE);
+        } else {
+            for &i in &self.touched {
+                self.dist[i as usize] = UNREACHABLE;
+            }
         }
         self.touched.clear();
         self.buckets.resize_with(nb, Vec::new);
