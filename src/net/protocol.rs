@@ -74,10 +74,12 @@ pub struct DeltaBroadcast {
     relay: bool,
     /// Targets of peers to correct in the next broadcast.
     corrections: Vec<Cell>,
-    /// The last target corrected for each peer, sorted by id.
-    corrected: Vec<(RobotId, Cell)>,
-    /// The last stale target heard from each peer, sorted by id.
-    suspects: Vec<(RobotId, Cell)>,
+    /// The last target corrected for each peer, by id (grown as peers are
+    /// heard: a search per stale intention heard was a twentieth of a
+    /// 64-robot run).
+    corrected: Vec<Option<Cell>>,
+    /// The last stale target heard from each peer, by id.
+    suspects: Vec<Option<Cell>>,
 }
 
 /// Cells around a stale target sent back to its robot (Chebyshev radius).
@@ -119,21 +121,16 @@ impl DeltaBroadcast {
         // The first message with a stale target is usually crossing our own
         // broadcast of the same cells: answer only if the next message from
         // that sender still aims there.
-        let seen_before = match self.suspects.binary_search_by_key(&from, |e| e.0) {
-            Ok(k) => std::mem::replace(&mut self.suspects[k].1, target) == target,
-            Err(k) => {
-                self.suspects.insert(k, (from, target));
-                false
-            }
-        };
-        if !seen_before {
+        let k = from as usize;
+        if self.suspects.len() <= k {
+            self.suspects.resize(k + 1, None);
+            self.corrected.resize(k + 1, None);
+        }
+        let seen_before = self.suspects[k].replace(target) == Some(target);
+        if !seen_before || self.corrected[k] == Some(target) {
             return;
         }
-        match self.corrected.binary_search_by_key(&from, |e| e.0) {
-            Ok(k) if self.corrected[k].1 == target => return,
-            Ok(k) => self.corrected[k].1 = target,
-            Err(k) => self.corrected.insert(k, (from, target)),
-        }
+        self.corrected[k] = Some(target);
         if !self.corrections.contains(&target) {
             self.corrections.push(target);
         }

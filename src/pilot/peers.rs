@@ -18,6 +18,17 @@ impl Explorer {
             heard_at: now,
             intention: msg.intention,
         };
+        // Once every teammate has been heard, the sender's place in the
+        // list sorted by id is its id (less one past this robot's own): one
+        // load instead of a search, for each of a 64-robot swarm's tens of
+        // millions of receptions.
+        let guess = msg.from as usize - usize::from(msg.from > self.id);
+        if let Some(p) = self.peers.get_mut(guess)
+            && p.id == msg.from
+        {
+            *p = belief;
+            return;
+        }
         match self.peers.binary_search_by_key(&msg.from, |p| p.id) {
             Ok(k) => self.peers[k] = belief,
             Err(k) => self.peers.insert(k, belief),
