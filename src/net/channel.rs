@@ -180,6 +180,8 @@ pub struct Radio {
     budget: Vec<(u64, u64)>,
     /// Who lost the last transmission ([`Channel::last_lost`]).
     lost: Vec<RobotId>,
+    /// The robots in range of the transmission at hand.
+    reach: Vec<(RobotId, Cell)>,
 }
 
 impl Radio {
@@ -196,6 +198,7 @@ impl Radio {
             bad: Vec::new(),
             budget: Vec::new(),
             lost: Vec::new(),
+            reach: Vec::new(),
         }
     }
 
@@ -282,29 +285,58 @@ impl Channel for Radio {
         rng: &mut ChaCha8Rng,
         out: &mut Vec<Reception>,
     ) -> usize {
-        use rand::RngExt;
-        let disk = UnitDisk {
-            range: self.range,
-            latency: self.latency,
+        // The range test in integers (the same answer as `UnitDisk`'s for
+        // integer squared distances), listed once: this runs for every
+        // broadcast, against every robot.
+        let r2 = self.range * self.range;
+        let limit = if r2 >= 0.0 {
+            r2.min(u64::MAX as f64) as u64
+        } else {
+            0
         };
-        // Filtered twice rather than collected: this runs for every
-        // broadcast, and the count is all the bandwidth check needs.
-        let in_range = || {
-            others
-                .iter()
-                .copied()
-                .filter(|&(_, c)| disk.in_range(tx.at, c))
-        };
+        let mut reach = std::mem::take(&mut self.reach);
+        reach.clear();
+        if r2 >= 0.0 {
+            reach.extend(
+                others
+                    .iter()
+                    .copied()
+                    .filter(|&(_, c)| tx.at.dist2(c) <= limit),
+            );
+        }
         self.lost.clear();
-        let reach = in_range().count();
-        if reach == 0 {
+        let lost = self.receive(tx, &reach, others.len() + 1, grid, rng, out);
+        self.reach = reach;
+        lost
+    }
+
+    fn last_lost(&self) -> &[RobotId] {
+        &self.lost
+    }
+}
+
+impl Radio {
+    /// [`Channel::transmit`] for the robots in range, `reach`, of a team
+    /// of `n`.
+    fn receive(
+        &mut self,
+        tx: &Transmission,
+        reach: &[(RobotId, Cell)],
+        n: usize,
+        grid: &Grid,
+        rng: &mut ChaCha8Rng,
+        out: &mut Vec<Reception>,
+    ) -> usize {
+        use rand::RngExt;
+        let in_range = || reach.iter().copied();
+        if reach.is_empty() {
             return 0;
         }
+        let reach = reach.len();
         let Some(wait) = self.bandwidth_delay(tx) else {
             self.lost.extend(in_range().map(|(to, _)| to));
             return reach;
         };
-        let n = others.len() + 1;
         let mut lost = 0;
         for (to, at) in in_range() {
             let mut p = 1.0;
@@ -374,9 +406,5 @@ impl Channel for Radio {
             }
         }
         lost
-    }
-
-    fn last_lost(&self) -> &[RobotId] {
-        &self.lost
     }
 }
