@@ -73,6 +73,7 @@ pub mod serve;
 pub mod strategy;
 pub mod sweep;
 pub mod trace;
+pub mod trail;
 pub mod ui;
 pub mod viewer;
 pub mod world;

@@ -174,7 +174,7 @@ pub fn render_run(grid: &Grid, run: &Finished) -> RgbImage {
         fill_cell(&mut img, f, s, FRONTIER, 0);
     }
     for (r, path) in run.paths.iter().enumerate() {
-        draw_path(&mut img, path, s, robot_colour(r));
+        draw_path(&mut img, &path.to_vec(), s, robot_colour(r));
     }
     for (r, &p) in run.poses.iter().enumerate() {
         draw_robot(&mut img, p, s, robot_colour(r));

@@ -27,7 +27,7 @@ mod finish;
 mod queue;
 mod radio;
 
-use crate::geom::{Cell, Pose};
+use crate::geom::Pose;
 use crate::map::LocalMap;
 use crate::metrics::{Coverage, EndReason, Outcome};
 use crate::net::protocol::seqset::SeqSet;
@@ -100,7 +100,7 @@ pub struct Finished {
     /// Where the robots really stand at the end.
     pub poses: Vec<Pose>,
     /// Every cell each robot stood on, in order (its trajectory).
-    pub paths: Vec<Vec<Cell>>,
+    pub paths: Vec<crate::trail::Trail>,
     /// Which cells the swarm saw, when first, and which were reachable
     /// (`None` for runs of external pilots, `essaim serve`).
     pub coverage: Option<Coverage>,
@@ -185,7 +185,7 @@ pub struct Engine<'a> {
     crashed: Vec<bool>,
     ack_loss: f64,
     fault_rng: ChaCha8Rng,
-    paths: Vec<Vec<crate::geom::Cell>>,
+    paths: Vec<crate::trail::Trail>,
     labels: RunLabels,
     messages_sent: u64,
     messages_relayed: u64,
@@ -284,7 +284,9 @@ impl<'a> Engine<'a> {
             crashed: vec![false; n],
             ack_loss: 0.0,
             fault_rng: fault_stream(seed),
-            paths: (0..n).map(|r| vec![world_cells[r]]).collect(),
+            paths: (0..n)
+                .map(|r| crate::trail::Trail::new(world_cells[r]))
+                .collect(),
             labels,
             messages_sent: 0,
             messages_relayed: 0,
@@ -642,7 +644,7 @@ impl<'a> Engine<'a> {
                 let err = self.world.pose_error(r);
                 self.pose_error_max = self.pose_error_max.max(err);
                 let here = self.world.pose(r).cell;
-                if self.paths[r].last() != Some(&here) {
+                if self.paths[r].last() != here {
                     self.paths[r].push(here);
                 }
                 self.body_output(r, out);

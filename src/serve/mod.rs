@@ -140,7 +140,7 @@ struct Shared {
     reachable_total: u64,
     known_reachable: u64,
     makespan: Option<u64>,
-    paths: Vec<Vec<Cell>>,
+    paths: Vec<crate::trail::Trail>,
     orders: u64,
     /// Radio lines by sending pilot, and what became of each copy.
     radio: Vec<RadioCounts>,
@@ -297,7 +297,10 @@ impl Server {
             reachable_total: total as u64,
             known_reachable: 0,
             makespan: None,
-            paths: starts.iter().map(|&c| vec![c]).collect(),
+            paths: starts
+                .iter()
+                .map(|&c| crate::trail::Trail::new(c))
+                .collect(),
             orders: 0,
             radio: vec![RadioCounts::default(); n],
             received: vec![0; n],

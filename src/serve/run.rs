@@ -76,7 +76,7 @@ impl Core {
             }
         }
         let here = s.world.pose(r).cell;
-        if s.paths[r].last() != Some(&here) {
+        if s.paths[r].last() != here {
             s.paths[r].push(here);
         }
     }

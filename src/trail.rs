@@ -1,0 +1,196 @@
+//! A body's trail: the cells it stood on, in order, packed a byte a step.
+//! Owns the encoding only; it knows nothing of maps, robots or runs.
+//!
+//! A run keeps every robot's trail for pictures and checks. As a list of
+//! cells (8 bytes each, doubled by the list's growth) the trails were two
+//! thirds of a 64-robot run's memory over 100 000 ticks; a step to a
+//! neighbouring cell is one of eight, so a byte holds it.
+
+use crate::geom::Cell;
+
+/// Marks a step that is not to a neighbouring cell: the cell follows in
+/// full (column then row, little-endian `u32`s).
+const JUMP: u8 = 0xff;
+
+/// The eight neighbours' offsets, by step code.
+const STEPS: [(i64, i64); 8] = [
+    (0, -1),
+    (1, -1),
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+    (-1, -1),
+];
+
+/// The cells a robot stood on, in order (consecutive cells differ).
+///
+/// ```
+/// use essaim::geom::Cell;
+/// use essaim::trail::Trail;
+///
+/// let mut t = Trail::new(Cell::new(2, 2));
+/// t.push(Cell::new(3, 2));
+/// t.push(Cell::new(9, 9)); // not a neighbour: stored in full
+/// assert_eq!(t.len(), 3);
+/// assert_eq!(t.last(), Cell::new(9, 9));
+/// assert_eq!(t.to_vec(), vec![Cell::new(2, 2), Cell::new(3, 2), Cell::new(9, 9)]);
+/// assert!(t.contains(&Cell::new(3, 2)));
+/// ```
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Trail {
+    first: Cell,
+    last: Cell,
+    len: usize,
+    steps: Vec<u8>,
+}
+
+impl Trail {
+    /// A trail that starts at `first`.
+    pub fn new(first: Cell) -> Self {
+        Trail {
+            first,
+            last: first,
+            len: 1,
+            steps: Vec::new(),
+        }
+    }
+
+    /// Appends `c` (also when it is the last cell again: callers that want
+    /// moves only check [`last`](Self::last) first).
+    pub fn push(&mut self, c: Cell) {
+        let (dx, dy) = (
+            i64::from(c.x) - i64::from(self.last.x),
+            i64::from(c.y) - i64::from(self.last.y),
+        );
+        match STEPS.iter().position(|&s| s == (dx, dy)) {
+            Some(k) => self.steps.push(k as u8),
+            None => {
+                self.steps.push(JUMP);
+                self.steps.extend_from_slice(&c.x.to_le_bytes());
+                self.steps.extend_from_slice(&c.y.to_le_bytes());
+            }
+        }
+        self.last = c;
+        self.len += 1;
+    }
+
+    /// How many cells (a trail has at least its first).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Never: a trail has its first cell. (For the lint that pairs `len`
+    /// with `is_empty`.)
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    pub fn first(&self) -> Cell {
+        self.first
+    }
+
+    pub fn last(&self) -> Cell {
+        self.last
+    }
+
+    /// The cells in order.
+    pub fn iter(&self) -> Iter<'_> {
+        Iter {
+            next: Some(self.first),
+            steps: &self.steps,
+        }
+    }
+
+    pub fn contains(&self, c: &Cell) -> bool {
+        self.iter().any(|x| x == *c)
+    }
+
+    pub fn to_vec(&self) -> Vec<Cell> {
+        let mut v = Vec::with_capacity(self.len);
+        v.extend(self.iter());
+        v
+    }
+
+    /// Bytes held (the packed steps).
+    pub fn packed_bytes(&self) -> usize {
+        self.steps.len()
+    }
+}
+
+/// The cells of a [`Trail`], in order.
+#[derive(Clone, Debug)]
+pub struct Iter<'a> {
+    next: Option<Cell>,
+    steps: &'a [u8],
+}
+
+impl Iterator for Iter<'_> {
+    type Item = Cell;
+
+    fn next(&mut self) -> Option<Cell> {
+        let here = self.next?;
+        self.next = match self.steps.split_first() {
+            None => None,
+            Some((&JUMP, rest)) => {
+                let (x, rest) = rest.split_at(4);
+                let (y, rest) = rest.split_at(4);
+                self.steps = rest;
+                let word = |b: &[u8]| u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                Some(Cell::new(word(x), word(y)))
+            }
+            Some((&k, rest)) => {
+                self.steps = rest;
+                let (dx, dy) = STEPS[k as usize];
+                Some(Cell::new(
+                    (i64::from(here.x) + dx) as u32,
+                    (i64::from(here.y) + dy) as u32,
+                ))
+            }
+        };
+        Some(here)
+    }
+}
+
+impl<'a> IntoIterator for &'a Trail {
+    type Item = Cell;
+    type IntoIter = Iter<'a>;
+    fn into_iter(self) -> Iter<'a> {
+        self.iter()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn a_trail_gives_back_the_cells_pushed() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..50 {
+            let first = Cell::new(rng.random_range(0..3), rng.random_range(0..3));
+            let mut t = Trail::new(first);
+            let mut want = vec![first];
+            let mut c = first;
+            for _ in 0..rng.random_range(0..200) {
+                c = if rng.random_bool(0.1) {
+                    Cell::new(rng.random_range(0..u32::MAX), rng.random_range(0..u32::MAX))
+                } else {
+                    let (dx, dy) = STEPS[rng.random_range(0..8)];
+                    Cell::new(
+                        (i64::from(c.x) + dx).max(0) as u32,
+                        (i64::from(c.y) + dy).max(0) as u32,
+                    )
+                };
+                t.push(c);
+                want.push(c);
+            }
+            assert_eq!(t.to_vec(), want);
+            assert_eq!(t.len(), want.len());
+            assert_eq!(t.last(), *want.last().unwrap());
+            assert_eq!(t.iter().count(), want.len());
+        }
+    }
+}
