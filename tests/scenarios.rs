@@ -280,8 +280,8 @@ fn head_on_in_a_one_cell_corridor_one_robot_makes_way() {
     // Both ends were reached, by someone.
     let all: Vec<_> = run.paths.iter().flatten().collect();
     assert!(
-        all.contains(&&essaim::geom::Cell::new(1, 2))
-            && all.contains(&&essaim::geom::Cell::new(14, 2))
+        all.contains(&essaim::geom::Cell::new(1, 2))
+            && all.contains(&essaim::geom::Cell::new(14, 2))
     );
 }
 
