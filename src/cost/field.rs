@@ -119,17 +119,10 @@ impl DistanceField {
         self.expand(map, model, avoid, limit, goal, 0, 1)
     }
 
-    /// Clears what the previous search wrote and queues `source` at cost 0
-    /// in bucket `slot` of a ring of `nb`.
-    fn start(&mut self, map: &LocalMap, source: Cell, nb: usize, slot: usize) {
-        let dims = map.dims();
-        if dims != self.dims {
-            *self = DistanceField::new(dims);
-        }
-        self.source = source;
-        // Reset only what the previous search wrote: a bounded search on a
-        // large map touches a small part of it. (Past an eighth of the map,
-        // one sweep over the whole array is cheaper than scattered writes.)
+    /// Resets only what the previous search wrote: a bounded search on a
+    /// large map touches a small part of it. (Past an eighth of the map,
+    /// one sweep over the whole array is cheaper than scattered writes.)
+    fn reset_touched(&mut self) {
         if self.touched.len() > self.dist.len() / 8 {
             self.dist.fill(UNREACHABLE);
         } else {
@@ -138,6 +131,17 @@ impl DistanceField {
             }
         }
         self.touched.clear();
+    }
+
+    /// Clears what the previous search wrote and queues `source` at cost 0
+    /// in bucket `slot` of a ring of `nb`.
+    fn start(&mut self, map: &LocalMap, source: Cell, nb: usize, slot: usize) {
+        let dims = map.dims();
+        if dims != self.dims {
+            *self = DistanceField::new(dims);
+        }
+        self.source = source;
+        self.reset_touched();
         self.buckets.resize_with(nb, Vec::new);
         for b in &mut self.buckets {
             b.clear();
@@ -384,10 +388,7 @@ impl DistanceField {
         if dims != self.dims {
             *self = DistanceField::new(dims);
         }
-        for &i in &self.touched {
-            self.dist[i as usize] = UNREACHABLE;
-        }
-        self.touched.clear();
+        self.reset_touched();
         self.marks.resize(dims.len().div_ceil(64), 0);
         let nb = (model.max_step() as usize + 1).max(2);
         self.buckets.resize_with(nb, Vec::new);
