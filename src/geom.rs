@@ -282,7 +282,7 @@ pub fn line_of_sight(a: Cell, b: Cell, mut blocked: impl FnMut(Cell) -> bool) ->
 /// "Faster remainder by direct computation", 2019): exact for dividends
 /// below 2^32, which every cell index of a map is. A hardware division per
 /// visited cell was a tenth of a breadth-first search (`cost::field`).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct FastDiv {
     m: u64,
 }

@@ -99,6 +99,9 @@ pub struct Mark(usize);
 #[derive(Clone, Debug)]
 pub struct LocalMap {
     dims: Dims,
+    /// Division by the width, for a learnt cell's row (a hardware division
+    /// per cell joined showed in a 64-robot run).
+    by_width: crate::geom::FastDiv,
     words: Vec<u64>,
     /// One entry per state change: the cell index, with `FROM_PEER` set when
     /// a merge caused it. Entries before `log_base` have been forgotten
@@ -143,6 +146,7 @@ impl LocalMap {
         let n = dims.len();
         LocalMap {
             dims,
+            by_width: crate::geom::FastDiv::new(u64::from(dims.width.max(1))),
             words: vec![0; n.div_ceil(CELLS_PER_WORD)],
             log: Vec::new(),
             log_base: 0,
@@ -520,7 +524,7 @@ impl LocalMap {
     /// the neighbour order (N, E, S, W) the frontier journal records.
     fn refresh_frontier_around(&mut self, i: usize) {
         let (width, height) = (self.dims.width as usize, self.dims.height as usize);
-        let y = i / width;
+        let y = self.by_width.div(i as u64) as usize;
         let x = i - y * width;
         self.refresh_frontier(i, x, y);
         if y > 0 {

@@ -53,12 +53,9 @@ impl Engine<'_> {
         let now = self.now;
         let bytes = msg.wire_size();
         self.scratch_others.clear();
-        for k in 0..self.world.robot_count() {
-            if k != r {
-                self.scratch_others
-                    .push((k as RobotId, self.world.pose(k).cell));
-            }
-        }
+        let all = self.world.robot_cells();
+        self.scratch_others.extend_from_slice(&all[..r]);
+        self.scratch_others.extend_from_slice(&all[r + 1..]);
         self.scratch_rx.clear();
         let tx = Transmission {
             tick: now,

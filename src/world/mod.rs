@@ -198,6 +198,9 @@ pub struct World {
     /// every step, and growing a fresh list each time was a tenth of a
     /// 64-robot run's allocations.
     spare_cells: Vec<Vec<(Cell, crate::map::CellState)>>,
+    /// Every robot's id and true cell, in id order, kept as they move: the
+    /// radio lists them for each broadcast.
+    cells: Vec<(u32, Cell)>,
 }
 
 impl World {
@@ -249,6 +252,11 @@ impl World {
             timing,
             movement,
             spare_cells: Vec::new(),
+            cells: starts
+                .iter()
+                .enumerate()
+                .map(|(r, p)| (r as u32, p.cell))
+                .collect(),
         }
     }
 
@@ -287,6 +295,11 @@ impl World {
     /// Where robot `r` really is.
     pub fn pose(&self, r: usize) -> Pose {
         self.bodies[r].pose
+    }
+
+    /// Every robot's id and true cell, in id order.
+    pub fn robot_cells(&self) -> &[(u32, Cell)] {
+        &self.cells
     }
 
     pub fn distance(&self, r: usize) -> u64 {
@@ -565,6 +578,7 @@ impl World {
         } else {
             let old = b.pose.cell;
             b.pose.cell = next;
+            self.cells[r].1 = next;
             b.distance += 1;
             old
         };
