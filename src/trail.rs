@@ -87,10 +87,12 @@ impl Trail {
         false
     }
 
+    /// Where the trail starts.
     pub fn first(&self) -> Cell {
         self.first
     }
 
+    /// Where the trail ends (the robot's cell when it was last moved).
     pub fn last(&self) -> Cell {
         self.last
     }
@@ -103,10 +105,12 @@ impl Trail {
         }
     }
 
+    /// Did the robot stand on `c`? (A walk along the trail.)
     pub fn contains(&self, c: &Cell) -> bool {
         self.iter().any(|x| x == *c)
     }
 
+    /// The cells as a list.
     pub fn to_vec(&self) -> Vec<Cell> {
         let mut v = Vec::with_capacity(self.len);
         v.extend(self.iter());
