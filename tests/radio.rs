@@ -562,3 +562,42 @@ fn every_protocol_runs_with_every_strategy() {
         }
     }
 }
+
+/// Jitter (a broadcast's receptions at different delays), loss bursts, a
+/// bandwidth queue, the relay and a crash: the traces are those recorded
+/// before a broadcast's receptions were queued as one event per delay
+/// (`essaim run` of these settings at e335080). A change of one reception's
+/// order changes them.
+#[test]
+fn batched_receptions_keep_the_traces_recorded_before_batching() {
+    let cases = [
+        (
+            "comm: (jitter: 3, range: 8.0, relay_hops: 1, bandwidth: Some(400), \
+             loss: gilbert_elliott(good_to_bad: 0.1, bad_to_good: 0.3, loss_good: 0.05, loss_bad: 0.8)),",
+            [
+                ("nearest", "e5a421a9b50c86ea"),
+                ("minpos", "41f5980ee05a3aa2"),
+                ("greedy", "e7b51d46388c4755"),
+            ],
+        ),
+        (
+            "comm: (jitter: 2, range: 1000.0), faults: [Crash(robot: 1, at: 40)],",
+            [
+                ("nearest", "30ad08f309e90af1"),
+                ("minpos", "5688e7f3bb794ac7"),
+                ("greedy", "dddb6273179355c7"),
+            ],
+        ),
+    ];
+    let rooms = std::fs::read_to_string(common::scenario_path("rooms.ron")).unwrap();
+    let end = rooms.trim_end().rfind(')').unwrap();
+    for (extra, hashes) in cases {
+        let text = format!("{}    {extra}\n{}", &rooms[..end], &rooms[end..]);
+        for (strategy, want) in hashes {
+            let mut s = Scenario::from_ron(&text, "rooms+radio.ron", common::root()).unwrap();
+            s.set_strategy(strategy).unwrap();
+            let o = Simulation::new(&s).unwrap().run().outcome;
+            assert_eq!(o.trace_hash, want, "{strategy} with {extra}");
+        }
+    }
+}
