@@ -206,55 +206,23 @@ mod tests {
     use super::*;
     use std::collections::BinaryHeap;
 
-    /// The reference: a heap ordered by (tick, insertion number).
-    #[test]
-    fn pops_in_tick_then_insertion_order_like_a_heap() {
+    /// Random pushes (at `delay` ticks from the last tick popped) and pops,
+    /// against the reference: a heap ordered by (tick, insertion number).
+    fn agrees_with_a_heap(
+        seed: u64,
+        steps: usize,
+        delay: impl Fn(&mut rand_chacha::ChaCha8Rng) -> u64,
+    ) {
         use rand::{RngExt, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let mut q = EventQueue::default();
         let mut heap = BinaryHeap::new();
         let (mut now, mut seq) = (0u64, 0u64);
-        for _ in 0..20_000 {
+        for _ in 0..steps {
             if rng.random_range(0..3) > 0 {
-                let t = now + rng.random_range(0..12);
+                let t = now + delay(&mut rng);
                 q.push(t, seq);
                 heap.push(std::cmp::Reverse((t, seq)));
-                seq += 1;
-            } else {
-                let a = q.pop();
-                let b = heap.pop().map(|std::cmp::Reverse(x)| x);
-                assert_eq!(a, b);
-                if let Some((t, _)) = a {
-                    now = t;
-                }
-            }
-            assert_eq!(q.len(), heap.len());
-        }
-        while let Some(b) = heap.pop() {
-            assert_eq!(q.pop(), Some(b.0));
-        }
-        assert_eq!(q.pop(), None);
-    }
-
-    /// Delays beyond the ring's reach: ticks wait in the far map and join
-    /// the ring in order, before what is pushed to them once it covers them.
-    #[test]
-    fn far_ticks_keep_tick_then_insertion_order() {
-        use rand::{RngExt, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-        let mut q = EventQueue::default();
-        let mut heap = BinaryHeap::new();
-        let (mut now, mut seq) = (0u64, 0u64);
-        for _ in 0..40_000 {
-            if rng.random_range(0..3) > 0 {
-                let d = match rng.random_range(0..4) {
-                    0 => rng.random_range(0..3),
-                    1 => rng.random_range(60..70),
-                    2 => rng.random_range(0..300),
-                    _ => rng.random_range(1000..5000),
-                };
-                q.push(now + d, seq);
-                heap.push(std::cmp::Reverse((now + d, seq)));
                 seq += 1;
             } else {
                 let a = q.pop();
@@ -269,6 +237,25 @@ mod tests {
             assert_eq!(q.pop(), Some(b.0));
         }
         assert_eq!(q.pop(), None);
+    }
+
+    #[test]
+    fn pops_in_tick_then_insertion_order_like_a_heap() {
+        use rand::RngExt;
+        agrees_with_a_heap(7, 20_000, |rng| rng.random_range(0..12));
+    }
+
+    /// Delays beyond the ring's reach: ticks wait in the far map and join
+    /// the ring in order, before what is pushed to them once it covers them.
+    #[test]
+    fn far_ticks_keep_tick_then_insertion_order() {
+        use rand::RngExt;
+        agrees_with_a_heap(9, 40_000, |rng| match rng.random_range(0..4) {
+            0 => rng.random_range(0..3),
+            1 => rng.random_range(60..70),
+            2 => rng.random_range(0..300),
+            _ => rng.random_range(1000..5000),
+        });
     }
 
     #[test]

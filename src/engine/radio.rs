@@ -126,25 +126,26 @@ impl Engine<'_> {
                 }
                 let robots = rx[k..].iter().filter(|r| r.delay == delay).map(|r| r.to);
                 let batch = self.batches.store(robots);
-                let e = Event::Deliveries(batch, Arc::clone(&msg), hops_left);
-                if self.central {
-                    self.queue.push_urgent(now, e);
-                } else {
-                    self.schedule(delay, e);
-                }
+                self.queue_reception(delay, Event::Deliveries(batch, Arc::clone(&msg), hops_left));
                 k += 1;
             }
         } else {
             for rec in &rx {
                 let e = Event::Deliver(rec.to as usize, Arc::clone(&msg), hops_left);
-                if self.central {
-                    self.queue.push_urgent(now, e);
-                } else {
-                    self.schedule(rec.delay, e);
-                }
+                self.queue_reception(rec.delay, e);
             }
         }
         self.scratch_rx = rx;
+    }
+
+    /// Queues a reception `delay` ticks on, or at once before anything else
+    /// this tick in the centralised baseline.
+    fn queue_reception(&mut self, delay: u64, e: Event) {
+        if self.central {
+            self.queue.push_urgent(self.now, e);
+        } else {
+            self.schedule(delay, e);
+        }
     }
 
     /// The receptions of a batch, in order, each as its own event would

@@ -281,7 +281,7 @@ impl Explorer {
             } else {
                 &self.frontiers
             },
-            all_frontiers: self.cfg.targets == Targets::Cells && self.abandoned.is_empty(),
+            all_frontiers: self.every_frontier_a_candidate(),
             peers: &self.peers,
             costs: &mut self.costs,
             rng: &mut self.rng,
@@ -296,10 +296,7 @@ impl Explorer {
     /// given up), or one cell per segment, the one nearest this robot, or
     /// the unknown cells next to the frontier.
     pub(super) fn refresh_candidates(&mut self, here: Cell) {
-        if self.cfg.targets == Targets::Cells
-            && self.abandoned.is_empty()
-            && !self.strategy.reads_frontier_list()
-        {
+        if self.every_frontier_a_candidate() && !self.strategy.reads_frontier_list() {
             // Every frontier cell, for a strategy that only tests cells
             // against the map's frontier bits: the list can wait.
             self.candidates = planning(&self.cspace, &self.map).frontier_count();
@@ -307,6 +304,11 @@ impl Explorer {
             return;
         }
         self.list_candidates(here);
+    }
+
+    /// Targets are frontier cells and none was given up.
+    fn every_frontier_a_candidate(&self) -> bool {
+        self.cfg.targets == Targets::Cells && self.abandoned.is_empty()
     }
 
     /// [`refresh_candidates`](Self::refresh_candidates), the list always

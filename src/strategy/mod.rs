@@ -205,7 +205,8 @@ pub trait Strategy: Send {
     }
 
     /// Does this strategy read `ctx.frontiers` as a list? One that only
-    /// asks whether a cell is a candidate (through [`candidate_test_in`])
+    /// asks whether a cell is a candidate (through [`all_frontiers`] and the
+    /// map's frontier bits, or [`candidate_test`])
     /// may say no: when every frontier cell is a candidate
     /// (`ctx.all_frontiers`) the pilot then skips bringing the list up to
     /// date and hands over an empty one. Keeping a list of thousands of
@@ -321,19 +322,8 @@ pub fn by_name(name: &str) -> Result<StrategyFactory, UnknownStrategy> {
 /// per visited cell (a third of a 64-robot run; the full check of the
 /// contract cost a sixth, so it is a debug check).
 pub fn candidate_test<'m>(frontiers: &'m [Cell], map: &'m LocalMap) -> impl Fn(Cell) -> bool + 'm {
-    candidate_test_in(false, frontiers, map)
-}
-
-/// [`candidate_test`] for a context that may say its candidates are every
-/// frontier cell (`all_frontiers`, the list then possibly empty):
-/// `candidate_test_in(ctx.all_frontiers, ctx.frontiers, ctx.map)`.
-pub fn candidate_test_in<'m>(
-    all_frontiers: bool,
-    frontiers: &'m [Cell],
-    map: &'m LocalMap,
-) -> impl Fn(Cell) -> bool + 'm {
     // Every frontier cell: the map's own bitset answers.
-    let all = all_frontiers || is_every_frontier(frontiers, map);
+    let all = is_every_frontier(frontiers, map);
     debug_assert!(
         (frontiers.iter().all(|&f| map.is_frontier(f))
             || frontiers.iter().all(|&f| map.get(f) == CellState::Unknown))
