@@ -149,6 +149,41 @@ impl<W: Write> TraceSink for JsonLines<W> {
 #[derive(Clone, Copy, Debug)]
 pub struct StableHasher(u64);
 
+const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
+
+/// `FNV_PRIME` to the powers 0 to 8.
+const FNV_PRIME_POWERS: [u64; 9] = {
+    let mut p = [1u64; 9];
+    let mut i = 1;
+    while i < 9 {
+        p[i] = p[i - 1].wrapping_mul(FNV_PRIME);
+        i += 1;
+    }
+    p
+};
+
+impl StableHasher {
+    /// The low `width` bytes of `v`, little-endian, exactly as
+    /// [`Hasher::write`] would take them. FNV-1a on a zero byte is a
+    /// multiply only (the xor does nothing), so the zero bytes above `v`'s
+    /// highest set byte are one multiply by a power of the prime. Trace
+    /// integers are small (ticks, ids, counts in 8- and 4-byte fields):
+    /// the trace hash was a tenth of G2 in `perf`, a multiply chain of one
+    /// link per byte.
+    #[inline]
+    fn write_le(&mut self, mut v: u64, width: usize) {
+        let significant = (64 - v.leading_zeros() as usize).div_ceil(8);
+        debug_assert!(significant <= width);
+        let mut h = self.0;
+        for _ in 0..significant {
+            h ^= v & 0xff;
+            h = h.wrapping_mul(FNV_PRIME);
+            v >>= 8;
+        }
+        self.0 = h.wrapping_mul(FNV_PRIME_POWERS[width - significant]);
+    }
+}
+
 impl Default for StableHasher {
     fn default() -> Self {
         StableHasher(0xcbf2_9ce4_8422_2325)
@@ -162,32 +197,38 @@ impl Hasher for StableHasher {
     fn write(&mut self, bytes: &[u8]) {
         for &b in bytes {
             self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+            self.0 = self.0.wrapping_mul(FNV_PRIME);
         }
     }
+    fn write_u8(&mut self, i: u8) {
+        self.write_le(i as u64, 1)
+    }
     fn write_u16(&mut self, i: u16) {
-        self.write(&i.to_le_bytes())
+        self.write_le(i as u64, 2)
     }
     fn write_u32(&mut self, i: u32) {
-        self.write(&i.to_le_bytes())
+        self.write_le(i as u64, 4)
     }
     fn write_u64(&mut self, i: u64) {
-        self.write(&i.to_le_bytes())
+        self.write_le(i, 8)
     }
     fn write_usize(&mut self, i: usize) {
-        self.write(&(i as u64).to_le_bytes())
+        self.write_le(i as u64, 8)
+    }
+    fn write_i8(&mut self, i: i8) {
+        self.write_le(i as u8 as u64, 1)
     }
     fn write_i16(&mut self, i: i16) {
-        self.write(&i.to_le_bytes())
+        self.write_le(i as u16 as u64, 2)
     }
     fn write_i32(&mut self, i: i32) {
-        self.write(&i.to_le_bytes())
+        self.write_le(i as u32 as u64, 4)
     }
     fn write_i64(&mut self, i: i64) {
-        self.write(&i.to_le_bytes())
+        self.write_le(i as u64, 8)
     }
     fn write_isize(&mut self, i: isize) {
-        self.write(&(i as i64).to_le_bytes())
+        self.write_le(i as i64 as u64, 8)
     }
 }
 
@@ -206,5 +247,40 @@ mod tests {
         let mut h = StableHasher::default();
         h.write(b"a");
         assert_eq!(h.finish(), 0xaf63_dc4c_8601_ec8c);
+    }
+
+    /// FNV-1a one byte at a time, as the hasher was written first.
+    fn bytewise(h: u64, bytes: &[u8]) -> u64 {
+        bytes
+            .iter()
+            .fold(h, |h, &b| (h ^ b as u64).wrapping_mul(FNV_PRIME))
+    }
+
+    proptest::proptest! {
+        /// Integers hash as their little-endian bytes one at a time,
+        /// whatever the number of zero bytes above (and within) them.
+        #[test]
+        fn integers_hash_as_their_bytes(start: u64, v: u64, shift in 0u32..64) {
+            let v = v >> shift;
+            let cases: [(&dyn Fn(&mut StableHasher), Vec<u8>); 9] = [
+                (&|h| h.write_u8(v as u8), (v as u8).to_le_bytes().to_vec()),
+                (&|h| h.write_u16(v as u16), (v as u16).to_le_bytes().to_vec()),
+                (&|h| h.write_u32(v as u32), (v as u32).to_le_bytes().to_vec()),
+                (&|h| h.write_u64(v), v.to_le_bytes().to_vec()),
+                (&|h| h.write_usize(v as usize), (v as usize as u64).to_le_bytes().to_vec()),
+                (&|h| h.write_i8(v as i8), (v as i8).to_le_bytes().to_vec()),
+                (&|h| h.write_i16(v as i16), (v as i16).to_le_bytes().to_vec()),
+                (&|h| h.write_i32(v as i32), (v as i32).to_le_bytes().to_vec()),
+                (&|h| h.write_i64(v as i64), (v as i64).to_le_bytes().to_vec()),
+            ];
+            for (write, bytes) in cases {
+                let mut h = StableHasher(start);
+                write(&mut h);
+                proptest::prop_assert_eq!(h.finish(), bytewise(start, &bytes));
+            }
+            let mut h = StableHasher(start);
+            h.write_isize(v as isize);
+            proptest::prop_assert_eq!(h.finish(), bytewise(start, &(v as isize as i64).to_le_bytes()));
+        }
     }
 }
