@@ -9,6 +9,10 @@
 //! against a wavefront to the target's level, same path), and a received
 //! delta that teaches nothing (the word summary against a check per cell).
 //!
+//! And the long nearest search of a robot far from the last frontier
+//! (64room_005 known but for one corner room), the search a 64-robot run
+//! spends a quarter of its time in.
+//!
 //! Run: `cargo bench --bench costs`
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -144,5 +148,46 @@ fn per_message(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, costs, per_message);
+/// A robot at (5, 5) on 64room_005, every cell known but those of the
+/// far corner (x and y from 448): its nearest frontier is across the map.
+fn nearest_far(c: &mut Criterion) {
+    let grid = essaim::scenario::load_map_file(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/movingai/64room_005.map"
+    )))
+    .expect("the benchmark map ships in tests/data");
+    let dims = grid.dims();
+    let mut map = LocalMap::new(dims);
+    for i in 0..dims.len() {
+        let c = dims.cell(i);
+        if c.x < 448 || c.y < 448 {
+            let s = if grid.is_obstacle(c) {
+                CellState::Obstacle
+            } else {
+                CellState::Free
+            };
+            map.observe(c, s);
+        }
+    }
+    let model = CostModel::default();
+    let from = Cell::new(5, 5);
+    let mut by_index = DistanceField::new(dims);
+    let mut by_closure = DistanceField::new(dims);
+    let found = by_index.compute_nearest_frontier(&map, model, from, &[]);
+    assert_eq!(
+        found,
+        by_closure.compute_nearest(&map, model, from, &[], |c| map.is_frontier(c))
+    );
+    let (_, cost) = found.expect("the corner's frontier is reachable");
+    let mut g = c.benchmark_group(format!("nearest_frontier_{cost}_64room"));
+    g.bench_function("bfs_by_index", |b| {
+        b.iter(|| by_index.compute_nearest_frontier(black_box(&map), model, from, &[]))
+    });
+    g.bench_function("bucket_search_closure", |b| {
+        b.iter(|| by_closure.compute_nearest(black_box(&map), model, from, &[], |c| map.is_frontier(c)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, costs, per_message, nearest_far);
 criterion_main!(benches);
