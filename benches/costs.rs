@@ -184,7 +184,9 @@ fn nearest_far(c: &mut Criterion) {
         b.iter(|| by_index.compute_nearest_frontier(black_box(&map), model, from, &[]))
     });
     g.bench_function("bucket_search_closure", |b| {
-        b.iter(|| by_closure.compute_nearest(black_box(&map), model, from, &[], |c| map.is_frontier(c)))
+        b.iter(|| {
+            by_closure.compute_nearest(black_box(&map), model, from, &[], |c| map.is_frontier(c))
+        })
     });
     g.finish();
 }

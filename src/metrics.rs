@@ -150,6 +150,10 @@ pub struct Outcome {
     pub per_robot: Vec<RobotOutcome>,
 }
 
+const UNSEEN: u32 = 0;
+const PRIOR: u32 = 1;
+const SEVERAL: u32 = u32::MAX;
+
 /// Which robots observed which cells, and the swarm's coverage over time.
 #[derive(Clone, Debug)]
 pub struct Coverage {
@@ -157,27 +161,32 @@ pub struct Coverage {
     reachable: Vec<bool>,
     reachable_total: u64,
     known_reachable: u64,
-    seen_count: Vec<u8>,
+    /// Per cell, who observed it: [`UNSEEN`], [`PRIOR`] (known before the
+    /// run, observed by nobody yet), the one robot that did (its index
+    /// plus 2) or [`SEVERAL`]. One word a cell rather than one bitset per
+    /// robot: 256 robots' bitsets of a 1024² map were 32 MiB, an eighth of
+    /// the run's memory, to tell a robot seeing a cell again from a second
+    /// robot seeing it.
+    seen_by: Vec<u32>,
     /// The tick each cell was first observed by any robot (`u32::MAX`:
     /// never), for replays.
     first_seen: Vec<u32>,
     known_total: u64,
-    observed: Vec<Vec<u64>>,
     pub overlap_cells: u64,
     pub makespan: Option<u64>,
 }
 
 impl Coverage {
     pub fn new(dims: Dims, reachable: Vec<bool>, reachable_total: usize, robots: usize) -> Self {
+        debug_assert!(robots < (SEVERAL - 2) as usize);
         Coverage {
             dims,
             reachable,
             reachable_total: reachable_total as u64,
             known_reachable: 0,
-            seen_count: vec![0; dims.len()],
+            seen_by: vec![UNSEEN; dims.len()],
             first_seen: vec![u32::MAX; dims.len()],
             known_total: 0,
-            observed: vec![vec![0; dims.len().div_ceil(64)]; robots],
             overlap_cells: 0,
             makespan: if reachable_total == 0 { Some(0) } else { None },
         }
@@ -185,8 +194,8 @@ impl Coverage {
 
     /// Every robot knew the cell at flat index `i` before the run began.
     pub fn prior(&mut self, i: usize) {
-        if self.seen_count[i] == 0 {
-            self.seen_count[i] = 1;
+        if self.seen_by[i] == UNSEEN {
+            self.seen_by[i] = PRIOR;
             self.known_total += 1;
             if self.reachable[i] {
                 self.known_reachable += 1;
@@ -200,15 +209,10 @@ impl Coverage {
     /// Robot `r` observed the cell at flat index `i` at `tick`. Returns true
     /// if no robot had observed it before.
     pub fn observe(&mut self, r: usize, i: usize, tick: u64) -> bool {
-        let (w, b) = (i / 64, 1u64 << (i % 64));
-        if self.observed[r][w] & b != 0 {
-            return false;
-        }
-        self.observed[r][w] |= b;
-        let n = &mut self.seen_count[i];
-        *n = n.saturating_add(1);
-        match *n {
-            1 => {
+        let me = r as u32 + 2;
+        match self.seen_by[i] {
+            UNSEEN => {
+                self.seen_by[i] = me;
                 self.known_total += 1;
                 self.first_seen[i] = tick.min(u64::from(u32::MAX - 1)) as u32;
                 if self.reachable[i] {
@@ -219,11 +223,15 @@ impl Coverage {
                 }
                 true
             }
-            2 => {
+            SEVERAL => false,
+            first if first == me => false,
+            _ => {
+                // A second robot (or the first one, on a cell known from
+                // the start): duplicated sensing effort.
+                self.seen_by[i] = SEVERAL;
                 self.overlap_cells += 1;
                 false
             }
-            _ => false,
         }
     }
 
@@ -245,7 +253,7 @@ impl Coverage {
     }
 
     pub fn is_known(&self, i: usize) -> bool {
-        self.seen_count[i] > 0
+        self.seen_by[i] != UNSEEN
     }
 
     pub fn explored_fraction(&self) -> f64 {
@@ -358,5 +366,32 @@ mod tests {
             }
             assert_eq!(map_errors(&refs, &grid), (each, union), "{w}x{h}");
         }
+    }
+
+    /// Overlap counts cells seen by a second robot, once each; a robot
+    /// seeing a cell again is no overlap, and a cell known before the run
+    /// is overlap as soon as anyone observes it.
+    #[test]
+    fn overlap_is_a_second_observer() {
+        let dims = Dims::new(4, 1);
+        let mut c = Coverage::new(dims, vec![true; 4], 4, 3);
+        c.prior(3);
+        assert!(c.observe(0, 0, 1));
+        assert!(!c.observe(0, 0, 2));
+        assert_eq!(c.overlap_cells, 0);
+        assert!(!c.observe(1, 0, 2));
+        assert!(!c.observe(2, 0, 3));
+        assert!(!c.observe(0, 0, 3));
+        assert_eq!(c.overlap_cells, 1);
+        assert!(c.observe(2, 1, 4));
+        assert!(!c.observe(2, 3, 4));
+        assert_eq!(c.overlap_cells, 2);
+        assert!(!c.observe(1, 3, 5));
+        assert_eq!(c.overlap_cells, 2);
+        assert_eq!(c.first_seen(0), Some(1));
+        assert_eq!(c.first_seen(3), None);
+        assert_eq!(c.known_total(), 3);
+        assert!(c.observe(1, 2, 6));
+        assert_eq!(c.makespan, Some(6));
     }
 }
