@@ -79,7 +79,7 @@ impl Engine<'_> {
         };
         Finished {
             outcome,
-            maps: self.pilots.iter().map(|p| p.map().clone()).collect(),
+            maps: self.pilots.into_iter().map(|p| p.into_map()).collect(),
             poses: (0..self.world.robot_count())
                 .map(|r| self.world.pose(r))
                 .collect(),

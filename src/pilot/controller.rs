@@ -132,4 +132,11 @@ pub trait Controller: Send {
     /// The controller's map, read by the engine for measurements only.
     fn map(&self) -> &LocalMap;
     fn counters(&self) -> PilotCounters;
+    /// Gives the map up at the end of a run, for the engine's result. The
+    /// default copies it; a controller that owns its map should hand it
+    /// over (a copy of every robot's map at the end was half of the peak
+    /// memory of 256 robots on a 1024² map).
+    fn into_map(self: Box<Self>) -> LocalMap {
+        self.map().clone()
+    }
 }

@@ -321,6 +321,10 @@ impl Controller for Explorer {
         &self.map
     }
 
+    fn into_map(self: Box<Self>) -> LocalMap {
+        self.map
+    }
+
     fn counters(&self) -> PilotCounters {
         self.counters
     }
