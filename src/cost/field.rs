@@ -16,7 +16,17 @@ mod toward;
 pub struct DistanceField {
     dims: Dims,
     source: Cell,
-    dist: Vec<Cost>,
+    /// Costs as `base - cost` (wrapping): a new search moves `base` down
+    /// past every cost the previous one can have written, so the old
+    /// values read as costs of 2³¹ or more, unreached, and nothing is
+    /// cleared (resetting was a fifth of a nearest search in a 64-robot
+    /// run). Read and written through [`flip`].
+    dist: Vec<u32>,
+    base: u32,
+    /// How far `base` moved since `dist` was last filled, and the largest
+    /// cost the current search may write.
+    span: u64,
+    bound: u64,
     buckets: Vec<Vec<u32>>,
     /// Cells the last search wrote to.
     touched: Vec<u32>,
@@ -38,7 +48,10 @@ impl DistanceField {
         DistanceField {
             dims,
             source: Cell::new(0, 0),
-            dist: vec![UNREACHABLE; dims.len()],
+            dist: vec![flip(0, UNREACHABLE); dims.len()],
+            base: 0,
+            span: 0,
+            bound: 0,
             buckets: Vec::new(),
             touched: Vec::new(),
             exhausted: false,
@@ -119,17 +132,20 @@ impl DistanceField {
         self.expand(map, model, avoid, limit, goal, 0, 1)
     }
 
-    /// Resets only what the previous search wrote: a bounded search on a
-    /// large map touches a small part of it. (Past an eighth of the map,
-    /// one sweep over the whole array is cheaper than scattered writes.)
-    fn reset_touched(&mut self) {
-        if self.touched.len() > self.dist.len() / 8 {
-            self.dist.fill(UNREACHABLE);
+    /// Forgets the previous search: `base` moves below everything it
+    /// wrote, for a search whose costs stay under `bound`. Once the moves
+    /// add up to 2³¹, one sweep writes every cell unreached again.
+    fn reset_touched(&mut self, bound: u64) {
+        let step = self.bound + 3;
+        if self.span + step + bound >= u64::from(STALE) {
+            self.base = 0;
+            self.dist.fill(flip(0, UNREACHABLE));
+            self.span = 0;
         } else {
-            for &i in &self.touched {
-                self.dist[i as usize] = UNREACHABLE;
-            }
+            self.base = self.base.wrapping_sub(step as u32);
+            self.span += step;
         }
+        self.bound = bound;
         self.touched.clear();
     }
 
@@ -141,13 +157,13 @@ impl DistanceField {
             *self = DistanceField::new(dims);
         }
         self.source = source;
-        self.reset_touched();
+        self.reset_touched(nb as u64 * dims.len() as u64);
         self.buckets.resize_with(nb, Vec::new);
         for b in &mut self.buckets {
             b.clear();
         }
         let s = dims.index(source);
-        self.dist[s] = 0;
+        self.dist[s] = flip(self.base, 0);
         self.touched.push(s as u32);
         self.buckets[slot].push(s as u32);
         self.exhausted = false;
@@ -243,7 +259,7 @@ impl DistanceField {
             while k < bucket.len() {
                 let i = bucket[k] as usize;
                 k += 1;
-                if self.dist[i] != d {
+                if flip(self.base, self.dist[i]) != d {
                     continue; // stale entry: reached cheaper later
                 }
                 let y = i / width;
@@ -259,6 +275,7 @@ impl DistanceField {
                 }
                 let mut relax = Relax {
                     dist: &mut self.dist,
+                    base: self.base,
                     touched: &mut self.touched,
                     buckets: &mut self.buckets,
                     current: &mut bucket,
@@ -311,6 +328,7 @@ impl DistanceField {
         self.buckets[0] = first;
         self.buckets[0].clear();
         let mut d: Cost = 0;
+        let base = self.base;
         loop {
             if lo == hi {
                 self.exhausted = true;
@@ -331,8 +349,8 @@ impl DistanceField {
                     continue;
                 }
                 let mut visit = |j: usize| {
-                    if self.dist[j] == UNREACHABLE && map.is_passable_index(j) {
-                        self.dist[j] = nd;
+                    if unreached(flip(base, self.dist[j])) && map.is_passable_index(j) {
+                        self.dist[j] = flip(base, nd);
                         self.touched.push(j as u32);
                     }
                 };
@@ -388,9 +406,9 @@ impl DistanceField {
         if dims != self.dims {
             *self = DistanceField::new(dims);
         }
-        self.reset_touched();
-        self.marks.resize(dims.len().div_ceil(64), 0);
         let nb = (model.max_step() as usize + 1).max(2);
+        self.reset_touched(nb as u64 * dims.len() as u64);
+        self.marks.resize(dims.len().div_ceil(64), 0);
         self.buckets.resize_with(nb, Vec::new);
         for b in &mut self.buckets {
             b.clear();
@@ -404,8 +422,8 @@ impl DistanceField {
                 continue;
             }
             let i = dims.index(c);
-            if self.dist[i] == UNREACHABLE {
-                self.dist[i] = 0;
+            if unreached(flip(self.base, self.dist[i])) {
+                self.dist[i] = flip(self.base, 0);
                 self.touched.push(i as u32);
                 self.buckets[0].push(i as u32);
                 pending += 1;
@@ -456,7 +474,7 @@ impl DistanceField {
             while k < bucket.len() {
                 let i = bucket[k] as usize;
                 k += 1;
-                if self.dist[i] != d {
+                if flip(self.base, self.dist[i]) != d {
                     continue; // stale entry: reached cheaper later
                 }
                 // Final now: every step onto `i` at cost `d` came from a
@@ -478,6 +496,7 @@ impl DistanceField {
                 }
                 let mut relax = MarkRelax {
                     dist: &mut self.dist,
+                    base: self.base,
                     marks: &mut self.marks,
                     marked,
                     touched: &mut self.touched,
@@ -509,8 +528,8 @@ impl DistanceField {
         for &a in avoid {
             if self.dims.contains(a) {
                 let i = self.dims.index(a);
-                if self.dist[i] == UNREACHABLE {
-                    self.dist[i] = AVOIDED;
+                if unreached(flip(self.base, self.dist[i])) {
+                    self.dist[i] = flip(self.base, AVOIDED);
                     self.touched.push(i as u32);
                 }
             }
@@ -519,8 +538,11 @@ impl DistanceField {
 
     fn clear_avoided(&mut self, avoid: &[Cell]) {
         for &a in avoid {
-            if self.dims.contains(a) && self.dist[self.dims.index(a)] == AVOIDED {
-                self.dist[self.dims.index(a)] = UNREACHABLE;
+            if self.dims.contains(a) {
+                let i = self.dims.index(a);
+                if flip(self.base, self.dist[i]) == AVOIDED {
+                    self.dist[i] = flip(self.base, UNREACHABLE);
+                }
             }
         }
     }
@@ -537,7 +559,8 @@ impl DistanceField {
     /// Cost from the source to `c`, [`UNREACHABLE`] if there is no path.
     #[inline]
     pub fn cost(&self, c: Cell) -> Cost {
-        self.dist[self.dims.index(c)]
+        let d = flip(self.base, self.dist[self.dims.index(c)]);
+        if d >= STALE { UNREACHABLE } else { d }
     }
 
     /// The cheapest path from the source to `target`, both included, by
@@ -572,6 +595,22 @@ impl DistanceField {
     }
 }
 
+/// Costs from 2³¹ up read as unreached: what earlier searches left.
+const STALE: Cost = 1 << 31;
+
+/// A cost to its stored form under `base`, and back (the same map both
+/// ways: `base - x`, wrapping).
+#[inline(always)]
+fn flip(base: u32, x: u32) -> u32 {
+    base.wrapping_sub(x)
+}
+
+/// Not reached by the current search (and not avoided).
+#[inline(always)]
+fn unreached(d: Cost) -> bool {
+    d >= STALE && d != AVOIDED
+}
+
 /// How a wavefront steps from cell `i` (`c`) at cost `d`: every cell a
 /// robot may enter in one step, with the cost of reaching it.
 pub(super) trait Steps {
@@ -596,7 +635,8 @@ pub(super) trait Relaxer {
 /// struct with an always-inlined method rather than a closure: the closure
 /// was compiled as a call per step (a fifth of a 64-robot run).
 struct Relax<'a, H: Fn(usize) -> Cost> {
-    dist: &'a mut [Cost],
+    dist: &'a mut [u32],
+    base: u32,
     touched: &'a mut Vec<u32>,
     buckets: &'a mut [Vec<u32>],
     /// The bucket being scanned, taken out of `buckets`.
@@ -614,12 +654,12 @@ struct Relax<'a, H: Fn(usize) -> Cost> {
 impl<H: Fn(usize) -> Cost> Relaxer for Relax<'_, H> {
     #[inline(always)]
     fn step(&mut self, j: usize, nd: Cost) {
-        let dj = self.dist[j];
+        let dj = flip(self.base, self.dist[j]);
         if nd < dj && dj != AVOIDED {
-            if dj == UNREACHABLE {
+            if dj >= STALE {
                 self.touched.push(j as u32);
             }
-            self.dist[j] = nd;
+            self.dist[j] = flip(self.base, nd);
             let s = bucket_of(
                 self.slot,
                 self.key,
@@ -639,7 +679,8 @@ impl<H: Fn(usize) -> Cost> Relaxer for Relax<'_, H> {
 /// [`Relax`] that also carries the deciding robot's mark along steps that
 /// are tight for the team cost (see [`DistanceField::first_place`]).
 struct MarkRelax<'a> {
-    dist: &'a mut [Cost],
+    dist: &'a mut [u32],
+    base: u32,
     marks: &'a mut [u64],
     /// The cell being expanded is marked.
     marked: bool,
@@ -654,16 +695,16 @@ struct MarkRelax<'a> {
 impl Relaxer for MarkRelax<'_> {
     #[inline(always)]
     fn step(&mut self, j: usize, nd: Cost) {
-        let dj = self.dist[j];
+        let dj = flip(self.base, self.dist[j]);
         if dj == AVOIDED {
             return;
         }
         let bit = 1u64 << (j % 64);
         if nd < dj {
-            if dj == UNREACHABLE {
+            if dj >= STALE {
                 self.touched.push(j as u32);
             }
-            self.dist[j] = nd;
+            self.dist[j] = flip(self.base, nd);
             // A cheaper way in: the marks of dearer ones no longer count.
             if self.marked {
                 self.marks[j / 64] |= bit;
@@ -720,5 +761,107 @@ impl Steps for Uniform4 {
         if x > 0 && map.is_passable_index(i - 1) {
             relax.step(i - 1, nd);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::CellState;
+    use rand::{RngExt, SeedableRng};
+
+    /// A buffer used for search after search answers as a new one does,
+    /// through the moves of `base` (wrapping past zero) and the sweep once
+    /// they add up to 2³¹: every kind of search, on random maps, with
+    /// avoided cells.
+    #[test]
+    fn a_reused_buffer_answers_as_a_new_one() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let dims = Dims::new(13, 11);
+        let mut reused = DistanceField::new(dims);
+        // Near the end of the span and of the integers: a sweep and a
+        // wrap within the first searches.
+        reused.base = 40;
+        reused.dist.fill(flip(40, UNREACHABLE));
+        reused.span = u64::from(STALE) - 2_000;
+        let mut sweeps = 0;
+        for round in 0..600 {
+            let mut map = LocalMap::new(dims);
+            for i in 0..dims.len() {
+                match rng.random_range(0..10) {
+                    0..=5 => map.observe(dims.cell(i), CellState::Free),
+                    6 | 7 => map.observe(dims.cell(i), CellState::Obstacle),
+                    _ => false,
+                };
+            }
+            let model = CostModel {
+                step: rng.random_range(1..4),
+                ..CostModel::default()
+            };
+            let model = if rng.random_bool(0.5) {
+                CostModel {
+                    frontier_step: model.step,
+                    ..model
+                }
+            } else {
+                model
+            };
+            let cell =
+                |rng: &mut rand_chacha::ChaCha8Rng| dims.cell(rng.random_range(0..dims.len()));
+            let from = cell(&mut rng);
+            let avoid: Vec<Cell> = (0..rng.random_range(0..3))
+                .map(|_| cell(&mut rng))
+                .collect();
+            let mut fresh = DistanceField::new(dims);
+            let span = reused.span;
+            let (a, b) = match round % 5 {
+                0 => {
+                    reused.compute(&map, model, from, &avoid);
+                    fresh.compute(&map, model, from, &avoid);
+                    (None, None)
+                }
+                1 => (
+                    reused.compute_nearest_frontier(&map, model, from, &avoid),
+                    fresh.compute_nearest_frontier(&map, model, from, &avoid),
+                ),
+                2 => {
+                    let lim = rng.random_range(0..12);
+                    reused.compute_within(&map, model, from, &avoid, lim);
+                    fresh.compute_within(&map, model, from, &avoid, lim);
+                    reused.extend_within(&map, model, &avoid, lim + 5);
+                    fresh.extend_within(&map, model, &avoid, lim + 5);
+                    (None, None)
+                }
+                3 => {
+                    let to = cell(&mut rng);
+                    (
+                        reused
+                            .compute_toward(&map, model, from, &avoid, to)
+                            .map(|c| (to, c)),
+                        fresh
+                            .compute_toward(&map, model, from, &avoid, to)
+                            .map(|c| (to, c)),
+                    )
+                }
+                _ => {
+                    let team = [from, cell(&mut rng), cell(&mut rng)];
+                    let goal = |c: Cell| map.is_frontier(c);
+                    (
+                        reused.first_place(&map, model, &team, 0, &avoid, goal),
+                        fresh.first_place(&map, model, &team, 0, &avoid, goal),
+                    )
+                }
+            };
+            assert_eq!(a, b, "round {round}");
+            if round % 5 != 4 {
+                for i in 0..dims.len() {
+                    let c = dims.cell(i);
+                    assert_eq!(reused.cost(c), fresh.cost(c), "round {round}, cell {c:?}");
+                }
+            }
+            sweeps += usize::from(reused.span < span);
+        }
+        assert!(sweeps >= 1, "the test should go through a sweep");
+        assert!(reused.base > 1 << 31, "the test should wrap below zero");
     }
 }
