@@ -262,7 +262,8 @@ mod tests {
         #[test]
         fn integers_hash_as_their_bytes(start: u64, v: u64, shift in 0u32..64) {
             let v = v >> shift;
-            let cases: [(&dyn Fn(&mut StableHasher), Vec<u8>); 9] = [
+            type Write<'a> = &'a dyn Fn(&mut StableHasher);
+            let cases: [(Write, Vec<u8>); 9] = [
                 (&|h| h.write_u8(v as u8), (v as u8).to_le_bytes().to_vec()),
                 (&|h| h.write_u16(v as u16), (v as u16).to_le_bytes().to_vec()),
                 (&|h| h.write_u32(v as u32), (v as u32).to_le_bytes().to_vec()),
