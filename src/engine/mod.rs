@@ -704,17 +704,18 @@ impl<'a> Engine<'a> {
 
     /// Queues what a body produced: the observation first, so that a pilot
     /// has updated its map when it reads the acknowledgement.
-    fn body_output(&mut self, r: usize, out: crate::world::BodyOutput) {
-        if let Some(obs) = out.observation {
+    fn body_output(&mut self, r: usize, mut out: crate::world::BodyOutput) {
+        if let Some(obs) = out.observation.take() {
             let believed = self
                 .world
                 .has_odometry_drift()
                 .then(|| self.world.believed_pose(r));
             self.schedule(0, Event::Observe(r, obs, believed));
         }
-        for ack in out.acks {
+        for ack in out.acks.drain(..) {
             self.schedule(0, Event::Ack(r, ack));
         }
+        self.world.recycle_acks(std::mem::take(&mut out.acks));
         if let Some(d) = out.wake_in {
             // Turn by turn, a robot's body has one tick in its turn: the
             // first action of one tick ordered then is over within the turn

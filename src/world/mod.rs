@@ -198,6 +198,9 @@ pub struct World {
     /// every step, and growing a fresh list each time was a tenth of a
     /// 64-robot run's allocations.
     spare_cells: Vec<Vec<(Cell, crate::map::CellState)>>,
+    /// Emptied acknowledgement lists, likewise (an order or a wake that
+    /// acknowledges allocated one).
+    spare_acks: Vec<Vec<Ack>>,
     /// Every robot's id and true cell, in id order, kept as they move: the
     /// radio lists them for each broadcast.
     cells: Vec<(u32, Cell)>,
@@ -252,6 +255,7 @@ impl World {
             timing,
             movement,
             spare_cells: Vec::new(),
+            spare_acks: Vec::new(),
             cells: starts
                 .iter()
                 .enumerate()
@@ -430,14 +434,32 @@ impl World {
     /// Hands an observation's buffer back for a later one, once it has
     /// been read.
     pub fn recycle(&mut self, obs: Observation) {
-        if self.spare_cells.len() < 16 {
+        // Every robot may have one in flight (queued between its wake and
+        // its pilot's turn): fewer spares than robots and each tick
+        // allocated and grew new buffers again.
+        if self.spare_cells.len() < self.bodies.len() + 16 {
             self.spare_cells.push(obs.cells);
+        }
+    }
+
+    /// Hands an output's emptied acknowledgement list back.
+    pub fn recycle_acks(&mut self, mut acks: Vec<Ack>) {
+        if self.spare_acks.len() < 16 {
+            acks.clear();
+            self.spare_acks.push(acks);
+        }
+    }
+
+    fn output(&mut self) -> BodyOutput {
+        BodyOutput {
+            acks: self.spare_acks.pop().unwrap_or_default(),
+            ..BodyOutput::default()
         }
     }
 
     /// Robot `r` receives `order`.
     pub fn order(&mut self, r: usize, order: Order) -> BodyOutput {
-        let mut out = BodyOutput::default();
+        let mut out = self.output();
         if let Order::Stop = order {
             if self.bodies[r].task.is_some() {
                 // Whatever is in progress (a cell step or a turn) completes
@@ -530,7 +552,7 @@ impl World {
 
     /// A timer set by a [`BodyOutput::wake_in`] fired for robot `r`.
     pub fn wake(&mut self, r: usize) -> BodyOutput {
-        let mut out = BodyOutput::default();
+        let mut out = self.output();
         if let Some(Task::Turn { heading }) = self.bodies[r].task {
             self.finish_turn(r, heading);
             self.bodies[r].task = None;
