@@ -245,14 +245,31 @@ impl CostOracle {
         self.field(map, from).cost(to)
     }
 
-    /// The robots-by-targets cost matrix, one field per robot.
+    /// The robots-by-targets cost matrix, one field per robot: a field
+    /// this oracle holds for a robot's cell, or else one computed on a
+    /// single scratch buffer, row after row. Holding every robot's field
+    /// (a mebibyte each on a 512² map) made each decision stream 64 of
+    /// them through the caches; one buffer stays in them.
     pub fn matrix(&mut self, map: &LocalMap, robots: &[Cell], targets: &[Cell]) -> DMatrix<Cost> {
+        self.sync(map);
         let mut m = DMatrix::from_element(robots.len(), targets.len(), UNREACHABLE);
+        let mut scratch: Option<DistanceField> = None;
         for (i, &r) in robots.iter().enumerate() {
-            let f = self.field(map, r);
+            let f = match self.find(r, |k| k == Kind::Full) {
+                Some(k) => &self.held[k].field,
+                None => {
+                    let f = scratch.get_or_insert_with(|| self.pool.take_recent(map.dims()));
+                    f.compute(map, self.model, r, &self.avoid);
+                    self.wavefronts += 1;
+                    f
+                }
+            };
             for (j, &t) in targets.iter().enumerate() {
                 m[(i, j)] = f.cost(t);
             }
+        }
+        if let Some(f) = scratch {
+            self.pool.give(None, f);
         }
         m
     }
