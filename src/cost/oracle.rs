@@ -12,10 +12,11 @@ use nalgebra::DMatrix;
 /// Cost queries a strategy makes during one decision, over the deciding
 /// robot's own map.
 ///
-/// Fields are cached by source cell for one map version, so a coordinated
-/// strategy asking for every known robot's costs pays one wavefront per
-/// robot position per map version, and a robot re-deciding without having
-/// learnt anything pays nothing, as long as the buffers survive. The buffers
+/// Fields are cached by source cell for one map version, so a strategy
+/// asking twice for the same robot's field on the same map pays one
+/// wavefront, as long as the buffers survive; the team matrix
+/// ([`matrix`](Self::matrix)) reads the fields held and computes the
+/// others one after the other on one buffer, without keeping them. The buffers
 /// come from a [`FieldPool`] shared by the robots of a run
 /// ([`with_pool`](Self::with_pool)) and go back to it at
 /// [`release`](Self::release) (the pilot releases after each input), tagged
