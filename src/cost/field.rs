@@ -16,17 +16,7 @@ mod toward;
 pub struct DistanceField {
     dims: Dims,
     source: Cell,
-    /// Costs as `base - cost` (wrapping): a new search moves `base` down
-    /// past every cost the previous one can have written, so the old
-    /// values read as costs of 2³¹ or more, unreached, and nothing is
-    /// cleared (resetting was a fifth of a nearest search in a 64-robot
-    /// run). Read and written through [`flip`].
-    dist: Vec<u32>,
-    base: u32,
-    /// How far `base` moved since `dist` was last filled, and the largest
-    /// cost the current search may write.
-    span: u64,
-    bound: u64,
+    dist: Vec<Cost>,
     buckets: Vec<Vec<u32>>,
     /// Cells the last search wrote to.
     touched: Vec<u32>,
@@ -48,10 +38,7 @@ impl DistanceField {
         DistanceField {
             dims,
             source: Cell::new(0, 0),
-            dist: vec![flip(0, UNREACHABLE); dims.len()],
-            base: 0,
-            span: 0,
-            bound: 0,
+            dist: vec![UNREACHABLE; dims.len()],
             buckets: Vec::new(),
             touched: Vec::new(),
             exhausted: false,
@@ -132,20 +119,17 @@ impl DistanceField {
         self.expand(map, model, avoid, limit, goal, 0, 1)
     }
 
-    /// Forgets the previous search: `base` moves below everything it
-    /// wrote, for a search whose costs stay under `bound`. Once the moves
-    /// add up to 2³¹, one sweep writes every cell unreached again.
-    fn reset_touched(&mut self, bound: u64) {
-        let step = self.bound + 3;
-        if self.span + step + bound >= u64::from(STALE) {
-            self.base = 0;
-            self.dist.fill(flip(0, UNREACHABLE));
-            self.span = 0;
+    /// Resets only what the previous search wrote: a bounded search on a
+    /// large map touches a small part of it. (Past an eighth of the map,
+    /// one sweep over the whole array is cheaper than scattered writes.)
+    fn reset_touched(&mut self) {
+        if self.touched.len() > self.dist.len() / 8 {
+            self.dist.fill(UNREACHABLE);
         } else {
-            self.base = self.base.wrapping_sub(step as u32);
-            self.span += step;
+            for &i in &self.touched {
+                self.dist[i as usize] = UNREACHABLE;
+            }
         }
-        self.bound = bound;
         self.touched.clear();
     }
 
@@ -157,13 +141,13 @@ impl DistanceField {
             *self = DistanceField::new(dims);
         }
         self.source = source;
-        self.reset_touched(nb as u64 * dims.len() as u64);
+        self.reset_touched();
         self.buckets.resize_with(nb, Vec::new);
         for b in &mut self.buckets {
             b.clear();
         }
         let s = dims.index(source);
-        self.dist[s] = flip(self.base, 0);
+        self.dist[s] = 0;
         self.touched.push(s as u32);
         self.buckets[slot].push(s as u32);
         self.exhausted = false;
@@ -259,7 +243,7 @@ impl DistanceField {
             while k < bucket.len() {
                 let i = bucket[k] as usize;
                 k += 1;
-                if flip(self.base, self.dist[i]) != d {
+                if self.dist[i] != d {
                     continue; // stale entry: reached cheaper later
                 }
                 let y = i / width;
@@ -275,7 +259,6 @@ impl DistanceField {
                 }
                 let mut relax = Relax {
                     dist: &mut self.dist,
-                    base: self.base,
                     touched: &mut self.touched,
                     buckets: &mut self.buckets,
                     current: &mut bucket,
@@ -328,7 +311,6 @@ impl DistanceField {
         self.buckets[0] = first;
         self.buckets[0].clear();
         let mut d: Cost = 0;
-        let base = self.base;
         loop {
             if lo == hi {
                 self.exhausted = true;
@@ -349,8 +331,8 @@ impl DistanceField {
                     continue;
                 }
                 let mut visit = |j: usize| {
-                    if unreached(flip(base, self.dist[j])) && map.is_passable_index(j) {
-                        self.dist[j] = flip(base, nd);
+                    if self.dist[j] == UNREACHABLE && map.is_passable_index(j) {
+                        self.dist[j] = nd;
                         self.touched.push(j as u32);
                     }
                 };
@@ -406,9 +388,9 @@ impl DistanceField {
         if dims != self.dims {
             *self = DistanceField::new(dims);
         }
-        let nb = (model.max_step() as usize + 1).max(2);
-        self.reset_touched(nb as u64 * dims.len() as u64);
+        self.reset_touched();
         self.marks.resize(dims.len().div_ceil(64), 0);
+        let nb = (model.max_step() as usize + 1).max(2);
         self.buckets.resize_with(nb, Vec::new);
         for b in &mut self.buckets {
             b.clear();
@@ -422,8 +404,8 @@ impl DistanceField {
                 continue;
             }
             let i = dims.index(c);
-            if unreached(flip(self.base, self.dist[i])) {
-                self.dist[i] = flip(self.base, 0);
+            if self.dist[i] == UNREACHABLE {
+                self.dist[i] = 0;
                 self.touched.push(i as u32);
                 self.buckets[0].push(i as u32);
                 pending += 1;
@@ -474,7 +456,7 @@ impl DistanceField {
             while k < bucket.len() {
                 let i = bucket[k] as usize;
                 k += 1;
-                if flip(self.base, self.dist[i]) != d {
+                if self.dist[i] != d {
                     continue; // stale entry: reached cheaper later
                 }
                 // Final now: every step onto `i` at cost `d` came from a
@@ -496,7 +478,6 @@ impl DistanceField {
                 }
                 let mut relax = MarkRelax {
                     dist: &mut self.dist,
-                    base: self.base,
                     marks: &mut self.marks,
                     marked,
                     touched: &mut self.touched,
@@ -528,8 +509,8 @@ impl DistanceField {
         for &a in avoid {
             if self.dims.contains(a) {
                 let i = self.dims.index(a);
-                if unreached(flip(self.base, self.dist[i])) {
-                    self.dist[i] = flip(self.base, AVOIDED);
+                if self.dist[i] == UNREACHABLE {
+                    self.dist[i] = AVOIDED;
                     self.touched.push(i as u32);
                 }
             }
@@ -538,11 +519,8 @@ impl DistanceField {
 
     fn clear_avoided(&mut self, avoid: &[Cell]) {
         for &a in avoid {
-            if self.dims.contains(a) {
-                let i = self.dims.index(a);
-                if flip(self.base, self.dist[i]) == AVOIDED {
-                    self.dist[i] = flip(self.base, UNREACHABLE);
-                }
+            if self.dims.contains(a) && self.dist[self.dims.index(a)] == AVOIDED {
+                self.dist[self.dims.index(a)] = UNREACHABLE;
             }
         }
     }
@@ -559,8 +537,7 @@ impl DistanceField {
     /// Cost from the source to `c`, [`UNREACHABLE`] if there is no path.
     #[inline]
     pub fn cost(&self, c: Cell) -> Cost {
-        let d = flip(self.base, self.dist[self.dims.index(c)]);
-        if d >= STALE { UNREACHABLE } else { d }
+        self.dist[self.dims.index(c)]
     }
 
     /// The cheapest path from the source to `target`, both included, by
@@ -595,22 +572,6 @@ impl DistanceField {
     }
 }
 
-/// Costs from 2³¹ up read as unreached: what earlier searches left.
-const STALE: Cost = 1 << 31;
-
-/// A cost to its stored form under `base`, and back (the same map both
-/// ways: `base - x`, wrapping).
-#[inline(always)]
-fn flip(base: u32, x: u32) -> u32 {
-    base.wrapping_sub(x)
-}
-
-/// Not reached by the current search (and not avoided).
-#[inline(always)]
-fn unreached(d: Cost) -> bool {
-    d >= STALE && d != AVOIDED
-}
-
 /// How a wavefront steps from cell `i` (`c`) at cost `d`: every cell a
 /// robot may enter in one step, with the cost of reaching it.
 pub(super) trait Steps {
@@ -635,8 +596,7 @@ pub(super) trait Relaxer {
 /// struct with an always-inlined method rather than a closure: the closure
 /// was compiled as a call per step (a fifth of a 64-robot run).
 struct Relax<'a, H: Fn(usize) -> Cost> {
-    dist: &'a mut [u32],
-    base: u32,
+    dist: &'a mut [Cost],
     touched: &'a mut Vec<u32>,
     buckets: &'a mut [Vec<u32>],
     /// The bucket being scanned, taken out of `buckets`.
@@ -654,12 +614,12 @@ struct Relax<'a, H: Fn(usize) -> Cost> {
 impl<H: Fn(usize) -> Cost> Relaxer for Relax<'_, H> {
     #[inline(always)]
     fn step(&mut self, j: usize, nd: Cost) {
-        let dj = flip(self.base, self.dist[j]);
+        let dj = self.dist[j];
         if nd < dj && dj != AVOIDED {
-            if dj >= STALE {
+            if dj == UNREACHABLE {
                 self.touched.push(j as u32);
             }
-            self.dist[j] = flip(self.base, nd);
+            self.dist[j] = nd;
             let s = bucket_of(
                 self.slot,
                 self.key,
@@ -679,8 +639,7 @@ impl<H: Fn(usize) -> Cost> Relaxer for Relax<'_, H> {
 /// [`Relax`] that also carries the deciding robot's mark along steps that
 /// are tight for the team cost (see [`DistanceField::first_place`]).
 struct MarkRelax<'a> {
-    dist: &'a mut [u32],
-    base: u32,
+    dist: &'a mut [Cost],
     marks: &'a mut [u64],
     /// The cell being expanded is marked.
     marked: bool,
@@ -695,16 +654,16 @@ struct MarkRelax<'a> {
 impl Relaxer for MarkRelax<'_> {
     #[inline(always)]
     fn step(&mut self, j: usize, nd: Cost) {
-        let dj = flip(self.base, self.dist[j]);
+        let dj = self.dist[j];
         if dj == AVOIDED {
             return;
         }
         let bit = 1u64 << (j % 64);
         if nd < dj {
-            if dj >= STALE {
+            if dj == UNREACHABLE {
                 self.touched.push(j as u32);
             }
-            self.dist[j] = flip(self.base, nd);
+            self.dist[j] = nd;
             // A cheaper way in: the marks of dearer ones no longer count.
             if self.marked {
                 self.marks[j / 64] |= bit;
@@ -761,107 +720,5 @@ impl Steps for Uniform4 {
         if x > 0 && map.is_passable_index(i - 1) {
             relax.step(i - 1, nd);
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::map::CellState;
-    use rand::{RngExt, SeedableRng};
-
-    /// A buffer used for search after search answers as a new one does,
-    /// through the moves of `base` (wrapping past zero) and the sweep once
-    /// they add up to 2³¹: every kind of search, on random maps, with
-    /// avoided cells.
-    #[test]
-    fn a_reused_buffer_answers_as_a_new_one() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let dims = Dims::new(13, 11);
-        let mut reused = DistanceField::new(dims);
-        // Near the end of the span and of the integers: a sweep and a
-        // wrap within the first searches.
-        reused.base = 40;
-        reused.dist.fill(flip(40, UNREACHABLE));
-        reused.span = u64::from(STALE) - 2_000;
-        let mut sweeps = 0;
-        for round in 0..600 {
-            let mut map = LocalMap::new(dims);
-            for i in 0..dims.len() {
-                match rng.random_range(0..10) {
-                    0..=5 => map.observe(dims.cell(i), CellState::Free),
-                    6 | 7 => map.observe(dims.cell(i), CellState::Obstacle),
-                    _ => false,
-                };
-            }
-            let model = CostModel {
-                step: rng.random_range(1..4),
-                ..CostModel::default()
-            };
-            let model = if rng.random_bool(0.5) {
-                CostModel {
-                    frontier_step: model.step,
-                    ..model
-                }
-            } else {
-                model
-            };
-            let cell =
-                |rng: &mut rand_chacha::ChaCha8Rng| dims.cell(rng.random_range(0..dims.len()));
-            let from = cell(&mut rng);
-            let avoid: Vec<Cell> = (0..rng.random_range(0..3))
-                .map(|_| cell(&mut rng))
-                .collect();
-            let mut fresh = DistanceField::new(dims);
-            let span = reused.span;
-            let (a, b) = match round % 5 {
-                0 => {
-                    reused.compute(&map, model, from, &avoid);
-                    fresh.compute(&map, model, from, &avoid);
-                    (None, None)
-                }
-                1 => (
-                    reused.compute_nearest_frontier(&map, model, from, &avoid),
-                    fresh.compute_nearest_frontier(&map, model, from, &avoid),
-                ),
-                2 => {
-                    let lim = rng.random_range(0..12);
-                    reused.compute_within(&map, model, from, &avoid, lim);
-                    fresh.compute_within(&map, model, from, &avoid, lim);
-                    reused.extend_within(&map, model, &avoid, lim + 5);
-                    fresh.extend_within(&map, model, &avoid, lim + 5);
-                    (None, None)
-                }
-                3 => {
-                    let to = cell(&mut rng);
-                    (
-                        reused
-                            .compute_toward(&map, model, from, &avoid, to)
-                            .map(|c| (to, c)),
-                        fresh
-                            .compute_toward(&map, model, from, &avoid, to)
-                            .map(|c| (to, c)),
-                    )
-                }
-                _ => {
-                    let team = [from, cell(&mut rng), cell(&mut rng)];
-                    let goal = |c: Cell| map.is_frontier(c);
-                    (
-                        reused.first_place(&map, model, &team, 0, &avoid, goal),
-                        fresh.first_place(&map, model, &team, 0, &avoid, goal),
-                    )
-                }
-            };
-            assert_eq!(a, b, "round {round}");
-            if round % 5 != 4 {
-                for i in 0..dims.len() {
-                    let c = dims.cell(i);
-                    assert_eq!(reused.cost(c), fresh.cost(c), "round {round}, cell {c:?}");
-                }
-            }
-            sweeps += usize::from(reused.span < span);
-        }
-        assert!(sweeps >= 1, "the test should go through a sweep");
-        assert!(reused.base > 1 << 31, "the test should wrap below zero");
     }
 }

@@ -90,7 +90,7 @@ impl DistanceField {
             while k < bucket.len() {
                 let i = bucket[k] as usize;
                 k += 1;
-                let d = super::flip(self.base, self.dist[i]);
+                let d = self.dist[i];
                 if d + h(i) != f {
                     continue; // stale: reached cheaper later
                 }
@@ -100,7 +100,6 @@ impl DistanceField {
                 }
                 let mut relax = Relax {
                     dist: &mut self.dist,
-                    base: self.base,
                     touched: &mut self.touched,
                     buckets: &mut self.buckets,
                     current: &mut bucket,
