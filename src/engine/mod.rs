@@ -762,17 +762,14 @@ impl<'a> Engine<'a> {
         for (delay, token) in out.timers.drain(..) {
             self.schedule(delay, Event::Timer(r, token));
         }
-        // The flags are read, not reset: the outbox is cleared before its
-        // next use, and a byte written here just before the outbox is
-        // moved back (a wide read of it) stalled every input.
-        if out.round_end {
+        if std::mem::take(&mut out.round_end) {
             self.schedule(0, Event::RoundEnd(r, event::RoundPhase::Speak));
             self.schedule(0, Event::RoundEnd(r, event::RoundPhase::Act));
         }
-        if out.next_turn {
+        if std::mem::take(&mut out.next_turn) {
             self.schedule(1, Event::RoundEnd(r, event::RoundPhase::Plan));
         }
-        if out.turn_speak {
+        if std::mem::take(&mut out.turn_speak) {
             self.schedule(0, Event::RoundEnd(r, event::RoundPhase::TurnSpeak));
         }
     }
