@@ -263,7 +263,7 @@ mod tests {
         fn integers_hash_as_their_bytes(start: u64, v: u64, shift in 0u32..64) {
             let v = v >> shift;
             type Write<'a> = &'a dyn Fn(&mut StableHasher);
-            let cases: [(Write, Vec<u8>); 9] = [
+            let cases: [(Write, Vec<u8>); 10] = [
                 (&|h| h.write_u8(v as u8), (v as u8).to_le_bytes().to_vec()),
                 (&|h| h.write_u16(v as u16), (v as u16).to_le_bytes().to_vec()),
                 (&|h| h.write_u32(v as u32), (v as u32).to_le_bytes().to_vec()),
@@ -273,15 +273,13 @@ mod tests {
                 (&|h| h.write_i16(v as i16), (v as i16).to_le_bytes().to_vec()),
                 (&|h| h.write_i32(v as i32), (v as i32).to_le_bytes().to_vec()),
                 (&|h| h.write_i64(v as i64), (v as i64).to_le_bytes().to_vec()),
+                (&|h| h.write_isize(v as isize), (v as isize as i64).to_le_bytes().to_vec()),
             ];
             for (write, bytes) in cases {
                 let mut h = StableHasher(start);
                 write(&mut h);
                 proptest::prop_assert_eq!(h.finish(), bytewise(start, &bytes));
             }
-            let mut h = StableHasher(start);
-            h.write_isize(v as isize);
-            proptest::prop_assert_eq!(h.finish(), bytewise(start, &(v as isize as i64).to_le_bytes()));
         }
     }
 }
