@@ -191,7 +191,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             s.recheck()?;
             let own_peak = reset_peak();
             let t0 = Instant::now();
-            let run = Simulation::new(&s)?.run();
+            // A line on standard error every 30 s, so that a run of many
+            // minutes is not silent (the table stays on standard output).
+            let mut next = 30.0;
+            let run = Simulation::new(&s)?
+                .with_progress(16, |p| {
+                    let t = t0.elapsed().as_secs_f64();
+                    if t >= next {
+                        next += 30.0;
+                        eprintln!(
+                            "  {name}, {n} robots: tick {}, {:.1}% explored after {t:.0} s",
+                            p.tick,
+                            100.0 * p.explored
+                        );
+                    }
+                })
+                .run();
             let wall = t0.elapsed().as_secs_f64();
             let out = &run.outcome;
             let ticks = out.finished_ticks.max(1);

@@ -85,7 +85,7 @@ pub use scenario::{Scenario, ScenarioError};
 use engine::{Engine, RunLabels, robot_stream};
 use map::LocalMap;
 use net::RobotId;
-use pilot::{Controller, Explorer, PilotConfig};
+use pilot::{Controller, Explorer, PilotConfig, Tick};
 use strategy::Strategy;
 use trace::TraceSink;
 use world::{Sensor, World};
@@ -113,6 +113,7 @@ pub struct Simulation<'a> {
     channel: Option<Box<dyn net::Channel>>,
     sensor: Option<Box<dyn Sensor>>,
     stop: Option<&'a std::sync::atomic::AtomicBool>,
+    progress: Option<(Tick, engine::ProgressFn<'a>)>,
 }
 
 impl<'a> Simulation<'a> {
@@ -129,6 +130,7 @@ impl<'a> Simulation<'a> {
             channel: None,
             sensor: None,
             stop: None,
+            progress: None,
         })
     }
 
@@ -209,6 +211,30 @@ impl<'a> Simulation<'a> {
     /// ```
     pub fn with_stop(mut self, flag: &'a std::sync::atomic::AtomicBool) -> Self {
         self.stop = Some(flag);
+        self
+    }
+
+    /// Calls `report` every `every` ticks with how far the run has come
+    /// (tick, explored fraction, events), for a progress line on long runs.
+    /// It is cheap (no copy of the robots' state) and changes nothing in
+    /// the run.
+    ///
+    /// ```
+    /// # use essaim::{Scenario, Simulation};
+    /// # let scenario = Scenario::from_ron(r#"Scenario(map: Inline(["........", "........"]), robots: At([(0, 0)]))"#, "doc", ".".as_ref()).unwrap();
+    /// let mut last = 0.0;
+    /// let run = Simulation::new(&scenario)?
+    ///     .with_progress(2, |p| last = p.explored)
+    ///     .run();
+    /// assert!(last > 0.0 && run.outcome.completed);
+    /// # Ok::<(), essaim::strategy::UnknownStrategy>(())
+    /// ```
+    pub fn with_progress(
+        mut self,
+        every: Tick,
+        report: impl FnMut(&engine::Progress) + 'a,
+    ) -> Self {
+        self.progress = Some((every, Box::new(report)));
         self
     }
 
@@ -328,6 +354,9 @@ impl<'a> Simulation<'a> {
         }
         if let Some(flag) = self.stop {
             engine = engine.with_stop(flag);
+        }
+        if let Some((every, report)) = self.progress {
+            engine = engine.with_progress(every, report);
         }
         engine.run()
     }

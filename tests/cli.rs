@@ -563,3 +563,20 @@ fn the_peer_settings_switch_off_one_at_a_time_from_the_command_line() {
         stderr(&o)
     );
 }
+
+#[test]
+fn a_short_run_off_a_terminal_writes_no_progress() {
+    // Standard error here is a pipe: a progress line would come after a
+    // minute; a run of a second must leave standard error empty (scripts
+    // read it for errors), with or without --quiet.
+    for quiet in [false, true] {
+        let mut args = vec!["run", "scenarios/rooms.ron"];
+        if quiet {
+            args.push("--quiet");
+        }
+        let o = essaim(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(stderr(&o), "", "--quiet {quiet}");
+        assert!(stdout(&o).contains("trace hash"));
+    }
+}

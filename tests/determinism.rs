@@ -112,3 +112,42 @@ fn the_whole_radio_stays_deterministic() {
         assert!(a.iter().any(|e| matches!(e, TraceEvent::Relay { .. })));
     }
 }
+
+#[test]
+fn a_progress_callback_changes_nothing_and_reports_in_order() {
+    for name in common::SHIPPED {
+        let s = Scenario::from_file(common::scenario_path(name)).unwrap();
+        let (plain, hash) = trace_of(&s);
+        let mut reports = Vec::new();
+        let mut t = Vec::new();
+        let run = Simulation::new(&s)
+            .unwrap()
+            .with_progress(7, |p| reports.push(*p))
+            .with_trace(&mut t)
+            .run();
+        assert_eq!(run.outcome.trace_hash, hash, "{name}");
+        assert_eq!(t, plain, "{name}: a progress callback changed the trace");
+        let end = run.outcome.finished_ticks;
+        // At most one report per 7 ticks, none before tick 7, in time
+        // order, explored never falling, events never more than the run's.
+        for w in reports.windows(2) {
+            assert!(w[1].tick / 7 > w[0].tick / 7, "{name}: {:?}", w);
+            assert!(w[1].explored >= w[0].explored, "{name}");
+            assert!(w[1].events >= w[0].events, "{name}");
+        }
+        for p in &reports {
+            assert!(p.tick >= 7 && p.tick <= s.max_ticks, "{name}: {p:?}");
+            assert_eq!(p.max_ticks, s.max_ticks, "{name}");
+            assert!(p.events <= run.outcome.events, "{name}");
+            assert!(p.explored <= run.outcome.explored_fraction, "{name}");
+        }
+        // A run of a few hundred ticks reports more than once.
+        if end >= 100 {
+            assert!(
+                reports.len() >= end as usize / 7 / 2,
+                "{name}: {} reports in {end} ticks",
+                reports.len()
+            );
+        }
+    }
+}

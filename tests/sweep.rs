@@ -309,3 +309,93 @@ fn team_size_plots_come_from_several_sweep_directories() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn progress_tells_each_run_from_start_to_end_and_changes_no_result() {
+    use std::sync::{Arc, Mutex};
+    #[derive(Debug, PartialEq)]
+    enum Seen {
+        Started(usize, u64),
+        Running(usize, u64),
+        Finished(usize, u64, u64),
+    }
+    let base = tmp("progress");
+    let sw = Sweep::from_file(&sweep_file(&base)).unwrap();
+    let plain = base.join("plain");
+    sweep::run(&sw, &opts(plain.clone(), 2, None)).unwrap();
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let log = seen.clone();
+    let watched = base.join("watched");
+    let o = RunOptions {
+        on_progress: Some(Box::new(move |p: &sweep::Progress<'_>| {
+            let e = match *p {
+                sweep::Progress::Started { job, total } => Seen::Started(job.index, total),
+                sweep::Progress::Running { job, at } => Seen::Running(job.index, at.tick),
+                sweep::Progress::Finished {
+                    job,
+                    row,
+                    done,
+                    total,
+                } => {
+                    assert_eq!(row.job, job.index);
+                    Seen::Finished(job.index, done, total)
+                }
+            };
+            log.lock().unwrap().push(e);
+        })),
+        ..opts(watched.clone(), 2, None)
+    };
+    sweep::run(&sw, &o).unwrap();
+    assert_eq!(
+        read(&plain.join("results.csv")),
+        read(&watched.join("results.csv"))
+    );
+    let seen = seen.lock().unwrap();
+    let total = sw.jobs.len() as u64;
+    let done: Vec<u64> = seen
+        .iter()
+        .filter_map(|e| match e {
+            Seen::Finished(_, d, t) => Some((*d, *t)),
+            _ => None,
+        })
+        .map(|(d, t)| {
+            assert_eq!(t, total);
+            d
+        })
+        .collect();
+    assert_eq!(done, (1..=total).collect::<Vec<_>>(), "runs done count up");
+    for j in &sw.jobs {
+        let mine: Vec<&Seen> = seen
+            .iter()
+            .filter(|e| match e {
+                Seen::Started(k, _) | Seen::Running(k, _) | Seen::Finished(k, ..) => *k == j.index,
+            })
+            .collect();
+        assert_eq!(
+            mine.first(),
+            Some(&&Seen::Started(j.index, total)),
+            "job {}",
+            j.index
+        );
+        assert!(
+            matches!(mine.last(), Some(Seen::Finished(..))),
+            "job {}",
+            j.index
+        );
+        let ticks: Vec<u64> = mine
+            .iter()
+            .filter_map(|e| match e {
+                Seen::Running(_, t) => Some(*t),
+                _ => None,
+            })
+            .collect();
+        assert!(
+            !ticks.is_empty(),
+            "job {}: no progress while it ran",
+            j.index
+        );
+        assert!(ticks.windows(2).all(|w| w[0] < w[1]));
+        assert!(ticks.iter().all(|&t| t >= sweep::PROGRESS_TICKS));
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}

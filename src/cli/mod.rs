@@ -27,6 +27,7 @@ macro_rules! outln {
 pub mod commands;
 pub mod outputs;
 pub mod overrides;
+pub mod progress;
 
 /// The error a command returns when its reader has gone: `main` exits
 /// quietly (status 0, no message) on it, as `cat` or `ripgrep` do.

@@ -2,6 +2,7 @@
 //! `--png`, `--gif`, `--plot`, `--html`) and the run that writes them. Owns output
 //! paths and their errors; it may not change the scenario.
 
+use crate::cli::progress::{Pace, duration, run_status};
 use essaim::picture::{self, Animation, Series};
 use essaim::report::TimeSeries;
 use essaim::trace::JsonLines;
@@ -32,6 +33,9 @@ pub struct Outputs {
     /// Sampling period in ticks for --csv, --gif and --plot.
     #[arg(long, default_value_t = 1, value_name = "K")]
     pub every: u64,
+    /// No progress line on standard error (a run longer than a second shows one on a terminal, a line a minute otherwise).
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 impl Outputs {
@@ -142,6 +146,7 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     let mut anim = Animation::new(s.grid.dims(), out.every);
     let mut replay = essaim::viewer::Replay::new(s.starts.len());
     let mut messages = essaim::viewer::Messages::new();
+    let mut pace = (!out.quiet).then(Pace::new);
     let mut sim = Simulation::new(s).map_err(|e| e.to_string())?;
     if out.csv.is_some() || out.plot.is_some() {
         sim = sim.with_probe(&mut series);
@@ -151,6 +156,18 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     }
     if out.html.is_some() {
         sim = sim.with_probe(&mut replay);
+    }
+    if let Some(pace) = pace.as_mut() {
+        sim = sim.with_progress(1, |at| {
+            if pace.due() {
+                let line = format!("{}, {}", run_status(at), duration(pace.elapsed()));
+                if pace.is_terminal() {
+                    pace.show(&line);
+                } else {
+                    pace.show(&format!("essaim: {line}"));
+                }
+            }
+        });
     }
     let html = out.html.is_some();
     let run = match &out.trace {
@@ -170,6 +187,9 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
             run
         }
     };
+    if let Some(p) = pace.as_mut() {
+        p.clear();
+    }
     if let Some(p) = &out.csv {
         write_file(p, &series.to_csv())?;
     }

@@ -24,6 +24,7 @@
 
 mod event;
 mod finish;
+mod probe;
 mod queue;
 mod radio;
 
@@ -37,6 +38,7 @@ use crate::trace::{StableHasher, TraceEvent, TraceSink, hash_event};
 use crate::world::World;
 use event::Event;
 pub use event::Schedule;
+pub use probe::{Probe, Progress, ProgressFn, Snapshot};
 use queue::EventQueue;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -106,50 +108,6 @@ pub struct Finished {
     pub coverage: Option<Coverage>,
 }
 
-/// The state of a run at one sampled tick, handed to a [`Probe`].
-pub struct Snapshot<'a> {
-    pub tick: Tick,
-    pub grid: &'a crate::world::Grid,
-    /// Which cells the swarm knows (union of observations).
-    pub coverage: &'a Coverage,
-    pub poses: Vec<Pose>,
-    /// Cells travelled so far, per robot.
-    pub distances: Vec<u64>,
-    pub messages_sent: u64,
-    pub bytes_sent: u64,
-    /// Mean over robots of the fraction of the swarm's known cells that the
-    /// robot does not know.
-    pub divergence: f64,
-    /// Cells some robot's map has wrong now: (read free but a wall, read a
-    /// wall but free, read both ways), as in the outcome's `map_*` keys.
-    /// Counted only with sensor noise or odometry drift (each sample then
-    /// reads every robot's map); zero, exactly, without.
-    pub map_errors: [u64; 3],
-    /// Per robot, cells between where it believes it is and where it is
-    /// (empty without odometry drift: every error is 0).
-    pub pose_errors: Vec<u32>,
-    /// Each robot's own map as it stands (an observer's view: probes are
-    /// not controllers, and nothing here reaches a pilot).
-    pub maps: Vec<&'a LocalMap>,
-}
-
-/// Watches a run every few ticks (time series, animation frames). Probes
-/// read the run; they cannot change it, and they are not in the trace.
-pub trait Probe {
-    /// Sample every this many ticks, from tick 0.
-    fn every(&self) -> Tick;
-    fn sample(&mut self, s: &Snapshot<'_>);
-}
-
-impl<P: Probe + ?Sized> Probe for &mut P {
-    fn every(&self) -> Tick {
-        (**self).every()
-    }
-    fn sample(&mut self, s: &Snapshot<'_>) {
-        (**self).sample(s)
-    }
-}
-
 impl Finished {
     /// The join of every robot's map: what the swarm knows together.
     pub fn union_map(&self) -> LocalMap {
@@ -178,6 +136,7 @@ pub struct Engine<'a> {
     events: u64,
     sink: Option<Box<dyn TraceSink + 'a>>,
     probes: Vec<Box<dyn Probe + 'a>>,
+    progress: Option<probe::ProgressHook<'a>>,
     next_sample: Vec<Tick>,
     last_sample: Vec<Option<Tick>>,
     settle_ticks: Tick,
@@ -277,6 +236,7 @@ impl<'a> Engine<'a> {
             events: 0,
             sink: None,
             probes: Vec::new(),
+            progress: None,
             next_sample: Vec::new(),
             last_sample: Vec::new(),
             settle_ticks: 0,
@@ -479,6 +439,7 @@ impl<'a> Engine<'a> {
                     }
                 }
                 self.sample_until(tick - 1);
+                self.report_progress();
             }
             if tick != self.now {
                 self.batches.events_this_tick = 0;
@@ -513,35 +474,6 @@ impl<'a> Engine<'a> {
         self.finish(reason)
     }
 
-    /// Takes the probes' samples due at ticks up to `until` (inclusive).
-    fn sample_until(&mut self, until: Tick) {
-        if self.probes.is_empty() {
-            return;
-        }
-        let mut probes = std::mem::take(&mut self.probes);
-        for (k, probe) in probes.iter_mut().enumerate() {
-            while self.next_sample[k] <= until {
-                let t = self.next_sample[k];
-                probe.sample(&self.snapshot(t));
-                self.last_sample[k] = Some(t);
-                self.next_sample[k] = t + probe.every().max(1);
-            }
-        }
-        self.probes = probes;
-    }
-
-    /// The end state, for probes whose last sample was before it.
-    fn final_sample(&mut self, end: Tick) {
-        let mut probes = std::mem::take(&mut self.probes);
-        for (k, probe) in probes.iter_mut().enumerate() {
-            if self.last_sample[k] != Some(end) {
-                probe.sample(&self.snapshot(end));
-                self.last_sample[k] = Some(end);
-            }
-        }
-        self.probes = probes;
-    }
-
     /// Mean over robots of the fraction of the swarm's known cells that the
     /// robot does not know. Crashed robots' maps are frozen; divergence is
     /// over the others.
@@ -564,38 +496,6 @@ impl<'a> Engine<'a> {
             let ticks = until - self.now;
             self.divergence_area += self.divergence() * ticks as f64;
             self.divergence_ticks += ticks;
-        }
-    }
-
-    fn snapshot(&self, tick: Tick) -> Snapshot<'_> {
-        let divergence = self.divergence();
-        Snapshot {
-            tick,
-            grid: self.world.grid(),
-            coverage: &self.coverage,
-            poses: (0..self.world.robot_count())
-                .map(|r| self.world.pose(r))
-                .collect(),
-            distances: (0..self.world.robot_count())
-                .map(|r| self.world.distance(r))
-                .collect(),
-            messages_sent: self.messages_sent,
-            bytes_sent: self.bytes_sent,
-            divergence,
-            pose_errors: if self.world.has_odometry_drift() {
-                (0..self.world.robot_count())
-                    .map(|r| self.world.pose_error(r))
-                    .collect()
-            } else {
-                Vec::new()
-            },
-            maps: self.pilots.iter().map(|p| p.map()).collect(),
-            map_errors: if self.world.has_sensor_noise() || self.world.has_odometry_drift() {
-                let maps: Vec<&LocalMap> = self.pilots.iter().map(|p| p.map()).collect();
-                crate::metrics::map_errors(&maps, self.world.grid()).1
-            } else {
-                [0; 3]
-            },
         }
     }
 

@@ -273,6 +273,22 @@ impl Sweep {
         s
     }
 
+    /// A job as a person reads it: "64room-r1000, minpos, 64 robots, seed
+    /// 2" (with the protocol and the loss rate when the sweep sets them).
+    pub fn describe(&self, j: &Job) -> String {
+        let s = &self.scenarios[j.scenario];
+        let n = j.robots.unwrap_or(s.starts.len());
+        let robots = if n == 1 { "robot" } else { "robots" };
+        let mut d = format!("{}, {}, {n} {robots}", s.name, j.strategy);
+        if let Some(p) = &j.protocol {
+            d += &format!(", {p}");
+        }
+        if let Some(l) = j.loss {
+            d += &format!(", loss {l}");
+        }
+        d + &format!(", seed {}", j.seed)
+    }
+
     /// The key of a job's row: what identifies a run across files.
     pub fn key_of(&self, j: &Job) -> String {
         let s = &self.scenarios[j.scenario];
@@ -479,9 +495,36 @@ pub struct RunOptions {
     /// Worker threads (0: one per core).
     pub jobs: usize,
     pub shard: Option<Shard>,
-    /// Called once per finished run (for a progress bar), with runs done
-    /// and runs to do.
-    pub on_progress: Option<Box<dyn Fn(u64, u64) + Send + Sync>>,
+    /// Told when a run starts, every [`PROGRESS_TICKS`] ticks of a run
+    /// while it goes, and when it is over (for a progress bar or lines);
+    /// called from the worker threads.
+    pub on_progress: Option<OnProgress>,
+}
+
+/// What [`RunOptions::on_progress`] holds.
+pub type OnProgress = Box<dyn Fn(&Progress<'_>) + Send + Sync>;
+
+/// Ticks between two [`Progress::Running`] reports of one run.
+pub const PROGRESS_TICKS: u64 = 16;
+
+/// What a sweep tells [`RunOptions::on_progress`] while it runs.
+#[derive(Debug)]
+pub enum Progress<'a> {
+    /// A worker began `job`, one of the `total` runs this call makes.
+    Started { job: &'a Job, total: u64 },
+    /// `job` is under way, `at` that point of its run.
+    Running {
+        job: &'a Job,
+        at: &'a crate::engine::Progress,
+    },
+    /// `job` is over and its row is in `results.csv`: `done` of the `total`
+    /// runs this call makes.
+    Finished {
+        job: &'a Job,
+        row: &'a Row,
+        done: u64,
+        total: u64,
+    },
 }
 
 /// What a sweep did.
@@ -550,10 +593,19 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
     let total = todo.len() as u64;
     let work = || {
         todo.par_iter().for_each(|j| {
-            let o = Simulation::new(&sweep.scenario_for(j))
-                .expect("strategies were checked")
-                .run()
-                .outcome;
+            let tell = |p: &Progress<'_>| {
+                if let Some(cb) = &opts.on_progress {
+                    cb(p)
+                }
+            };
+            tell(&Progress::Started { job: j, total });
+            let scenario = sweep.scenario_for(j);
+            let mut sim = Simulation::new(&scenario).expect("strategies were checked");
+            if opts.on_progress.is_some() {
+                sim =
+                    sim.with_progress(PROGRESS_TICKS, |at| tell(&Progress::Running { job: j, at }));
+            }
+            let o = sim.run().outcome;
             let row = Row::of(sweep, j, &o);
             let mut g = sink.lock().expect("no panics while holding the lock");
             if let Err(e) =
@@ -563,9 +615,12 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
                 g.2.get_or_insert(e.to_string());
             }
             g.1 += 1;
-            if let Some(cb) = &opts.on_progress {
-                cb(g.1, total);
-            }
+            tell(&Progress::Finished {
+                job: j,
+                row: &row,
+                done: g.1,
+                total,
+            });
         })
     };
     // More threads than cores, or than jobs, only costs memory (each

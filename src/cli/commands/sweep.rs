@@ -3,8 +3,13 @@
 //! sweep is a library call.
 //! It may hold no logic a library user would need.
 
+use crate::cli::progress::{Pace, duration, grouped, run_status};
 use essaim::picture::{self, Series};
+use essaim::sweep::Progress;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 /// Run a sweep (scenarios × strategies × robot counts × seeds) on every core; results.csv and summary.csv in --out.
 ///
@@ -44,32 +49,21 @@ fn sweep(
     quiet: bool,
     plot: Option<&Path>,
 ) -> Result<(), String> {
-    use indicatif::{ProgressBar, ProgressStyle};
-    use std::io::IsTerminal;
     crate::cli::outputs::check_plot(plot, &[file])?;
     let sw = essaim::sweep::Sweep::from_file(file).map_err(|e| e.to_string())?;
-    let bar = if quiet || !std::io::stderr().is_terminal() {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(0);
-        b.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {per_sec}  ETA {eta}")
-                .map_err(|e| e.to_string())?,
-        );
-        b
-    };
-    let b2 = bar.clone();
+    let watch = (!quiet).then(|| Watch::new(&sw)).transpose()?;
     let opts = essaim::sweep::RunOptions {
         out: out.clone(),
         jobs,
         shard,
-        on_progress: Some(Box::new(move |done, total| {
-            b2.set_length(total);
-            b2.set_position(done);
-        })),
+        on_progress: watch
+            .clone()
+            .map(|w| Box::new(move |p: &Progress<'_>| w.tell(p)) as essaim::sweep::OnProgress),
     };
     let report = essaim::sweep::run(&sw, &opts).map_err(|e| e.to_string())?;
-    bar.finish_and_clear();
+    if let Some(w) = &watch {
+        w.finish();
+    }
     if !quiet {
         out!("{}", essaim::sweep::summary_table(&report.summary));
         outln!(
@@ -95,4 +89,151 @@ fn sweep(
         picture::coverage_plot(&lines, &title, p).map_err(|e| e.to_string())?;
     }
     Ok(())
+}
+
+/// The sweep's progress on standard error: a bar with the runs under way
+/// on a terminal; off one, a line per finished run and, every minute, where
+/// the runs under way stand (a sweep of hour-long runs is not silent).
+#[derive(Clone)]
+struct Watch {
+    /// Each job's description, by job index.
+    names: Arc<Vec<String>>,
+    bar: indicatif::ProgressBar,
+    state: Arc<Mutex<WatchState>>,
+}
+
+struct WatchState {
+    pace: Pace,
+    /// Runs under way, by job index: when they began, where they stand.
+    running: BTreeMap<usize, (Instant, Option<essaim::engine::Progress>)>,
+    done: u64,
+    total: u64,
+}
+
+impl Watch {
+    fn new(sw: &essaim::sweep::Sweep) -> Result<Watch, String> {
+        use indicatif::{ProgressBar, ProgressStyle};
+        let pace = Pace::new();
+        let bar = if pace.is_terminal() {
+            let b = ProgressBar::new(0);
+            b.set_style(
+                ProgressStyle::with_template("{bar:30} {pos}/{len} runs  ETA {eta}  {wide_msg}")
+                    .map_err(|e| e.to_string())?,
+            );
+            b
+        } else {
+            ProgressBar::hidden()
+        };
+        Ok(Watch {
+            names: Arc::new(sw.jobs.iter().map(|j| sw.describe(j)).collect()),
+            bar,
+            state: Arc::new(Mutex::new(WatchState {
+                pace,
+                running: BTreeMap::new(),
+                done: 0,
+                total: 0,
+            })),
+        })
+    }
+
+    fn tell(&self, p: &Progress<'_>) {
+        // A worker that panicked holding the lock leaves the sweep to
+        // report it; progress just stops.
+        let Ok(mut st) = self.state.lock() else {
+            return;
+        };
+        match *p {
+            Progress::Started { job, total } => {
+                st.total = total;
+                st.running.insert(job.index, (Instant::now(), None));
+                self.bar.set_length(total);
+            }
+            Progress::Running { job, at } => {
+                if let Some(r) = st.running.get_mut(&job.index) {
+                    r.1 = Some(*at);
+                }
+                if st.pace.due() {
+                    if st.pace.is_terminal() {
+                        self.bar.set_message(self.under_way(&st));
+                    } else {
+                        let line = self.heartbeat(&st);
+                        st.pace.show(&line);
+                    }
+                }
+            }
+            Progress::Finished {
+                job,
+                row,
+                done,
+                total,
+            } => {
+                let began = st.running.remove(&job.index).map(|r| r.0);
+                st.done = done;
+                self.bar.set_length(total);
+                self.bar.set_position(done);
+                {
+                    let took =
+                        began.map_or(String::new(), |t| format!(" in {}", duration(t.elapsed())));
+                    let end = match row.makespan_ticks {
+                        Some(m) => format!("makespan {} ticks", grouped(m)),
+                        None => format!(
+                            "{:.1}% explored after {} ticks",
+                            100.0 * row.explored_fraction,
+                            grouped(row.finished_ticks)
+                        ),
+                    };
+                    let line = format!(
+                        "essaim sweep: [{done}/{total}] {}: {end} ({}){took}",
+                        self.names[job.index], row.reason
+                    );
+                    if st.pace.is_terminal() {
+                        self.bar.println(line);
+                    } else {
+                        st.pace.show(&line);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The bar's message: the first run under way, and how many others.
+    fn under_way(&self, st: &WatchState) -> String {
+        let mut it = st.running.iter();
+        let Some((&k, (_, at))) = it.next() else {
+            return String::new();
+        };
+        let at = at.map_or("starting".to_string(), |p| {
+            format!("tick {}, {:.0}%", grouped(p.tick), 100.0 * p.explored)
+        });
+        let more = st.running.len() - 1;
+        let more = if more > 0 {
+            format!(" (+{more} more)")
+        } else {
+            String::new()
+        };
+        format!("{}: {at}{more}", self.names[k])
+    }
+
+    /// Off a terminal: runs done, then each run under way, one line each.
+    fn heartbeat(&self, st: &WatchState) -> String {
+        let mut line = format!(
+            "essaim sweep: {} of {} runs done after {}",
+            st.done,
+            st.total,
+            duration(st.pace.elapsed())
+        );
+        for (&k, (began, at)) in &st.running {
+            let at = at.as_ref().map_or("starting".to_string(), run_status);
+            line += &format!(
+                "\n  running for {}: {}: {at}",
+                duration(began.elapsed()),
+                self.names[k]
+            );
+        }
+        line
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
 }
