@@ -117,7 +117,7 @@ impl Watch {
         let bar = if pace.is_terminal() {
             let b = ProgressBar::new(0);
             b.set_style(
-                ProgressStyle::with_template("{bar:30} {pos}/{len} runs  ETA {eta}  {wide_msg}")
+                ProgressStyle::with_template("{bar:20} {pos}/{len} runs  ETA {eta}  {wide_msg}")
                     .map_err(|e| e.to_string())?,
             );
             b
@@ -211,7 +211,8 @@ impl Watch {
         } else {
             String::new()
         };
-        format!("{}: {at}{more}", self.names[k])
+        // The figures first: a narrow terminal cuts the end of the line.
+        format!("{at}{more}: {}", self.names[k])
     }
 
     /// Off a terminal: runs done, then each run under way, one line each.
