@@ -539,10 +539,13 @@ fn three_study_like_pilots_explore_rooms_through_the_relay_while_one_never_reads
     assert!(got[2] < offered(2), "{got:?} of {sent:?}");
     assert!(report.radio.iter().map(|c| c.not_read).sum::<u64>() > 0);
     // ...while the two readers heard (nearly) everything, to the end: a
-    // pilot that exits first misses only what was said after it left.
+    // pilot that exits first misses only what was said after it left. How
+    // much that is depends on the scheduler: 97-99% on a quiet machine,
+    // 93.8% once with both cores busy (session 11), hence 90%; a reader
+    // starved by the deaf one would hear far less.
     for j in [0, 1] {
         assert!(
-            got[j] as f64 >= 0.95 * offered(j) as f64,
+            got[j] as f64 >= 0.90 * offered(j) as f64,
             "reader {j} got {} of {}",
             got[j],
             offered(j)
