@@ -387,6 +387,17 @@ impl LocalMap {
         &self.log[(mark.0 - self.log_base).min(self.log.len())..]
     }
 
+    /// The cells (flat indices) that changed since `mark`, oldest first,
+    /// once per change; `None` when the map has forgotten its log from there
+    /// (see [`forget_before`](Self::forget_before)).
+    pub fn changes_since(&self, mark: Mark) -> Option<impl Iterator<Item = usize> + '_> {
+        (mark.0 >= self.log_base).then(|| {
+            self.log[(mark.0 - self.log_base).min(self.log.len())..]
+                .iter()
+                .map(|&e| (e & !FROM_PEER) as usize)
+        })
+    }
+
     /// Lets the map forget its change log before `mark`: nobody will ask
     /// for a delta from an earlier mark. The log is what deltas are made of
     /// and grows by one entry per change (1 MiB per robot on a 512² map);

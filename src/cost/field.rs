@@ -119,6 +119,12 @@ impl DistanceField {
         self.expand(map, model, avoid, limit, goal, 0, 1)
     }
 
+    /// The cells the last search reached (the source listed twice), for
+    /// [`KeptNearest`](super::keep::KeptNearest).
+    pub(super) fn touched(&self) -> &[u32] {
+        &self.touched
+    }
+
     /// Resets only what the previous search wrote: a bounded search on a
     /// large map touches a small part of it. (Past an eighth of the map,
     /// one sweep over the whole array is cheaper than scattered writes.)

@@ -12,6 +12,7 @@
 //! | `astar.rs` | [`AStar`] for one path |
 //! | `naive.rs` | the per-pair reference [`naive_cost_matrix`] and [`field_cost_matrix`] |
 //! | `oracle.rs` | [`CostOracle`], the cached interface strategies query |
+//! | `keep.rs` | the nearest frontier kept from one step's search to the next while nothing that changed can matter |
 //! | `pool.rs` | [`FieldPool`], the field buffers the oracles of one run share |
 //! | `rank.rs` | [`Ranks`]: MinPos positions by one wavefront carrying robot labels |
 //! | `octile.rs` | exact 8-connected costs `a + b√2`, the Moving AI reference |
@@ -24,6 +25,7 @@
 
 mod astar;
 mod field;
+mod keep;
 mod naive;
 pub mod octile;
 mod oracle;

@@ -36,6 +36,8 @@ pub struct CostOracle {
     /// and one cut field.
     held: Vec<Held>,
     astar: Option<AStar>,
+    /// The last nearest-frontier search, for the steps after it.
+    kept: super::keep::KeptNearest,
     /// Wavefronts computed so far (for the trace and benchmarks).
     pub wavefronts: u64,
 }
@@ -62,6 +64,7 @@ impl CostOracle {
             avoid: Vec::new(),
             held: Vec::new(),
             astar: None,
+            kept: Default::default(),
             wavefronts: 0,
         }
     }
@@ -177,7 +180,16 @@ impl CostOracle {
     /// [`nearest`](Self::nearest) with every frontier cell of `map` as a
     /// goal: the same answer, the goal tested by cell index.
     pub fn nearest_frontier(&mut self, map: &LocalMap, from: Cell) -> Option<(Cell, Cost)> {
+        let keep = self.kept.is_on() && self.model.uniform4() && self.avoid.is_empty();
+        if keep {
+            if let Some(r) = self.kept.answer(map, from, self.model.step) {
+                return Some(r);
+            }
+        } else {
+            self.kept.forget();
+        }
         let (model, avoid) = (self.model, std::mem::take(&mut self.avoid));
+        let searched = self.wavefronts;
         let r = self.nearest_by(
             map,
             from,
@@ -185,7 +197,23 @@ impl CostOracle {
             |f| f.compute_nearest_frontier(map, model, from, &avoid),
         );
         self.avoid = avoid;
+        if keep {
+            match self.held.last() {
+                Some(h) if self.wavefronts > searched && matches!(h.kind, Kind::Nearest { .. }) => {
+                    self.kept.keep(map, model, &h.field, r)
+                }
+                _ => self.kept.forget(), // answered from a full field
+            }
+        }
         r
+    }
+
+    /// Keeps each nearest-frontier search for the steps that follow, and
+    /// answers from it while nothing that changed can matter (exact: see
+    /// `cost/keep.rs`). For a pilot that asks again at every step; the
+    /// upkeep is wasted on one that asks only when its target is gone.
+    pub fn keep_nearest(&mut self, on: bool) {
+        self.kept.set_on(on);
     }
 
     fn nearest_by(

@@ -146,6 +146,20 @@ impl Explorer {
     /// [`super::OSCILLATION_WINDOW`] ticks, counts as an oscillation (study 6.2:
     /// a robot torn between two frontiers).
     pub(super) fn decide(&mut self, now: Tick, cause: &str, out: &mut Outbox) {
+        self.decide_unless_kept(now, cause, None, out);
+    }
+
+    /// [`decide`](Self::decide), except that if the target comes out as
+    /// `route_to`, no path is planned: the caller keeps the route it has
+    /// (re-deciding every step, the plan was thrown away unless the target
+    /// changed).
+    fn decide_unless_kept(
+        &mut self,
+        now: Tick,
+        cause: &str,
+        route_to: Option<Cell>,
+        out: &mut Outbox,
+    ) {
         let Some(pose) = self.pose else { return };
         if self.cfg.robots_as_obstacles {
             self.avoid_peers(now, pose.cell);
@@ -247,6 +261,7 @@ impl Explorer {
                 }
                 self.done = false;
             }
+            Some(t) if route_to == Some(t) => self.done = false,
             Some(t) => {
                 if let Some(path) = self
                     .costs
@@ -446,7 +461,7 @@ impl Explorer {
         } else if every_step {
             let before = self.target;
             let legs = std::mem::take(&mut self.legs);
-            self.decide(now, "reconsider", out);
+            self.decide_unless_kept(now, "reconsider", before, out);
             let changed = self.target != before;
             if !changed {
                 self.legs = legs;

@@ -208,7 +208,7 @@ impl Explorer {
             map,
             strategy,
             protocol,
-            costs: CostOracle::new(model),
+            costs: every_step_oracle(CostOracle::new(model), &cfg),
             rng,
             pose: None,
             peers: Vec::new(),
@@ -274,7 +274,7 @@ impl Explorer {
     /// other robots of the run (see [`FieldPool`]); decisions are the same
     /// with or without.
     pub fn with_field_pool(mut self, pool: FieldPool) -> Self {
-        self.costs = CostOracle::with_pool(self.costs.model(), pool);
+        self.costs = every_step_oracle(CostOracle::with_pool(self.costs.model(), pool), &self.cfg);
         self
     }
 
@@ -360,4 +360,11 @@ fn planning_mut<'a>(
         Some(c) => c.map_mut(),
         None => map,
     }
+}
+
+/// A pilot that re-decides at every step keeps its nearest searches for
+/// the steps that follow (exact; `cost/keep.rs`).
+fn every_step_oracle(mut costs: CostOracle, cfg: &PilotConfig) -> CostOracle {
+    costs.keep_nearest(cfg.redecide == Redecide::EveryStep);
+    costs
 }
