@@ -59,7 +59,7 @@ proptest! {
     fn a_kept_search_answers_as_a_fresh_one(
         mut map in known_map(13, 11),
         model in models(),
-        ops in prop::collection::vec((0u8..12, 0usize..143, any::<bool>()), 1..80),
+        ops in prop::collection::vec((0u8..14, 0usize..143, any::<bool>()), 1..80),
     ) {
         let dims = map.dims();
         let Some(start) = (0..dims.len()).find(|&i| map.get(dims.cell(i)) == CellState::Free) else {
@@ -69,6 +69,7 @@ proptest! {
         let mut kept = CostOracle::new(model);
         kept.keep_nearest(true);
         let mut avoid: Vec<Cell> = Vec::new();
+        let mut trail = vec![at];
         for (step, &(kind, k, wall)) in ops.iter().enumerate() {
             let got = kept.nearest_frontier(&map, at);
             let want = fresh(model, &map, at, &avoid);
@@ -82,6 +83,7 @@ proptest! {
                         o.set_avoid(avoid.clone());
                         if let Some(p) = o.path(&map, at, t).filter(|p| p.len() > 1) {
                             at = p[1];
+                            trail.push(at);
                         }
                     }
                 }
@@ -94,7 +96,14 @@ proptest! {
                 10 => {
                     if map.get(c) == CellState::Free {
                         at = c;
+                        trail = vec![at];
                     }
+                }
+                // Pushed back the way it came, a few cells.
+                11 | 12 => {
+                    let back = (k % 4 + 1).min(trail.len() - 1);
+                    trail.truncate(trail.len() - back);
+                    at = *trail.last().expect("the start stays");
                 }
                 // A robot in the way for a while, then not.
                 _ => {
@@ -186,4 +195,29 @@ fn a_forgotten_change_log_means_a_new_search() {
         o.wavefronts, 2,
         "the log since the search is gone: search again"
     );
+}
+
+#[test]
+fn pushed_back_past_a_wall_seen_behind_it_searches_again() {
+    // Near the end of the corridor, a wall read where the robot passed
+    // (a conflict) is too far behind to matter, and is let pass...
+    let mut map = corridor(40);
+    let mut o = CostOracle::new(CostModel::default());
+    o.keep_nearest(true);
+    for x in 0..=37 {
+        assert_eq!(
+            o.nearest_frontier(&map, Cell::new(x, 1)),
+            Some((Cell::new(39, 1), 39 - x))
+        );
+    }
+    map.observe(Cell::new(10, 1), CellState::Obstacle);
+    assert_eq!(
+        o.nearest_frontier(&map, Cell::new(37, 1)),
+        Some((Cell::new(39, 1), 2))
+    );
+    assert_eq!(o.wavefronts, 1);
+    // ...until the robot is pushed back behind it: the way is shut.
+    let back = Cell::new(5, 1);
+    assert_eq!(o.nearest_frontier(&map, back), None);
+    assert_eq!(fresh(CostModel::default(), &map, back, &[]), None);
 }

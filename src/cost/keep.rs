@@ -26,6 +26,12 @@
 //!   `d(p, g) ≥ c0 − k·w = c`, with equality only where `d0(p0, g) = c0`,
 //!   that is after `f` in reading order.
 //!
+//! A changed cell at `c/w + 2` steps or more from `p` (Manhattan) is
+//! harmless too, whether in the ball or not: no path of cost `c` reaches
+//! it or its neighbours. Walking on toward `f` keeps it that far (each step
+//! takes one from both sides), so such a change is checked once; a robot
+//! that goes back along the path searches again.
+//!
 //! So a new search from `p` would find `f` at `c`, which is what
 //! [`answer`](KeptNearest::answer) returns. `tests/costs.rs` checks it
 //! against a fresh search over random maps, moves and changes.
@@ -48,7 +54,8 @@ pub(super) struct KeptNearest {
     /// A cheapest path from the search's source to `target`, source first
     /// (flat indices).
     path: Vec<u32>,
-    /// Where on `path` the robot was last asked about.
+    /// Where on `path` the robot was last asked about (the changes checked
+    /// were checked from there).
     cursor: usize,
     /// One bit per cell the search reached.
     ball: Vec<u64>,
@@ -97,15 +104,34 @@ impl KeptNearest {
             self.valid = false;
             return None;
         }
+        // Where on the path: the robot walks it one cell a step, so look
+        // there first.
+        let at = dims.index(from) as u32;
+        let k = (self.cursor..self.path.len().min(self.cursor + 2))
+            .find(|&k| self.path[k] == at)
+            .or_else(|| self.path.iter().position(|&c| c == at))?;
+        if k < self.cursor {
+            // Back along the path: a change let pass as too far from a
+            // later cell may not be too far from this one.
+            self.valid = false;
+            return None;
+        }
         let Some(changes) = map.changes_since(self.checked) else {
             self.valid = false; // forgotten: cannot tell what changed
             return None;
         };
         let (w, h) = (dims.width as usize, dims.height as usize);
+        let (px, py) = (from.x as usize, from.y as usize);
+        // Steps left to the target: a change this many steps away, plus
+        // two, can touch no cell within the target's cost (nor its bit).
+        let far = (self.cost / step.max(1)) as usize - k + 2;
         let ball = &self.ball;
         let hit = |i: usize| ball[i / 64] & (1 << (i % 64)) != 0;
         for u in changes {
             let (x, y) = (u % w, u / w);
+            if x.abs_diff(px) + y.abs_diff(py) >= far {
+                continue;
+            }
             if hit(u)
                 || (y > 0 && hit(u - w))
                 || (x + 1 < w && hit(u + 1))
@@ -117,11 +143,6 @@ impl KeptNearest {
             }
         }
         self.checked = map.mark();
-        // The robot walks the path one cell a step: look there first.
-        let at = dims.index(from) as u32;
-        let k = (self.cursor..self.path.len().min(self.cursor + 2))
-            .find(|&k| self.path[k] == at)
-            .or_else(|| self.path.iter().position(|&c| c == at))?;
         self.cursor = k;
         Some((self.target, self.cost - k as Cost * step))
     }
