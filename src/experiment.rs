@@ -104,6 +104,19 @@ pub fn run_all_with_series(
     seeds: u64,
     series: bool,
 ) -> Result<Vec<(Outcome, Option<TimeSeries>)>, strategy::UnknownStrategy> {
+    run_all_watched(scenario, strategies, seeds, series, &|_, _, _| {})
+}
+
+/// As [`run_all_with_series`], telling `done(strategy, seed, outcome)` as
+/// each run ends (from the worker threads, in no set order: for progress,
+/// not for results, which come back in job order).
+pub fn run_all_watched(
+    scenario: &Scenario,
+    strategies: &[String],
+    seeds: u64,
+    series: bool,
+    done: &(dyn Fn(&str, u64, &Outcome) + Sync),
+) -> Result<Vec<(Outcome, Option<TimeSeries>)>, strategy::UnknownStrategy> {
     for s in strategies {
         strategy::by_name(s)?;
     }
@@ -118,13 +131,15 @@ pub fn run_all_with_series(
             s.strategy = name.clone();
             s.seed = *seed;
             let sim = Simulation::new(&s).expect("checked above");
-            if series {
+            let r = if series {
                 let mut ts = TimeSeries::new(1);
                 let o = sim.with_probe(&mut ts).run().outcome;
                 (o, Some(ts))
             } else {
                 (sim.run().outcome, None)
-            }
+            };
+            done(name, *seed, &r.0);
+            r
         })
         .collect())
 }

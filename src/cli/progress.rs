@@ -84,6 +84,50 @@ impl Pace {
     }
 }
 
+/// Finished runs of a batch (`essaim compare`), counted on standard error
+/// at the pace of a [`Pace`]: "12 of 40 runs done after 1 min 03 s".
+pub struct RunCounter {
+    total: u64,
+    state: std::sync::Mutex<(u64, Pace)>,
+}
+
+impl RunCounter {
+    pub fn new(total: u64) -> Self {
+        RunCounter {
+            total,
+            state: std::sync::Mutex::new((0, Pace::new())),
+        }
+    }
+
+    /// One more run is over: `what` says which.
+    pub fn done(&self, what: &str) {
+        let Ok(mut g) = self.state.lock() else {
+            return; // a worker panicked: the batch reports it
+        };
+        g.0 += 1;
+        let (n, pace) = &mut *g;
+        if pace.due() {
+            let line = format!(
+                "{n} of {} runs done after {} (last: {what})",
+                self.total,
+                duration(pace.elapsed())
+            );
+            if pace.is_terminal() {
+                pace.show(&line);
+            } else {
+                pace.show(&format!("essaim compare: {line}"));
+            }
+        }
+    }
+
+    /// Clears a terminal's line before the results are printed.
+    pub fn finish(&self) {
+        if let Ok(mut g) = self.state.lock() {
+            g.1.clear();
+        }
+    }
+}
+
 /// Where a run stands: "tick 3 200 of at most 100 000, 61.0% explored,
 /// 12.3 M events".
 pub fn run_status(p: &essaim::engine::Progress) -> String {

@@ -4,6 +4,7 @@
 //! It may hold no logic a library user would need.
 
 use crate::cli::overrides::{Overrides, load, parse_cell};
+use crate::cli::progress::RunCounter;
 use essaim::experiment;
 use essaim::geom::Cell;
 use essaim::picture::{self, Series};
@@ -162,8 +163,19 @@ fn compare_radio(
                 s.comm.settle_ticks
             });
             s.recheck().map_err(|e| e.to_string())?;
-            let runs = experiment::run_all(&s, std::slice::from_ref(&s.strategy), seeds)
-                .map_err(|e| e.to_string())?;
+            let counter = RunCounter::new(seeds);
+            let runs = experiment::run_all_watched(
+                &s,
+                std::slice::from_ref(&s.strategy),
+                seeds,
+                false,
+                &|_, seed, o| {
+                    counter.done(&format!("{name}, loss {loss}, seed {seed}: {}", ended(o)))
+                },
+            )
+            .map_err(|e| e.to_string())?;
+            counter.finish();
+            let runs: Vec<essaim::Outcome> = runs.into_iter().map(|r| r.0).collect();
             let stat = |f: &dyn Fn(&essaim::Outcome) -> Option<f64>| {
                 Stat::of(&runs.iter().filter_map(f).collect::<Vec<_>>())
             };
@@ -270,8 +282,12 @@ fn compare(
             names[k]
         ));
     }
-    let runs = experiment::run_all_with_series(&s, &names, seeds, plot.is_some())
-        .map_err(|e| e.to_string())?;
+    let counter = RunCounter::new(names.len() as u64 * seeds);
+    let runs = experiment::run_all_watched(&s, &names, seeds, plot.is_some(), &|name, seed, o| {
+        counter.done(&format!("{name}, seed {seed}: {}", ended(o)))
+    })
+    .map_err(|e| e.to_string())?;
+    counter.finish();
     let outcomes: Vec<_> = runs.iter().map(|r| r.0.clone()).collect();
     let rows = experiment::summarise(&outcomes, &names);
     match format {
@@ -321,4 +337,16 @@ fn check_seeds(seeds: u64) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// How a run ended, for a progress line.
+fn ended(o: &essaim::Outcome) -> String {
+    match o.makespan_ticks {
+        Some(m) => format!("makespan {m}"),
+        None => format!(
+            "{:.1}% explored ({})",
+            100.0 * o.explored_fraction,
+            o.reason
+        ),
+    }
 }
