@@ -59,6 +59,8 @@ pub(super) struct KeptNearest {
     cursor: usize,
     /// One bit per cell the search reached.
     ball: Vec<u64>,
+    /// The words of `ball` with a bit set.
+    ball_words: Vec<u32>,
     /// The map's changes before this have been checked against the ball.
     checked: Mark,
 }
@@ -73,6 +75,7 @@ impl Default for KeptNearest {
             path: Vec::new(),
             cursor: 0,
             ball: Vec::new(),
+            ball_words: Vec::new(),
             checked: Mark::default(),
         }
     }
@@ -169,11 +172,22 @@ impl KeptNearest {
         let words = dims.len().div_ceil(64);
         if self.ball.len() != words {
             self.ball = vec![0; words];
+            self.ball_words.clear();
         } else {
-            self.ball.fill(0);
+            // Only the words the last ball set: most searches are small,
+            // and a sweep of the whole bitset at each one was a fifth of a
+            // 64-robot run at range 10.
+            for &k in &self.ball_words {
+                self.ball[k as usize] = 0;
+            }
+            self.ball_words.clear();
         }
         for &i in field.touched() {
-            self.ball[i as usize / 64] |= 1 << (i % 64);
+            let word = &mut self.ball[i as usize / 64];
+            if *word == 0 {
+                self.ball_words.push(i / 64);
+            }
+            *word |= 1 << (i % 64);
         }
         self.target = target;
         self.cost = cost;
