@@ -11,12 +11,13 @@
 //!
 //! And the long nearest search of a robot far from the last frontier
 //! (64room_005 known but for one corner room), the search a 64-robot run
-//! spends a quarter of its time in.
+//! spends a quarter of its time in, and the same robot re-deciding at
+//! each step of its way there: a search each step against the kept one.
 //!
 //! Run: `cargo bench --bench costs`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use essaim::cost::{CostModel, DistanceField, field_cost_matrix, naive_cost_matrix};
+use essaim::cost::{CostModel, CostOracle, DistanceField, field_cost_matrix, naive_cost_matrix};
 use essaim::geom::{Cell, Dims};
 use essaim::map::{CellState, Delta, LocalMap};
 use std::hint::black_box;
@@ -186,6 +187,41 @@ fn nearest_far(c: &mut Criterion) {
     g.bench_function("bucket_search_closure", |b| {
         b.iter(|| {
             by_closure.compute_nearest(black_box(&map), model, from, &[], |c| map.is_frontier(c))
+        })
+    });
+    g.finish();
+
+    // Re-deciding at each of the first 50 steps of the way there, as a
+    // pilot with `redecide: every_step` does: a search each step, against
+    // the search kept while nothing that changed can matter
+    // (`CostOracle::keep_nearest`; here nothing changes on the way).
+    let mut guide = CostOracle::new(model);
+    let (target, _) = guide.nearest_frontier(&map, from).expect("found above");
+    let path = guide.path(&map, from, target).expect("a path to it");
+    let walk = &path[..50.min(path.len())];
+    let mut g = c.benchmark_group(format!("nearest_every_step_{}_steps_64room", walk.len()));
+    let mut fresh = CostOracle::new(model);
+    g.bench_function("a_search_each_step", |b| {
+        b.iter(|| {
+            for &at in walk {
+                black_box(fresh.nearest_frontier(black_box(&map), at));
+            }
+        })
+    });
+    let mut kept = CostOracle::new(model);
+    kept.keep_nearest(true);
+    for &at in walk {
+        assert_eq!(
+            kept.nearest_frontier(&map, at),
+            fresh.nearest_frontier(&map, at),
+            "the kept search answers as a fresh one"
+        );
+    }
+    g.bench_function("search_kept", |b| {
+        b.iter(|| {
+            for &at in walk {
+                black_box(kept.nearest_frontier(black_box(&map), at));
+            }
         })
     });
     g.finish();
