@@ -399,3 +399,50 @@ fn progress_tells_each_run_from_start_to_end_and_changes_no_result() {
     }
     let _ = std::fs::remove_dir_all(&base);
 }
+
+#[test]
+fn the_command_off_a_terminal_writes_a_line_per_finished_run() {
+    // Standard error is a pipe here: no bar, but each finished run on a
+    // line of its own (a sweep in a log file must not be silent); results
+    // on standard output; nothing at all on standard error with --quiet.
+    let base = tmp("cli-lines");
+    let file = sweep_file(&base);
+    let bin = env!("CARGO_BIN_EXE_essaim");
+    let run = |out: &str, quiet: bool| {
+        let mut c = std::process::Command::new(bin);
+        c.arg("sweep").arg(&file).arg("--out").arg(base.join(out));
+        if quiet {
+            c.arg("--quiet");
+        }
+        c.output().unwrap()
+    };
+    let o = run("loud", false);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("essaim sweep: ["))
+        .collect();
+    assert_eq!(lines.len(), 24, "{err}");
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("essaim sweep: [24/24] ")),
+        "{err}"
+    );
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.contains(" robots, seed ") && l.contains("makespan")),
+        "{err}"
+    );
+    assert!(
+        !err.contains('\r'),
+        "no terminal control off a terminal: {err:?}"
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("24 runs done"));
+    let o = run("quiet", true);
+    assert!(o.status.success());
+    assert_eq!(String::from_utf8_lossy(&o.stderr), "");
+    let _ = std::fs::remove_dir_all(&base);
+}
