@@ -27,14 +27,15 @@
 //!   that is after `f` in reading order.
 //!
 //! A changed cell at `c/w + 2` steps or more from `p` (Manhattan) is
-//! harmless too, whether in the ball or not: no path of cost `c` reaches
-//! it or its neighbours. Walking on toward `f` keeps it that far (each step
+//! harmless too, whether in the ball or not: a path from `p` costs at
+//! least `w` a Manhattan step, so none of cost `c + w` reaches it or its
+//! neighbours. Walking on toward `f` keeps it that far (each step
 //! takes one from both sides), so such a change is checked once; a robot
 //! that goes back along the path searches again.
 //!
 //! So a new search from `p` would find `f` at `c`, which is what
-//! [`answer`](KeptNearest::answer) returns. `tests/costs.rs` checks it
-//! against a fresh search over random maps, moves and changes.
+//! [`answer`](KeptNearest::answer) returns. `tests/keep_nearest.rs` checks
+//! it against a fresh search over random maps, moves and changes.
 
 use super::field::DistanceField;
 use super::{Cost, CostModel};
