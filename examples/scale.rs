@@ -22,7 +22,8 @@
 //! generate` with seed 1), or a path to a `.map` file. Other flags:
 //! `--strategy NAME`, `--range R`, `--redecide every_step`, `--start X,Y`
 //! (default 5,5), `--seed N`, `--max-ticks N` (stop there: a cost per tick
-//! of the first N ticks).
+//! of the first N ticks). A run longer than 30 s prints where it stands
+//! (tick, explored fraction) on standard error every 30 s.
 
 use essaim::geom::Cell;
 use essaim::pilot::Redecide;
@@ -39,7 +40,8 @@ usage: cargo run --release --example scale -- [--map M[,M..]] [--robots N[,N..]]
               random:S (an S x S generated map, seed 1), or a .map file; default rooms:128
   --robots    team sizes, default 4,16
   --max-ticks stop there (a cost per tick of the first N ticks)
-prints one row per (map, team size): wall, us/tick, us/tick/robot, peak RSS, events, makespan";
+prints one row per (map, team size): wall, us/tick, us/tick/robot, peak RSS, events, makespan;
+a run longer than 30 s says where it stands on standard error every 30 s";
 
 struct Options {
     maps: Vec<String>,
