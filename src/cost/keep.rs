@@ -1,6 +1,6 @@
 //! The nearest frontier kept from one search to the next while nothing that
 //! changed can matter: what lets `nearest` re-decide every step (`redecide:
-//! every_step`) without a wavefront each step. Owns the kept search's
+//! every_step`, or `every(k)` ticks) without a wavefront each time. Owns the kept search's
 //! answer, its path and the cells it reached; reads a [`LocalMap`] and its
 //! change log only.
 //!
@@ -46,7 +46,7 @@ use crate::map::{LocalMap, Mark};
 #[derive(Clone, Debug)]
 pub(super) struct KeptNearest {
     /// Keep searches at all (set by the pilot when it re-decides every
-    /// step; elsewhere the upkeep would only cost).
+    /// step or every few ticks; elsewhere the upkeep would only cost).
     on: bool,
     /// Whether what follows describes a search still good for its ball.
     valid: bool,

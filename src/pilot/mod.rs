@@ -362,9 +362,13 @@ fn planning_mut<'a>(
     }
 }
 
-/// A pilot that re-decides at every step keeps its nearest searches for
-/// the steps that follow (exact; `cost/keep.rs`).
+/// A pilot that re-decides at every step, or every few ticks, keeps its
+/// nearest searches for the steps that follow (exact; `cost/keep.rs`).
+/// Re-deciding only when the target is gone, it would keep for nothing.
 fn every_step_oracle(mut costs: CostOracle, cfg: &PilotConfig) -> CostOracle {
-    costs.keep_nearest(cfg.redecide == Redecide::EveryStep);
+    costs.keep_nearest(matches!(
+        cfg.redecide,
+        Redecide::EveryStep | Redecide::Every(_)
+    ));
     costs
 }
