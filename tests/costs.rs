@@ -11,22 +11,8 @@ use essaim::geom::{Cell, Dims, Movement, line_of_sight};
 use essaim::map::{CellState, LocalMap};
 use proptest::prelude::*;
 
-/// A partly known random map: each cell unknown, free or obstacle.
-fn known_map(w: u32, h: u32) -> impl Strategy<Value = LocalMap> {
-    prop::collection::vec(0u8..10, (w * h) as usize).prop_map(move |v| {
-        let dims = Dims::new(w, h);
-        let mut m = LocalMap::new(dims);
-        for (i, k) in v.into_iter().enumerate() {
-            let s = match k {
-                0..=5 => CellState::Free,
-                6..=7 => CellState::Obstacle,
-                _ => continue,
-            };
-            m.observe(dims.cell(i), s);
-        }
-        m
-    })
-}
+mod common;
+use common::known_map;
 
 fn model() -> impl Strategy<Value = CostModel> {
     prop_oneof![

@@ -52,3 +52,27 @@ pub const SHIPPED: &[&str] = &[
     "rooms.ron",
     "open.ron",
 ];
+
+/// A partly known random map for property tests: each cell unknown (a
+/// fifth), free (three fifths) or an obstacle (a fifth).
+pub fn known_map(
+    w: u32,
+    h: u32,
+) -> impl proptest::strategy::Strategy<Value = essaim::map::LocalMap> {
+    use essaim::geom::Dims;
+    use essaim::map::{CellState, LocalMap};
+    use proptest::prelude::*;
+    prop::collection::vec(0u8..10, (w * h) as usize).prop_map(move |v| {
+        let dims = Dims::new(w, h);
+        let mut m = LocalMap::new(dims);
+        for (i, k) in v.into_iter().enumerate() {
+            let s = match k {
+                0..=5 => CellState::Free,
+                6..=7 => CellState::Obstacle,
+                _ => continue,
+            };
+            m.observe(dims.cell(i), s);
+        }
+        m
+    })
+}
