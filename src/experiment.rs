@@ -199,6 +199,105 @@ pub fn summarise(runs: &[Outcome], strategies: &[String]) -> Vec<StrategySummary
         .collect()
 }
 
+/// Why a radio comparison cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    /// A protocol name that is not one of the shipped protocols.
+    #[error("{0}")]
+    UnknownProtocol(String),
+    /// A (protocol, loss) setting the scenario's checks refuse.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    /// The scenario's strategy is not registered.
+    #[error(transparent)]
+    Strategy(#[from] strategy::UnknownStrategy),
+}
+
+/// One (protocol, loss) setting of a radio comparison, over the seeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RadioSummary {
+    /// The protocol's name, as given.
+    pub protocol: String,
+    /// The constant loss rate.
+    pub loss: f64,
+    /// Runs (one per seed).
+    pub runs: usize,
+    /// Runs that ended `complete`.
+    pub completed: usize,
+    /// Makespan over the runs that reached it.
+    pub makespan: Stat,
+    /// Mean tick at which the last robot stopped.
+    pub finished_mean: f64,
+    /// Mean bytes sent.
+    pub bytes_mean: f64,
+    /// Mean receptions the channel lost.
+    pub dropped_mean: f64,
+    /// Mean final divergence.
+    pub final_divergence: f64,
+    /// Mean of the mean divergence while exploring.
+    pub mean_divergence: f64,
+}
+
+/// Every (protocol, loss) pair over seeds `1..=seeds`, with the scenario's
+/// strategy, in (protocol, loss) order. `settle_ticks` overrides the
+/// scenario's; without it a periodic protocol gets
+/// [`ProtocolSpec::DEFAULT_SETTLE_TICKS`](crate::net::ProtocolSpec::DEFAULT_SETTLE_TICKS)
+/// where the scenario sets none. `done(protocol, loss, seed, outcome)` is
+/// told as each run ends, for progress.
+pub fn compare_radio(
+    base: &Scenario,
+    protocols: &[String],
+    losses: &[f64],
+    settle_ticks: Option<u64>,
+    seeds: u64,
+    done: &(dyn Fn(&str, f64, u64, &Outcome) + Sync),
+) -> Result<Vec<RadioSummary>, CompareError> {
+    use crate::net::{Loss, ProtocolSpec};
+    let specs: Vec<ProtocolSpec> = protocols
+        .iter()
+        .map(|n| ProtocolSpec::by_name(n))
+        .collect::<Result<_, _>>()
+        .map_err(CompareError::UnknownProtocol)?;
+    let mut rows = Vec::new();
+    for (name, spec) in protocols.iter().zip(&specs) {
+        for &loss in losses {
+            let mut s = base.clone();
+            s.comm.set_protocol(*spec);
+            s.comm.loss = Loss::Constant(loss);
+            if let Some(t) = settle_ticks {
+                s.comm.settle_ticks = t;
+            }
+            s.recheck()?;
+            let runs: Vec<Outcome> = run_all_watched(
+                &s,
+                std::slice::from_ref(&s.strategy),
+                seeds,
+                false,
+                &|_, seed, o| done(name, loss, seed, o),
+            )?
+            .into_iter()
+            .map(|r| r.0)
+            .collect();
+            let stat = |f: &dyn Fn(&Outcome) -> Option<f64>| {
+                Stat::of(&runs.iter().filter_map(f).collect::<Vec<_>>())
+            };
+            rows.push(RadioSummary {
+                protocol: name.clone(),
+                loss,
+                runs: runs.len(),
+                completed: runs.iter().filter(|o| o.completed).count(),
+                makespan: stat(&|o| o.makespan_ticks.map(|t| t as f64)),
+                finished_mean: stat(&|o| Some(o.finished_ticks as f64)).mean,
+                bytes_mean: stat(&|o| Some(o.bytes_sent as f64)).mean,
+                dropped_mean: stat(&|o| Some(o.messages_dropped as f64)).mean,
+                final_divergence: stat(&|o| Some(o.final_divergence)).mean,
+                mean_divergence: stat(&|o| Some(o.mean_divergence)).mean,
+            });
+        }
+    }
+    Ok(rows)
+}
+
 /// `mean ± ci95` with one decimal, `-` when there were no values.
 pub fn plus_minus(mean: f64, ci95: f64) -> String {
     if mean.is_nan() {

@@ -190,11 +190,8 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
         s.seed = seed;
     }
     if let Some(p) = &o.protocol {
-        s.comm.protocol = essaim::net::ProtocolSpec::by_name(p)?;
-        if s.comm.protocol.periodic() && o.settle_ticks.is_none() && s.comm.settle_ticks == 0 {
-            // A periodic protocol never falls silent: give it time to settle.
-            s.comm.settle_ticks = 200;
-        }
+        // `--settle-ticks`, applied below, overrides the default this sets.
+        s.comm.set_protocol(essaim::net::ProtocolSpec::by_name(p)?);
     }
     if let Some(t) = o.settle_ticks {
         s.comm.settle_ticks = t;

@@ -284,6 +284,10 @@ impl ProtocolSpec {
         }
     }
 
+    /// Ticks a run keeps the radio going after every robot stopped, for a
+    /// periodic protocol whose settings give none: it never falls silent.
+    pub const DEFAULT_SETTLE_TICKS: u64 = 200;
+
     /// Does it broadcast periodically (so that runs end by `settle_ticks`)?
     pub fn periodic(&self) -> bool {
         matches!(

@@ -190,6 +190,15 @@ impl Default for CommSpec {
 }
 
 impl CommSpec {
+    /// Switches to `protocol`; a periodic one with no `settle_ticks` set
+    /// gets [`ProtocolSpec::DEFAULT_SETTLE_TICKS`], so that a run can end.
+    pub fn set_protocol(&mut self, protocol: ProtocolSpec) {
+        self.protocol = protocol;
+        if protocol.periodic() && self.settle_ticks == 0 {
+            self.settle_ticks = ProtocolSpec::DEFAULT_SETTLE_TICKS;
+        }
+    }
+
     /// The channel these settings describe.
     pub fn radio(&self) -> Radio {
         let mut r = Radio::new(self.range, self.latency);

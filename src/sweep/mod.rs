@@ -262,10 +262,8 @@ impl Sweep {
             .expect("robot counts were checked when the sweep was read");
         }
         if let Some(p) = &job.protocol {
-            s.comm.protocol = crate::net::ProtocolSpec::by_name(p).expect("protocols were checked");
-            if s.comm.protocol.periodic() && s.comm.settle_ticks == 0 {
-                s.comm.settle_ticks = 200;
-            }
+            s.comm
+                .set_protocol(crate::net::ProtocolSpec::by_name(p).expect("protocols were checked"));
         }
         if let Some(l) = job.loss {
             s.comm.loss = crate::net::Loss::Constant(l);

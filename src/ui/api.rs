@@ -144,11 +144,7 @@ fn set(file: &mut ScenarioFile, s: &Settings) -> Result<(), String> {
     if let Some(p) = &s.protocol
         && p != file.comm.protocol.name()
     {
-        file.comm.protocol = ProtocolSpec::by_name(p)?;
-        if file.comm.protocol.periodic() && file.comm.settle_ticks == 0 {
-            // As `--protocol` does: a periodic protocol never falls silent.
-            file.comm.settle_ticks = 200;
-        }
+        file.comm.set_protocol(ProtocolSpec::by_name(p)?);
     }
     if let Some(p) = s.loss {
         if !(0.0..=1.0).contains(&p) {

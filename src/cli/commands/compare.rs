@@ -141,59 +141,42 @@ fn compare_radio(
     o: &Overrides,
     format: TableFormat,
 ) -> Result<(), String> {
-    use essaim::experiment::{Stat, plus_minus};
-    use essaim::net::{Loss, ProtocolSpec};
+    use essaim::experiment::plus_minus;
     check_seeds(seeds)?;
     let base = load(scenario, o)?;
     let names = protocols.unwrap_or_else(|| vec!["delta".to_string()]);
-    let specs: Vec<ProtocolSpec> = names
-        .iter()
-        .map(|n| ProtocolSpec::by_name(n))
-        .collect::<Result<_, _>>()?;
     let losses = losses.unwrap_or_else(|| vec![0.0]);
-    let mut rows = Vec::new();
-    for (name, spec) in names.iter().zip(&specs) {
-        for &loss in &losses {
-            let mut s = base.clone();
-            s.comm.protocol = *spec;
-            s.comm.loss = Loss::Constant(loss);
-            s.comm.settle_ticks = settle_ticks.unwrap_or(if spec.periodic() {
-                200
-            } else {
-                s.comm.settle_ticks
-            });
-            s.recheck().map_err(|e| e.to_string())?;
-            let counter = RunCounter::new(seeds);
-            let runs = experiment::run_all_watched(
-                &s,
-                std::slice::from_ref(&s.strategy),
-                seeds,
-                false,
-                &|_, seed, o| {
-                    counter.done(&format!("{name}, loss {loss}, seed {seed}: {}", ended(o)))
-                },
-            )
-            .map_err(|e| e.to_string())?;
-            counter.finish();
-            let runs: Vec<essaim::Outcome> = runs.into_iter().map(|r| r.0).collect();
-            let stat = |f: &dyn Fn(&essaim::Outcome) -> Option<f64>| {
-                Stat::of(&runs.iter().filter_map(f).collect::<Vec<_>>())
-            };
-            rows.push(serde_json::json!({
-                "protocol": name,
-                "loss": loss,
-                "runs": runs.len(),
-                "completed": runs.iter().filter(|o| o.completed).count(),
-                "makespan_mean": stat(&|o| o.makespan_ticks.map(|t| t as f64)).mean,
-                "makespan_ci95": stat(&|o| o.makespan_ticks.map(|t| t as f64)).ci95,
-                "finished_mean": stat(&|o| Some(o.finished_ticks as f64)).mean,
-                "bytes_mean": stat(&|o| Some(o.bytes_sent as f64)).mean,
-                "dropped_mean": stat(&|o| Some(o.messages_dropped as f64)).mean,
-                "final_divergence": stat(&|o| Some(o.final_divergence)).mean,
-                "mean_divergence": stat(&|o| Some(o.mean_divergence)).mean,
-            }));
-        }
-    }
+    let counter = RunCounter::new(seeds * (names.len() * losses.len()) as u64);
+    let summaries = experiment::compare_radio(
+        &base,
+        &names,
+        &losses,
+        settle_ticks,
+        seeds,
+        &|name, loss, seed, o| {
+            counter.done(&format!("{name}, loss {loss}, seed {seed}: {}", ended(o)))
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    counter.finish();
+    let rows: Vec<serde_json::Value> = summaries
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "protocol": r.protocol,
+                "loss": r.loss,
+                "runs": r.runs,
+                "completed": r.completed,
+                "makespan_mean": r.makespan.mean,
+                "makespan_ci95": r.makespan.ci95,
+                "finished_mean": r.finished_mean,
+                "bytes_mean": r.bytes_mean,
+                "dropped_mean": r.dropped_mean,
+                "final_divergence": r.final_divergence,
+                "mean_divergence": r.mean_divergence,
+            })
+        })
+        .collect();
     match format {
         TableFormat::Json => outln!(
             "{}",
