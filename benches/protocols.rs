@@ -6,7 +6,8 @@
 //! Run: `cargo bench --bench protocols`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use essaim::net::{Loss, ProtocolSpec};
+use essaim::net::ProtocolSpec;
+use essaim::world::Loss;
 use essaim::{Scenario, Simulation};
 
 fn with_protocol(base: &Scenario, name: &str) -> Scenario {

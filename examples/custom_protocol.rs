@@ -18,8 +18,8 @@
 //! Run: `cargo run --release --example custom_protocol`
 
 use essaim::map::{LocalMap, Mark};
-use essaim::net::channel::Loss;
 use essaim::net::{Message, Payload, Protocol, ProtocolSpec};
+use essaim::world::Loss;
 use essaim::{Scenario, Simulation};
 
 struct DeltaThenDigest {

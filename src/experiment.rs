@@ -252,7 +252,8 @@ pub fn compare_radio(
     seeds: u64,
     done: &(dyn Fn(&str, f64, u64, &Outcome) + Sync),
 ) -> Result<Vec<RadioSummary>, CompareError> {
-    use crate::net::{Loss, ProtocolSpec};
+    use crate::net::ProtocolSpec;
+    use crate::world::Loss;
     let specs: Vec<ProtocolSpec> = protocols
         .iter()
         .map(|n| ProtocolSpec::by_name(n))

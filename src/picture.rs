@@ -273,8 +273,8 @@ static FONT: std::sync::Once = std::sync::Once::new();
 fn register_font() {
     FONT.call_once(|| {
         // DejaVu Sans, embedded: plots render the same on machines without
-        // fonts installed. Its licence is in src/fonts/DejaVu-LICENSE.txt.
-        let bytes: &'static [u8] = include_bytes!("fonts/DejaVuSans.ttf");
+        // fonts installed. Its licence is in assets/fonts/DejaVu-LICENSE.txt.
+        let bytes: &'static [u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
         let _ =
             plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes);
     });

@@ -5,7 +5,7 @@
 //! happened; never changes it.
 
 use crate::body::{Ack, Order};
-use crate::net::RobotId;
+use crate::ids::RobotId;
 use crate::pilot::Note;
 use serde::Serialize;
 use std::hash::{Hash, Hasher};

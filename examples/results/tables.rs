@@ -7,9 +7,9 @@
 
 use essaim::experiment::{self, Stat};
 use essaim::map::{Mapping, Occupancy};
+use essaim::pilot::Note;
 use essaim::scenario::{RobotsSpec, SensorModel};
 use essaim::strategy::Targets;
-use essaim::pilot::Note;
 use essaim::trace::TraceEvent;
 use essaim::{Outcome, Scenario, Simulation};
 use rayon::prelude::*;
@@ -87,7 +87,7 @@ pub const PAGES: &[Page] = &[
     Page {
         name: "team-size",
         title: "Makespan against team size",
-        about: "from the sweeps of scenarios/scale/team-size*.ron (--from DIR,...; hours to run)",
+        about: "from the sweeps of sweeps/scale/team-size*.ron (--from DIR,...; hours to run)",
         make: team_size,
     },
 ];
@@ -211,8 +211,15 @@ pub fn protocols(seeds: u64) -> Result<String, String> {
     ]
     .map(String::from)
     .to_vec();
-    let rows = experiment::compare_radio(&base, &names, &[0.0, 0.3, 0.7], None, seeds, &|_, _, _, _| {})
-        .map_err(|e| e.to_string())?;
+    let rows = experiment::compare_radio(
+        &base,
+        &names,
+        &[0.0, 0.3, 0.7],
+        None,
+        seeds,
+        &|_, _, _, _| {},
+    )
+    .map_err(|e| e.to_string())?;
     let mut out = format!(
         "`rooms` ({} robots, {}), seeds 1..={seeds}, constant loss; a periodic protocol runs \
          {} ticks past the last robot's stop. Makespan mean ± 95% CI; the other columns are \
@@ -401,7 +408,11 @@ pub fn sensing(seeds: u64) -> Result<String, String> {
             "| {map} | {strategy} | {noise} | {slip} | {}/{per} | {:.1}% | {m}{} | {:.0} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
             t.iter().filter(|o| o.completed).count(),
             100.0 * mean(t, |o| o.explored_fraction),
-            if n > 0 { format!(" ({n})") } else { String::new() },
+            if n > 0 {
+                format!(" ({n})")
+            } else {
+                String::new()
+            },
             mean(t, |o| o.finished_ticks as f64),
             mean(t, |o| o.map_false_free as f64),
             mean(t, |o| o.map_false_obstacle as f64),
@@ -481,14 +492,20 @@ pub fn bodies() -> Result<String, String> {
     );
     header(
         &mut out,
-        &["body", "strategy", "result", "makespan", "finished", "cells walked"],
+        &[
+            "body",
+            "strategy",
+            "result",
+            "makespan",
+            "finished",
+            "cells walked",
+        ],
     );
     for ((size, strategy, _), o) in jobs.iter().zip(&outcomes) {
         let result = if o.completed {
             o.reason.to_string()
         } else {
-            let missing =
-                (o.reachable_cells as f64 * (1.0 - o.explored_fraction)).round() as u64;
+            let missing = (o.reachable_cells as f64 * (1.0 - o.explored_fraction)).round() as u64;
             format!("{}: {missing} cells never seen", o.reason)
         };
         let _ = writeln!(
@@ -622,7 +639,10 @@ pub fn peer_settings(seeds: u64) -> Result<String, String> {
             } else if values.iter().all(|&m| m == values[0]) {
                 values[0].to_string()
             } else {
-                format!("{:.1}", values.iter().sum::<u64>() as f64 / values.len() as f64)
+                format!(
+                    "{:.1}",
+                    values.iter().sum::<u64>() as f64 / values.len() as f64
+                )
             };
             let _ = write!(row, " {cell} |");
         }
@@ -721,7 +741,7 @@ pub fn peer_strategies(seeds: u64) -> Result<String, String> {
 pub fn team_size(inputs: &Inputs) -> Result<String, String> {
     if inputs.from.is_empty() {
         return Err(
-            "team-size reads sweep directories: --from DIR,DIR (written by `essaim sweep scenarios/scale/team-size*.ron --out DIR`)"
+            "team-size reads sweep directories: --from DIR,DIR (written by `essaim sweep sweeps/scale/team-size*.ron --out DIR`)"
                 .into(),
         );
     }
@@ -740,6 +760,10 @@ pub fn team_size(inputs: &Inputs) -> Result<String, String> {
         "Mean makespan (ticks) with its 95% interval and the runs it is over, from {} runs.\n\n",
         rows.len()
     );
-    let _ = write!(out, "```text\n{}```\n", essaim::sweep::summary_table(&summary));
+    let _ = write!(
+        out,
+        "```text\n{}```\n",
+        essaim::sweep::summary_table(&summary)
+    );
     Ok(out)
 }

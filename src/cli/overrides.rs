@@ -250,7 +250,7 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {
         if let Some(p) = o.loss {
-            s.comm.loss = essaim::net::Loss::Constant(p);
+            s.comm.loss = essaim::world::Loss::Constant(p);
         }
         if let Some(r) = o.range {
             s.comm.range = r;

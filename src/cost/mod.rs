@@ -8,7 +8,7 @@
 //! | file | owns |
 //! |---|---|
 //! | `mod.rs` | [`Cost`], the step prices of a [`CostModel`], [`condense`] (paths into legs) |
-//! | `field.rs` | [`DistanceField`]: whole, cut and resumed, and nearest-level wavefronts |
+//! | `field/` | [`DistanceField`]: whole, cut and resumed, and nearest-level wavefronts |
 //! | `astar.rs` | [`AStar`] for one path |
 //! | `naive.rs` | the per-pair reference [`naive_cost_matrix`] and [`field_cost_matrix`] |
 //! | `oracle.rs` | [`CostOracle`], the cached interface strategies query |

@@ -29,13 +29,14 @@ mod queue;
 mod radio;
 
 use crate::geom::Pose;
+use crate::ids::{RobotId, Tick};
 use crate::map::LocalMap;
 use crate::metrics::{Coverage, EndReason, Outcome};
 use crate::net::protocol::seqset::SeqSet;
-use crate::net::{Channel, Reception, RobotId};
-use crate::pilot::{Controller, Input, Outbox, Tick};
+use crate::pilot::{Controller, Input, Outbox};
 use crate::trace::{StableHasher, TraceEvent, TraceSink, hash_event};
 use crate::world::World;
+use crate::world::{Channel, Reception};
 use event::Event;
 pub use event::Schedule;
 pub use probe::{Probe, Progress, ProgressFn, Snapshot};

@@ -5,9 +5,9 @@
 
 use super::Engine;
 use crate::geom::Pose;
+use crate::ids::Tick;
 use crate::map::LocalMap;
 use crate::metrics::Coverage;
-use crate::pilot::Tick;
 
 /// The state of a run at one sampled tick, handed to a [`Probe`].
 pub struct Snapshot<'a> {

@@ -1,13 +1,15 @@
 //! The engine's side of the radio: a broadcast (or a relayed copy) put on
 //! the air from the sender's true cell, the receivers the channel picks,
 //! the deliveries queued, the counts and the trace lines. The channel
-//! model itself is the radio's (`net::channel`); this may not touch a
+//! model itself is the radio's (`world::channel`); this may not touch a
 //! pilot's state.
 
 use super::{Engine, Event, Schedule};
-use crate::net::{Message, Reception, RobotId, Transmission};
+use crate::ids::RobotId;
+use crate::net::Message;
 use crate::pilot::Input;
 use crate::trace::TraceEvent;
+use crate::world::{Reception, Transmission};
 use std::sync::Arc;
 
 /// The receivers of broadcasts queued as one event each

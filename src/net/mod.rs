@@ -3,26 +3,19 @@
 //!
 //! * [`Message`] and [`Payload`]: the wire vocabulary, each with a defined
 //!   [`wire_size`](Message::wire_size).
-//! * [`channel`]: channel models, which decide who hears a broadcast and when:
-//!   [`UnitDisk`], and [`Radio`] (range, line of sight, loss, jitter,
-//!   bandwidth, blackouts), behind the [`Channel`] trait. Multi-hop relay
-//!   (flooding) is the engine's: it re-sends a first copy through the same
-//!   channel.
 //! * [`protocol`]: dissemination protocols, which decide what map knowledge a
 //!   message carries and how a receiver applies it: [`DeltaBroadcast`],
 //!   [`FullMap`], [`ActionBuffer`], [`RadiusMap`], [`Nack`], [`AckAll`],
 //!   [`AntiEntropy`], behind the [`Protocol`] trait.
 //!
-//! A channel sees true positions (the engine hands them over: physics, not
-//! knowledge); a protocol runs inside a pilot and sees only that pilot's map.
-//! Neither reads another pilot's state.
+//! Who hears a broadcast, when and with what loss is physics, not
+//! knowledge: the channel models live with the true world, in
+//! [`world::channel`](crate::world::channel). A protocol runs inside a
+//! pilot and sees only that pilot's map; this module imports neither the
+//! world nor the pilots.
 
-pub mod channel;
 pub mod protocol;
 
-pub use channel::{
-    Blackout, Channel, LineOfSight, Loss, Overflow, Radio, Reception, Transmission, UnitDisk,
-};
 pub use protocol::{
     AckAll, ActionBuffer, AntiEntropy, DeltaBroadcast, FullMap, Nack, Protocol, ProtocolSpec,
     RadiusMap,
@@ -32,8 +25,7 @@ use crate::geom::Cell;
 use crate::map::Delta;
 use serde::{Deserialize, Serialize};
 
-/// A robot's number in a run, from 0.
-pub type RobotId = u32;
+pub use crate::ids::RobotId;
 
 /// One broadcast.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -5,12 +5,12 @@
 use crate::body::{Ack, Observation, Order};
 use crate::cost::Cost;
 use crate::geom::Cell;
+use crate::ids::RobotId;
 use crate::map::LocalMap;
-use crate::net::{Message, RobotId};
+use crate::net::Message;
 use serde::{Deserialize, Serialize};
 
-/// Virtual time, in ticks.
-pub type Tick = u64;
+pub use crate::ids::Tick;
 
 /// One thing that happened to a controller.
 #[derive(Clone, Copy, Debug)]

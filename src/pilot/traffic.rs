@@ -6,8 +6,8 @@ use super::peers::chebyshev;
 use super::{Explorer, Note, Outbox, Tick, planning};
 use crate::body::Leg;
 use crate::geom::Cell;
+use crate::ids::RobotId;
 use crate::map::CellState;
-use crate::net::RobotId;
 use crate::strategy::PeerBelief;
 use rand::RngExt;
 

@@ -23,9 +23,9 @@ use crate::cost::CostModel;
 pub use crate::engine::Schedule;
 use crate::geom::{Cell, Heading, Movement, Pose};
 use crate::net::ProtocolSpec;
-use crate::net::channel::{Blackout, LineOfSight, Loss, Overflow, Radio};
 use crate::pilot::{Isolation, Redecide};
 use crate::strategy::{self, Targets};
+use crate::world::channel::{Blackout, LineOfSight, Loss, Overflow, Radio};
 use crate::world::{BodyTiming, Grid};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -652,6 +652,29 @@ impl Scenario {
     pub fn set_robots(&mut self, robots: RobotsSpec) -> Result<(), ScenarioError> {
         self.robots = robots;
         self.check()
+    }
+
+    /// What each robot's pilot is told of the scenario: its re-decision
+    /// policy, targets, sensor reach, timing, traffic rules, isolation and
+    /// planner settings.
+    pub fn pilot_config(&self) -> crate::pilot::PilotConfig {
+        crate::pilot::PilotConfig {
+            redecide: self.redecide,
+            targets: self.targets,
+            sensor_radius: self.sensor.reach(),
+            broadcast_period: self.comm.period,
+            blocked_wait: self.traffic.blocked_wait,
+            blocked_retries: self.traffic.blocked_retries,
+            avoid_ticks: self.traffic.avoid_ticks,
+            peer_fresh_ticks: self.traffic.peer_fresh_ticks,
+            body: self.body,
+            ack_timeout: self.traffic.ack_timeout,
+            isolation: self.isolation,
+            robots_as_obstacles: self.planner.robots_as_obstacles,
+            max_move: self.planner.max_move,
+            round_decisions: matches!(self.schedule, Schedule::Rounds | Schedule::Turns),
+            turns: self.schedule == Schedule::Turns,
+        }
     }
 
     /// Checks the scenario again after a change to its public fields.

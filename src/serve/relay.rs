@@ -16,7 +16,8 @@
 
 use super::{ServeError, Server, protocol};
 use crate::geom::Cell;
-use crate::net::{Channel, Reception, RobotId, Transmission};
+use crate::ids::RobotId;
+use crate::world::{Channel, Reception, Transmission};
 use std::collections::BinaryHeap;
 use std::io::{BufRead, BufReader, Write};
 use std::process::{ChildStdin, Command, Stdio};

@@ -262,11 +262,12 @@ impl Sweep {
             .expect("robot counts were checked when the sweep was read");
         }
         if let Some(p) = &job.protocol {
-            s.comm
-                .set_protocol(crate::net::ProtocolSpec::by_name(p).expect("protocols were checked"));
+            s.comm.set_protocol(
+                crate::net::ProtocolSpec::by_name(p).expect("protocols were checked"),
+            );
         }
         if let Some(l) = job.loss {
-            s.comm.loss = crate::net::Loss::Constant(l);
+            s.comm.loss = crate::world::Loss::Constant(l);
         }
         s
     }

@@ -5,9 +5,10 @@
 //! its pending edits), so each can be tested alone.
 
 use super::UiError;
-use crate::net::{Loss, ProtocolSpec};
+use crate::net::ProtocolSpec;
 use crate::scenario::{self, ImportOptions, MapSpec, RobotsSpec, Scenario, ScenarioFile};
 use crate::world::Grid;
+use crate::world::Loss;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

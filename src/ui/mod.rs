@@ -485,7 +485,7 @@ fn decode(s: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-const EDITOR: &str = include_str!("editor.html");
+const EDITOR: &str = include_str!("../../assets/web/editor.html");
 
 #[cfg(test)]
 mod tests {

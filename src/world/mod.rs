@@ -11,10 +11,14 @@ pub use crate::body::BodyTiming;
 use crate::body::{Ack, Leg, Observation, Order, StopReason};
 use crate::geom::{Cell, Dims, Heading, Movement, Pose, line_of_sight};
 
+pub mod channel;
 mod footprint;
 mod noise;
 mod odometry;
 mod sensor;
+pub use channel::{
+    Blackout, Channel, LineOfSight, Loss, Overflow, Radio, Reception, Transmission, UnitDisk,
+};
 pub use noise::SensorNoise;
 pub use odometry::to_believed_frame;
 pub use sensor::{BumpSensor, LineOfSightSensor, RaySensor, SenseEvent, Sensor, SquareSensor};

@@ -1,0 +1,443 @@
+//! Distance fields give exactly the costs of one A* per (robot, frontier)
+//! pair, on random maps; the bounded nearest search and the cost-limited
+//! matrices (and greedy and MinPos over them) agree with full fields; line
+//! of sight is symmetric.
+
+use essaim::cost::{
+    AStar, CostModel, CostOracle, DistanceField, PathTies, UNREACHABLE, field_cost_matrix,
+    naive_cost_matrix,
+};
+use essaim::geom::{Cell, Dims, Movement, line_of_sight};
+use essaim::map::{CellState, LocalMap};
+use proptest::prelude::*;
+
+use crate::common::known_map;
+
+fn model() -> impl Strategy<Value = CostModel> {
+    prop_oneof![
+        Just(CostModel::default()),
+        Just(CostModel {
+            step: 2,
+            frontier_step: 1,
+            ..CostModel::default()
+        }),
+        Just(CostModel {
+            step: 3,
+            frontier_step: 5,
+            ..CostModel::default()
+        }),
+        // Uniform steps of 3: the specialised uniform loop with a weight
+        // other than one.
+        Just(CostModel {
+            step: 3,
+            frontier_step: 3,
+            ..CostModel::default()
+        }),
+        // Optimistic planning: unknown cells crossed at the step's price
+        // (the peer's "unknown is free"), or dearer.
+        Just(CostModel {
+            unknown_step: Some(1),
+            ..CostModel::default()
+        }),
+        Just(CostModel {
+            step: 2,
+            frontier_step: 1,
+            unknown_step: Some(4),
+            ..CostModel::default()
+        })
+    ]
+}
+
+fn free_cells(m: &LocalMap) -> Vec<Cell> {
+    let d = m.dims();
+    (0..d.len())
+        .map(|i| d.cell(i))
+        .filter(|&c| m.get(c) == CellState::Free)
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn fields_equal_naive_astar(m in known_map(14, 11), model in model(), picks in prop::collection::vec(any::<prop::sample::Index>(), 1..5)) {
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let robots: Vec<Cell> = picks.iter().map(|p| free[p.index(free.len())]).collect();
+        let frontiers = m.frontier_cells();
+        prop_assert_eq!(field_cost_matrix(&m, model, &robots, &frontiers), naive_cost_matrix(&m, model, &robots, &frontiers));
+    }
+
+    #[test]
+    fn field_paths_cost_what_the_field_says(m in known_map(12, 12), model in model(), pick in any::<prop::sample::Index>()) {
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let src = free[pick.index(free.len())];
+        let mut f = DistanceField::new(m.dims());
+        f.compute(&m, model, src, &[]);
+        let mut a = AStar::new(m.dims());
+        for &t in &free {
+            match f.path_to(&m, model, t) {
+                None => prop_assert_eq!(f.cost(t), UNREACHABLE),
+                Some(p) => {
+                    prop_assert_eq!(p[0], src);
+                    prop_assert_eq!(*p.last().unwrap(), t);
+                    let price = |c: Cell| match model.unknown_step {
+                        Some(k) if m.get(c) == CellState::Unknown => k,
+                        _ if model.step != model.frontier_step && m.is_frontier(c) => model.frontier_step,
+                        _ => model.step,
+                    };
+                    let cost: u32 = p[1..].iter().map(|&c| price(c)).sum();
+                    prop_assert_eq!(cost, f.cost(t));
+                    prop_assert_eq!(a.cost(&m, model, src, t), Some(cost));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn row_major_ties_walk_the_path_of_a_dijkstra_queue_ordered_by_row_and_column(
+        m in known_map(13, 11),
+        unknown_free in any::<bool>(),
+        pick in any::<prop::sample::Index>(),
+    ) {
+        // The reference is written as the peer writes its planner: a heap
+        // of (cost, (row, column)), a parent set on a strict improvement,
+        // the path read back from the target through the parents.
+        let model = CostModel {
+            unknown_step: unknown_free.then_some(1),
+            ties: PathTies::RowMajor,
+            ..CostModel::default()
+        };
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let src = free[pick.index(free.len())];
+        let d = m.dims();
+        let passable = |y: i64, x: i64| {
+            x >= 0 && y >= 0 && (x as u32) < d.width && (y as u32) < d.height && match m.get(Cell::new(x as u32, y as u32)) {
+                CellState::Free => true,
+                CellState::Unknown => unknown_free,
+                _ => false,
+            }
+        };
+        let mut dist = std::collections::BTreeMap::new();
+        let mut parent = std::collections::BTreeMap::new();
+        let mut heap = std::collections::BinaryHeap::new();
+        let s = (src.y as i64, src.x as i64);
+        dist.insert(s, 0u32);
+        heap.push(std::cmp::Reverse((0u32, s)));
+        while let Some(std::cmp::Reverse((c, (y, x)))) = heap.pop() {
+            for (dy, dx) in [(-1, 0), (1, 0), (0, -1), (0, 1)] {
+                let n = (y + dy, x + dx);
+                if passable(n.0, n.1) && dist.get(&n).is_none_or(|&old| c + 1 < old) {
+                    dist.insert(n, c + 1);
+                    parent.insert(n, (y, x));
+                    heap.push(std::cmp::Reverse((c + 1, n)));
+                }
+            }
+        }
+        let mut f = DistanceField::new(d);
+        f.compute(&m, model, src, &[]);
+        for &t in &free {
+            let mut want = vec![(t.y as i64, t.x as i64)];
+            while let Some(&p) = parent.get(want.last().unwrap()) {
+                want.push(p);
+            }
+            want.reverse();
+            let got: Option<Vec<(i64, i64)>> = f
+                .path_to(&m, model, t)
+                .map(|p| p.iter().map(|c| (c.y as i64, c.x as i64)).collect());
+            if dist.contains_key(&(t.y as i64, t.x as i64)) {
+                prop_assert_eq!(got, Some(want), "to {:?}", t);
+            } else {
+                prop_assert_eq!(got, None);
+            }
+        }
+    }
+
+    #[test]
+    fn a_search_toward_a_target_walks_the_full_fields_path(
+        m in known_map(15, 12),
+        model in model(),
+        eight in any::<bool>(),
+        pick in any::<prop::sample::Index>(),
+        avoid in prop::collection::vec((0u32..15, 0u32..12), 0..4),
+    ) {
+        // The path a robot computes for a peer that asked it to make way:
+        // the same cells, in the same order, as over a full field, for
+        // every target, avoided cells and 8-connected steps included.
+        let model = CostModel {
+            movement: if eight { Movement::Eight } else { Movement::Four },
+            ..model
+        };
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let src = free[pick.index(free.len())];
+        let avoid: Vec<Cell> = avoid.into_iter().map(|(x, y)| Cell::new(x, y)).collect();
+        let mut full = DistanceField::new(m.dims());
+        full.compute(&m, model, src, &avoid);
+        let mut toward = DistanceField::new(m.dims());
+        for i in 0..m.dims().len() {
+            let t = m.dims().cell(i);
+            let cost = toward.compute_toward(&m, model, src, &avoid, t);
+            let want = (full.cost(t) != UNREACHABLE).then(|| full.cost(t));
+            prop_assert_eq!(cost, want, "cost to {:?}", t);
+            prop_assert_eq!(toward.path_to(&m, model, t), full.path_to(&m, model, t), "path to {:?}", t);
+        }
+    }
+
+    #[test]
+    fn bounded_nearest_agrees_with_a_full_field(m in known_map(16, 12), model in model(), pick in any::<prop::sample::Index>()) {
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let src = free[pick.index(free.len())];
+        let frontiers = m.frontier_cells();
+        let mut full = DistanceField::new(m.dims());
+        full.compute(&m, model, src, &[]);
+        let expected = frontiers.iter().filter(|&&f| full.cost(f) != UNREACHABLE).min_by_key(|f| (full.cost(**f), f.y, f.x)).map(|&f| (f, full.cost(f)));
+        let mut oracle = CostOracle::new(model);
+        let got = oracle.nearest(&m, src, |c| frontiers.contains(&c));
+        prop_assert_eq!(got, expected);
+        if let Some((t, c)) = got {
+            let p = oracle.path(&m, src, t).unwrap();
+            prop_assert_eq!(p[0], src);
+            prop_assert_eq!(*p.last().unwrap(), t);
+            let w = |c: Cell| if model.step != model.frontier_step && m.is_frontier(c) { model.frontier_step } else { model.step };
+            prop_assert_eq!(p[1..].iter().map(|&c| w(c)).sum::<u32>(), c, "the bounded path costs what the search said");
+            prop_assert_eq!(full.cost(t), c);
+        }
+        // The same search with the map's frontier bits as its goal test, on
+        // a fresh oracle and on one whose buffer a search from elsewhere
+        // left dirty, and around avoided cells: the same answer and path.
+        let mut again = CostOracle::new(model);
+        let other = free[(pick.index(free.len()) + 1) % free.len()];
+        again.nearest(&m, other, |c| frontiers.contains(&c));
+        again.release();
+        for o in [&mut CostOracle::new(model), &mut again] {
+            prop_assert_eq!(o.nearest_frontier(&m, src), got);
+            if let Some((t, _)) = got {
+                prop_assert_eq!(o.path(&m, src, t), oracle.path(&m, src, t));
+            }
+        }
+        let avoid: Vec<Cell> = free.iter().copied().filter(|&c| c != src).step_by(7).collect();
+        let mut a = CostOracle::new(model);
+        a.set_avoid(avoid.clone());
+        let mut b = CostOracle::new(model);
+        b.set_avoid(avoid);
+        prop_assert_eq!(a.nearest_frontier(&m, src), b.nearest(&m, src, |c| frontiers.contains(&c)));
+    }
+
+    #[test]
+    fn cost_limited_matrices_hold_exactly_the_cheap_pairs_and_greedy_and_minpos_agree(
+        m in known_map(16, 12),
+        model in model(),
+        picks in prop::collection::vec(any::<prop::sample::Index>(), 1..6),
+        limit in 0u32..40,
+    ) {
+        use essaim::strategy::assign::{FirstPass, greedy_first_pass, greedy_until};
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let robots: Vec<Cell> = picks.iter().map(|p| free[p.index(free.len())]).collect();
+        let frontiers = m.frontier_cells();
+        let full = field_cost_matrix(&m, model, &robots, &frontiers);
+        let mut oracle = CostOracle::new(model);
+        let (cut, complete) = oracle.matrix_within(&m, &robots, &frontiers, limit);
+        if complete {
+            prop_assert_eq!(&cut, &full);
+        } else {
+            for (c, f) in cut.iter().zip(full.iter()) {
+                prop_assert_eq!(*c, if *f <= limit { *f } else { UNREACHABLE });
+            }
+        }
+        // Whatever the first pass over the cheap pairs assigns is what
+        // greedy over the whole matrix assigns.
+        for me in 0..robots.len() {
+            if let FirstPass::Assigned(j) = greedy_first_pass(&cut, me) {
+                prop_assert_eq!(greedy_until(&full, Some(me))[me], Some(j));
+            }
+        }
+        // MinPos over the cut, when it says it is settled, is MinPos over
+        // the whole matrix.
+        for me in 0..robots.len() {
+            if let Some(j) = essaim::strategy::assign::minpos_row_within(&cut, me) {
+                prop_assert_eq!(j, essaim::strategy::assign::minpos_row(&full, me));
+            }
+        }
+        // A path from a cost-limited field is the full field's path.
+        for (i, &r) in robots.iter().enumerate() {
+            for (j, &t) in frontiers.iter().enumerate() {
+                if cut[(i, j)] != UNREACHABLE {
+                    let mut fresh = CostOracle::new(model);
+                    prop_assert_eq!(oracle.path(&m, r, t), fresh.path(&m, r, t));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_cut_search_carried_on_equals_one_cut_higher(
+        m in known_map(16, 12),
+        model in model(),
+        pick in any::<prop::sample::Index>(),
+        l1 in 0u32..30,
+        more in 0u32..30,
+        avoid_pick in any::<prop::sample::Index>(),
+    ) {
+        let free = free_cells(&m);
+        prop_assume!(free.len() > 1);
+        let src = free[pick.index(free.len())];
+        let avoid = [free[avoid_pick.index(free.len())]];
+        let l2 = l1 + more;
+        let mut carried = DistanceField::new(m.dims());
+        carried.compute_within(&m, model, src, &avoid, l1);
+        let done = carried.extend_within(&m, model, &avoid, l2);
+        let mut direct = DistanceField::new(m.dims());
+        let direct_done = direct.compute_within(&m, model, src, &avoid, l2);
+        prop_assert_eq!(done, direct_done);
+        let mut full = DistanceField::new(m.dims());
+        full.compute(&m, model, src, &avoid);
+        for &c in &free {
+            let want = if full.cost(c) <= l2 { full.cost(c) } else { UNREACHABLE };
+            let cut = |f: &DistanceField| if f.cost(c) <= l2 { f.cost(c) } else { UNREACHABLE };
+            prop_assert_eq!(cut(&carried), want);
+            prop_assert_eq!(cut(&direct), want);
+            if done {
+                prop_assert_eq!(carried.cost(c), full.cost(c));
+            }
+        }
+    }
+
+    #[test]
+    fn line_of_sight_is_symmetric(walls in prop::collection::vec(any::<bool>(), 100), ax in 0u32..10, ay in 0u32..10, bx in 0u32..10, by in 0u32..10) {
+        let blocked = |c: Cell| walls[(c.y * 10 + c.x) as usize];
+        let (a, b) = (Cell::new(ax, ay), Cell::new(bx, by));
+        prop_assert_eq!(line_of_sight(a, b, blocked), line_of_sight(b, a, blocked));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// 8-connected fields price a path 70 a straight step and 99 a diagonal
+    /// one: on these maps that is exactly 70 s + 99 d of the true octile
+    /// optimum s + d·√2, and the per-pair A* agrees.
+    #[test]
+    fn eight_connected_fields_follow_the_exact_octile_costs(m in known_map(15, 12), pick in any::<prop::sample::Index>()) {
+        use essaim::cost::octile::OctileField;
+        use essaim::geom::Movement;
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let src = free[pick.index(free.len())];
+        let model = CostModel { movement: Movement::Eight, ..CostModel::default() };
+        let mut f = DistanceField::new(m.dims());
+        f.compute(&m, model, src, &[]);
+        let mut exact = OctileField::new(m.dims());
+        exact.compute(&m, src);
+        let mut a = AStar::new(m.dims());
+        for &t in &free {
+            match exact.cost(t) {
+                None => prop_assert_eq!(f.cost(t), UNREACHABLE),
+                Some(o) => {
+                    prop_assert_eq!(f.cost(t), 70 * o.straight + 99 * o.diagonal);
+                    prop_assert_eq!(a.cost(&m, model, src, t), Some(f.cost(t)));
+                    let p = f.path_to(&m, model, t).unwrap();
+                    prop_assert_eq!(p.len() as u32, o.straight + o.diagonal + 1);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn field_costs_match_astar_on_a_real_map() {
+    // Berlin_1_256 (Moving AI), fully known: fields against per-pair A*.
+    let grid = essaim::scenario::load_map_file(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/movingai/Berlin_1_256.map"
+    )))
+    .unwrap();
+    let dims = grid.dims();
+    let mut m = LocalMap::new(dims);
+    for i in 0..dims.len() {
+        let c = dims.cell(i);
+        m.observe(
+            c,
+            if grid.is_obstacle(c) {
+                CellState::Obstacle
+            } else {
+                CellState::Free
+            },
+        );
+    }
+    let free = free_cells(&m);
+    let robots: Vec<Cell> = (0..4).map(|k| free[k * free.len() / 4]).collect();
+    let targets: Vec<Cell> = (0..60).map(|k| free[(k * 7919) % free.len()]).collect();
+    assert_eq!(
+        field_cost_matrix(&m, CostModel::default(), &robots, &targets),
+        naive_cost_matrix(&m, CostModel::default(), &robots, &targets)
+    );
+}
+
+#[test]
+fn optimistic_planning_crosses_unknown_cells_at_their_price() {
+    // Known free on both sides of an unknown band, a known wall below it:
+    //   . . ? ? . .
+    //   # # # # # #
+    let dims = Dims::new(6, 2);
+    let mut m = LocalMap::new(dims);
+    for x in [0, 1, 4, 5] {
+        m.observe(Cell::new(x, 0), CellState::Free);
+    }
+    for x in 0..6 {
+        m.observe(Cell::new(x, 1), CellState::Obstacle);
+    }
+    let (a, b) = (Cell::new(0, 0), Cell::new(5, 0));
+    let cost = |unknown_step| {
+        CostOracle::new(CostModel {
+            unknown_step,
+            ..CostModel::default()
+        })
+        .cost(&m, a, b)
+    };
+    assert_eq!(cost(None), UNREACHABLE, "through known cells only: no way");
+    assert_eq!(cost(Some(1)), 5);
+    assert_eq!(cost(Some(3)), 1 + 3 + 3 + 1 + 1);
+    let mut o = CostOracle::new(CostModel {
+        unknown_step: Some(1),
+        ..CostModel::default()
+    });
+    let path = o.path(&m, a, b).expect("a path through the unknown");
+    assert!(path.contains(&Cell::new(2, 0)) && path.contains(&Cell::new(3, 0)));
+    // An obstacle, once known, is never crossed.
+    m.observe(Cell::new(3, 0), CellState::Obstacle);
+    let mut o = CostOracle::new(CostModel {
+        unknown_step: Some(1),
+        ..CostModel::default()
+    });
+    assert_eq!(o.cost(&m, a, b), UNREACHABLE);
+}
+
+#[test]
+fn a_robot_on_a_cell_its_map_reads_blocked_still_gets_its_path() {
+    // Another robot misread this robot's cell as an obstacle, and the join
+    // made it a conflict: the robot still stands there, and its nearest
+    // frontier's path must start there (it used to come back empty, and a
+    // noisy run stalled with a target and no order).
+    let dims = essaim::geom::Dims::new(5, 1);
+    let mut m = LocalMap::with_prior(
+        dims,
+        (0..4).map(|x| (Cell::new(x, 0), essaim::map::CellState::Free)),
+    );
+    m.observe(Cell::new(1, 0), essaim::map::CellState::Obstacle);
+    assert_eq!(m.get(Cell::new(1, 0)), essaim::map::CellState::Conflict);
+    let mut oracle = CostOracle::new(CostModel::default());
+    let from = Cell::new(1, 0);
+    let (t, cost) = oracle
+        .nearest(&m, from, |c| m.is_frontier(c))
+        .expect("the frontier at (3, 0)");
+    assert_eq!((t, cost), (Cell::new(3, 0), 2));
+    assert_eq!(
+        oracle.path(&m, from, t),
+        Some(vec![Cell::new(1, 0), Cell::new(2, 0), Cell::new(3, 0)])
+    );
+}

@@ -1,0 +1,36 @@
+//! The integration tests, one binary with a module per topic (as cargo and
+//! ripgrep do): one link step instead of one per file, and one process
+//! whose tests share the machine's cores.
+//!
+//! Each module opens with what it checks. Shared helpers are in
+//! `tests/common/`.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod cli;
+mod costs;
+mod crdt;
+mod determinism;
+mod errors;
+mod figures;
+mod imports;
+mod isolation;
+mod keep_nearest;
+mod layout;
+mod movingai;
+mod noise;
+mod occupancy;
+mod odometry;
+mod outcomes;
+mod outputs;
+mod pool;
+mod radio;
+mod random_scenarios;
+mod results;
+mod scenarios;
+mod schedule;
+mod sensors;
+mod sweep;
+mod team_waves;
+mod wide;

@@ -1,0 +1,361 @@
+//! `essaim ui` without a browser: the scenario text it writes reads back
+//! to the same file for every shipped scenario, its edits are checked by
+//! the same code (and with the same messages) as `essaim validate`, saves
+//! refuse what would lose work, and the server answers only with its
+//! token. The page itself is driven in a real browser in tests/browser.rs.
+
+use essaim::Scenario;
+use essaim::scenario::ScenarioFile;
+use essaim::ui::api::{self, Edit, Settings};
+use essaim::ui::{Ui, UiConfig, UiError};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+use crate::common;
+
+fn shipped() -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    for dir in [
+        "scenarios",
+        "scenarios/figures",
+        "scenarios/peers",
+        "scenarios/scale",
+    ] {
+        for e in std::fs::read_dir(common::root().join(dir)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "ron") {
+                v.push(p);
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+#[test]
+fn every_shipped_scenario_reads_back_from_the_text_the_editor_writes() {
+    let mut checked = 0;
+    for p in shipped() {
+        let text = std::fs::read_to_string(&p).unwrap();
+        let Ok(file) = ScenarioFile::parse(&text, &p.display().to_string()) else {
+            continue; // a sweep file, not a scenario
+        };
+        let again = ScenarioFile::parse(&file.to_ron(), "written").unwrap();
+        assert_eq!(again, file, "{}", p.display());
+        checked += 1;
+    }
+    assert!(checked >= 20, "only {checked} scenarios read");
+}
+
+fn tempdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("essaim-ui-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn rooms_edit() -> Edit {
+    Edit {
+        path: "rooms.ron".into(),
+        ron: std::fs::read_to_string(common::scenario_path("rooms.ron")).unwrap(),
+        ..Edit::default()
+    }
+}
+
+#[test]
+fn an_edit_is_checked_as_essaim_validate_checks_a_file() {
+    let root = Path::new(".");
+    // A robot put on a wall: the message names the robot and its cell.
+    let mut e = rooms_edit();
+    e.starts = Some(vec![(2, 2), (0, 0)]);
+    let v = api::apply(&e, root);
+    assert!(!v.ok);
+    let want = Scenario::from_ron(&v.ron, "rooms.ron", root)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(v.error.as_deref(), Some(want.as_str()));
+    assert!(want.contains("robot 1 at (0, 0)"), "{want}");
+    // The map and robots drawn still come back, to be fixed.
+    assert_eq!((v.width, v.height, v.rows.len()), (33, 25, 25));
+    assert_eq!(v.starts, vec![(2, 2), (0, 0)]);
+    // Text that does not parse: file, line and column.
+    let mut e = rooms_edit();
+    e.ron = "Scenario(\n  map: Inline([\"...\"]),\n  robots: At([(0, 0)]),\n  speed: 3,\n)".into();
+    let v = api::apply(&e, root);
+    assert!(
+        v.error.as_deref().unwrap().starts_with("rooms.ron:4:"),
+        "{:?}",
+        v.error
+    );
+    // The form: an unknown strategy is refused with the list of names.
+    let mut e = rooms_edit();
+    e.set.strategy = Some("fastest".into());
+    let v = api::apply(&e, root);
+    assert!(
+        v.error.as_deref().unwrap().contains("nearest"),
+        "{:?}",
+        v.error
+    );
+    // The form's settings land in the text, as the command line's flags do.
+    let mut e = rooms_edit();
+    e.set = Settings {
+        strategy: Some("minpos".into()),
+        protocol: Some("nack".into()),
+        loss: Some(0.25),
+        range: Some(6.0),
+        seed: Some(9),
+        ..Settings::default()
+    };
+    let v = api::apply(&e, root);
+    assert!(v.ok, "{:?}", v.error);
+    let s = Scenario::from_ron(&v.ron, "rooms.ron", root).unwrap();
+    assert_eq!(s.strategy, "minpos");
+    assert_eq!(s.comm.protocol.name(), "nack");
+    assert_eq!(
+        s.comm.settle_ticks, 200,
+        "a periodic protocol gets time to settle"
+    );
+    assert_eq!(s.comm.loss, essaim::world::Loss::Constant(0.25));
+    assert_eq!((s.comm.range, s.seed), (6.0, 9));
+    // The scenario's opening comment survives the rewrite.
+    assert!(v.ron.starts_with("// Four rooms"), "{}", &v.ron[..40]);
+}
+
+#[test]
+fn an_unchanged_scenario_runs_as_the_file_does() {
+    let root = common::root().join("scenarios");
+    for name in ["rooms.ron", "movingai_maze.ron", "maze_eight.ron"] {
+        let e = Edit {
+            path: name.into(),
+            ron: std::fs::read_to_string(root.join(name)).unwrap(),
+            ..Edit::default()
+        };
+        let from_ui = api::scenario_for_run(&e, &root).unwrap();
+        let from_file = Scenario::from_file(root.join(name)).unwrap();
+        let a = essaim::Simulation::new(&from_ui).unwrap().run().outcome;
+        let b = essaim::Simulation::new(&from_file).unwrap().run().outcome;
+        assert_eq!(a.trace_hash, b.trace_hash, "{name}");
+    }
+}
+
+#[test]
+fn saves_write_only_valid_scenarios_and_replace_only_what_was_edited() {
+    let dir = tempdir("save");
+    std::fs::copy(common::scenario_path("rooms.ron"), dir.join("rooms.ron")).unwrap();
+    std::fs::write(dir.join("other.ron"), "keep me").unwrap();
+    let mut e = rooms_edit();
+    e.starts = Some(vec![(0, 0)]);
+    let err = api::save(&e, "rooms.ron", false, &dir).unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with("not saved: rooms.ron: robot 0 at (0, 0)"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("rooms.ron")).unwrap(),
+        std::fs::read_to_string(common::scenario_path("rooms.ron")).unwrap(),
+        "an invalid scenario is not written"
+    );
+    let e = rooms_edit();
+    assert!(matches!(
+        api::save(&e, "other.ron", false, &dir),
+        Err(UiError::Exists(_))
+    ));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("other.ron")).unwrap(),
+        "keep me"
+    );
+    assert!(matches!(
+        api::save(&e, "x.txt", true, &dir),
+        Err(UiError::Request(_))
+    ));
+    let saved = api::save(&e, "rooms.ron", false, &dir).unwrap();
+    assert!(saved.view.ok);
+    Scenario::from_file(dir.join("rooms.ron")).unwrap();
+    api::save(&e, "sub/copy.ron", false, &dir).unwrap();
+    Scenario::from_file(dir.join("sub/copy.ron")).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_map_file_is_still_found_from_where_the_scenario_is_saved() {
+    let dir = tempdir("mapfile");
+    std::fs::create_dir_all(dir.join("maps")).unwrap();
+    std::fs::copy(
+        common::root().join("tests/data/movingai/Berlin_1_256.map"),
+        dir.join("maps/berlin.map"),
+    )
+    .unwrap();
+    let e = Edit {
+        path: "maps/berlin.ron".into(),
+        ron: "Scenario(map: File(\"berlin.map\"), robots: Around(count: 2, start: (5, 5)))".into(),
+        ..Edit::default()
+    };
+    assert!(api::apply(&e, &dir).ok);
+    // One level up: the name gains its directory.
+    let up = api::save(&e, "berlin.ron", false, &dir).unwrap();
+    assert!(up.note.is_none());
+    assert!(
+        up.view.ron.contains("File(\"maps/berlin.map\")"),
+        "{}",
+        up.view.ron
+    );
+    let a = Scenario::from_file(dir.join("berlin.ron")).unwrap();
+    // Saved outside the map's directory: the map is written inline, and
+    // the page is told.
+    let e3 = Edit {
+        path: "berlin.ron".into(),
+        ron: "Scenario(map: File(\"berlin.map\"), robots: Around(count: 2, start: (5, 5)))".into(),
+        ..Edit::default()
+    };
+    let inl = api::save(&e3, "../outside.ron", false, &dir.join("maps")).unwrap();
+    assert!(inl.note.as_deref().unwrap().contains("written inline"));
+    let b = Scenario::from_file(dir.join("outside.ron")).unwrap();
+    assert_eq!(a.grid.to_ascii(), b.grid.to_ascii());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn imported_maps_are_read_by_the_scenario_code() {
+    let root = common::root();
+    let m = api::import_file(
+        &root.join("tests/data/movingai/Berlin_1_256.map"),
+        Default::default(),
+        3,
+    )
+    .unwrap();
+    assert_eq!((m.width, m.height, m.starts.len()), (256, 256, 3));
+    let bytes = std::fs::read(root.join("tests/data/movingai/Berlin_1_256.map")).unwrap();
+    let u = api::import_bytes("berlin.map", &bytes, Default::default(), 3).unwrap();
+    assert_eq!((u.rows, u.starts), (m.rows, m.starts));
+    let err = api::import_bytes("bad.map", b"type octile\nheight x\n", Default::default(), 1)
+        .unwrap_err()
+        .to_string();
+    assert!(err.starts_with("bad.map: map line 2"), "{err}");
+    let err = api::import_bytes("office.yaml", b"image: office.pgm\n", Default::default(), 1)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("type the .yaml's path"), "{err}");
+}
+
+/// A GET or POST to the server, as (status, body).
+fn http(addr: &str, method: &str, path: &str, token: Option<&str>, body: &str) -> (u16, String) {
+    let mut s = std::net::TcpStream::connect(addr).unwrap();
+    let auth = token.map_or(String::new(), |t| format!("X-Essaim-Token: {t}\r\n"));
+    write!(
+        s,
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\n{auth}Content-Length: {}\r\nConnection: close\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    let mut out = String::new();
+    s.read_to_string(&mut out).unwrap();
+    let status = out[9..12].parse().unwrap();
+    let body = out.split_once("\r\n\r\n").map_or("", |x| x.1).to_string();
+    (status, body)
+}
+
+#[test]
+fn the_server_answers_only_with_its_token_and_runs_one_scenario_at_a_time() {
+    let ui = Ui::bind(UiConfig {
+        root: common::root().join("scenarios"),
+        ..UiConfig::local(0, Some("rooms.ron".into()))
+    })
+    .unwrap();
+    let url = ui.url();
+    let (addr, token) = url
+        .trim_start_matches("http://")
+        .split_once("/?token=")
+        .map(|(a, t)| (a.to_string(), t.to_string()))
+        .unwrap();
+    assert!(addr.starts_with("127.0.0.1:"), "{addr}");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop.clone();
+    let server = std::thread::spawn(move || ui.serve(&flag).unwrap());
+    let (st, body) = http(&addr, "GET", "/", None, "");
+    assert_eq!(st, 403);
+    assert!(body.contains("access token"));
+    assert_eq!(http(&addr, "GET", "/api/info", Some("0000"), "").0, 403);
+    let (st, page) = http(&addr, "GET", &format!("/?token={token}"), None, "");
+    assert_eq!(st, 200);
+    assert!(page.contains("<title>essaim ui</title>"));
+    let (st, info) = http(&addr, "GET", "/api/info", Some(&token), "");
+    assert_eq!(st, 200);
+    let info: serde_json::Value = serde_json::from_str(&info).unwrap();
+    let edit = serde_json::json!({ "path": "rooms.ron", "ron": info["ron"] }).to_string();
+    let (st, r) = http(&addr, "POST", "/api/run", Some(&token), &edit);
+    assert_eq!(st, 200, "{r}");
+    // Poll until the run is done; its page is then served.
+    let status = loop {
+        let (_, s) = http(&addr, "GET", "/api/status", Some(&token), "");
+        let s: serde_json::Value = serde_json::from_str(&s).unwrap();
+        if s["state"] == "done" {
+            break s;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let file = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+    let want = essaim::Simulation::new(&file).unwrap().run().outcome;
+    assert_eq!(status["outcome"]["trace_hash"], want.trace_hash.as_str());
+    let (st, replay) = http(&addr, "GET", "/run/1", Some(&token), "");
+    assert_eq!(st, 200);
+    assert!(replay.contains("essaim replay: rooms"));
+    assert_eq!(http(&addr, "GET", "/run/7", Some(&token), "").0, 404);
+    // A long run: a second launch is refused until it is stopped.
+    let long = serde_json::json!({
+        "path": "berlin.ron",
+        "ron": "Scenario(map: File(\"../tests/data/movingai/Berlin_1_256.map\"), robots: Around(count: 8, start: (5, 5)), strategy: \"greedy\")",
+    })
+    .to_string();
+    assert_eq!(http(&addr, "POST", "/api/run", Some(&token), &long).0, 200);
+    let (st, r) = http(&addr, "POST", "/api/run", Some(&token), &edit);
+    assert_eq!(st, 409, "{r}");
+    assert!(r.contains("a run is in progress"), "{r}");
+    assert_eq!(http(&addr, "POST", "/api/stop", Some(&token), "").0, 200);
+    let stopped = loop {
+        let (_, s) = http(&addr, "GET", "/api/status", Some(&token), "");
+        let s: serde_json::Value = serde_json::from_str(&s).unwrap();
+        if s["state"] == "done" {
+            break s;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert_eq!(stopped["id"], 2);
+    assert_eq!(stopped["outcome"]["reason"], "stopped");
+    let (st, r) = http(&addr, "POST", "/api/apply", Some(&token), "{not json");
+    assert_eq!(st, 400);
+    assert!(r.contains("bad request"), "{r}");
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    server.join().unwrap();
+}
+
+#[test]
+fn a_run_stops_when_asked_and_only_then() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let s = Scenario::from_map_file(
+        common::root().join("tests/data/movingai/Berlin_1_256.map"),
+        8,
+        None,
+    )
+    .unwrap();
+    let stop = AtomicBool::new(true);
+    let run = essaim::Simulation::new(&s).unwrap().with_stop(&stop).run();
+    assert_eq!(run.outcome.reason, essaim::metrics::EndReason::Stopped);
+    assert!(!run.outcome.completed);
+    assert!(
+        run.outcome.finished_ticks <= 1,
+        "{}",
+        run.outcome.finished_ticks
+    );
+    stop.store(false, Ordering::Relaxed);
+    let a = essaim::Simulation::new(&s)
+        .unwrap()
+        .with_stop(&stop)
+        .run()
+        .outcome;
+    let b = essaim::Simulation::new(&s).unwrap().run().outcome;
+    assert_eq!(
+        a.trace_hash, b.trace_hash,
+        "a flag never set changes nothing"
+    );
+}
