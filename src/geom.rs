@@ -280,8 +280,9 @@ pub fn line_of_sight(a: Cell, b: Cell, mut blocked: impl FnMut(Cell) -> bool) ->
 
 /// Division by a constant as a multiplication (Lemire, Kaser and Kurz,
 /// "Faster remainder by direct computation", 2019): exact for dividends
-/// below 2^32, which every cell index of a map is. A hardware division per
-/// visited cell was a tenth of a breadth-first search (`cost::field`).
+/// below 2^32, which every cell index of a map is. It replaces a hardware
+/// division per visited cell in the breadth-first searches of
+/// `cost::field` (`cargo bench --bench costs -- nearest_frontier`).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FastDiv {
     m: u64,

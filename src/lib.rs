@@ -110,6 +110,12 @@ pub use metrics::Outcome;
 pub use scenario::{Scenario, ScenarioError};
 pub use simulation::Simulation;
 
+/// The README's and the guide's Rust examples, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+#[doc = include_str!("../docs/guide/rust.md")]
+pub struct ReadmeDoctests;
+
 /// The names most programs that run essaim need, in one `use`:
 /// `use essaim::prelude::*;`.
 pub mod prelude {

@@ -281,8 +281,8 @@ pub fn map_errors(
     grid: &crate::world::Grid,
 ) -> (Vec<[u64; 3]>, [u64; 3]) {
     // A word (32 cells) at a time: the states' low and high bits against
-    // the truth's walls (counting cell by cell took a fifth of a second per
-    // 64 maps of 512², at the end of every run).
+    // the truth's walls, since every robot's map is counted at the end of
+    // every run and at each sample of a noisy one.
     const LOW: u64 = 0x5555_5555_5555_5555;
     let dims = grid.dims();
     let words = dims.len().div_ceil(32);

@@ -6,15 +6,17 @@
 //! Owns the assembly of a run; never decides anything itself and never
 //! reads a run's state while it goes (probes and traces do that).
 
+use crate::cost;
+use crate::engine::Finished;
 use crate::engine::{self, Engine, RunLabels, robot_stream};
 use crate::ids::{RobotId, Tick};
 use crate::map::{self, LocalMap};
 use crate::net;
 use crate::pilot::{Controller, Explorer};
+use crate::scenario::{self, Scenario};
 use crate::strategy::{self, Strategy};
 use crate::trace::TraceSink;
 use crate::world::{Sensor, World};
-use crate::{Finished, Scenario, cost, scenario};
 
 type Factory = Box<dyn Fn(RobotId) -> Box<dyn Strategy>>;
 type ProtocolFactory = Box<dyn Fn(RobotId, u32) -> Box<dyn net::Protocol>>;

@@ -167,9 +167,9 @@ impl StableHasher {
     /// [`Hasher::write`] would take them. FNV-1a on a zero byte is a
     /// multiply only (the xor does nothing), so the zero bytes above `v`'s
     /// highest set byte are one multiply by a power of the prime. Trace
-    /// integers are small (ticks, ids, counts in 8- and 4-byte fields):
-    /// the trace hash was a tenth of G2 in `perf`, a multiply chain of one
-    /// link per byte.
+    /// integers are small (ticks, ids, counts in 8- and 4-byte fields), so
+    /// most of a byte-per-byte multiply chain would be spent on zeros
+    /// (`cargo bench --bench runs` measures whole runs, hash included).
     #[inline]
     fn write_le(&mut self, mut v: u64, width: usize) {
         let significant = (64 - v.leading_zeros() as usize).div_ceil(8);

@@ -662,7 +662,7 @@ pub fn peer_strategies(seeds: u64) -> Result<String, String> {
         "auction",
         "dispersion",
     ];
-    let settings: [(&str, fn(&mut Scenario)); 2] = [
+    let settings: [Variant; 2] = [
         ("as shipped", |_| {}),
         ("`rounds` setting", |s| {
             s.schedule = essaim::scenario::Schedule::Rounds;
@@ -755,15 +755,107 @@ pub fn team_size(inputs: &Inputs) -> Result<String, String> {
             }
         }
     }
-    let summary = essaim::sweep::summarise(&rows);
+    // (scenario, strategy) in order of appearance, then team sizes.
+    let mut configs: Vec<(String, String)> = Vec::new();
+    let mut sizes: Vec<usize> = Vec::new();
+    for r in &rows {
+        let c = (r.scenario.clone(), r.strategy.clone());
+        if !configs.contains(&c) {
+            configs.push(c);
+        }
+        if !sizes.contains(&r.robots) {
+            sizes.push(r.robots);
+        }
+    }
+    sizes.sort_unstable();
+    let seeds = rows.iter().map(|r| r.seed).max().unwrap_or(0);
+    let of = |c: &(String, String), n: usize| -> Vec<&essaim::sweep::Row> {
+        rows.iter()
+            .filter(|r| r.scenario == c.0 && r.strategy == c.1 && r.robots == n)
+            .collect()
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let makespans = |g: &[&essaim::sweep::Row]| -> Vec<f64> {
+        g.iter()
+            .filter_map(|r| r.makespan_ticks.map(|t| t as f64))
+            .collect()
+    };
     let mut out = format!(
-        "Mean makespan (ticks) with its 95% interval and the runs it is over, from {} runs.\n\n",
+        "Mean makespan (ticks) over seeds 1..={seeds}, the number of runs in brackets where \
+         fewer reached it; from {} runs.\n\n",
         rows.len()
     );
-    let _ = write!(
-        out,
-        "```text\n{}```\n",
-        essaim::sweep::summary_table(&summary)
+    let labels: Vec<String> = sizes
+        .iter()
+        .map(|n| format!("{n} robot{}", if *n == 1 { "" } else { "s" }))
+        .collect();
+    let mut cols = vec!["scenario", "strategy"];
+    cols.extend(labels.iter().map(String::as_str));
+    header(&mut out, &cols);
+    for c in &configs {
+        let mut row = format!("| {} | {} |", c.0, c.1);
+        for &n in &sizes {
+            let g = of(c, n);
+            let m = makespans(&g);
+            let cell = if m.is_empty() {
+                "–".to_string()
+            } else if (m.len() as u64) < seeds {
+                format!("{:.0} ({})", mean(&m), m.len())
+            } else {
+                format!("{:.0}", mean(&m))
+            };
+            let _ = write!(row, " {cell} |");
+        }
+        let _ = writeln!(out, "{row}");
+    }
+    out.push_str(
+        "\nWhat the extra robots spend their time on: the speedup of the mean makespan over \
+         one robot's, the cells seen by more than one robot (`overlap_cells`) and how long the \
+         last robot went on after the area was known (`finished_ticks` − `makespan_ticks`), \
+         means over the runs.\n\n",
     );
+    header(
+        &mut out,
+        &[
+            "scenario",
+            "strategy",
+            "robots",
+            "speedup over 1 robot",
+            "cells seen by more than one robot",
+            "finished − makespan (ticks)",
+        ],
+    );
+    for c in &configs {
+        let one = makespans(&of(c, 1));
+        for &n in sizes.iter().filter(|&&n| n > 1) {
+            let g = of(c, n);
+            let m = makespans(&g);
+            if g.is_empty() {
+                continue;
+            }
+            let speedup = if one.is_empty() || m.is_empty() {
+                "–".to_string()
+            } else {
+                format!("{:.2}", mean(&one) / mean(&m))
+            };
+            let overlap: Vec<f64> = g.iter().map(|r| r.overlap_cells as f64).collect();
+            let tail: Vec<f64> = g
+                .iter()
+                .filter_map(|r| r.makespan_ticks.map(|t| r.finished_ticks as f64 - t as f64))
+                .collect();
+            let _ = writeln!(
+                out,
+                "| {} | {} | {n} | {speedup} | {:.0} | {} |",
+                c.0,
+                c.1,
+                mean(&overlap),
+                if tail.is_empty() {
+                    "–".to_string()
+                } else {
+                    format!("{:.0}", mean(&tail))
+                }
+            );
+        }
+    }
     Ok(out)
 }

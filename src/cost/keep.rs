@@ -34,7 +34,7 @@
 //! that goes back along the path searches again.
 //!
 //! So a new search from `p` would find `f` at `c`, which is what
-//! [`answer`](KeptNearest::answer) returns. `tests/keep_nearest.rs` checks
+//! [`answer`](KeptNearest::answer) returns. `tests/integration/keep_nearest.rs` checks
 //! it against a fresh search over random maps, moves and changes.
 
 use super::field::DistanceField;
@@ -176,8 +176,9 @@ impl KeptNearest {
             self.ball_words.clear();
         } else {
             // Only the words the last ball set: most searches are small,
-            // and a sweep of the whole bitset at each one was a fifth of a
-            // 64-robot run at range 10.
+            // and a sweep of the whole bitset after each would cost more
+            // than the search (`cargo bench --bench costs --
+            // nearest_every_step`).
             for &k in &self.ball_words {
                 self.ball[k as usize] = 0;
             }

@@ -40,7 +40,7 @@ pub use pool::FieldPool;
 pub use rank::{Rank, Ranks};
 
 /// The straight legs a path is condensed into are the body's vocabulary;
-/// re-exported here, where they used to live.
+/// re-exported here for the planners that produce them.
 pub use crate::body::Leg;
 use crate::geom::{Cell, Heading, Movement};
 use crate::map::LocalMap;

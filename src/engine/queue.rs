@@ -6,9 +6,9 @@
 //! inserted in increasing insertion order, so a FIFO bucket per tick keeps
 //! the same order: a bucket's events are in insertion order, and buckets are
 //! taken by tick. Most delays are a few ticks, so the buckets of the next
-//! [`RING`] ticks sit in a ring indexed by tick (an ordered map of buckets
-//! for every tick cost a tenth of a 64-robot run in lookups and in
-//! re-growing emptied buckets); later ticks wait in an ordered map and
+//! [`RING`] ticks sit in a ring indexed by tick (no ordered-map lookup per
+//! event and no re-growing of emptied buckets: `cargo bench --bench
+//! scale`); later ticks wait in an ordered map and
 //! move into the ring as it reaches them.
 
 use super::Tick;

@@ -15,7 +15,8 @@ use std::sync::Arc;
 /// The receivers of broadcasts queued as one event each
 /// ([`Event::Deliveries`]): with 64 robots in range of each other, a
 /// broadcast is 63 deliveries, and queueing, moving and counting each as
-/// its own event was a fifth of the run. Also the run's count of events
+/// its own event would dominate the queue's work (`cargo bench --bench
+/// scale`). Also the run's count of events
 /// this tick, which a batch adds to one delivery at a time.
 #[derive(Debug, Default)]
 pub(super) struct Batches {

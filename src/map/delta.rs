@@ -115,8 +115,8 @@ impl Delta {
 
     /// The word summary, made on first use. A broadcast's delta is
     /// checked by every receiver, and most receivers know it all already:
-    /// 64 robots on a 512² map hearing each other spent a fifth of the run
-    /// joining cells they knew, one at a time, where one test per word does.
+    /// one test per word replaces a join per cell they knew (`cargo bench
+    /// --bench costs -- known_delta`).
     pub(super) fn summary(&self) -> &Summary {
         self.summary.get_or_init(|| {
             // (word, position) in one integer: a plain sort of u64s.

@@ -334,8 +334,8 @@ pub fn candidate_test<'m>(frontiers: &'m [Cell], map: &'m LocalMap) -> impl Fn(C
     );
     // Frontier candidates less some (cells given up): the frontier bit
     // rejects nearly every cell a search visits before the list is looked
-    // up (a binary search per visited cell was a tenth of a 64-robot run
-    // once robots had given cells up).
+    // up, which spares a binary search per visited cell once robots have
+    // given cells up.
     let frontier_cells = frontiers.first().is_none_or(|&f| map.is_frontier(f));
     let listed = move |c: Cell| {
         frontiers

@@ -199,8 +199,8 @@ pub struct World {
     timing: BodyTiming,
     movement: Movement,
     /// Observation buffers handed back ([`World::recycle`]): a body senses
-    /// every step, and growing a fresh list each time was a tenth of a
-    /// 64-robot run's allocations.
+    /// every step, and a fresh list each time would make allocation a hot
+    /// path of large swarms (`cargo bench --bench scale`).
     spare_cells: Vec<Vec<(Cell, crate::map::CellState)>>,
     /// Emptied acknowledgement lists, likewise (an order or a wake that
     /// acknowledges allocated one).

@@ -372,8 +372,8 @@ fn generate_writes_a_map_that_runs_and_is_the_same_for_the_same_seed() {
 }
 
 /// A reader that has gone before the output (`essaim run … | head`) ends
-/// every printing command quietly: status 0, nothing on stderr (it used to
-/// panic "failed printing to stdout: Broken pipe").
+/// every printing command quietly: status 0, nothing on stderr (no panic
+/// "failed printing to stdout: Broken pipe").
 #[test]
 fn a_closed_pipe_ends_quietly() {
     let commands: &[&[&str]] = &[
@@ -442,9 +442,8 @@ fn hostile_numbers_are_refused() {
     }
 }
 
-/// Outputs never clobber (issue 12, item 13), a strategy listed twice is
-/// refused (item 14), ports never wrap (item 15), `--every 0` is refused
-/// (item 16): each before anything runs or is written.
+/// Outputs never clobber, a strategy listed twice is refused, ports never
+/// wrap, `--every 0` is refused: each before anything runs or is written.
 #[test]
 fn outputs_and_flags_that_would_lose_work_are_refused() {
     let dir = std::env::temp_dir().join(format!("essaim-clobber-{}", std::process::id()));

@@ -421,8 +421,8 @@ fn optimistic_planning_crosses_unknown_cells_at_their_price() {
 fn a_robot_on_a_cell_its_map_reads_blocked_still_gets_its_path() {
     // Another robot misread this robot's cell as an obstacle, and the join
     // made it a conflict: the robot still stands there, and its nearest
-    // frontier's path must start there (it used to come back empty, and a
-    // noisy run stalled with a target and no order).
+    // frontier's path must start there (an empty path would leave a noisy
+    // run stalled with a target and no order).
     let dims = essaim::geom::Dims::new(5, 1);
     let mut m = LocalMap::with_prior(
         dims,

@@ -129,8 +129,8 @@ fn error_messages() {
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), comm: (protocol: nack(histroy: 5)))"
             )),
         ),
-        // Hostile numbers (issue 12): each used to abort, hang or allocate
-        // by the number; now refused at load time, as `validate` says.
+        // Hostile numbers, each of which could abort, hang or allocate by
+        // the number: refused at load time, as `validate` says.
         (
             "a step price the wavefront cannot hold",
             ron_error(&format!(
@@ -233,7 +233,7 @@ fn error_messages() {
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), sensor: (noise: (false_free: 1.5)))"
             )),
         ),
-        // Moving AI headers a hostile file had through (issue 12, item 16).
+        // Moving AI headers a hostile file might carry.
         (
             "Moving AI map: a second height",
             movingai_error("type octile\nheight 2\nheight 3\nwidth 2\nmap\n..\n..\n"),

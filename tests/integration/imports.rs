@@ -127,8 +127,7 @@ fn image_maps_run_as_scenarios() {
 }
 
 /// A byte-order mark before `type octile` (some editors write one) is not
-/// part of the header (it used to be an unreadable "unexpected header
-/// line").
+/// part of the header (nor an "unexpected header line").
 #[test]
 fn a_byte_order_mark_is_read_past() {
     let g = essaim::scenario::maps::parse_movingai(

@@ -261,3 +261,78 @@ fn assets_are_not_in_the_source_tree() {
         stray.join("\n")
     );
 }
+
+/// The Markdown files a reader follows from the README.
+fn doc_files() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![
+        root.join("README.md"),
+        root.join("ARCHITECTURE.md"),
+        root.join("CHANGELOG.md"),
+    ];
+    let mut stack = vec![root.join("docs")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).expect("read docs") {
+            let p = e.expect("entry").path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "md") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn every_relative_link_in_the_docs_resolves() {
+    let mut broken = Vec::new();
+    for f in doc_files() {
+        let text = std::fs::read_to_string(&f).expect("read");
+        let mut rest = text.as_str();
+        while let Some(k) = rest.find("](") {
+            rest = &rest[k + 2..];
+            let Some(end) = rest.find(')') else { break };
+            let target = &rest[..end];
+            rest = &rest[end..];
+            if target.contains("://") || target.starts_with('#') || target.starts_with("mailto:") {
+                continue;
+            }
+            let path = target.split('#').next().unwrap_or("");
+            if path.is_empty() {
+                continue;
+            }
+            let full = f.parent().expect("a folder").join(path);
+            if !full.exists() {
+                broken.push(format!("{}: {target}", f.display()));
+            }
+        }
+    }
+    assert!(
+        broken.is_empty(),
+        "links to nothing:\n{}",
+        broken.join("\n")
+    );
+}
+
+#[test]
+fn every_guide_page_is_reachable_from_the_readme() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).expect("read");
+    let index = std::fs::read_to_string(root.join("docs/guide/README.md")).expect("read");
+    assert!(readme.contains("docs/guide/README.md"));
+    for e in std::fs::read_dir(root.join("docs/guide")).expect("read") {
+        let name = e.expect("entry").file_name().into_string().expect("utf-8");
+        if name.ends_with(".md") && name != "README.md" {
+            assert!(
+                index.contains(&format!("]({name})")),
+                "docs/guide/README.md does not link {name}"
+            );
+        }
+    }
+    assert!(
+        readme.lines().count() <= 250,
+        "the README is a landing page: the guide is in docs/"
+    );
+}

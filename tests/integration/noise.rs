@@ -1,4 +1,4 @@
-//! Noisy sensing (issue 14, study 2.3): misread cells, drawn from each
+//! Noisy sensing (study 2.3): misread cells, drawn from each
 //! robot's own noise stream, joined into the ternary map as they come; the
 //! outcome counts where final maps are wrong. Zero noise is the perfect
 //! sensor, bit for bit.

@@ -1,4 +1,4 @@
-//! Odometry drift (issue 14, study 2.2): a body whose steps slip or whose
+//! Odometry drift (study 2.2): a body whose steps slip or whose
 //! turns miss believes what its wheel counts say; its acknowledgements and
 //! what it reports seeing are in that belief's frame, and the outcome
 //! measures how far belief and truth parted. Zero drift is the perfect

@@ -1,4 +1,4 @@
-//! Outcomes never claim what did not happen (issue 12, items 7–9): a run
+//! Outcomes never claim what did not happen: a run
 //! is `complete` only when the union of the robots' maps knows every
 //! reachable free cell; otherwise its reason says why not; and events that
 //! would come after the run (beyond `max_ticks`, after everyone stopped)
@@ -66,8 +66,8 @@ fn every_robot_crashed_at_the_start_is_not_complete() {
 fn events_after_the_end_change_nothing() {
     let plain = run(&rooms_with(""));
     assert_eq!(plain.reason, EndReason::Complete);
-    // A crash long after everyone stopped, beyond max_ticks: it used to
-    // end the run at max_ticks, "not completed".
+    // A crash long after everyone stopped, beyond max_ticks: the run is
+    // complete, not cut off at max_ticks.
     let late = run(&rooms_with(
         "faults: [Crash(robot: 1, at: 18446744073709551615)],",
     ));
@@ -76,7 +76,7 @@ fn events_after_the_end_change_nothing() {
     assert_eq!(late.finished_ticks, plain.finished_ticks);
     assert_eq!(late.trace_hash, plain.trace_hash);
     // A crash within max_ticks but after everyone stopped, with nothing
-    // else left to happen: it used to move the end event (and the hash).
+    // else left to happen: it must not move the end event (or the hash).
     let after = run(&rooms_with("faults: [Crash(robot: 2, at: 15000)],"));
     assert_eq!(after.reason, EndReason::Complete, "{after:?}");
     assert_eq!(after.finished_ticks, plain.finished_ticks);
@@ -89,7 +89,7 @@ fn events_after_the_end_change_nothing() {
 
 #[test]
 fn complete_always_means_every_reachable_cell_known() {
-    // Configurations that used to claim "complete" with most of the map
+    // Configurations that could claim "complete" with most of the map
     // unknown (a bump sensor without radio stops at the first robot in its
     // way), and ordinary ones.
     let maze =
@@ -117,9 +117,9 @@ fn complete_always_means_every_reachable_cell_known() {
     }
 }
 
-/// Issue 12, item 10: the map was fully known at tick 830 and a robot kept
-/// moving until max_ticks (a bump robot retrying the side a teammate stood
-/// on). It ends now, completed.
+/// The map is fully known at tick 830 while a bump robot could keep
+/// retrying the side a teammate stood on until max_ticks: the run must end,
+/// completed.
 #[test]
 fn the_hungarian_bump_livelock_ends() {
     let maze =

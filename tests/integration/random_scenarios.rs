@@ -4,7 +4,7 @@
 //! (never a panic), end with a reason, give the same trace hash twice, and
 //! say `complete` only when the union knows every reachable cell.
 //!
-//! CI runs 200 cases; the 1,000-case run the issue asks for is
+//! CI runs 200 cases; a 1,000-case run is
 //!
 //! ```sh
 //! ESSAIM_RANDOM_CASES=1000 cargo test --release --test random_scenarios

@@ -233,7 +233,7 @@ fn in_rounds_every_robot_decides_on_everything_observed_that_tick() {
 
 /// The peer multiagent-exploration's rounds and summed distance on its
 /// seed-0 mazes, from running its own code (`move_nf_coverage`, nearest
-/// frontier, README "Step for step"): (scenario, rounds,
+/// frontier, docs/results/peers.md): (scenario, rounds,
 /// cells walked by all agents).
 const PEER: [(&str, u64, u64); 6] = [
     ("maze33-4", 138, 542),

@@ -47,8 +47,8 @@ fn threads_shards_and_resume_give_the_same_files() {
     assert!(r.rows.iter().all(|row| row.completed));
     let two = base.join("two");
     sweep::run(&sw, &opts(two.clone(), 2, None)).unwrap();
-    // Far more threads than cores or jobs: capped (it used to start one
-    // thread per job asked for, and hang).
+    // Far more threads than cores or jobs: capped, rather than one thread
+    // per job asked for.
     let many = base.join("many");
     sweep::run(&sw, &opts(many.clone(), 100_000, None)).unwrap();
     assert_eq!(
@@ -70,8 +70,8 @@ fn threads_shards_and_resume_give_the_same_files() {
         assert_eq!(r.ran, 8);
     }
     let merged = base.join("merged");
-    // A missing shard is refused (it used to write 2/3 of the rows and
-    // exit 0), unless partial.
+    // A missing shard is refused (rather than writing part of the rows
+    // and exiting 0), unless partial.
     let e = sweep::merge(&shards[..2], &merged, false)
         .unwrap_err()
         .to_string();
@@ -162,8 +162,8 @@ fn bad_sweeps_say_what_is_wrong() {
             "cannot read",
         ),
         ("Sweep(scenario: [])", "b.ron:1:7"),
-        // The same scenario twice (it used to run twice and keep half the
-        // rows, which half depending on thread timing).
+        // The same scenario twice: refused, since rows are keyed by name and
+        // which half were kept would depend on thread timing.
         (
             &format!(
                 "Sweep(scenarios: [{rooms:?}, {rooms:?}], strategies: [\"nearest\"], seeds: 1)"
@@ -176,7 +176,7 @@ fn bad_sweeps_say_what_is_wrong() {
             ),
             "strategies lists \"nearest\" twice",
         ),
-        // It used to try to list 2^64 jobs up front (an abort).
+        // 2^64 jobs must be refused, not listed up front.
         (
             &format!(
                 "Sweep(scenarios: [{rooms:?}], strategies: [\"nearest\"], seeds: 18446744073709551615)"

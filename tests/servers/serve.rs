@@ -541,7 +541,7 @@ fn three_study_like_pilots_explore_rooms_through_the_relay_while_one_never_reads
     // ...while the two readers heard (nearly) everything, to the end: a
     // pilot that exits first misses only what was said after it left. How
     // much that is depends on the scheduler: 97-99% on a quiet machine,
-    // 93.8% once with both cores busy (session 11), hence 90%; a reader
+    // 93.8% seen with both cores busy, hence 90%; a reader
     // starved by the deaf one would hear far less.
     for j in [0, 1] {
         assert!(

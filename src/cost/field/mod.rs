@@ -599,8 +599,8 @@ pub(super) trait Relaxer {
 }
 
 /// Lowers a cell's cost when a step found it cheaper, and queues it. A
-/// struct with an always-inlined method rather than a closure: the closure
-/// was compiled as a call per step (a fifth of a 64-robot run).
+/// struct with an always-inlined method rather than a closure, which the
+/// compiler left as a call per step (`cargo bench --bench costs`).
 struct Relax<'a, H: Fn(usize) -> Cost> {
     dist: &'a mut [Cost],
     touched: &'a mut Vec<u32>,

@@ -15,9 +15,10 @@ impl DistanceField {
     /// cell on a cheapest path then holds its final cost, and so
     /// [`path_to`](Self::path_to) gives the path a full field gives (a
     /// cell whose cost reads one step cheaper than its successor's is one
-    /// of them). A robot asked to make way walks the asker's path this way:
-    /// as a wavefront to the target's level, that path was a tenth of a
-    /// 64-robot run on a 512² map, over the disc the path's cost spans.
+    /// of them). A robot asked to make way walks the asker's path this way
+    /// rather than over a wavefront to the target's level, which would
+    /// cover the whole disc the path's cost spans (`cargo bench --bench
+    /// costs -- peer_path`).
     pub fn compute_toward(
         &mut self,
         map: &LocalMap,
@@ -32,10 +33,9 @@ impl DistanceField {
             return None;
         }
         if model.uniform4() {
-            // The default model's steps and bound by index arithmetic: with
-            // the general stepper and a division per bound, the peers' paths
-            // were a fifth of a 64-robot run on a 512² map (perf), half of
-            // it in the step iterator.
+            // The default model's steps and bound by index arithmetic,
+            // without the general stepper's iterator or a division per
+            // bound (`cargo bench --bench costs -- peer_path`).
             let width = dims.width as usize;
             let div = FastDiv::new(width as u64);
             let (tx, ty) = (target.x as usize, target.y as usize);
