@@ -16,7 +16,9 @@ use serde::Serialize;
 /// sample.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Stat {
+    /// Values in the sample.
     pub n: usize,
+    /// Their mean (NaN for an empty sample).
     pub mean: f64,
     /// Half-width: the interval is `mean ± ci95`. 0 for fewer than 2 values.
     pub ci95: f64,
@@ -44,6 +46,7 @@ pub fn t95(df: usize) -> f64 {
 }
 
 impl Stat {
+    /// The statistics of `values`.
     pub fn of(values: &[f64]) -> Stat {
         let n = values.len();
         if n == 0 {
@@ -69,17 +72,27 @@ impl Stat {
 /// One strategy's results over the seeds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StrategySummary {
+    /// The strategy's name.
     pub strategy: String,
+    /// Runs (one per seed).
     pub runs: usize,
+    /// Runs that ended `complete`.
     pub completed: usize,
-    /// Over the runs whose union of knowledge covered the area.
+    /// Mean makespan over the runs whose union of knowledge covered the area.
     pub makespan_mean: f64,
+    /// Half-width of its 95% interval.
     pub makespan_ci95: f64,
+    /// Mean cells travelled by the whole team.
     pub distance_mean: f64,
+    /// Half-width of its 95% interval.
     pub distance_ci95: f64,
+    /// Mean broadcasts.
     pub messages_mean: f64,
+    /// Half-width of its 95% interval.
     pub messages_ci95: f64,
+    /// Mean bytes sent.
     pub bytes_mean: f64,
+    /// Mean tick at which the last robot stopped.
     pub finished_mean: f64,
 }
 

@@ -28,13 +28,15 @@
 //! | module | owns |
 //! |---|---|
 //! | [`engine`] | event queue, run loop, RNG streams, the true world's mutation |
-//! | [`world`] | ground-truth grid, robot bodies, sensor models |
+//! | [`Simulation`] | one run of a scenario, assembled from its world, pilots and radio |
+//! | [`ids`], [`geom`] | the shared vocabulary: ticks, robot numbers, cells, headings, poses |
+//! | [`world`] | ground-truth grid, robot bodies, sensor models, the radio channel's physics ([`world::channel`]) |
 //! | [`body`] | orders, acknowledgements, observations, legs, body timing (the PIL ↔ ROB vocabulary) |
 //! | [`map`] | the cell lattice, bit-packed local map (CRDT), deltas, frontiers |
 //! | [`pilot`] | per-robot controllers, a file per concern: decisions, orders and acks, traffic, isolation, peers, broadcasts |
 //! | [`cost`] | distance fields, A*, the naive per-pair reference, the cost oracle (a file each) |
-//! | [`strategy`] | the [`Strategy`] trait and the name registry |
-//! | [`net`] | messages, channel models, dissemination protocols |
+//! | [`strategy`] | the [`Strategy`](strategy::Strategy) trait and the name registry |
+//! | [`net`] | messages and dissemination protocols (what runs inside a pilot) |
 //! | [`scenario`] | RON schema, map importers, validation errors |
 //! | [`serve`] | the robots behind TCP for external pilots: sessions, the pilots' radio relay, the run |
 //! | [`viewer`], [`ui`] | the HTML replay of a run; the scenario editor served to a browser (`essaim ui`) |
@@ -43,7 +45,8 @@
 //!
 //! The `essaim` binary (`src/main.rs`, one file per command under
 //! `src/cli/commands/`) is a thin layer over these: it parses, calls and
-//! prints.
+//! prints. `ARCHITECTURE.md` has the layers and the rules between them,
+//! and `essaim::prelude` the names most programs need.
 //!
 //! A pilot is handed only its own acknowledgements, observations, received
 //! messages and timers (see [`pilot::Input`]), so a strategy cannot read the
@@ -67,9 +70,7 @@
 pub mod body;
 #[allow(missing_docs)]
 pub mod cost;
-#[allow(missing_docs)]
 pub mod engine;
-#[allow(missing_docs)]
 pub mod experiment;
 #[allow(missing_docs)]
 pub mod geom;
@@ -80,18 +81,15 @@ pub mod map;
 pub mod metrics;
 #[allow(missing_docs)]
 pub mod net;
-#[allow(missing_docs)]
 pub mod picture;
 #[allow(missing_docs)]
 pub mod pilot;
-#[allow(missing_docs)]
 pub mod report;
 #[allow(missing_docs)]
 pub mod scenario;
 #[allow(missing_docs)]
 pub mod serve;
 mod simulation;
-#[allow(missing_docs)]
 pub mod strategy;
 #[allow(missing_docs)]
 pub mod sweep;
@@ -100,7 +98,6 @@ pub mod trace;
 pub mod trail;
 #[allow(missing_docs)]
 pub mod ui;
-#[allow(missing_docs)]
 pub mod viewer;
 #[allow(missing_docs)]
 pub mod world;

@@ -150,6 +150,104 @@ pub struct Outcome {
     pub per_robot: Vec<RobotOutcome>,
 }
 
+/// What a run measured besides its robots' own rows, from which
+/// [`Outcome::new`] builds the outcome: the engine and `essaim serve` fill
+/// this, and the totals that are sums over robots are summed in one place.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunMeasures {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The strategy's name (or who drove the robots).
+    pub strategy: String,
+    /// The scenario's seed.
+    pub seed: u64,
+    /// Why the run ended.
+    pub reason: EndReason,
+    /// See [`Outcome::makespan_ticks`].
+    pub makespan_ticks: Option<u64>,
+    /// See [`Outcome::finished_ticks`].
+    pub finished_ticks: u64,
+    /// See [`Outcome::explored_fraction`].
+    pub explored_fraction: f64,
+    /// See [`Outcome::reachable_cells`].
+    pub reachable_cells: u64,
+    /// See [`Outcome::messages_sent`].
+    pub messages_sent: u64,
+    /// See [`Outcome::messages_relayed`].
+    pub messages_relayed: u64,
+    /// See [`Outcome::messages_delivered`].
+    pub messages_delivered: u64,
+    /// See [`Outcome::bytes_sent`].
+    pub bytes_sent: u64,
+    /// See [`Outcome::messages_dropped`].
+    pub messages_dropped: u64,
+    /// See [`Outcome::duplicates_received`].
+    pub duplicates_received: u64,
+    /// See [`Outcome::final_divergence`].
+    pub final_divergence: f64,
+    /// See [`Outcome::mean_divergence`].
+    pub mean_divergence: f64,
+    /// See [`Outcome::overlap_cells`].
+    pub overlap_cells: u64,
+    /// Cells some robot's final map has wrong: false free, false obstacle,
+    /// conflict (a union over robots, not a sum).
+    pub map_wrong: [u64; 3],
+    /// See [`Outcome::pose_error_max`].
+    pub pose_error_max: u32,
+    /// See [`Outcome::events`].
+    pub events: u64,
+    /// See [`Outcome::trace_hash`].
+    pub trace_hash: String,
+}
+
+impl Outcome {
+    /// The outcome of a run: `measures`, with the sums and means over
+    /// `per_robot` (distance, idle ticks, decisions, target changes,
+    /// oscillations, the mean pose error).
+    pub fn new(measures: RunMeasures, per_robot: Vec<RobotOutcome>) -> Outcome {
+        let m = measures;
+        let sum = |f: fn(&RobotOutcome) -> u64| per_robot.iter().map(f).sum::<u64>();
+        Outcome {
+            scenario: m.scenario,
+            strategy: m.strategy,
+            seed: m.seed,
+            robots: per_robot.len(),
+            completed: m.reason == EndReason::Complete,
+            reason: m.reason,
+            makespan_ticks: m.makespan_ticks,
+            finished_ticks: m.finished_ticks,
+            explored_fraction: m.explored_fraction,
+            reachable_cells: m.reachable_cells,
+            total_distance: sum(|r| r.distance),
+            idle_ticks: sum(|r| r.idle_ticks),
+            decisions: sum(|r| r.decisions),
+            target_changes: sum(|r| r.target_changes),
+            oscillations: sum(|r| r.oscillations),
+            messages_sent: m.messages_sent,
+            messages_relayed: m.messages_relayed,
+            messages_delivered: m.messages_delivered,
+            bytes_sent: m.bytes_sent,
+            messages_dropped: m.messages_dropped,
+            duplicates_received: m.duplicates_received,
+            final_divergence: m.final_divergence,
+            mean_divergence: m.mean_divergence,
+            overlap_cells: m.overlap_cells,
+            map_false_free: m.map_wrong[0],
+            map_false_obstacle: m.map_wrong[1],
+            map_conflicts: m.map_wrong[2],
+            pose_error_mean: if per_robot.is_empty() {
+                0.0
+            } else {
+                per_robot.iter().map(|r| r.pose_error as f64).sum::<f64>() / per_robot.len() as f64
+            },
+            pose_error_max: m.pose_error_max,
+            events: m.events,
+            trace_hash: m.trace_hash,
+            per_robot,
+        }
+    }
+}
+
 const UNSEEN: u32 = 0;
 const PRIOR: u32 = 1;
 const SEVERAL: u32 = u32::MAX;

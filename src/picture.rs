@@ -16,8 +16,15 @@ use std::path::Path;
 /// Errors while writing a picture.
 #[derive(Debug, thiserror::Error)]
 pub enum PictureError {
+    /// The file could not be written.
     #[error("cannot write {path}: {message}")]
-    Write { path: String, message: String },
+    Write {
+        /// The file.
+        path: String,
+        /// What the system or the encoder said.
+        message: String,
+    },
+    /// Nothing to draw, or a request that cannot be drawn.
     #[error("{0}")]
     Invalid(String),
 }
@@ -200,6 +207,7 @@ pub struct Animation {
 }
 
 impl Animation {
+    /// An animation of a map of `dims`, a frame every `every` ticks.
     pub fn new(dims: Dims, every: u64) -> Self {
         Animation {
             every: every.max(1),
@@ -209,6 +217,7 @@ impl Animation {
         }
     }
 
+    /// Frames recorded so far.
     pub fn frames(&self) -> usize {
         self.frames.len()
     }
@@ -263,6 +272,7 @@ impl Probe for Animation {
 /// One line of a coverage plot.
 #[derive(Clone, Debug)]
 pub struct Series {
+    /// The legend's text.
     pub label: String,
     /// (tick, explored fraction)
     pub points: Vec<(u64, f64)>,
@@ -294,6 +304,7 @@ pub fn coverage_plot(series: &[Series], title: &str, path: &Path) -> Result<(), 
 /// team size, with its 95% interval.
 #[derive(Clone, Debug)]
 pub struct TeamSeries {
+    /// The legend's text.
     pub label: String,
     /// (robots, mean makespan in ticks, 95% half-width), by robots.
     pub points: Vec<(usize, f64, f64)>,

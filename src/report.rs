@@ -136,16 +136,23 @@ pub fn ascii_map(f: &Finished) -> String {
 /// One row of a run's time series.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SeriesRow {
+    /// The tick sampled.
     pub tick: u64,
+    /// Known reachable free cells over reachable free cells (the union).
     pub explored_fraction: f64,
+    /// Broadcasts so far.
     pub messages_sent: u64,
+    /// Bytes sent so far.
     pub bytes_sent: u64,
+    /// Mean over robots of the fraction of the swarm's known cells a robot
+    /// does not know.
     pub divergence: f64,
     /// Cells some robot's map has wrong: false free, false obstacle,
     /// conflict (zero with a perfect sensor).
     pub map_errors: [u64; 3],
     /// Mean and largest pose error over robots (cells).
     pub pose_error: (f64, u32),
+    /// Cells travelled so far, per robot.
     pub distances: Vec<u64>,
 }
 
@@ -154,10 +161,12 @@ pub struct SeriesRow {
 #[derive(Clone, Debug)]
 pub struct TimeSeries {
     every: u64,
+    /// The rows sampled, in tick order.
     pub rows: Vec<SeriesRow>,
 }
 
 impl TimeSeries {
+    /// A series sampled every `every` ticks (at least 1).
     pub fn new(every: u64) -> Self {
         TimeSeries {
             every: every.max(1),

@@ -4,6 +4,7 @@
 
 use crate::body::{Ack, Observation};
 use crate::net::Message;
+use crate::pilot::Phase;
 use std::sync::Arc;
 
 #[derive(Debug)]
@@ -25,14 +26,14 @@ pub(super) enum Event {
     Timer(usize, u64),
     /// The robot fails: it stops where it stands and never acts again.
     Crash(usize),
-    /// The robot asked to be called once every robot has had its turn this
-    /// tick ([`Schedule::Rounds`]): first to speak
-    /// ([`ROUND_SPEAK`](crate::pilot::ROUND_SPEAK), every robot in turn),
-    /// then to act ([`ROUND_ACT`](crate::pilot::ROUND_ACT), every robot in
-    /// turn). Under [`Schedule::Turns`] also at its own turn: to plan its
-    /// step ([`TURN_PLAN`](crate::pilot::TURN_PLAN)) and, once its body has
-    /// stepped and sensed, to speak ([`TURN_SPEAK`](crate::pilot::TURN_SPEAK)).
-    RoundEnd(usize, RoundPhase),
+    /// The robot asked to be called at a point of the schedule
+    /// ([`PhaseRequest`](crate::pilot::PhaseRequest)): once every robot has
+    /// had its turn this tick ([`Schedule::Rounds`]), first to speak
+    /// ([`Phase::RoundSpeak`], every robot in turn), then to act
+    /// ([`Phase::RoundAct`]); under [`Schedule::Turns`] also at its own
+    /// turn, to plan its step ([`Phase::TurnPlan`]) and, once its body has
+    /// stepped and sensed, to speak ([`Phase::TurnSpeak`]).
+    RoundEnd(usize, Phase),
 }
 
 impl Event {
@@ -49,28 +50,15 @@ impl Event {
             | Event::Ack(r, _)
             | Event::Timer(r, _)
             | Event::Crash(r)
-            | Event::RoundEnd(r, RoundPhase::Plan) => 3 * r + 1,
+            | Event::RoundEnd(r, Phase::TurnPlan) => 3 * r + 1,
             // Once the robot's own events of its turn are over.
-            Event::RoundEnd(r, RoundPhase::TurnSpeak) => 3 * r + 2,
+            Event::RoundEnd(r, Phase::TurnSpeak) => 3 * r + 2,
             // After every robot's turn, robot by robot: every robot speaks,
             // then every robot acts.
-            Event::RoundEnd(r, RoundPhase::Speak) => usize::MAX / 4 + r,
-            Event::RoundEnd(r, RoundPhase::Act) => usize::MAX / 2 + r,
+            Event::RoundEnd(r, Phase::RoundSpeak) => usize::MAX / 4 + r,
+            Event::RoundEnd(r, Phase::RoundAct) => usize::MAX / 2 + r,
         }
     }
-}
-
-/// The calls a robot asks for under [`Schedule::Rounds`] (the two at the
-/// end of a round) and [`Schedule::Turns`] (those two, and two in its own
-/// turn).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum RoundPhase {
-    Speak,
-    Act,
-    /// At the start of its turn: plan and order the step.
-    Plan,
-    /// Once its step is over and sensed, still in its turn: broadcast.
-    TurnSpeak,
 }
 
 /// The order of the events of one tick.

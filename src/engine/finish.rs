@@ -4,7 +4,7 @@
 
 use super::{Engine, Finished};
 use crate::map::LocalMap;
-use crate::metrics::{EndReason, Outcome, RobotOutcome};
+use crate::metrics::{EndReason, Outcome, RobotOutcome, RunMeasures};
 use std::hash::Hasher;
 
 impl Engine<'_> {
@@ -34,23 +34,15 @@ impl Engine<'_> {
                 }
             })
             .collect();
-        let sum = |f: fn(&RobotOutcome) -> u64| per_robot.iter().map(f).sum::<u64>();
-        let outcome = Outcome {
+        let measures = RunMeasures {
             scenario: self.labels.scenario.clone(),
             strategy: self.labels.strategy.clone(),
             seed: self.labels.seed,
-            robots: self.pilots.len(),
-            completed: reason == EndReason::Complete,
             reason,
             makespan_ticks: self.coverage.makespan,
             finished_ticks: finished,
             explored_fraction: self.coverage.explored_fraction(),
             reachable_cells: self.coverage.reachable_total(),
-            total_distance: sum(|r| r.distance),
-            idle_ticks: sum(|r| r.idle_ticks),
-            decisions: sum(|r| r.decisions),
-            target_changes: sum(|r| r.target_changes),
-            oscillations: sum(|r| r.oscillations),
             messages_sent: self.messages_sent,
             messages_relayed: self.messages_relayed,
             messages_delivered: self.messages_delivered,
@@ -64,19 +56,12 @@ impl Engine<'_> {
                 self.divergence_area / self.divergence_ticks as f64
             },
             overlap_cells: self.coverage.overlap_cells,
-            map_false_free: wrong[0],
-            map_false_obstacle: wrong[1],
-            map_conflicts: wrong[2],
-            pose_error_mean: if per_robot.is_empty() {
-                0.0
-            } else {
-                per_robot.iter().map(|r| r.pose_error as f64).sum::<f64>() / per_robot.len() as f64
-            },
+            map_wrong: wrong,
             pose_error_max: self.pose_error_max,
             events: self.events,
             trace_hash: format!("{:016x}", self.hasher.finish()),
-            per_robot,
         };
+        let outcome = Outcome::new(measures, per_robot);
         Finished {
             outcome,
             maps: self.pilots.into_iter().map(|p| p.into_map()).collect(),

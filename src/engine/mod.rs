@@ -33,7 +33,7 @@ use crate::ids::{RobotId, Tick};
 use crate::map::LocalMap;
 use crate::metrics::{Coverage, EndReason, Outcome};
 use crate::net::protocol::seqset::SeqSet;
-use crate::pilot::{Controller, Input, Outbox};
+use crate::pilot::{Controller, Input, Outbox, Phase, PhaseRequest};
 use crate::trace::{StableHasher, TraceEvent, TraceSink, hash_event};
 use crate::world::World;
 use crate::world::{Channel, Reception};
@@ -90,13 +90,17 @@ pub fn channel_stream(seed: u64) -> ChaCha8Rng {
 /// Labels copied into the outcome.
 #[derive(Clone, Debug)]
 pub struct RunLabels {
+    /// The scenario's name.
     pub scenario: String,
+    /// The strategy's name, as registered or given to `with_strategy`.
     pub strategy: String,
+    /// The scenario's seed.
     pub seed: u64,
 }
 
 /// A run's end state, for reports and pictures.
 pub struct Finished {
+    /// What the run measured.
     pub outcome: Outcome,
     /// Each robot's final local map.
     pub maps: Vec<LocalMap>,
@@ -519,10 +523,8 @@ impl<'a> Engine<'a> {
         };
         // A turn lasts while the robot's own events of it run.
         match event {
-            Event::RoundEnd(r, event::RoundPhase::Plan) => self.turn_credit = Some(r),
-            Event::RoundEnd(_, event::RoundPhase::Speak | event::RoundPhase::Act) => {
-                self.turn_credit = None
-            }
+            Event::RoundEnd(r, Phase::TurnPlan) => self.turn_credit = Some(r),
+            Event::RoundEnd(_, Phase::RoundSpeak | Phase::RoundAct) => self.turn_credit = None,
             _ if self.turn_credit != Some(robot) => self.turn_credit = None,
             _ => {}
         }
@@ -591,15 +593,7 @@ impl<'a> Engine<'a> {
             Event::Deliver(r, msg, hops_left) => self.deliver(r, &msg, hops_left),
             Event::Deliveries(..) => {}
             Event::Timer(r, token) => self.deliver_to_pilot(r, Input::Timer(token)),
-            Event::RoundEnd(r, phase) => {
-                let token = match phase {
-                    event::RoundPhase::Speak => crate::pilot::ROUND_SPEAK,
-                    event::RoundPhase::Act => crate::pilot::ROUND_ACT,
-                    event::RoundPhase::Plan => crate::pilot::TURN_PLAN,
-                    event::RoundPhase::TurnSpeak => crate::pilot::TURN_SPEAK,
-                };
-                self.deliver_to_pilot(r, Input::Timer(token))
-            }
+            Event::RoundEnd(r, phase) => self.deliver_to_pilot(r, Input::Phase(phase)),
         }
     }
 
@@ -663,15 +657,17 @@ impl<'a> Engine<'a> {
         for (delay, token) in out.timers.drain(..) {
             self.schedule(delay, Event::Timer(r, token));
         }
-        if std::mem::take(&mut out.round_end) {
-            self.schedule(0, Event::RoundEnd(r, event::RoundPhase::Speak));
-            self.schedule(0, Event::RoundEnd(r, event::RoundPhase::Act));
+        // In this order whatever the pilot's: the queue's order of a
+        // tick's events is part of the run.
+        if out.phases.take(PhaseRequest::RoundEnd) {
+            self.schedule(0, Event::RoundEnd(r, Phase::RoundSpeak));
+            self.schedule(0, Event::RoundEnd(r, Phase::RoundAct));
         }
-        if std::mem::take(&mut out.next_turn) {
-            self.schedule(1, Event::RoundEnd(r, event::RoundPhase::Plan));
+        if out.phases.take(PhaseRequest::NextTurn) {
+            self.schedule(1, Event::RoundEnd(r, Phase::TurnPlan));
         }
-        if std::mem::take(&mut out.turn_speak) {
-            self.schedule(0, Event::RoundEnd(r, event::RoundPhase::TurnSpeak));
+        if out.phases.take(PhaseRequest::TurnSpeak) {
+            self.schedule(0, Event::RoundEnd(r, Phase::TurnSpeak));
         }
     }
 }

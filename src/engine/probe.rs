@@ -11,14 +11,19 @@ use crate::metrics::Coverage;
 
 /// The state of a run at one sampled tick, handed to a [`Probe`].
 pub struct Snapshot<'a> {
+    /// The tick sampled.
     pub tick: Tick,
+    /// The true world's grid.
     pub grid: &'a crate::world::Grid,
     /// Which cells the swarm knows (union of observations).
     pub coverage: &'a Coverage,
+    /// Each body's true pose.
     pub poses: Vec<Pose>,
     /// Cells travelled so far, per robot.
     pub distances: Vec<u64>,
+    /// Broadcasts so far.
     pub messages_sent: u64,
+    /// Bytes broadcast so far (relayed copies included).
     pub bytes_sent: u64,
     /// Mean over robots of the fraction of the swarm's known cells that the
     /// robot does not know.
@@ -41,6 +46,7 @@ pub struct Snapshot<'a> {
 pub trait Probe {
     /// Sample every this many ticks, from tick 0.
     fn every(&self) -> Tick;
+    /// Reads the run at one sampled tick (and at the last tick).
     fn sample(&mut self, s: &Snapshot<'_>);
 }
 

@@ -13,7 +13,7 @@ impl Explorer {
             // (or at once, for news heard after its turn).
             if !self.turn_speak_requested {
                 self.turn_speak_requested = true;
-                out.turn_speak = true;
+                out.phases.ask(super::PhaseRequest::TurnSpeak);
             }
             return;
         }

@@ -25,6 +25,71 @@ pub enum Input<'a> {
     Message(&'a Message),
     /// A timer the controller asked for fired, with the token it gave.
     Timer(u64),
+    /// A point of the schedule the controller asked to be called at (see
+    /// [`PhaseRequest`]).
+    Phase(Phase),
+}
+
+/// The points of a tick's schedule a controller can be called at, under
+/// `schedule: rounds` and `schedule: turns`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Every robot has had its turn this tick: broadcast now (every robot
+    /// that asked, in id order).
+    RoundSpeak,
+    /// After every robot spoke: decide now (every robot that asked, in id
+    /// order).
+    RoundAct,
+    /// The robot's own turn of the next tick begins: plan and order the
+    /// step.
+    TurnPlan,
+    /// The robot's step of this turn is over and sensed: broadcast.
+    TurnSpeak,
+}
+
+/// What a controller asks of the schedule in answer to an input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PhaseRequest {
+    /// Call me at [`Phase::RoundSpeak`] and then [`Phase::RoundAct`] once
+    /// every robot has had its turn this tick (under the other schedules,
+    /// after the events already queued for the tick).
+    RoundEnd,
+    /// Call me at [`Phase::TurnPlan`], at my own turn of the next tick.
+    NextTurn,
+    /// Call me at [`Phase::TurnSpeak`], once my own events of this turn
+    /// are over.
+    TurnSpeak,
+}
+
+/// The set of [`PhaseRequest`]s in one outbox: asking twice is asking once.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PhaseRequests(u8);
+
+impl PhaseRequests {
+    fn bit(r: PhaseRequest) -> u8 {
+        match r {
+            PhaseRequest::RoundEnd => 1,
+            PhaseRequest::NextTurn => 2,
+            PhaseRequest::TurnSpeak => 4,
+        }
+    }
+
+    /// Adds `r`.
+    pub fn ask(&mut self, r: PhaseRequest) {
+        self.0 |= Self::bit(r);
+    }
+
+    /// Whether `r` was asked for, removing it.
+    pub fn take(&mut self, r: PhaseRequest) -> bool {
+        let asked = self.0 & Self::bit(r) != 0;
+        self.0 &= !Self::bit(r);
+        asked
+    }
+
+    /// Whether nothing was asked for.
+    pub fn is_empty(&self) -> bool {
+        self.0 == 0
+    }
 }
 
 /// A note for the trace: why the controller did what it did.
@@ -69,30 +134,9 @@ pub struct Outbox {
     /// [`Input::Timer`] after the delay.
     pub timers: Vec<(Tick, u64)>,
     pub notes: Vec<Note>,
-    /// Asks to be called twice more this tick once every robot has had its
-    /// turn (under `schedule: rounds`): [`Input::Timer`]`(`[`ROUND_SPEAK`]`)`
-    /// when every robot that asked is called to broadcast, then
-    /// `Input::Timer(`[`ROUND_ACT`]`)` when each is called to decide.
-    /// Under the other schedules both come after the events already queued
-    /// for the tick.
-    pub round_end: bool,
-    /// Asks to be called at its own turn of the next tick to plan its step
-    /// (under `schedule: turns`): [`Input::Timer`]`(`[`TURN_PLAN`]`)`.
-    pub next_turn: bool,
-    /// Asks to be called once its own events of this turn are over, to
-    /// broadcast (under `schedule: turns`):
-    /// [`Input::Timer`]`(`[`TURN_SPEAK`]`)`.
-    pub turn_speak: bool,
+    /// The points of the schedule the controller asks to be called at.
+    pub phases: PhaseRequests,
 }
-
-/// The token of the first call [`Outbox::round_end`] asks for: speak.
-pub const ROUND_SPEAK: u64 = u64::MAX - 1;
-/// The token of the second call [`Outbox::round_end`] asks for: act.
-pub const ROUND_ACT: u64 = u64::MAX;
-/// The token of the call [`Outbox::next_turn`] asks for: plan the step.
-pub const TURN_PLAN: u64 = u64::MAX - 2;
-/// The token of the call [`Outbox::turn_speak`] asks for: broadcast.
-pub const TURN_SPEAK: u64 = u64::MAX - 3;
 
 impl Outbox {
     pub fn clear(&mut self) {
@@ -100,9 +144,7 @@ impl Outbox {
         self.broadcasts.clear();
         self.timers.clear();
         self.notes.clear();
-        self.round_end = false;
-        self.next_turn = false;
-        self.turn_speak = false;
+        self.phases = PhaseRequests::default();
     }
 }
 

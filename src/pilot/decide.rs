@@ -61,7 +61,7 @@ impl Explorer {
             // The step is planned and ordered in this robot's turn.
             if (self.target.is_some() || !self.legs.is_empty()) && !self.turn_requested {
                 self.turn_requested = true;
-                out.next_turn = true;
+                out.phases.ask(super::PhaseRequest::NextTurn);
             }
             return;
         }
@@ -120,7 +120,7 @@ impl Explorer {
     pub(super) fn ask_round_end(&mut self, out: &mut Outbox) {
         if !self.round_requested {
             self.round_requested = true;
-            out.round_end = true;
+            out.phases.ask(super::PhaseRequest::RoundEnd);
         }
     }
 

@@ -47,8 +47,7 @@ mod tests;
 
 pub use config::{PilotConfig, Redecide};
 pub use controller::{
-    Controller, Input, Note, Outbox, PilotCounters, ROUND_ACT, ROUND_SPEAK, TURN_PLAN, TURN_SPEAK,
-    Tick,
+    Controller, Input, Note, Outbox, Phase, PhaseRequest, PhaseRequests, PilotCounters, Tick,
 };
 pub use isolation::Isolation;
 
@@ -300,6 +299,7 @@ impl Controller for Explorer {
             Input::Observation(o) => self.on_observation(now, o, out),
             Input::Message(m) => self.on_message(now, m, out),
             Input::Timer(t) => self.on_timer(now, t, out),
+            Input::Phase(p) => self.on_phase(now, p, out),
         }
         // The decision is over: lend the field buffers back to the swarm,
         // and let the map forget the change log its protocol is done with.

@@ -2,7 +2,7 @@
 //! bits so that a timer outdated by a later order or wait is recognised, and
 //! where each one leads. It may not name the world or the engine.
 
-use super::{Explorer, Outbox, Pending, Tick};
+use super::{Explorer, Outbox, Pending, Phase, Tick};
 use crate::body::Order;
 
 pub(super) const TIMER_BROADCAST: u64 = 0;
@@ -20,36 +20,38 @@ pub(super) fn token(kind: u64, epoch: u64) -> u64 {
 }
 
 impl Explorer {
+    /// The schedule calls at a point this pilot asked for.
+    pub(super) fn on_phase(&mut self, now: Tick, phase: Phase, out: &mut Outbox) {
+        match phase {
+            Phase::TurnPlan => {
+                self.turn_requested = false;
+                self.plan_turn(now, out);
+            }
+            Phase::TurnSpeak => {
+                self.turn_speak_requested = false;
+                self.turn_open = false;
+                self.in_turn_speak = true;
+                self.maybe_broadcast(now, out);
+                self.in_turn_speak = false;
+            }
+            Phase::RoundSpeak => {
+                self.in_round_speak = true;
+                self.maybe_broadcast(now, out);
+                self.in_round_speak = false;
+            }
+            Phase::RoundAct => {
+                self.round_requested = false;
+                if let Some(cause) = self.round_cause.take() {
+                    self.in_round_end = true;
+                    self.act(now, cause, out);
+                    self.in_round_end = false;
+                }
+            }
+        }
+    }
+
     /// A timer fired: stale ones (an older epoch) are ignored.
     pub(super) fn on_timer(&mut self, now: Tick, tok: u64, out: &mut Outbox) {
-        if tok == super::TURN_PLAN {
-            self.turn_requested = false;
-            self.plan_turn(now, out);
-            return;
-        }
-        if tok == super::TURN_SPEAK {
-            self.turn_speak_requested = false;
-            self.turn_open = false;
-            self.in_turn_speak = true;
-            self.maybe_broadcast(now, out);
-            self.in_turn_speak = false;
-            return;
-        }
-        if tok == super::ROUND_SPEAK {
-            self.in_round_speak = true;
-            self.maybe_broadcast(now, out);
-            self.in_round_speak = false;
-            return;
-        }
-        if tok == super::ROUND_ACT {
-            self.round_requested = false;
-            if let Some(cause) = self.round_cause.take() {
-                self.in_round_end = true;
-                self.act(now, cause, out);
-                self.in_round_end = false;
-            }
-            return;
-        }
         match tok & 0b111 {
             TIMER_BROADCAST => {
                 self.broadcast_timer = false;

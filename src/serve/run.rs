@@ -8,7 +8,7 @@ use crate::body::{Ack, StopReason};
 use crate::engine::Finished;
 use crate::geom::Pose;
 use crate::map::{CellState, LocalMap};
-use crate::metrics::{EndReason, Outcome, RobotOutcome};
+use crate::metrics::{EndReason, Outcome, RobotOutcome, RunMeasures};
 use crate::world::BodyOutput;
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -198,12 +198,10 @@ impl Server {
             s.known_reachable as f64 / s.reachable_total as f64
         };
         use std::hash::Hasher;
-        let outcome = Outcome {
+        let measures = RunMeasures {
             scenario: self.scenario.name.clone(),
             strategy: "external pilots".into(),
             seed: self.scenario.seed,
-            robots: n,
-            completed: explored == 1.0,
             reason: if explored == 1.0 {
                 EndReason::Complete
             } else {
@@ -213,11 +211,6 @@ impl Server {
             finished_ticks: tick,
             explored_fraction: explored,
             reachable_cells: s.reachable_total,
-            total_distance: per_robot.iter().map(|r| r.distance).sum(),
-            idle_ticks: per_robot.iter().map(|r| r.idle_ticks).sum(),
-            decisions: 0,
-            target_changes: 0,
-            oscillations: 0,
             messages_sent: s.radio.iter().map(|c| c.sent).sum(),
             messages_relayed: 0,
             messages_delivered: s.radio.iter().map(|c| c.delivered).sum(),
@@ -228,18 +221,16 @@ impl Server {
                 .map(|c| c.lost + c.not_read + c.undelivered)
                 .sum(),
             duplicates_received: 0,
+            // External pilots keep their maps to themselves.
             final_divergence: 0.0,
             mean_divergence: 0.0,
             overlap_cells: 0,
-            map_false_free: 0,
-            map_false_obstacle: 0,
-            map_conflicts: 0,
-            pose_error_mean: 0.0,
+            map_wrong: [0; 3],
             pose_error_max: 0,
             events: s.orders,
             trace_hash: format!("{:016x}", s.hasher.finish()),
-            per_robot,
         };
+        let outcome = Outcome::new(measures, per_robot);
         let dims = self.core.dims;
         let grid = s.world.grid().clone();
         let union = LocalMap::with_prior(

@@ -145,6 +145,8 @@ pub fn greedy_first_pass(c: &DMatrix<Cost>, me: usize) -> FirstPass {
     FirstPass::NeedMore
 }
 
+/// The study's greedy (6.4): repeatedly the cheapest remaining (robot,
+/// frontier) pair, frontiers reused in rounds when robots outnumber them.
 pub fn greedy(c: &DMatrix<Cost>) -> Assignment {
     greedy_until(c, None)
 }

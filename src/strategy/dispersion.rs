@@ -12,7 +12,9 @@ use crate::cost::{Cost, UNREACHABLE};
 /// cheaper than this one) and the tie rule. Defaults: weight 2, radius 6.
 #[derive(Clone, Copy, Debug)]
 pub struct Dispersion {
+    /// Cost added per cell of closeness.
     pub weight: Cost,
+    /// Closeness counts within this many cells (Manhattan).
     pub radius: u32,
 }
 

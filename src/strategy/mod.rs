@@ -40,6 +40,7 @@ use rand_chacha::ChaCha8Rng;
 /// What a robot believes about another robot, from the messages it heard.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PeerBelief {
+    /// The peer.
     pub id: RobotId,
     /// The position the peer announced.
     pub cell: Cell,
@@ -51,10 +52,14 @@ pub struct PeerBelief {
 
 /// Everything a strategy may use to choose a target.
 pub struct DecisionContext<'a> {
+    /// The deciding robot.
     pub me: RobotId,
+    /// Now.
     pub tick: u64,
     /// Where the robot stands (by dead reckoning from its acknowledgements).
     pub position: Cell,
+    /// The deciding robot's own map (its configuration space for a wide
+    /// body).
     pub map: &'a LocalMap,
     /// Candidate targets, in reading order: every frontier cell of `map`, or
     /// one cell per frontier segment, or the unknown cells next to the
@@ -155,6 +160,7 @@ pub enum Cut {
 /// A strategy's choice.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Decision {
+    /// The cell to go to.
     pub target: Cell,
     /// The deciding robot's own path cost to the target.
     pub cost: Cost,
@@ -182,6 +188,7 @@ pub struct Decision {
 /// }
 /// ```
 pub trait Strategy: Send {
+    /// The name it is registered and reported under.
     fn name(&self) -> &str;
 
     /// Chooses a target, or `None` when no frontier is worth going to.
@@ -299,6 +306,7 @@ pub fn names() -> Vec<&'static str> {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("unknown strategy `{name}`; valid strategies: {}", names().join(", "))]
 pub struct UnknownStrategy {
+    /// The name asked for.
     pub name: String,
 }
 

@@ -18,6 +18,7 @@ use crate::map::CellState;
 /// cell is worth.
 #[derive(Clone, Copy, Debug)]
 pub struct Utility {
+    /// Steps one expected new cell is worth.
     pub gain_weight: i64,
 }
 

@@ -70,6 +70,7 @@ pub struct Messages {
 }
 
 impl Messages {
+    /// An empty record.
     pub fn new() -> Self {
         Messages::default()
     }
@@ -169,6 +170,7 @@ pub struct Replay {
 }
 
 impl Replay {
+    /// A recorder for a run of `robots` robots.
     pub fn new(robots: usize) -> Self {
         Replay {
             tracks: vec![Vec::new(); robots],
