@@ -21,11 +21,22 @@ pub enum Order {
     Init,
     /// Go `cells` forward along the current heading; stops before an
     /// obstacle, the edge of the map or another robot.
-    Move { cells: u32 },
+    Move {
+        /// Cells to travel.
+        cells: u32,
+    },
     /// Turn in place to face `heading`.
-    Turn { heading: Heading },
+    Turn {
+        /// The heading to face.
+        heading: Heading,
+    },
     /// Go to `target` along the given straight legs (the study's `join`).
-    Join { target: Cell, legs: Vec<Leg> },
+    Join {
+        /// Where the legs end.
+        target: Cell,
+        /// The path, condensed into straight legs.
+        legs: Vec<Leg>,
+    },
     /// Stop after the cell step in progress.
     Stop,
 }
@@ -47,22 +58,32 @@ pub enum StopReason {
 /// A body's acknowledgement of one order: what really happened.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Ack {
+    /// Where the body stands (the study's `init` answer).
     Init {
+        /// The body's pose, as its odometry has it.
         pose: Pose,
     },
     /// `done` cells of the `asked` were travelled (the study's `moved k`).
     Moved {
+        /// Cells the order asked for.
         asked: u32,
+        /// Cells travelled.
         done: u32,
+        /// Why the move ended.
         stop: StopReason,
     },
+    /// The turn is over (the study's `turned`).
     Turned {
+        /// The heading the body now faces.
         heading: Heading,
     },
     /// A join ended at `at` after `done` cells; `stop` says why.
     Joined {
+        /// Where the body stopped.
         at: Cell,
+        /// Cells travelled.
         done: u32,
+        /// Why the join ended.
         stop: StopReason,
     },
     /// The Stop order: nothing is in progress any more.
@@ -77,14 +98,18 @@ pub enum Ack {
 /// where it is during a long move, before the move's acknowledgement).
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Observation {
+    /// The pose the readings were taken from, as the odometry has it.
     pub pose: Pose,
+    /// Each cell seen and the state it was read as.
     pub cells: Vec<(Cell, CellState)>,
 }
 
 /// One straight leg of a condensed path: face `heading`, go `cells` forward.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Leg {
+    /// The heading to face.
     pub heading: Heading,
+    /// Cells to travel facing it.
     pub cells: u32,
 }
 

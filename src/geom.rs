@@ -11,11 +11,14 @@ use std::fmt;
 /// One grid cell, `x` = column, `y` = row from the top.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct Cell {
+    /// Column, from 0 at the left.
     pub x: u32,
+    /// Row, from 0 at the top.
     pub y: u32,
 }
 
 impl Cell {
+    /// The cell at column `x`, row `y`.
     pub const fn new(x: u32, y: u32) -> Self {
         Cell { x, y }
     }
@@ -54,28 +57,36 @@ impl fmt::Display for Cell {
 /// Width and height of a grid, with the flat `y * width + x` index.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Dims {
+    /// Cells per row.
     pub width: u32,
+    /// Rows.
     pub height: u32,
 }
 
 impl Dims {
+    /// A map of `width` × `height` cells.
     pub const fn new(width: u32, height: u32) -> Self {
         Dims { width, height }
     }
+    /// How many cells.
     pub fn len(self) -> usize {
         self.width as usize * self.height as usize
     }
+    /// Whether there is no cell.
     pub fn is_empty(self) -> bool {
         self.len() == 0
     }
+    /// Whether `c` lies inside.
     pub fn contains(self, c: Cell) -> bool {
         c.x < self.width && c.y < self.height
     }
     #[inline]
+    /// The flat index of `c`: `y * width + x`.
     pub fn index(self, c: Cell) -> usize {
         c.y as usize * self.width as usize + c.x as usize
     }
     #[inline]
+    /// The cell at flat index `i`.
     pub fn cell(self, i: usize) -> Cell {
         Cell::new(
             (i % self.width as usize) as u32,
@@ -100,13 +111,21 @@ impl Dims {
 /// runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub enum Heading {
+    /// North: up, toward row 0.
     N,
+    /// East: right.
     E,
+    /// South: down.
     S,
+    /// West: left.
     W,
+    /// North-east.
     NE,
+    /// South-east.
     SE,
+    /// South-west.
     SW,
+    /// North-west.
     NW,
 }
 
@@ -139,6 +158,7 @@ impl Heading {
         }
     }
 
+    /// Whether it is one of the four diagonal headings.
     pub const fn is_diagonal(self) -> bool {
         matches!(self, Heading::NE | Heading::SE | Heading::SW | Heading::NW)
     }
@@ -202,6 +222,8 @@ impl Heading {
         })
     }
 
+    /// One character for it: `N`, `E`, `S`, `W`, and the diagonals as the
+    /// digits of a numeric keypad (`9` north-east, `3`, `1`, `7`).
     pub fn as_char(self) -> char {
         match self {
             Heading::N => 'N',
@@ -223,14 +245,18 @@ impl Heading {
 #[serde(rename_all = "snake_case")]
 pub enum Movement {
     #[default]
+    /// Steps to the four neighbours.
     Four,
+    /// Steps to the eight neighbours, diagonals without corner cutting.
     Eight,
 }
 
 /// Where a robot stands and which way it faces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Pose {
+    /// The cell the robot stands on.
     pub cell: Cell,
+    /// The way it faces.
     pub heading: Heading,
 }
 

@@ -66,18 +66,13 @@
 
 // Modules under `allow(missing_docs)` still have public items without
 // documentation; the rest of the crate is held to it.
-#[allow(missing_docs)]
 pub mod body;
-#[allow(missing_docs)]
 pub mod cost;
 pub mod engine;
 pub mod experiment;
-#[allow(missing_docs)]
 pub mod geom;
 pub mod ids;
-#[allow(missing_docs)]
 pub mod map;
-#[allow(missing_docs)]
 pub mod metrics;
 #[allow(missing_docs)]
 pub mod net;

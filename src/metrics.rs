@@ -48,17 +48,21 @@ impl std::fmt::Display for EndReason {
 /// Per-robot figures.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RobotOutcome {
+    /// The robot's number.
     pub id: u32,
     /// Cells travelled.
     pub distance: u64,
     /// Ticks between 0 and `finished_ticks` when the body had no order.
     pub idle_ticks: u64,
+    /// Strategy calls.
     pub decisions: u64,
+    /// How often the chosen target changed.
     pub target_changes: u64,
     /// Target changes back to the target left at the change before, within
     /// [`crate::pilot::OSCILLATION_WINDOW`] ticks (A → B → A, study 6.2).
     #[serde(default)]
     pub oscillations: u64,
+    /// Receptions handed to its pilot.
     pub messages_received: u64,
     /// Times it stepped aside for another robot.
     pub yields: u64,
@@ -81,12 +85,17 @@ pub struct RobotOutcome {
 /// and its seed; `trace_hash` pins the whole event sequence.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
+    /// The scenario's name.
     pub scenario: String,
+    /// The strategy's name.
     pub strategy: String,
+    /// The scenario's seed.
     pub seed: u64,
+    /// Robots in the run.
     pub robots: usize,
     /// `reason == complete`.
     pub completed: bool,
+    /// Why the run ended.
     pub reason: EndReason,
     /// First tick at which the union of all robots' knowledge covered every
     /// free cell reachable from the starts (`null` if it never did).
@@ -95,20 +104,28 @@ pub struct Outcome {
     pub finished_ticks: u64,
     /// Fraction of the reachable free cells known to at least one robot.
     pub explored_fraction: f64,
+    /// Free cells reachable from the starts.
     pub reachable_cells: u64,
+    /// Cells travelled by the whole team.
     pub total_distance: u64,
+    /// Robot-ticks without an order between 0 and `finished_ticks`.
     pub idle_ticks: u64,
+    /// Strategy calls, summed over robots.
     pub decisions: u64,
+    /// Changes of chosen target, summed over robots.
     pub target_changes: u64,
     /// Sum of the robots' `oscillations`.
     #[serde(default)]
     pub oscillations: u64,
+    /// Broadcasts.
     pub messages_sent: u64,
     /// Copies broadcast again by the multi-hop relay (`comm.relay_hops`);
     /// their bytes are in `bytes_sent`.
     pub messages_relayed: u64,
     /// Receptions (one broadcast heard by three robots counts three).
     pub messages_delivered: u64,
+    /// Bytes of broadcasts and relayed copies, by the documented wire
+    /// layout (`Message::wire_size`).
     pub bytes_sent: u64,
     /// Receptions lost by the channel (in range, but lost to walls, loss,
     /// bandwidth or a blackout).
@@ -147,6 +164,7 @@ pub struct Outcome {
     pub events: u64,
     /// FNV-1a 64 of the ordered event trace, in hex.
     pub trace_hash: String,
+    /// Each robot's own figures, by id.
     pub per_robot: Vec<RobotOutcome>,
 }
 
@@ -270,11 +288,15 @@ pub struct Coverage {
     /// never), for replays.
     first_seen: Vec<u32>,
     known_total: u64,
+    /// Cells observed by more than one robot.
     pub overlap_cells: u64,
+    /// The first tick at which the union knew every reachable cell.
     pub makespan: Option<u64>,
 }
 
 impl Coverage {
+    /// Bookkeeping for a map of `dims` whose reachable cells are marked in
+    /// `reachable` (`reachable_total` of them), for `robots` robots.
     pub fn new(dims: Dims, reachable: Vec<bool>, reachable_total: usize, robots: usize) -> Self {
         debug_assert!(robots < (SEVERAL - 2) as usize);
         Coverage {
@@ -350,10 +372,12 @@ impl Coverage {
         self.reachable[i]
     }
 
+    /// Whether some robot has observed flat index `i` (or knew it before).
     pub fn is_known(&self, i: usize) -> bool {
         self.seen_by[i] != UNSEEN
     }
 
+    /// Known reachable cells over reachable cells.
     pub fn explored_fraction(&self) -> f64 {
         if self.reachable_total == 0 {
             1.0
@@ -362,10 +386,12 @@ impl Coverage {
         }
     }
 
+    /// Free cells reachable from the starts.
     pub fn reachable_total(&self) -> u64 {
         self.reachable_total
     }
 
+    /// The map's width and height.
     pub fn dims(&self) -> Dims {
         self.dims
     }

@@ -21,6 +21,7 @@ pub struct AStar {
 }
 
 impl AStar {
+    /// A search for maps of `dims`, its buffers allocated once.
     pub fn new(dims: Dims) -> Self {
         AStar {
             dims,

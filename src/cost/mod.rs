@@ -48,6 +48,7 @@ use serde::{Deserialize, Serialize};
 
 /// A cost in integer units; [`UNREACHABLE`] when there is no path.
 pub type Cost = u32;
+/// The cost of a cell no path reaches.
 pub const UNREACHABLE: Cost = Cost::MAX;
 const AVOIDED: Cost = Cost::MAX - 1;
 
@@ -59,7 +60,10 @@ const AVOIDED: Cost = Cost::MAX - 1;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CostModel {
+    /// Price of a step onto an ordinary known free cell.
     pub step: Cost,
+    /// Price of a step onto a frontier cell (the study's cheaper sweep
+    /// through frontiers when lower than `step`).
     pub frontier_step: Cost,
     /// 4- or 8-connected steps; set from the scenario's `movement`. With
     /// 8-connected movement costs are in units of 1/70 of a step (see

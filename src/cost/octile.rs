@@ -14,11 +14,14 @@ use std::collections::BinaryHeap;
 /// An exact octile cost: `straight + diagonal · √2`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Octile {
+    /// Straight steps.
     pub straight: u32,
+    /// Diagonal steps.
     pub diagonal: u32,
 }
 
 impl Octile {
+    /// No step.
     pub const ZERO: Octile = Octile {
         straight: 0,
         diagonal: 0,
@@ -129,6 +132,7 @@ pub struct OctileField {
 }
 
 impl OctileField {
+    /// A field for maps of `dims`.
     pub fn new(dims: Dims) -> Self {
         OctileField {
             dims,
@@ -137,6 +141,7 @@ impl OctileField {
         }
     }
 
+    /// The exact octile cost from `source` to every cell `map` knows free.
     pub fn compute(&mut self, map: &LocalMap, source: Cell) {
         if map.dims() != self.dims {
             *self = OctileField::new(map.dims());

@@ -69,6 +69,7 @@ impl CostOracle {
         }
     }
 
+    /// The step prices and movement the oracle plans with.
     pub fn model(&self) -> CostModel {
         self.model
     }
@@ -85,6 +86,7 @@ impl CostOracle {
         }
     }
 
+    /// The cells plans go around (sorted).
     pub fn avoided(&self) -> &[Cell] {
         &self.avoid
     }

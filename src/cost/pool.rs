@@ -86,6 +86,7 @@ impl Default for FieldPool {
 const DEFAULT_KEEP: usize = 320;
 
 impl FieldPool {
+    /// An empty pool; buffers are made on first loan.
     pub fn new() -> Self {
         FieldPool(Arc::new(Mutex::new(Slots {
             free: Vec::new(),

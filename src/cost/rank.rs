@@ -31,8 +31,11 @@ pub enum Rank {
     /// The best candidate: smallest position, then smallest own cost, then
     /// first in reading order; with the deciding robot's cost and position.
     Found {
+        /// The candidate chosen.
         target: Cell,
+        /// The deciding robot's cost to it.
         cost: Cost,
+        /// Robots strictly cheaper than the decider there.
         position: usize,
     },
     /// Every reachable candidate has more than `behind` robots ahead: ask
@@ -62,6 +65,7 @@ pub struct Ranks {
 }
 
 impl Ranks {
+    /// Empty buffers, grown on first use.
     pub fn new() -> Self {
         Ranks::default()
     }

@@ -106,9 +106,11 @@ impl Delta {
         self.cells
     }
 
+    /// Cells it carries.
     pub fn len(&self) -> usize {
         self.cells.len()
     }
+    /// Whether it carries no cell.
     pub fn is_empty(&self) -> bool {
         self.cells.is_empty()
     }

@@ -28,8 +28,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[repr(u8)]
 pub enum CellState {
+    /// Not seen yet: the lattice's bottom.
     Unknown = 0b00,
+    /// Seen free.
     Free = 0b01,
+    /// Seen as an obstacle.
     Obstacle = 0b10,
     /// Seen free by one observation and obstacle by another. Treated as
     /// impassable by the planners.
@@ -37,6 +40,7 @@ pub enum CellState {
 }
 
 impl CellState {
+    /// The state coded on the low two bits of `b`.
     #[inline]
     pub fn from_bits(b: u64) -> CellState {
         match b & 0b11 {
@@ -53,6 +57,7 @@ impl CellState {
         CellState::from_bits(self as u64 | other as u64)
     }
 
+    /// Free, obstacle or conflict: anything but unknown.
     pub fn is_known(self) -> bool {
         self != CellState::Unknown
     }
@@ -160,6 +165,7 @@ impl LocalMap {
         }
     }
 
+    /// The map's width and height.
     pub fn dims(&self) -> Dims {
         self.dims
     }
@@ -189,11 +195,13 @@ impl LocalMap {
         &self.words
     }
 
+    /// The state of the cell at flat index `i` (`y * width + x`).
     #[inline]
     pub fn get_index(&self, i: usize) -> CellState {
         CellState::from_bits(self.words[i / CELLS_PER_WORD] >> (2 * (i % CELLS_PER_WORD)))
     }
 
+    /// The state of cell `c`.
     #[inline]
     pub fn get(&self, c: Cell) -> CellState {
         self.get_index(self.dims.index(c))
@@ -590,6 +598,8 @@ impl LocalMap {
         self.frontier[i / 64] & (1 << (i % 64)) != 0
     }
 
+    /// How many frontier cells (known free, 4-adjacent to an unknown
+    /// cell) the map has.
     pub fn frontier_count(&self) -> usize {
         self.frontier_count
     }
@@ -768,10 +778,12 @@ impl LocalMap {
 /// An 8-connected run of frontier cells.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Segment {
+    /// Its cells, in reading order.
     pub cells: Vec<Cell>,
 }
 
 impl Segment {
+    /// How many cells it has.
     pub fn size(&self) -> usize {
         self.cells.len()
     }

@@ -50,8 +50,11 @@ pub enum Mapping {
     /// Evidence counts per cell, thresholded: see the module doc and
     /// [`Occupancy`] for the two settings (`occupancy()` for the defaults).
     Occupancy {
+        /// How far one count must lead the other for the cell to be free
+        /// or a wall.
         #[serde(default = "default_margin")]
         margin: u8,
+        /// Where each count saturates.
         #[serde(default = "default_cap")]
         cap: u8,
     },

@@ -536,6 +536,7 @@ impl DistanceField {
         self.dims
     }
 
+    /// The cell the last wavefront started from.
     pub fn source(&self) -> Cell {
         self.source
     }
