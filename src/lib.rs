@@ -88,13 +88,11 @@ mod simulation;
 pub mod strategy;
 #[allow(missing_docs)]
 pub mod sweep;
-#[allow(missing_docs)]
 pub mod trace;
 pub mod trail;
 #[allow(missing_docs)]
 pub mod ui;
 pub mod viewer;
-#[allow(missing_docs)]
 pub mod world;
 
 pub use engine::Finished;

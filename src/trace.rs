@@ -18,71 +18,116 @@ use std::io::Write;
 pub enum TraceEvent {
     /// A pilot sent an order to its body.
     Order {
+        /// The tick it happened at.
         tick: u64,
+        /// The robot it happened to.
         robot: RobotId,
+        /// The order.
         order: Order,
     },
     /// A body acknowledged an order.
-    Ack { tick: u64, robot: RobotId, ack: Ack },
+    Ack {
+        /// The tick it happened at.
+        tick: u64,
+        /// The robot it happened to.
+        robot: RobotId,
+        /// What the body answered.
+        ack: Ack,
+    },
     /// A sensor reading: cells observed, and how many of them no robot had
     /// observed before.
     Observe {
+        /// The tick it happened at.
         tick: u64,
+        /// The robot it happened to.
         robot: RobotId,
+        /// Cells read.
         cells: u32,
+        /// Of them, cells no robot had observed before.
         new_to_swarm: u32,
     },
     /// A broadcast: its size, the map cells and strategy messages it
     /// carries, how many robots will hear it and how many the channel lost.
     Send {
+        /// The tick it happened at.
         tick: u64,
+        /// The robot it happened to.
         robot: RobotId,
+        /// The sender's message number.
         seq: u32,
+        /// Its size by the wire layout.
         bytes: u32,
+        /// Map cells it carries.
         cells: u32,
+        /// Strategy messages it carries (auctions' announcements, bids).
         strategy_messages: u32,
+        /// Robots that will hear it.
         receivers: u32,
+        /// Receptions the channel lost.
         lost: u32,
     },
     /// A robot received a broadcast.
     Receive {
+        /// The tick it happened at.
         tick: u64,
+        /// The receiver.
         robot: RobotId,
+        /// The sender.
         from: RobotId,
+        /// The sender's message number.
         seq: u32,
+        /// Its size by the wire layout.
         bytes: u32,
     },
     /// A pilot's note on its own reasoning (decisions, yields).
     Note {
+        /// The tick it happened at.
         tick: u64,
+        /// The robot it happened to.
         robot: RobotId,
+        /// What the pilot noted.
         note: Note,
     },
     /// The run ended.
     End {
+        /// The tick it happened at.
         tick: u64,
+        /// Why the run ended.
         reason: crate::metrics::EndReason,
     },
     /// A body's acknowledgement was lost (fault injection).
-    AckLost { tick: u64, robot: RobotId },
+    AckLost {
+        /// The tick it happened at.
+        tick: u64,
+        /// The robot it happened to.
+        robot: RobotId,
+    },
     // New variants go last: the derived hash includes each variant's
     // index, and trace hashes must not change for runs that never use them.
     /// A robot broadcast again a message it heard for the first time
     /// (multi-hop relay): whose message, how many hops it may still make,
     /// how many robots will hear this copy and how many the channel lost.
     Relay {
+        /// The tick it happened at.
         tick: u64,
+        /// The robot that relays.
         robot: RobotId,
+        /// Whose message it is.
         origin: RobotId,
+        /// The origin's message number.
         seq: u32,
+        /// Hops this copy may still make.
         hops_left: u8,
+        /// Robots that will hear this copy.
         receivers: u32,
+        /// Receptions the channel lost.
         lost: u32,
     },
 }
 
 /// Receives every event of a run, in order.
 pub trait TraceSink {
+    /// Takes the next event.
     fn record(&mut self, event: &TraceEvent);
 
     /// The robots that were in reach of a transmission at `tick` from
@@ -116,6 +161,7 @@ pub struct JsonLines<W: Write> {
 }
 
 impl<W: Write> JsonLines<W> {
+    /// A sink writing one JSON object per line to `out`.
     pub fn new(out: W) -> Self {
         JsonLines { out, error: None }
     }

@@ -14,23 +14,29 @@ use serde::{Deserialize, Serialize};
 /// A broadcast as the channel sees it.
 #[derive(Clone, Copy, Debug)]
 pub struct Transmission {
+    /// The tick it is sent at.
     pub tick: u64,
+    /// The sender.
     pub from: RobotId,
     /// The sender's true cell.
     pub at: Cell,
+    /// Its size by the wire layout.
     pub bytes: usize,
 }
 
 /// One robot that will hear a broadcast, `delay` ticks after it was sent.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Reception {
+    /// The receiver.
     pub to: RobotId,
+    /// Ticks after the send it arrives.
     pub delay: u64,
 }
 
 /// A radio channel model. Implement it to add loss, line of sight, jitter or
 /// bandwidth limits without touching the engine.
 pub trait Channel: Send {
+    /// A short name, for reports.
     fn name(&self) -> &'static str;
     /// Decides who hears `tx`. `others` lists every other robot's id and true
     /// cell in id order. Pushes the receptions into `out` (in `others` order)
@@ -57,7 +63,9 @@ pub trait Channel: Send {
 /// cell centres) hears every broadcast, `latency` ticks later. No loss.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct UnitDisk {
+    /// Cells between centres within which a broadcast is heard.
     pub range: f64,
+    /// Ticks a reception takes.
     pub latency: u64,
 }
 
@@ -113,6 +121,7 @@ pub enum LineOfSight {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Loss {
+    /// Every reception in range arrives.
     #[default]
     None,
     /// Each reception is lost with this probability.
@@ -123,9 +132,13 @@ pub enum Loss {
     /// Bursty loss (Gilbert–Elliott), a two-state chain per ordered link,
     /// stepped once per message on that link.
     GilbertElliott {
+        /// Probability of going from the good state to the bad one.
         good_to_bad: f64,
+        /// Probability of going back.
         bad_to_good: f64,
+        /// Loss probability in the good state.
         loss_good: f64,
+        /// Loss probability in the bad state.
         loss_bad: f64,
     },
 }
@@ -145,12 +158,22 @@ pub enum Overflow {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Blackout {
     /// Robot `robot` hears nothing during ticks `from..=to`.
-    Robot { robot: RobotId, from: u64, to: u64 },
+    Robot {
+        /// The robot.
+        robot: RobotId,
+        /// The first tick.
+        from: u64,
+        /// The last tick.
+        to: u64,
+    },
     /// Robots standing in the rectangle `(x0, y0, x1, y1)` hear nothing
     /// during ticks `from..=to`.
     Area {
+        /// `(x0, y0, x1, y1)`, corners included.
         rect: (u32, u32, u32, u32),
+        /// The first tick.
         from: u64,
+        /// The last tick.
         to: u64,
     },
 }
@@ -162,15 +185,21 @@ pub enum Blackout {
 /// stays a function of its seed.
 #[derive(Clone, Debug)]
 pub struct Radio {
+    /// Cells between centres within which a broadcast is heard.
     pub range: f64,
+    /// Ticks a reception takes.
     pub latency: u64,
     /// Extra latency drawn uniformly in `0..=jitter` ticks per reception.
     pub jitter: u64,
+    /// What walls between sender and receiver do.
     pub line_of_sight: LineOfSight,
+    /// Loss on a link in range.
     pub loss: Loss,
     /// Bytes a robot may send per tick (`None`: no limit).
     pub bandwidth: Option<u64>,
+    /// What happens beyond the bandwidth.
     pub overflow: Overflow,
+    /// Robots or areas that hear nothing for a while.
     pub blackouts: Vec<Blackout>,
     /// Gilbert–Elliott state per ordered link (true = bad), by
     /// `from * robots + to`; grown on demand.
@@ -185,6 +214,7 @@ pub struct Radio {
 }
 
 impl Radio {
+    /// A lossless unit disk of `range` cells with `latency` ticks.
     pub fn new(range: f64, latency: u64) -> Self {
         Radio {
             range,

@@ -43,10 +43,12 @@ impl Grid {
         Grid { dims, obstacle }
     }
 
+    /// The grid's width and height.
     pub fn dims(&self) -> Dims {
         self.dims
     }
 
+    /// Whether `c` is an obstacle (`c` must lie inside).
     #[inline]
     pub fn is_obstacle(&self, c: Cell) -> bool {
         let i = self.dims.index(c);
@@ -58,6 +60,7 @@ impl Grid {
         self.dims.contains(c) && !self.is_obstacle(c)
     }
 
+    /// Free cells.
     pub fn free_count(&self) -> usize {
         self.dims.len()
             - self
@@ -174,7 +177,9 @@ struct Body {
 /// What a body produced at one instant, for the engine to deliver.
 #[derive(Debug, Default)]
 pub struct BodyOutput {
+    /// Acknowledgements, in order.
     pub acks: Vec<Ack>,
+    /// What the sensor read, if the body sensed.
     pub observation: Option<Observation>,
     /// Call [`World::wake`] for this robot after this many ticks.
     pub wake_in: Option<u64>,
@@ -292,10 +297,12 @@ impl World {
         }
     }
 
+    /// The true grid.
     pub fn grid(&self) -> &Grid {
         &self.grid
     }
 
+    /// Robots in the world.
     pub fn robot_count(&self) -> usize {
         self.bodies.len()
     }
@@ -310,18 +317,22 @@ impl World {
         &self.cells
     }
 
+    /// Cells robot `r`'s body has travelled.
     pub fn distance(&self, r: usize) -> u64 {
         self.bodies[r].distance
     }
 
+    /// Ticks robot `r`'s body spent carrying out orders.
     pub fn busy_ticks(&self, r: usize) -> u64 {
         self.bodies[r].busy_ticks
     }
 
+    /// Whether robot `r`'s body is carrying out an order.
     pub fn is_busy(&self, r: usize) -> bool {
         self.bodies[r].task.is_some()
     }
 
+    /// The sensor model's name.
     pub fn sensor_name(&self) -> &'static str {
         self.sensor.name()
     }

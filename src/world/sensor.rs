@@ -17,8 +17,11 @@ pub enum SenseEvent {
     Arrived(Pose),
     /// The body tried to step into `into` and could not.
     Bumped {
+        /// Where the body stands.
         pose: Pose,
+        /// The cell it could not enter (none past the map's edge).
         into: Option<Cell>,
+        /// What stopped it.
         by: StopReason,
     },
 }
@@ -37,6 +40,7 @@ impl SenseEvent {
 /// A sensor model: which true cell states a body learns on an event.
 /// Implement it to add a sensor without touching the engine.
 pub trait Sensor: Send {
+    /// A short name, for reports.
     fn name(&self) -> &'static str;
     /// Appends the cells observed on `event` to `out`.
     fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>);
@@ -60,6 +64,7 @@ pub struct LineOfSightSensor {
 }
 
 impl LineOfSightSensor {
+    /// Every cell within `radius` (between centres) in line of sight.
     pub fn new(radius: f64) -> Self {
         let r = radius.max(0.0).floor() as i32;
         let r2 = radius * radius;
@@ -74,6 +79,7 @@ impl LineOfSightSensor {
         offsets.sort_by_key(|&(dx, dy)| (dx * dx + dy * dy, dy, dx));
         LineOfSightSensor { radius, offsets }
     }
+    /// Its radius, in cells.
     pub fn radius(&self) -> f64 {
         self.radius
     }
@@ -225,6 +231,7 @@ pub struct SquareSensor {
 }
 
 impl SquareSensor {
+    /// The (2·half + 1)² square around the robot, in line of sight.
     pub fn new(half: u32) -> Self {
         let h = half as i32;
         let mut offsets: Vec<(i32, i32)> = (-h..=h)
