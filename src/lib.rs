@@ -74,10 +74,8 @@ pub mod geom;
 pub mod ids;
 pub mod map;
 pub mod metrics;
-#[allow(missing_docs)]
 pub mod net;
 pub mod picture;
-#[allow(missing_docs)]
 pub mod pilot;
 pub mod report;
 #[allow(missing_docs)]

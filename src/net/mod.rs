@@ -30,6 +30,7 @@ pub use crate::ids::RobotId;
 /// One broadcast.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Message {
+    /// The sender.
     pub from: RobotId,
     /// Per-sender sequence number, from 0.
     pub seq: u32,
@@ -40,6 +41,7 @@ pub struct Message {
     /// A cell the sender tried to enter and found another robot on: a
     /// request to whoever stands there to make way.
     pub blocked_by: Option<Cell>,
+    /// The map knowledge it carries.
     pub payload: Payload,
     /// Messages of the sender's strategy (auction announcements, bids...),
     /// opaque to the radio and to the other strategies.
@@ -51,7 +53,9 @@ pub struct Message {
 /// to the message type. Cells travel as flat indices (`y * width + x`).
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct StrategyMessage {
+    /// What the message is, as the strategy numbers its kinds.
     pub kind: u8,
+    /// Its integers.
     pub values: Vec<u32>,
 }
 
@@ -75,8 +79,11 @@ pub enum Payload {
 /// One numbered delta: the `seq`-th batch of cells `origin` observed.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct LogEntry {
+    /// The robot that observed the cells.
     pub origin: RobotId,
+    /// The origin's delta number, from 0.
     pub seq: u32,
+    /// The cells.
     pub delta: Delta,
 }
 
@@ -86,7 +93,9 @@ pub struct LogEntry {
 /// deltas known to exist (nack: one past the highest number seen).
 #[derive(Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct LogPayload {
+    /// Numbered deltas.
     pub entries: Vec<LogEntry>,
+    /// (origin, count) pairs, by origin: the sender's version vector.
     pub vector: Vec<(RobotId, u32)>,
     /// Deltas the sender lacks and asks whoever holds them to send (nack).
     pub requests: Vec<SeqRange>,
@@ -95,8 +104,11 @@ pub struct LogPayload {
 /// Deltas `first .. first + count` of `origin`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct SeqRange {
+    /// Whose deltas.
     pub origin: RobotId,
+    /// The first number.
     pub first: u32,
+    /// How many.
     pub count: u32,
 }
 

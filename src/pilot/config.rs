@@ -25,6 +25,7 @@ pub enum Redecide {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PilotConfig {
+    /// When it runs its strategy again.
     pub redecide: Redecide,
     /// What strategies see as candidates: frontier cells or segments.
     pub targets: Targets,

@@ -100,13 +100,22 @@ pub enum Note {
     /// the robot's own cost to it, how many candidates there were and what
     /// prompted the decision.
     Decision {
+        /// The target chosen.
         target: Option<Cell>,
+        /// The robot's own cost to it.
         cost: Option<Cost>,
+        /// Candidates the strategy chose among.
         candidates: usize,
+        /// What prompted the decision.
         cause: String,
     },
     /// The robot steps aside for `for_robot`, who is blocked by it.
-    Yield { for_robot: RobotId, to: Cell },
+    Yield {
+        /// The robot it makes way for.
+        for_robot: RobotId,
+        /// The cell it steps to.
+        to: Cell,
+    },
     /// The robot failed (a scenario fault): it does nothing from now on.
     Crashed,
     /// An order went unanswered past its deadline: the pilot asks its body
@@ -115,30 +124,42 @@ pub enum Note {
     /// Nobody heard for `silent_ticks`: the robot heads for `toward`, where
     /// it last heard of robot `peer` (the nearest of those it knows).
     Isolated {
+        /// The robot it heads back to.
         peer: RobotId,
+        /// Where it last heard of that robot.
         toward: Cell,
+        /// How long it had heard nobody.
         silent_ticks: Tick,
     },
     /// The isolation is over: the robot heard someone (`heard`), or reached
     /// the place it headed for and found nobody there. It explores again,
     /// and waits `next_after` silent ticks before the next return.
-    Rejoined { heard: bool, next_after: Tick },
+    Rejoined {
+        /// Whether it heard someone (else it arrived and found nobody).
+        heard: bool,
+        /// Silent ticks before the next return.
+        next_after: Tick,
+    },
 }
 
 /// What a controller asks for in answer to one input.
 #[derive(Debug, Default)]
 pub struct Outbox {
+    /// Orders for the body, in order.
     pub orders: Vec<Order>,
+    /// Messages to broadcast.
     pub broadcasts: Vec<Message>,
     /// (delay in ticks, token): the engine hands the token back as
     /// [`Input::Timer`] after the delay.
     pub timers: Vec<(Tick, u64)>,
+    /// Notes for the trace.
     pub notes: Vec<Note>,
     /// The points of the schedule the controller asks to be called at.
     pub phases: PhaseRequests,
 }
 
 impl Outbox {
+    /// Empties it, keeping its buffers.
     pub fn clear(&mut self) {
         self.orders.clear();
         self.broadcasts.clear();
@@ -151,13 +172,17 @@ impl Outbox {
 /// Counters a controller keeps about itself, for the outcome.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct PilotCounters {
+    /// Strategy calls.
     pub decisions: u64,
+    /// Changes of chosen target.
     pub target_changes: u64,
     /// Target changes back to the target left at the change before, within
     /// [`super::OSCILLATION_WINDOW`] ticks: A → B → A.
     #[serde(default)]
     pub oscillations: u64,
+    /// Receptions handled.
     pub messages_received: u64,
+    /// Times it stepped aside for another robot.
     pub yields: u64,
     /// Messages with map cells that taught this robot nothing.
     pub duplicates: u64,
@@ -167,12 +192,14 @@ pub struct PilotCounters {
 
 /// A robot controller. The engine owns one per robot.
 pub trait Controller: Send {
+    /// Handles one input at tick `now`, answering through `out`.
     fn handle(&mut self, now: Tick, input: Input<'_>, out: &mut Outbox);
     /// True when the controller has nothing left to do (it may wake up again
     /// if a message teaches it something).
     fn is_done(&self) -> bool;
     /// The controller's map, read by the engine for measurements only.
     fn map(&self) -> &LocalMap;
+    /// Its counters, for the outcome.
     fn counters(&self) -> PilotCounters;
     /// Gives the map up at the end of a run, for the engine's result. The
     /// default copies it; a controller that owns its map should hand it

@@ -282,10 +282,12 @@ impl Explorer {
         self.pose
     }
 
+    /// The target it is heading for, if any.
     pub fn target(&self) -> Option<Cell> {
         self.target
     }
 
+    /// What it believes of the others, by id.
     pub fn peers(&self) -> &[PeerBelief] {
         &self.peers
     }

@@ -24,7 +24,9 @@ use std::collections::{BTreeMap, VecDeque};
 pub struct AckAll {
     me: RobotId,
     team: u32,
+    /// Ticks between acknowledgements at the latest.
     pub period: u64,
+    /// Ticks before unacknowledged deltas are sent again.
     pub timeout: u64,
     sent_up_to: Mark,
     /// Own deltas not yet acknowledged by everyone: number, delta, when

@@ -20,6 +20,7 @@ pub use nack::Nack;
 /// A dissemination protocol. Implement it to change what robots say about
 /// their maps; the pilot calls it, the engine never does.
 pub trait Protocol: Send {
+    /// Its name, as a scenario's `comm.protocol` gives it.
     fn name(&self) -> &'static str;
     /// Does the robot have map news worth a broadcast?
     fn has_news(&self, map: &LocalMap, now: u64) -> bool;
@@ -193,24 +194,39 @@ pub enum ProtocolSpec {
     #[default]
     Delta,
     /// [`FullMap`]: the whole map every `period` ticks.
-    Full { period: u64 },
+    Full {
+        /// Ticks between whole maps.
+        period: u64,
+    },
     /// [`ActionBuffer`]: the robot's last `k` numbered deltas, every
     /// broadcast (the study's action buffer, 7.2).
-    Buffer { k: usize },
+    Buffer {
+        /// Deltas kept and sent.
+        k: usize,
+    },
     /// [`RadiusMap`]: the known cells within `radius` of the sender.
-    Radius { radius: u32 },
+    Radius {
+        /// Half the side of the square sent, in cells.
+        radius: u32,
+    },
     /// [`AntiEntropy`]: numbered deltas, version vectors every `period`
     /// ticks, and exactly the missing deltas sent to whoever lacks them.
-    AntiEntropy { period: u64 },
+    AntiEntropy {
+        /// Ticks between version vectors.
+        period: u64,
+    },
     /// [`Nack`]: numbered deltas; a robot that sees a gap asks for the
     /// missing numbers, and whoever holds them among the last `history`
     /// deltas of that origin answers; unanswered requests are asked again
     /// after `timeout` ticks; vectors every `period` ticks.
     Nack {
+        /// Ticks between version vectors.
         #[serde(default = "default_period")]
         period: u64,
+        /// Deltas of each origin kept to answer requests.
         #[serde(default = "default_history")]
         history: usize,
+        /// Ticks before an unanswered request is asked again.
         #[serde(default = "default_timeout")]
         timeout: u64,
     },
@@ -218,8 +234,10 @@ pub enum ProtocolSpec {
     /// teammate acknowledged them, resent every `timeout` ticks;
     /// acknowledgements at least every `period` ticks.
     Ack {
+        /// Ticks between acknowledgements at the latest.
         #[serde(default = "default_period")]
         period: u64,
+        /// Ticks before unacknowledged deltas are sent again.
         #[serde(default = "default_timeout")]
         timeout: u64,
     },
@@ -330,6 +348,7 @@ impl ProtocolSpec {
 /// robot that hears any later message catches up completely.
 #[derive(Clone, Debug)]
 pub struct FullMap {
+    /// Ticks between whole maps.
     pub period: u64,
     sent_version: Option<usize>,
 }
@@ -361,6 +380,7 @@ impl Protocol for FullMap {
 /// is never repeated.
 #[derive(Clone, Debug)]
 pub struct RadiusMap {
+    /// Half the side of the square sent, in cells.
     pub radius: u32,
     sent_version: Option<usize>,
 }
@@ -423,6 +443,7 @@ pub struct ActionBuffer {
 }
 
 impl ActionBuffer {
+    /// Robot `me`'s buffer of its last `k` deltas.
     pub fn new(me: RobotId, k: usize) -> Self {
         ActionBuffer {
             me,
@@ -498,6 +519,7 @@ impl Protocol for ActionBuffer {
 #[derive(Clone, Debug)]
 pub struct AntiEntropy {
     me: RobotId,
+    /// Ticks between version vectors.
     pub period: u64,
     sent_up_to: Mark,
     /// Deltas held, per origin (sorted by origin).
@@ -539,6 +561,7 @@ impl OriginLog {
 }
 
 impl AntiEntropy {
+    /// Robot `me`'s protocol, with version vectors every `period` ticks.
     pub fn new(me: RobotId, period: u64) -> Self {
         AntiEntropy {
             me,

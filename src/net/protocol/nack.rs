@@ -34,8 +34,11 @@ const MAX_REQUESTED_PER_MESSAGE: u32 = 256;
 #[derive(Clone, Debug)]
 pub struct Nack {
     me: RobotId,
+    /// Ticks between version vectors.
     pub period: u64,
+    /// Deltas of each origin kept to answer requests.
     pub history: usize,
+    /// Ticks before an unanswered request is asked again.
     pub timeout: u64,
     sent_up_to: Mark,
     origins: BTreeMap<RobotId, Origin>,
