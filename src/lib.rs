@@ -80,7 +80,6 @@ pub mod pilot;
 pub mod report;
 #[allow(missing_docs)]
 pub mod scenario;
-#[allow(missing_docs)]
 pub mod serve;
 mod simulation;
 pub mod strategy;
@@ -88,7 +87,6 @@ pub mod strategy;
 pub mod sweep;
 pub mod trace;
 pub mod trail;
-#[allow(missing_docs)]
 pub mod ui;
 pub mod viewer;
 pub mod world;

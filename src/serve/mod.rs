@@ -45,6 +45,7 @@ pub struct ServeConfig {
     /// `None`: robot k listens on 127.0.0.(k+1):`port` (the study's
     /// convention). `Some(h)`: on `h`:`port + k`.
     pub host_base: Option<IpAddr>,
+    /// The port (robot k's is `port + k` with a `host_base`).
     pub port: u16,
     /// Wall-clock milliseconds per virtual tick.
     pub tick_ms: u64,
@@ -62,6 +63,7 @@ pub struct ServeConfig {
     /// Exit when no order came for this long (after the first order).
     /// Radio lines do not count: the study's pilot chatters for ever.
     pub idle_exit: Option<Duration>,
+    /// Write every connection, order, ack and radio line here, as JSON lines.
     pub trace: Option<PathBuf>,
     /// Print the live status line on standard error.
     pub status: bool,
@@ -100,25 +102,37 @@ pub enum Framing {
 /// What can stop `serve` from starting.
 #[derive(Debug, thiserror::Error)]
 pub enum ServeError {
+    /// A robot's port could not be opened.
     #[error(
         "cannot listen on {addr} for robot {robot}: {source} (is another server running? on Linux every 127.x address is loopback; elsewhere use --host-base 127.0.0.1)"
     )]
     Bind {
+        /// The robot whose port it is.
         robot: usize,
+        /// The address.
         addr: SocketAddr,
+        /// What the system said.
         source: std::io::Error,
     },
+    /// A pilot process could not be started.
     #[error("cannot start pilot {robot} with `{command}`: {source}")]
     Pilot {
+        /// The robot it would drive.
         robot: usize,
+        /// The command, with its fields filled in.
         command: String,
+        /// What the system said.
         source: std::io::Error,
     },
+    /// Settings that cannot work together.
     #[error("{0}")]
     Invalid(String),
+    /// The trace file could not be written.
     #[error("cannot write the trace {path}: {source}")]
     Trace {
+        /// The file.
         path: String,
+        /// What the system said.
         source: std::io::Error,
     },
 }
@@ -211,8 +225,11 @@ impl RadioCounts {
 
 /// What a served session did.
 pub struct ServeReport {
+    /// The outcome, as `essaim run` reports one.
     pub outcome: Outcome,
+    /// The end state, for pictures.
     pub finished: Finished,
+    /// Bytes received that were not messages.
     pub junk: u64,
     /// Per pilot (robot id), the radio lines it sent and their fate.
     pub radio: Vec<RadioCounts>,
@@ -340,6 +357,7 @@ impl Server {
         Ok(server)
     }
 
+    /// Each robot's address, by id.
     pub fn addrs(&self) -> &[SocketAddr] {
         &self.addrs
     }

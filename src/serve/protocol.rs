@@ -31,10 +31,32 @@ pub const MAX_MESSAGE: usize = 1440;
 /// An order from a pilot, in the pilot's frame.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum WireOrder {
-    Init { x: i64, y: i64, heading: i64 },
-    Move { cells: i64 },
-    Turn { degrees: i64 },
-    Join { x: i64, y: i64 },
+    /// `init:x,y,h`: where the pilot believes the body starts.
+    Init {
+        /// Column.
+        x: i64,
+        /// Row, from the bottom.
+        y: i64,
+        /// Degrees, 0 east, 90 north.
+        heading: i64,
+    },
+    /// `move:d`: cells forward (a negative count turns around first).
+    Move {
+        /// Cells.
+        cells: i64,
+    },
+    /// `turn:a`: degrees counter-clockwise, a multiple of 90.
+    Turn {
+        /// Degrees.
+        degrees: i64,
+    },
+    /// `join:x,y`: go to a cell, along x then y.
+    Join {
+        /// Column.
+        x: i64,
+        /// Row, from the bottom.
+        y: i64,
+    },
 }
 
 /// Why a message was not an order we can carry out.
@@ -66,6 +88,7 @@ pub struct Framer {
 /// What the framer found.
 #[derive(Debug, PartialEq, Eq)]
 pub enum Frame {
+    /// A whole message, header included.
     Message(String),
     /// Bytes that are not a message (binary junk, text without a header).
     Junk(usize),
@@ -74,6 +97,7 @@ pub enum Frame {
 }
 
 impl Framer {
+    /// Takes bytes as they arrive and returns what they complete.
     pub fn push(&mut self, bytes: &[u8]) -> Vec<Frame> {
         self.buf.extend_from_slice(bytes);
         let mut out = Vec::new();
@@ -157,6 +181,7 @@ impl Framer {
         Some(self.finish(msg))
     }
 
+    /// Bytes held that do not end a message yet.
     pub fn pending(&self) -> usize {
         self.buf.len()
     }

@@ -17,13 +17,19 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Settings {
+    /// The scenario's name.
     pub name: Option<String>,
+    /// The strategy's name.
     pub strategy: Option<String>,
+    /// The protocol's name.
     pub protocol: Option<String>,
     /// Constant loss (0: none).
     pub loss: Option<f64>,
+    /// Radio range, in cells.
     pub range: Option<f64>,
+    /// The seed.
     pub seed: Option<u64>,
+    /// The cut-off.
     pub max_ticks: Option<u64>,
 }
 
@@ -35,27 +41,34 @@ pub struct Edit {
     /// Where the scenario is (or will be) saved, relative to the directory
     /// `essaim ui` was started in: names it in errors and anchors map files.
     pub path: String,
+    /// The scenario as the text box holds it.
     pub ron: String,
     /// The map, edited (top row first, `#` and `.`): becomes `Inline`.
     pub rows: Option<Vec<String>>,
     /// The robots' cells, edited: becomes `At`.
     pub starts: Option<Vec<(u32, u32)>>,
+    /// The form's changes.
     pub set: Settings,
 }
 
 /// The editor's view of a scenario after a request.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct View {
+    /// The scenario as it would be saved.
     pub ron: String,
     /// The scenario passed every check `essaim validate` makes.
     pub ok: bool,
     /// The first problem, as `essaim validate` prints it.
     pub error: Option<String>,
+    /// The map's width.
     pub width: u32,
+    /// The map's height.
     pub height: u32,
     /// Empty when the map could not be read.
     pub rows: Vec<String>,
+    /// The robots' start cells.
     pub starts: Vec<(u32, u32)>,
+    /// The form's values.
     pub settings: Settings,
     /// One line: size, free cells, robots, strategy, protocol.
     pub summary: String,
@@ -206,9 +219,11 @@ fn summary(s: &Scenario) -> String {
 /// What a save did.
 #[derive(Clone, Debug, Serialize)]
 pub struct Saved {
+    /// Where it was written, relative to the editor's directory.
     pub path: String,
     /// Something the person should know (a map file written inline).
     pub note: Option<String>,
+    /// The scenario as saved.
     pub view: View,
 }
 
@@ -295,8 +310,11 @@ pub fn load(path: &str, root: &Path) -> Result<View, UiError> {
 /// An imported map and where its robots go.
 #[derive(Clone, Debug, Serialize)]
 pub struct Imported {
+    /// The map's width.
     pub width: u32,
+    /// The map's height.
     pub height: u32,
+    /// Its rows, top first, `#` and `.`.
     pub rows: Vec<String>,
     /// `count` robots placed around the start `essaim run` picks on a
     /// bare map (the largest free area's first cell).

@@ -47,6 +47,7 @@ const KEEP_PAGES: usize = 4;
 /// Where and on what the editor works.
 #[derive(Clone, Debug)]
 pub struct UiConfig {
+    /// The address to listen on.
     pub addr: SocketAddr,
     /// Paths in requests are relative to this directory (where `essaim ui`
     /// was started).
@@ -70,8 +71,14 @@ impl UiConfig {
 /// What can go wrong, each with the HTTP status the page gets.
 #[derive(Debug, thiserror::Error)]
 pub enum UiError {
+    /// The address could not be opened.
     #[error("cannot listen on {addr}: {message}")]
-    Bind { addr: SocketAddr, message: String },
+    Bind {
+        /// The address.
+        addr: SocketAddr,
+        /// What the system said.
+        message: String,
+    },
     /// The request asks for something impossible or invalid (400).
     #[error("{0}")]
     Request(String),
@@ -81,6 +88,7 @@ pub enum UiError {
     /// A run is already in progress (409).
     #[error("a run is in progress: stop it or wait for it")]
     Busy,
+    /// A file could not be read or written (500).
     #[error("{0}")]
     Io(String),
 }
