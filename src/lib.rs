@@ -83,7 +83,6 @@ pub mod scenario;
 pub mod serve;
 mod simulation;
 pub mod strategy;
-#[allow(missing_docs)]
 pub mod sweep;
 pub mod trace;
 pub mod trail;

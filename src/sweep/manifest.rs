@@ -18,6 +18,7 @@ pub struct Manifest {
 pub const FILE: &str = "manifest.ron";
 
 impl Manifest {
+    /// The record of a sweep of `jobs` jobs, or of one shard of it.
     pub fn new(jobs: usize, shard: Option<Shard>) -> Manifest {
         Manifest {
             jobs,
@@ -25,6 +26,7 @@ impl Manifest {
         }
     }
 
+    /// Writes it as `dir/manifest.ron`.
     pub fn write(&self, dir: &Path) -> Result<(), SweepError> {
         let p = dir.join(FILE);
         let text = ron::to_string(self).map_err(|e| io_err(&p, e))?;

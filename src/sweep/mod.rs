@@ -45,8 +45,12 @@ pub const MAX_JOBS: usize = 1_000_000;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "Sweep", deny_unknown_fields)]
 pub struct SweepFile {
+    /// Scenario files, relative to the sweep file.
     pub scenarios: Vec<String>,
+    /// Strategy names.
     pub strategies: Vec<String>,
+    /// Team sizes, placed around each scenario's robot 0 (`[]` = each
+    /// scenario's own robots).
     #[serde(default)]
     pub robots: Vec<usize>,
     /// Dissemination protocols by name (`[]` = each scenario's own).
@@ -55,6 +59,7 @@ pub struct SweepFile {
     /// Constant loss rates (`[]` = each scenario's own channel).
     #[serde(default)]
     pub loss: Vec<f64>,
+    /// Seeds `1..=seeds`.
     pub seeds: u64,
 }
 
@@ -63,7 +68,9 @@ pub struct SweepFile {
 pub struct Job {
     /// Position in the sweep's fixed order.
     pub index: usize,
+    /// Index into [`Sweep::scenarios`].
     pub scenario: usize,
+    /// The strategy's name.
     pub strategy: String,
     /// `None`: the scenario's own robots.
     pub robots: Option<usize>,
@@ -71,25 +78,41 @@ pub struct Job {
     pub protocol: Option<String>,
     /// `None`: the scenario's own channel.
     pub loss: Option<f64>,
+    /// The seed.
     pub seed: u64,
 }
 
 /// A loaded, checked sweep.
 #[derive(Clone, Debug)]
 pub struct Sweep {
+    /// The scenarios, loaded and checked.
     pub scenarios: Vec<Scenario>,
+    /// Every run, in the sweep's fixed order.
     pub jobs: Vec<Job>,
 }
 
 /// What can go wrong with a sweep.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
+    /// A scenario it names is invalid.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// The sweep file or a directory to merge is invalid.
     #[error("{path}: {message}")]
-    Invalid { path: String, message: String },
+    Invalid {
+        /// The file or directory.
+        path: String,
+        /// What is wrong, and what was expected.
+        message: String,
+    },
+    /// A file could not be read or written.
     #[error("{path}: {message}")]
-    Io { path: String, message: String },
+    Io {
+        /// The file.
+        path: String,
+        /// What the system said.
+        message: String,
+    },
 }
 
 fn io_err(path: &Path, e: impl std::fmt::Display) -> SweepError {
@@ -328,48 +351,77 @@ pub struct Row {
     /// The run's position in the sweep's order (what merged shards sort
     /// on).
     pub job: usize,
+    /// The scenario's name.
     pub scenario: String,
+    /// The strategy's name.
     pub strategy: String,
+    /// Robots in the run.
     pub robots: usize,
+    /// The protocol's name.
     pub protocol: String,
     /// The constant loss rate swept, empty when the scenario's own channel
     /// was used.
     pub loss: Option<f64>,
+    /// The seed.
     pub seed: u64,
+    /// As the outcome's [`completed`](crate::Outcome::completed).
     pub completed: bool,
+    /// As the outcome's [`reason`](crate::Outcome::reason).
     pub reason: String,
+    /// As the outcome's [`makespan_ticks`](crate::Outcome::makespan_ticks).
     pub makespan_ticks: Option<u64>,
+    /// As the outcome's [`finished_ticks`](crate::Outcome::finished_ticks).
     pub finished_ticks: u64,
+    /// As the outcome's [`explored_fraction`](crate::Outcome::explored_fraction).
     pub explored_fraction: f64,
+    /// As the outcome's [`reachable_cells`](crate::Outcome::reachable_cells).
     pub reachable_cells: u64,
+    /// As the outcome's [`total_distance`](crate::Outcome::total_distance).
     pub total_distance: u64,
+    /// As the outcome's [`idle_ticks`](crate::Outcome::idle_ticks).
     pub idle_ticks: u64,
+    /// As the outcome's [`decisions`](crate::Outcome::decisions).
     pub decisions: u64,
+    /// As the outcome's [`target_changes`](crate::Outcome::target_changes).
     pub target_changes: u64,
+    /// As the outcome's [`oscillations`](crate::Outcome::oscillations).
     #[serde(default)]
     pub oscillations: u64,
+    /// As the outcome's [`messages_sent`](crate::Outcome::messages_sent).
     pub messages_sent: u64,
+    /// As the outcome's [`messages_delivered`](crate::Outcome::messages_delivered).
     pub messages_delivered: u64,
+    /// As the outcome's [`bytes_sent`](crate::Outcome::bytes_sent).
     pub bytes_sent: u64,
+    /// As the outcome's [`messages_dropped`](crate::Outcome::messages_dropped).
     pub messages_dropped: u64,
+    /// As the outcome's [`duplicates_received`](crate::Outcome::duplicates_received).
     pub duplicates_received: u64,
+    /// As the outcome's [`final_divergence`](crate::Outcome::final_divergence).
     pub final_divergence: f64,
+    /// As the outcome's [`mean_divergence`](crate::Outcome::mean_divergence).
     pub mean_divergence: f64,
+    /// As the outcome's [`overlap_cells`](crate::Outcome::overlap_cells).
     pub overlap_cells: u64,
+    /// As the outcome's [`events`](crate::Outcome::events).
     pub events: u64,
+    /// As the outcome's [`trace_hash`](crate::Outcome::trace_hash).
     pub trace_hash: String,
     /// Cells some robot's final map has wrong (sensor noise); last, so that
     /// the columns before keep their places.
     #[serde(default)]
     pub map_false_free: u64,
+    /// As the outcome's [`map_false_obstacle`](crate::Outcome::map_false_obstacle).
     #[serde(default)]
     pub map_false_obstacle: u64,
+    /// As the outcome's [`map_conflicts`](crate::Outcome::map_conflicts).
     #[serde(default)]
     pub map_conflicts: u64,
     /// Odometry drift: mean (over robots, at the end) and largest (over
     /// the run) cells between believed and true cell.
     #[serde(default)]
     pub pose_error_mean: f64,
+    /// As the outcome's [`pose_error_max`](crate::Outcome::pose_error_max).
     #[serde(default)]
     pub pose_error_max: u32,
 }
@@ -468,7 +520,9 @@ fn write_rows(path: &Path, rows: &[Row]) -> Result<(), SweepError> {
 /// A shard of a sweep: the K-th of N slices (K from 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
+    /// Which slice, from 1.
     pub k: usize,
+    /// How many slices.
     pub n: usize,
 }
 
@@ -490,9 +544,11 @@ impl std::str::FromStr for Shard {
 
 /// How to run a sweep.
 pub struct RunOptions {
+    /// The directory `results.csv`, `summary.csv` and `manifest.ron` go to.
     pub out: PathBuf,
     /// Worker threads (0: one per core).
     pub jobs: usize,
+    /// Run only this slice of the jobs.
     pub shard: Option<Shard>,
     /// Told when a run starts, every [`PROGRESS_TICKS`] ticks of a run
     /// while it goes, and when it is over (for a progress bar or lines);
@@ -510,18 +566,29 @@ pub const PROGRESS_TICKS: u64 = 16;
 #[derive(Debug)]
 pub enum Progress<'a> {
     /// A worker began `job`, one of the `total` runs this call makes.
-    Started { job: &'a Job, total: u64 },
+    Started {
+        /// The run.
+        job: &'a Job,
+        /// Runs this call makes.
+        total: u64,
+    },
     /// `job` is under way, `at` that point of its run.
     Running {
+        /// The run.
         job: &'a Job,
+        /// How far it has come.
         at: &'a crate::engine::Progress,
     },
     /// `job` is over and its row is in `results.csv`: `done` of the `total`
     /// runs this call makes.
     Finished {
+        /// The run.
         job: &'a Job,
+        /// Its row.
         row: &'a Row,
+        /// Runs of this call finished so far.
         done: u64,
+        /// Runs this call makes.
         total: u64,
     },
 }
@@ -529,9 +596,13 @@ pub enum Progress<'a> {
 /// What a sweep did.
 #[derive(Debug)]
 pub struct SweepReport {
+    /// Runs made by this call.
     pub ran: usize,
+    /// Runs already in `results.csv`, skipped.
     pub skipped: usize,
+    /// Every row of `results.csv`, in job order.
     pub rows: Vec<Row>,
+    /// The summary written to `summary.csv`.
     pub summary: Vec<SummaryRow>,
 }
 

@@ -10,20 +10,35 @@ use std::path::Path;
 /// One configuration's summary.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SummaryRow {
+    /// The scenario's name.
     pub scenario: String,
+    /// The strategy's name.
     pub strategy: String,
+    /// Robots.
     pub robots: usize,
+    /// The protocol's name.
     pub protocol: String,
+    /// The constant loss, if the sweep set one.
     pub loss: Option<f64>,
+    /// Runs (one per seed).
     pub runs: usize,
+    /// Runs that ended `complete`.
     pub completed: usize,
+    /// Mean makespan over the runs that reached it.
     pub makespan_mean: f64,
+    /// Half-width of its 95% interval.
     pub makespan_ci95: f64,
+    /// Mean cells travelled by the team.
     pub distance_mean: f64,
+    /// Half-width of its 95% interval.
     pub distance_ci95: f64,
+    /// Mean broadcasts.
     pub messages_mean: f64,
+    /// Half-width of its 95% interval.
     pub messages_ci95: f64,
+    /// Mean bytes sent.
     pub bytes_mean: f64,
+    /// Half-width of its 95% interval.
     pub bytes_ci95: f64,
 }
 
