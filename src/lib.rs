@@ -61,11 +61,9 @@
 //! and `examples/custom_protocol.rs` are complete ones.
 
 #![forbid(unsafe_code)]
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 #![warn(clippy::self_named_module_files)]
 
-// Modules under `allow(missing_docs)` still have public items without
-// documentation; the rest of the crate is held to it.
 pub mod body;
 pub mod cost;
 pub mod engine;
@@ -78,7 +76,6 @@ pub mod net;
 pub mod picture;
 pub mod pilot;
 pub mod report;
-#[allow(missing_docs)]
 pub mod scenario;
 pub mod serve;
 mod simulation;

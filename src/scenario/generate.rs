@@ -50,6 +50,7 @@ impl Kind {
         ("random", Kind::Random),
     ];
 
+    /// The kind named `rooms`, `maze`, `cave` or `random`.
     pub fn by_name(name: &str) -> Result<Kind, GenerateError> {
         Kind::NAMES
             .iter()
@@ -62,9 +63,13 @@ impl Kind {
 /// What to generate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MapSpec {
+    /// What kind of map.
     pub kind: Kind,
+    /// Cells per row.
     pub width: u32,
+    /// Rows.
     pub height: u32,
+    /// The root of its random draws.
     pub seed: u64,
     /// Obstacle probability for `random` (default 0.2) and the initial rock
     /// fill of `cave` (default 0.45). `None`: the kind's default.
@@ -89,19 +94,33 @@ impl Default for MapSpec {
 /// Why a map cannot be generated.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum GenerateError {
+    /// A kind that is not one of the four.
     #[error("unknown map kind {0:?}: expected one of rooms, maze, cave, random")]
     UnknownKind(String),
+    /// A side too short for the kind.
     #[error("a {kind} map of {width}x{height} is too small: each side needs at least {min} cells")]
     TooSmall {
+        /// The kind.
         kind: &'static str,
+        /// The width asked for.
         width: u32,
+        /// The height asked for.
         height: u32,
+        /// The least side the kind needs.
         min: u32,
     },
+    /// A side longer than the supported maximum.
     #[error("{width}x{height} is too large: each side may have at most {MAX_SIDE} cells")]
-    TooLarge { width: u32, height: u32 },
+    TooLarge {
+        /// The width asked for.
+        width: u32,
+        /// The height asked for.
+        height: u32,
+    },
+    /// A density outside 0..1.
     #[error("--density must be a number from 0 up to (not including) 1, got {0}")]
     Density(f64),
+    /// Rooms of no cell.
     #[error("--room must be at least 1 cell, got {0}")]
     Room(u32),
 }

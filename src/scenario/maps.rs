@@ -442,11 +442,17 @@ pub fn parse_movingai(text: &str, origin: &str) -> Result<Grid, ScenarioError> {
 /// One problem of a Moving AI `.scen` file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScenLine {
+    /// The benchmark's difficulty bucket.
     pub bucket: u32,
+    /// The map file it is for.
     pub map: String,
+    /// The map's width.
     pub width: u32,
+    /// The map's height.
     pub height: u32,
+    /// Where the path starts.
     pub start: Cell,
+    /// Where it ends.
     pub goal: Cell,
     /// The optimal 8-connected path length (diagonals √2, no corner cutting).
     pub optimal: f64,

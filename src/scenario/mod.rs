@@ -54,7 +54,12 @@ pub enum RobotsSpec {
     At(Vec<(u32, u32)>),
     /// `count` robots on the free cells nearest `start`, in BFS order
     /// (4-connected, neighbours visited N, E, S, W).
-    Around { count: usize, start: (u32, u32) },
+    Around {
+        /// Robots.
+        count: usize,
+        /// `(x, y)`: robot 0's cell, where the search starts.
+        start: (u32, u32),
+    },
 }
 
 /// The sensor model.
@@ -72,19 +77,28 @@ pub enum SensorModel {
     /// `corners: true` stops a diagonal ray between two obstacles that
     /// touch at a corner (default `false`: it passes, as the peer's does).
     Rays {
+        /// 4 or 8 rays.
         count: u8,
+        /// Cells each ray reaches.
         range: u32,
+        /// Whether a diagonal ray stops between two obstacles touching at
+        /// a corner.
         #[serde(default)]
         corners: bool,
     },
     /// The `(2·half + 1)²` square around the robot, cells in line of sight
     /// (Explore-Bench's window: `square(half: 17)` is its 35-cell side).
-    Square { half: u32 },
+    Square {
+        /// Half the side, the robot's cell not counted.
+        half: u32,
+    },
 }
 
+/// A scenario's `sensor`: the model, its radius and its noise.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorSpec {
+    /// Which cells a reading covers.
     pub model: SensorModel,
     /// Cells, Euclidean between cell centres (default 2).
     pub radius: f64,
@@ -129,6 +143,7 @@ impl Default for SensorSpec {
     }
 }
 
+/// A scenario's `comm`: the channel, the protocol and the relay.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CommSpec {
@@ -266,9 +281,14 @@ impl CommSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrafficSpec {
+    /// Ticks a blocked robot waits before trying again, plus a random
+    /// extra of up to as much (default 2).
     pub blocked_wait: u64,
+    /// Tries before it plans around the blocked cell (default 3).
     pub blocked_retries: u32,
+    /// Ticks it plans around that cell (default 20).
     pub avoid_ticks: u64,
+    /// How long a peer's announced cell counts as occupied (default 5).
     pub peer_fresh_ticks: u64,
     /// Ticks past an order's expected duration before a pilot gives up on
     /// its answer and asks its body where it is (default 10).
@@ -368,25 +388,35 @@ pub struct ScenarioFile {
     /// Defaults to the file's stem.
     #[serde(default)]
     pub name: String,
+    /// The map: inline rows or a file.
     pub map: MapSpec,
+    /// Where the robots start.
     pub robots: RobotsSpec,
+    /// What a robot sees.
     #[serde(default)]
     pub sensor: SensorSpec,
+    /// The radio.
     #[serde(default)]
     pub comm: CommSpec,
+    /// A registered strategy's name (default `nearest`).
     #[serde(default = "default_strategy")]
     pub strategy: String,
+    /// When a robot runs its strategy again (default `target_gone`).
     #[serde(default)]
     pub redecide: Redecide,
+    /// What strategies choose among (default `cells`).
     #[serde(default)]
     pub targets: Targets,
     /// 4- or 8-connected movement for robots and costs.
     #[serde(default)]
     pub movement: Movement,
+    /// Step prices (default unit steps).
     #[serde(default)]
     pub costs: CostModel,
+    /// Bodies' timing, drift and size.
     #[serde(default)]
     pub body: BodyTiming,
+    /// How robots get out of each other's way.
     #[serde(default)]
     pub traffic: TrafficSpec,
     /// The order of the events of one tick: `simultaneous` (default),
@@ -403,8 +433,10 @@ pub struct ScenarioFile {
     /// 2)`. Default: off.
     #[serde(default)]
     pub isolation: Isolation,
+    /// The root of every random draw (default 1).
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// The cut-off (default 100 000).
     #[serde(default = "default_max_ticks")]
     pub max_ticks: u64,
     /// Rectangles `(x0, y0, x1, y1)`, corners included, whose true cells
@@ -429,7 +461,12 @@ pub struct ScenarioFile {
 pub enum Fault {
     /// Robot `robot` stops for good at tick `at`: it neither moves, senses,
     /// sends nor hears, and stays where it stands as an obstacle.
-    Crash { robot: usize, at: u64 },
+    Crash {
+        /// The robot.
+        robot: usize,
+        /// The tick.
+        at: u64,
+    },
     /// Every acknowledgement from a body to its pilot is lost with
     /// probability `p` (drawn from the run's fault stream).
     AckLoss(f64),
@@ -439,38 +476,66 @@ pub enum Fault {
 /// which file, and where in it or which robot.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
+    /// A file could not be read.
     #[error("cannot read {path}: {source}")]
     Io {
+        /// The file.
         path: String,
+        /// What the system said.
         source: std::io::Error,
     },
+    /// The RON does not parse, or names a field or variant that does not
+    /// exist.
     #[error("{path}:{line}:{col}: {message}")]
     Syntax {
+        /// The file.
         path: String,
+        /// Line, from 1.
         line: usize,
+        /// Column, from 1.
         col: usize,
+        /// What was found and what was expected.
         message: String,
     },
     /// `line` counts lines of a map file, or rows of an inline map.
     #[error("{path}: map {} {line}: {message}", if *inline { "row" } else { "line" })]
     Map {
+        /// The scenario or map file.
         path: String,
+        /// The line or row, from 1.
         line: usize,
+        /// What is wrong there.
         message: String,
+        /// Whether the map is inline in the scenario.
         inline: bool,
     },
+    /// A robot cannot start where it is placed.
     #[error("{path}: robot {robot} at {cell}: {problem}")]
     Robot {
+        /// The scenario file.
         path: String,
+        /// The robot.
         robot: usize,
+        /// Its start cell.
         cell: Cell,
+        /// Why it cannot start there.
         problem: String,
     },
+    /// A value out of its accepted range, or settings that cannot work
+    /// together.
     #[error("{path}: {message}")]
-    Invalid { path: String, message: String },
+    Invalid {
+        /// The scenario file.
+        path: String,
+        /// What is wrong, and what was expected.
+        message: String,
+    },
+    /// The strategy is not registered.
     #[error("{path}: {source}")]
     Strategy {
+        /// The scenario file.
         path: String,
+        /// The unknown name, with the registered ones.
         source: strategy::UnknownStrategy,
     },
 }
@@ -478,30 +543,49 @@ pub enum ScenarioError {
 /// A checked scenario, ready to run.
 #[derive(Clone, Debug)]
 pub struct Scenario {
+    /// Its name, as results report it.
     pub name: String,
     /// Where it was read from (for messages), e.g. `scenarios/maze.ron`.
     pub origin: String,
+    /// The true world.
     pub grid: Grid,
+    /// How the robots were placed.
     pub robots: RobotsSpec,
     /// Start poses, robot 0 first (all facing east).
     pub starts: Vec<Pose>,
+    /// See [`ScenarioFile::sensor`].
     pub sensor: SensorSpec,
+    /// See [`ScenarioFile::comm`].
     pub comm: CommSpec,
+    /// See [`ScenarioFile::strategy`].
     pub strategy: String,
+    /// See [`ScenarioFile::redecide`].
     pub redecide: Redecide,
+    /// See [`ScenarioFile::targets`].
     pub targets: Targets,
+    /// See [`ScenarioFile::movement`].
     pub movement: Movement,
+    /// See [`ScenarioFile::costs`].
     pub costs: CostModel,
+    /// See [`ScenarioFile::body`].
     pub body: BodyTiming,
+    /// See [`ScenarioFile::traffic`].
     pub traffic: TrafficSpec,
+    /// See [`ScenarioFile::schedule`].
     pub schedule: Schedule,
+    /// See [`ScenarioFile::planner`].
     pub planner: PlannerSpec,
+    /// See [`ScenarioFile::isolation`].
     pub isolation: Isolation,
+    /// See [`ScenarioFile::seed`].
     pub seed: u64,
+    /// See [`ScenarioFile::max_ticks`].
     pub max_ticks: u64,
     /// Prior knowledge: rectangles every robot knows from the start.
     pub known: Vec<(u32, u32, u32, u32)>,
+    /// See [`ScenarioFile::faults`].
     pub faults: Vec<Fault>,
+    /// See [`ScenarioFile::mapping`].
     pub mapping: crate::map::Mapping,
 }
 
