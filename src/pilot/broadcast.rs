@@ -8,16 +8,16 @@ use crate::net::Message;
 impl Explorer {
     pub(super) fn maybe_broadcast(&mut self, now: Tick, out: &mut Outbox) {
         let Some(pose) = self.pose else { return };
-        if self.cfg.turns && !self.in_turn_speak {
+        if self.cfg.turns && !self.phase.in_turn_speak {
             // Speak in this robot's turn once its step is over and sensed
             // (or at once, for news heard after its turn).
-            if !self.turn_speak_requested {
-                self.turn_speak_requested = true;
+            if !self.phase.turn_speak_requested {
+                self.phase.turn_speak_requested = true;
                 out.phases.ask(super::PhaseRequest::TurnSpeak);
             }
             return;
         }
-        if self.cfg.round_decisions && !self.cfg.turns && !self.in_round_speak {
+        if self.cfg.round_decisions && !self.cfg.turns && !self.phase.in_round_speak {
             // Speak once every body has moved and sensed this tick, before
             // anyone decides: one broadcast a tick then carries this
             // robot's own news (the radio allows one a period).

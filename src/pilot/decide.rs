@@ -19,17 +19,17 @@ impl Explorer {
         if self.pending.is_some() || self.stopping || self.pose.is_none() {
             return;
         }
-        if self.turn_open || (self.cfg.turns && self.after_yield && !self.legs.is_empty()) {
+        if self.phase.turn_open || (self.cfg.turns && self.after_yield && !self.legs.is_empty()) {
             // In its turn, the body has turned: now the step. (A step out
             // of another robot's way is taken when asked, not planned.)
             self.issue_next(out);
             return;
         }
-        if self.cfg.round_decisions && !self.in_round_end {
+        if self.cfg.round_decisions && !self.phase.in_round_end {
             // Once every robot has moved and sensed this tick (the first
             // reason given is the one noted).
-            if self.round_cause.is_none() {
-                self.round_cause = Some(cause);
+            if self.phase.round_cause.is_none() {
+                self.phase.round_cause = Some(cause);
             }
             self.ask_round_end(out);
             return;
@@ -59,8 +59,8 @@ impl Explorer {
         }
         if self.cfg.turns {
             // The step is planned and ordered in this robot's turn.
-            if (self.target.is_some() || !self.legs.is_empty()) && !self.turn_requested {
-                self.turn_requested = true;
+            if (self.target.is_some() || !self.legs.is_empty()) && !self.phase.turn_requested {
+                self.phase.turn_requested = true;
                 out.phases.ask(super::PhaseRequest::NextTurn);
             }
             return;
@@ -105,21 +105,21 @@ impl Explorer {
                     .is_some();
                 self.costs.set_avoid(avoid);
             }
-            if self.round_cause.is_none() {
-                self.round_cause = Some("stood still");
+            if self.phase.round_cause.is_none() {
+                self.phase.round_cause = Some("stood still");
             }
             self.ask_round_end(out);
             return;
         }
-        self.turn_open = true;
+        self.phase.turn_open = true;
         self.issue_next(out);
     }
 
     /// Under `schedule: rounds`: be called back once every robot has had
     /// its turn this tick.
     pub(super) fn ask_round_end(&mut self, out: &mut Outbox) {
-        if !self.round_requested {
-            self.round_requested = true;
+        if !self.phase.round_requested {
+            self.phase.round_requested = true;
             out.phases.ask(super::PhaseRequest::RoundEnd);
         }
     }

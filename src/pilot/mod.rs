@@ -39,6 +39,7 @@ mod decide;
 mod isolation;
 mod orders;
 mod peers;
+mod schedule;
 mod timers;
 mod traffic;
 
@@ -110,25 +111,8 @@ pub struct Explorer {
     /// strategy does not read the list: `frontiers` was not brought up to
     /// date (its journal still holds every change since).
     frontiers_elided: bool,
-    /// `schedule: rounds`: an act put off to the end of the tick, and why.
-    round_cause: Option<&'static str>,
-    /// `schedule: rounds`: the end of this tick has been asked for.
-    round_requested: bool,
-    /// Acting now at the end of the tick (no further putting off).
-    in_round_end: bool,
-    /// Broadcasting now at the end of the tick (under `schedule: rounds` a
-    /// robot speaks only then, once all bodies have moved and sensed).
-    in_round_speak: bool,
-    /// `schedule: turns`: its turn of the next tick has been asked for.
-    turn_requested: bool,
-    /// `schedule: turns`: in its turn, the step not yet ordered (a turn of
-    /// the body on the way is answered first).
-    turn_open: bool,
-    /// `schedule: turns`: a call to speak once this turn's events are over
-    /// has been asked for.
-    turn_speak_requested: bool,
-    /// Broadcasting now, in its own turn after its step.
-    in_turn_speak: bool,
+    /// Where the pilot stands in a round's or a turn's schedule.
+    phase: schedule::PhaseState,
     /// `schedule: turns`: it stood still this round only because robots
     /// blocked every way to its target, which it keeps.
     stood_behind_robots: bool,
@@ -237,14 +221,7 @@ impl Explorer {
             frontiers: Vec::new(),
             candidates: 0,
             frontiers_elided: false,
-            round_cause: None,
-            round_requested: false,
-            in_round_end: false,
-            in_round_speak: false,
-            turn_requested: false,
-            turn_open: false,
-            turn_speak_requested: false,
-            in_turn_speak: false,
+            phase: schedule::PhaseState::default(),
             stood_behind_robots: false,
             listed_abandoned: 0,
             scratch_cells: Vec::new(),

@@ -72,7 +72,7 @@ impl Explorer {
             );
         } else {
             let cells = self.cfg.max_move.map_or(leg.cells, |k| leg.cells.min(k));
-            self.turn_open = false;
+            self.phase.turn_open = false;
             self.send(Order::Move { cells }, out);
         }
     }

@@ -24,27 +24,27 @@ impl Explorer {
     pub(super) fn on_phase(&mut self, now: Tick, phase: Phase, out: &mut Outbox) {
         match phase {
             Phase::TurnPlan => {
-                self.turn_requested = false;
+                self.phase.turn_requested = false;
                 self.plan_turn(now, out);
             }
             Phase::TurnSpeak => {
-                self.turn_speak_requested = false;
-                self.turn_open = false;
-                self.in_turn_speak = true;
+                self.phase.turn_speak_requested = false;
+                self.phase.turn_open = false;
+                self.phase.in_turn_speak = true;
                 self.maybe_broadcast(now, out);
-                self.in_turn_speak = false;
+                self.phase.in_turn_speak = false;
             }
             Phase::RoundSpeak => {
-                self.in_round_speak = true;
+                self.phase.in_round_speak = true;
                 self.maybe_broadcast(now, out);
-                self.in_round_speak = false;
+                self.phase.in_round_speak = false;
             }
             Phase::RoundAct => {
-                self.round_requested = false;
-                if let Some(cause) = self.round_cause.take() {
-                    self.in_round_end = true;
+                self.phase.round_requested = false;
+                if let Some(cause) = self.phase.round_cause.take() {
+                    self.phase.in_round_end = true;
                     self.act(now, cause, out);
-                    self.in_round_end = false;
+                    self.phase.in_round_end = false;
                 }
             }
         }
