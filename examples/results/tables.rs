@@ -200,17 +200,7 @@ pub fn strategies(seeds: u64) -> Result<String, String> {
 /// Every protocol at loss 0, 0.3 and 0.7 on `rooms`.
 pub fn protocols(seeds: u64) -> Result<String, String> {
     let base = shipped("rooms.ron")?;
-    let names: Vec<String> = [
-        "delta",
-        "full",
-        "buffer",
-        "radius",
-        "nack",
-        "ack",
-        "anti-entropy",
-    ]
-    .map(String::from)
-    .to_vec();
+    let names: Vec<String> = essaim::net::ProtocolSpec::NAMES.map(String::from).to_vec();
     let rows = experiment::compare_radio(
         &base,
         &names,
