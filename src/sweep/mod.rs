@@ -14,14 +14,16 @@
 //! the same whatever the thread count or the sharding.
 
 use crate::experiment::Stat;
-use crate::metrics::Outcome;
 use crate::scenario::{RobotsSpec, Scenario, ScenarioError};
 use crate::{Simulation, strategy};
 use rayon::prelude::*;
 
 mod manifest;
+mod row;
 mod summary;
 pub use manifest::Manifest;
+use row::write_rows;
+pub use row::{Row, read_results};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -343,178 +345,6 @@ fn run_key(
 ) -> String {
     let loss = loss.map_or(String::new(), |l| format!("{l}"));
     format!("{scenario}\t{strategy}\t{robots}\t{protocol}\t{loss}\t{seed}")
-}
-
-/// One line of `results.csv`: the job's parameters, then the outcome.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Row {
-    /// The run's position in the sweep's order (what merged shards sort
-    /// on).
-    pub job: usize,
-    /// The scenario's name.
-    pub scenario: String,
-    /// The strategy's name.
-    pub strategy: String,
-    /// Robots in the run.
-    pub robots: usize,
-    /// The protocol's name.
-    pub protocol: String,
-    /// The constant loss rate swept, empty when the scenario's own channel
-    /// was used.
-    pub loss: Option<f64>,
-    /// The seed.
-    pub seed: u64,
-    /// As the outcome's [`completed`](crate::Outcome::completed).
-    pub completed: bool,
-    /// As the outcome's [`reason`](crate::Outcome::reason).
-    pub reason: String,
-    /// As the outcome's [`makespan_ticks`](crate::Outcome::makespan_ticks).
-    pub makespan_ticks: Option<u64>,
-    /// As the outcome's [`finished_ticks`](crate::Outcome::finished_ticks).
-    pub finished_ticks: u64,
-    /// As the outcome's [`explored_fraction`](crate::Outcome::explored_fraction).
-    pub explored_fraction: f64,
-    /// As the outcome's [`reachable_cells`](crate::Outcome::reachable_cells).
-    pub reachable_cells: u64,
-    /// As the outcome's [`total_distance`](crate::Outcome::total_distance).
-    pub total_distance: u64,
-    /// As the outcome's [`idle_ticks`](crate::Outcome::idle_ticks).
-    pub idle_ticks: u64,
-    /// As the outcome's [`decisions`](crate::Outcome::decisions).
-    pub decisions: u64,
-    /// As the outcome's [`target_changes`](crate::Outcome::target_changes).
-    pub target_changes: u64,
-    /// As the outcome's [`oscillations`](crate::Outcome::oscillations).
-    #[serde(default)]
-    pub oscillations: u64,
-    /// As the outcome's [`messages_sent`](crate::Outcome::messages_sent).
-    pub messages_sent: u64,
-    /// As the outcome's [`messages_delivered`](crate::Outcome::messages_delivered).
-    pub messages_delivered: u64,
-    /// As the outcome's [`bytes_sent`](crate::Outcome::bytes_sent).
-    pub bytes_sent: u64,
-    /// As the outcome's [`messages_dropped`](crate::Outcome::messages_dropped).
-    pub messages_dropped: u64,
-    /// As the outcome's [`duplicates_received`](crate::Outcome::duplicates_received).
-    pub duplicates_received: u64,
-    /// As the outcome's [`final_divergence`](crate::Outcome::final_divergence).
-    pub final_divergence: f64,
-    /// As the outcome's [`mean_divergence`](crate::Outcome::mean_divergence).
-    pub mean_divergence: f64,
-    /// As the outcome's [`overlap_cells`](crate::Outcome::overlap_cells).
-    pub overlap_cells: u64,
-    /// As the outcome's [`events`](crate::Outcome::events).
-    pub events: u64,
-    /// As the outcome's [`trace_hash`](crate::Outcome::trace_hash).
-    pub trace_hash: String,
-    /// Cells some robot's final map has wrong (sensor noise); last, so that
-    /// the columns before keep their places.
-    #[serde(default)]
-    pub map_false_free: u64,
-    /// As the outcome's [`map_false_obstacle`](crate::Outcome::map_false_obstacle).
-    #[serde(default)]
-    pub map_false_obstacle: u64,
-    /// As the outcome's [`map_conflicts`](crate::Outcome::map_conflicts).
-    #[serde(default)]
-    pub map_conflicts: u64,
-    /// Odometry drift: mean (over robots, at the end) and largest (over
-    /// the run) cells between believed and true cell.
-    #[serde(default)]
-    pub pose_error_mean: f64,
-    /// As the outcome's [`pose_error_max`](crate::Outcome::pose_error_max).
-    #[serde(default)]
-    pub pose_error_max: u32,
-}
-
-impl Row {
-    fn of(sweep: &Sweep, job: &Job, o: &Outcome) -> Row {
-        let s = &sweep.scenarios[job.scenario];
-        Row {
-            job: job.index,
-            scenario: o.scenario.clone(),
-            strategy: o.strategy.clone(),
-            robots: o.robots,
-            protocol: job
-                .protocol
-                .clone()
-                .unwrap_or_else(|| protocol_name(&s.comm.protocol)),
-            loss: job.loss,
-            seed: o.seed,
-            completed: o.completed,
-            reason: o.reason.to_string(),
-            makespan_ticks: o.makespan_ticks,
-            finished_ticks: o.finished_ticks,
-            explored_fraction: o.explored_fraction,
-            reachable_cells: o.reachable_cells,
-            total_distance: o.total_distance,
-            idle_ticks: o.idle_ticks,
-            decisions: o.decisions,
-            target_changes: o.target_changes,
-            oscillations: o.oscillations,
-            messages_sent: o.messages_sent,
-            messages_delivered: o.messages_delivered,
-            bytes_sent: o.bytes_sent,
-            messages_dropped: o.messages_dropped,
-            duplicates_received: o.duplicates_received,
-            final_divergence: o.final_divergence,
-            mean_divergence: o.mean_divergence,
-            overlap_cells: o.overlap_cells,
-            events: o.events,
-            trace_hash: o.trace_hash.clone(),
-            map_false_free: o.map_false_free,
-            map_false_obstacle: o.map_false_obstacle,
-            map_conflicts: o.map_conflicts,
-            pose_error_mean: o.pose_error_mean,
-            pose_error_max: o.pose_error_max,
-        }
-    }
-
-    /// The configuration and seed that identify a run.
-    pub fn key(&self) -> String {
-        run_key(
-            &self.scenario,
-            &self.strategy,
-            self.robots,
-            &self.protocol,
-            self.loss,
-            self.seed,
-        )
-    }
-}
-
-/// Reads a `results.csv` (missing file: no rows).
-pub fn read_results(path: &Path) -> Result<Vec<Row>, SweepError> {
-    if !path.exists() {
-        return Ok(Vec::new());
-    }
-    let mut bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
-    // Every row is written with its newline: a sweep killed mid-write
-    // leaves a last line without one. Drop it; that run is done again.
-    if bytes.last().is_some_and(|&b| b != b'\n') {
-        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-        bytes.truncate(keep);
-    }
-    let mut rd = csv::Reader::from_reader(bytes.as_slice());
-    rd.deserialize::<Row>()
-        .collect::<Result<Vec<Row>, _>>()
-        .map_err(|e| {
-            io_err(
-                path,
-                format!("not a results file written by essaim sweep: {e}"),
-            )
-        })
-}
-
-fn write_rows(path: &Path, rows: &[Row]) -> Result<(), SweepError> {
-    let tmp = path.with_extension("csv.tmp");
-    {
-        let mut w = csv::Writer::from_path(&tmp).map_err(|e| io_err(&tmp, e))?;
-        for r in rows {
-            w.serialize(r).map_err(|e| io_err(&tmp, e))?;
-        }
-        w.flush().map_err(|e| io_err(&tmp, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
 
 /// A shard of a sweep: the K-th of N slices (K from 1).
