@@ -125,7 +125,7 @@ impl Finished {
 }
 
 /// A run in progress: the world, one controller per robot, the channel.
-pub struct Engine<'a> {
+pub(crate) struct Engine<'a> {
     world: World,
     pilots: Vec<Box<dyn Controller>>,
     channel: Box<dyn Channel>,
@@ -207,7 +207,7 @@ const MAX_EVENTS_PER_TICK_PER_ROBOT: u64 = 100_000;
 
 impl<'a> Engine<'a> {
     /// An engine over `world` with `pilots[r]` driving robot `r`.
-    pub fn new(
+    pub(crate) fn new(
         world: World,
         pilots: Vec<Box<dyn Controller>>,
         channel: Box<dyn Channel>,
@@ -277,7 +277,7 @@ impl<'a> Engine<'a> {
 
     /// Records that every robot knew these cells (flat indices) before the
     /// run: they count as explored from tick 0.
-    pub fn with_prior(mut self, cells: &[usize]) -> Self {
+    pub(crate) fn with_prior(mut self, cells: &[usize]) -> Self {
         for &i in cells {
             self.coverage.prior(i);
         }
@@ -285,13 +285,13 @@ impl<'a> Engine<'a> {
     }
 
     /// Every body acknowledgement is lost with probability `p`.
-    pub fn with_ack_loss(mut self, p: f64) -> Self {
+    pub(crate) fn with_ack_loss(mut self, p: f64) -> Self {
         self.ack_loss = p;
         self
     }
 
     /// Robot `r` crashes at tick `at`.
-    pub fn with_crash(mut self, r: usize, at: Tick) -> Self {
+    pub(crate) fn with_crash(mut self, r: usize, at: Tick) -> Self {
         self.queue.push(at, Event::Crash(r));
         self.crashes_pending += 1;
         self
@@ -311,7 +311,7 @@ impl<'a> Engine<'a> {
 
     /// Keeps the radio running `ticks` after every robot has stopped, then
     /// ends the run (0: run until nothing is scheduled).
-    pub fn with_settle(mut self, ticks: Tick) -> Self {
+    pub(crate) fn with_settle(mut self, ticks: Tick) -> Self {
         self.settle_ticks = ticks;
         self
     }
@@ -319,14 +319,14 @@ impl<'a> Engine<'a> {
     /// Multi-hop relay: each robot broadcasts again, once, every message
     /// it hears for the first time, up to `hops` times along a path (0:
     /// off). Copies are recognised by (origin, sequence number).
-    pub fn with_relay(mut self, hops: u8) -> Self {
+    pub(crate) fn with_relay(mut self, hops: u8) -> Self {
         self.relay_hops = hops;
         self.relay_seen = (0..self.pilots.len()).map(|_| Heard::default()).collect();
         self
     }
 
     /// How the events of one tick are ordered (default: simultaneous).
-    pub fn with_schedule(mut self, schedule: Schedule) -> Self {
+    pub(crate) fn with_schedule(mut self, schedule: Schedule) -> Self {
         self.schedule = schedule;
         self
     }
@@ -335,13 +335,13 @@ impl<'a> Engine<'a> {
     /// other robot, whatever the distance, lossless, before any other
     /// event of the tick, so that each robot decides on the union of what
     /// the swarm knows. The radio model is not used.
-    pub fn with_central(mut self, on: bool) -> Self {
+    pub(crate) fn with_central(mut self, on: bool) -> Self {
         self.central = on;
         self
     }
 
     /// Adds a probe that samples the run every `probe.every()` ticks.
-    pub fn with_probe(mut self, probe: Box<dyn Probe + 'a>) -> Self {
+    pub(crate) fn with_probe(mut self, probe: Box<dyn Probe + 'a>) -> Self {
         self.probes.push(probe);
         self.next_sample.push(0);
         self.last_sample.push(None);
@@ -351,13 +351,13 @@ impl<'a> Engine<'a> {
     /// Ends the run, [`EndReason::Stopped`], at the first tick that begins
     /// after `flag` is set (read once a tick, so a run that is not stopped
     /// is the same run).
-    pub fn with_stop(mut self, flag: &'a std::sync::atomic::AtomicBool) -> Self {
+    pub(crate) fn with_stop(mut self, flag: &'a std::sync::atomic::AtomicBool) -> Self {
         self.stop = Some(flag);
         self
     }
 
     /// Sends every trace event to `sink` as well as into the hash.
-    pub fn with_trace(mut self, sink: Box<dyn TraceSink + 'a>) -> Self {
+    pub(crate) fn with_trace(mut self, sink: Box<dyn TraceSink + 'a>) -> Self {
         self.sink = Some(sink);
         self
     }
@@ -375,7 +375,7 @@ impl<'a> Engine<'a> {
     }
 
     /// Runs to the end and reports.
-    pub fn run(mut self) -> Finished {
+    pub(crate) fn run(mut self) -> Finished {
         for r in 0..self.pilots.len() {
             self.schedule(0, Event::Start(r));
         }

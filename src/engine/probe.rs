@@ -60,7 +60,7 @@ impl<P: Probe + ?Sized> Probe for &mut P {
 }
 
 /// How far a run has come, handed to the callback of
-/// [`Engine::with_progress`] every few ticks. Cheap to make (unlike a
+/// [`Simulation::with_progress`](crate::Simulation::with_progress) every few ticks. Cheap to make (unlike a
 /// [`Snapshot`], which copies every pose and, with noise, reads every map),
 /// so that a progress line costs nothing on runs of hours.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,7 +75,7 @@ pub struct Progress {
     pub events: u64,
 }
 
-/// What [`Engine::with_progress`] calls.
+/// What [`Simulation::with_progress`](crate::Simulation::with_progress) calls.
 pub type ProgressFn<'a> = Box<dyn FnMut(&Progress) + 'a>;
 
 /// A progress callback and when it is due next.
@@ -89,7 +89,7 @@ impl<'a> Engine<'a> {
     /// Calls `report` every `every` ticks (from tick `every`) with how far
     /// the run has come. It reads the run and cannot change it: a run with
     /// a progress callback is the same run, trace hash included.
-    pub fn with_progress(mut self, every: Tick, report: ProgressFn<'a>) -> Self {
+    pub(crate) fn with_progress(mut self, every: Tick, report: ProgressFn<'a>) -> Self {
         let every = every.max(1);
         self.progress = Some(ProgressHook {
             every,
