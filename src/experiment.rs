@@ -69,31 +69,102 @@ impl Stat {
     }
 }
 
-/// One strategy's results over the seeds.
+/// What a summary reads of one run: an [`Outcome`], or the row a sweep
+/// wrote of one.
+pub trait RunFigures {
+    /// Whether the run ended `complete`.
+    fn completed(&self) -> bool;
+    /// Its makespan, if the union ever covered the area.
+    fn makespan(&self) -> Option<u64>;
+    /// Cells travelled by the team.
+    fn distance(&self) -> u64;
+    /// Broadcasts.
+    fn messages(&self) -> u64;
+    /// Bytes sent.
+    fn bytes(&self) -> u64;
+    /// Tick at which the last robot stopped.
+    fn finished(&self) -> u64;
+}
+
+impl RunFigures for Outcome {
+    fn completed(&self) -> bool {
+        self.completed
+    }
+    fn makespan(&self) -> Option<u64> {
+        self.makespan_ticks
+    }
+    fn distance(&self) -> u64 {
+        self.total_distance
+    }
+    fn messages(&self) -> u64 {
+        self.messages_sent
+    }
+    fn bytes(&self) -> u64 {
+        self.bytes_sent
+    }
+    fn finished(&self) -> u64 {
+        self.finished_ticks
+    }
+}
+
+/// One configuration's results over its seeds, for `compare` and for a
+/// sweep's summary alike.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct StrategySummary {
+pub struct Summary {
+    /// The scenario's name.
+    pub scenario: String,
     /// The strategy's name.
     pub strategy: String,
+    /// Robots.
+    pub robots: usize,
+    /// The protocol's name.
+    pub protocol: String,
+    /// The constant loss rate, when one was set for the runs.
+    pub loss: Option<f64>,
     /// Runs (one per seed).
     pub runs: usize,
     /// Runs that ended `complete`.
     pub completed: usize,
-    /// Mean makespan over the runs whose union of knowledge covered the area.
-    pub makespan_mean: f64,
-    /// Half-width of its 95% interval.
-    pub makespan_ci95: f64,
-    /// Mean cells travelled by the whole team.
-    pub distance_mean: f64,
-    /// Half-width of its 95% interval.
-    pub distance_ci95: f64,
-    /// Mean broadcasts.
-    pub messages_mean: f64,
-    /// Half-width of its 95% interval.
-    pub messages_ci95: f64,
-    /// Mean bytes sent.
-    pub bytes_mean: f64,
-    /// Mean tick at which the last robot stopped.
-    pub finished_mean: f64,
+    /// Makespan over the runs whose union of knowledge covered the area.
+    pub makespan: Stat,
+    /// Cells travelled by the team.
+    pub distance: Stat,
+    /// Broadcasts.
+    pub messages: Stat,
+    /// Bytes sent.
+    pub bytes: Stat,
+    /// Tick at which the last robot stopped.
+    pub finished: Stat,
+}
+
+impl Summary {
+    /// The summary of `runs`, all of the configuration given.
+    pub fn of<R: RunFigures>(
+        scenario: String,
+        strategy: String,
+        robots: usize,
+        protocol: String,
+        loss: Option<f64>,
+        runs: &[&R],
+    ) -> Summary {
+        let col = |f: &dyn Fn(&R) -> Option<f64>| {
+            Stat::of(&runs.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
+        };
+        Summary {
+            scenario,
+            strategy,
+            robots,
+            protocol,
+            loss,
+            runs: runs.len(),
+            completed: runs.iter().filter(|r| r.completed()).count(),
+            makespan: col(&|r| r.makespan().map(|t| t as f64)),
+            distance: col(&|r| Some(r.distance() as f64)),
+            messages: col(&|r| Some(r.messages() as f64)),
+            bytes: col(&|r| Some(r.bytes() as f64)),
+            finished: col(&|r| Some(r.finished() as f64)),
+        }
+    }
 }
 
 /// Every (strategy, seed) run of `scenario` for seeds `1..=seeds`, in that
@@ -183,31 +254,21 @@ pub fn mean_explored(series: &[&TimeSeries]) -> Vec<(u64, f64)> {
         .collect()
 }
 
-/// Summaries per strategy of `runs` (as [`run_all`] returns them).
-pub fn summarise(runs: &[Outcome], strategies: &[String]) -> Vec<StrategySummary> {
+/// Summaries per strategy of `runs` (as [`run_all`] returns them) of
+/// `scenario`, in the order of `strategies`.
+pub fn summarise(scenario: &Scenario, runs: &[Outcome], strategies: &[String]) -> Vec<Summary> {
     strategies
         .iter()
         .map(|name| {
             let mine: Vec<&Outcome> = runs.iter().filter(|o| &o.strategy == name).collect();
-            let col = |f: &dyn Fn(&Outcome) -> Option<f64>| {
-                Stat::of(&mine.iter().filter_map(|o| f(o)).collect::<Vec<_>>())
-            };
-            let makespan = col(&|o| o.makespan_ticks.map(|t| t as f64));
-            let distance = col(&|o| Some(o.total_distance as f64));
-            let messages = col(&|o| Some(o.messages_sent as f64));
-            StrategySummary {
-                strategy: name.clone(),
-                runs: mine.len(),
-                completed: mine.iter().filter(|o| o.completed).count(),
-                makespan_mean: makespan.mean,
-                makespan_ci95: makespan.ci95,
-                distance_mean: distance.mean,
-                distance_ci95: distance.ci95,
-                messages_mean: messages.mean,
-                messages_ci95: messages.ci95,
-                bytes_mean: col(&|o| Some(o.bytes_sent as f64)).mean,
-                finished_mean: col(&|o| Some(o.finished_ticks as f64)).mean,
-            }
+            Summary::of(
+                scenario.name.clone(),
+                name.clone(),
+                scenario.starts.len(),
+                scenario.comm.protocol.name().to_string(),
+                None,
+                &mine,
+            )
         })
         .collect()
 }
@@ -322,7 +383,7 @@ pub fn plus_minus(mean: f64, ci95: f64) -> String {
 }
 
 /// `compare` as a table.
-pub fn summary_table(rows: &[StrategySummary]) -> String {
+pub fn summary_table(rows: &[Summary]) -> String {
     let mut s = format!(
         "{:<14} {:>5} {:>9} {:>18} {:>18} {:>18}\n",
         "strategy", "runs", "completed", "makespan", "distance", "messages"
@@ -334,16 +395,54 @@ pub fn summary_table(rows: &[StrategySummary]) -> String {
             r.strategy,
             r.runs,
             r.completed,
-            pm(r.makespan_mean, r.makespan_ci95),
-            pm(r.distance_mean, r.distance_ci95),
-            pm(r.messages_mean, r.messages_ci95)
+            pm(r.makespan.mean, r.makespan.ci95),
+            pm(r.distance.mean, r.distance.ci95),
+            pm(r.messages.mean, r.messages.ci95)
         ));
     }
     s
 }
 
+/// `compare` as pretty JSON: an array of one object per strategy, with the
+/// keys of `compare`'s CSV in the same order.
+pub fn summary_json(rows: &[Summary]) -> String {
+    // The record of `compare --format json`: its keys and their order are
+    // the file format.
+    #[derive(Serialize)]
+    struct Record<'a> {
+        strategy: &'a str,
+        runs: usize,
+        completed: usize,
+        makespan_mean: f64,
+        makespan_ci95: f64,
+        distance_mean: f64,
+        distance_ci95: f64,
+        messages_mean: f64,
+        messages_ci95: f64,
+        bytes_mean: f64,
+        finished_mean: f64,
+    }
+    let records: Vec<Record<'_>> = rows
+        .iter()
+        .map(|r| Record {
+            strategy: &r.strategy,
+            runs: r.runs,
+            completed: r.completed,
+            makespan_mean: r.makespan.mean,
+            makespan_ci95: r.makespan.ci95,
+            distance_mean: r.distance.mean,
+            distance_ci95: r.distance.ci95,
+            messages_mean: r.messages.mean,
+            messages_ci95: r.messages.ci95,
+            bytes_mean: r.bytes.mean,
+            finished_mean: r.finished.mean,
+        })
+        .collect();
+    serde_json::to_string_pretty(&records).expect("numbers and strings serialise")
+}
+
 /// `compare` as CSV (header line, then one line per strategy).
-pub fn summary_csv(rows: &[StrategySummary]) -> String {
+pub fn summary_csv(rows: &[Summary]) -> String {
     let mut s = String::from(
         "strategy,runs,completed,makespan_mean,makespan_ci95,distance_mean,distance_ci95,messages_mean,messages_ci95,bytes_mean,finished_mean\n",
     );
@@ -353,14 +452,14 @@ pub fn summary_csv(rows: &[StrategySummary]) -> String {
             r.strategy,
             r.runs,
             r.completed,
-            r.makespan_mean,
-            r.makespan_ci95,
-            r.distance_mean,
-            r.distance_ci95,
-            r.messages_mean,
-            r.messages_ci95,
-            r.bytes_mean,
-            r.finished_mean
+            r.makespan.mean,
+            r.makespan.ci95,
+            r.distance.mean,
+            r.distance.ci95,
+            r.messages.mean,
+            r.messages.ci95,
+            r.bytes.mean,
+            r.finished.mean
         ));
     }
     s

@@ -172,19 +172,19 @@ pub fn strategies(seeds: u64) -> Result<String, String> {
             })
             .map_err(|e| e.to_string())?;
             let runs = experiment::run_all(&s, &names, seeds).map_err(|e| e.to_string())?;
-            let rows = experiment::summarise(&runs, &names);
+            let rows = experiment::summarise(&s, &runs, &names);
             let best = rows
                 .iter()
-                .map(|r| r.makespan_mean)
+                .map(|r| r.makespan.mean)
                 .fold(f64::INFINITY, f64::min);
             let cells: Vec<String> = rows
                 .iter()
                 .map(|r| {
-                    let mut c = format!("{:.0} ± {:.0}", r.makespan_mean, r.makespan_ci95);
+                    let mut c = format!("{:.0} ± {:.0}", r.makespan.mean, r.makespan.ci95);
                     if r.completed < r.runs {
                         c.push_str(&format!(" ({}/{} done)", r.completed, r.runs));
                     }
-                    if r.makespan_mean == best {
+                    if r.makespan.mean == best {
                         format!("**{c}**")
                     } else {
                         c

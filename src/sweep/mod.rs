@@ -13,7 +13,6 @@
 //! its job, and files are written in job order, so results are byte-for-byte
 //! the same whatever the thread count or the sharding.
 
-use crate::experiment::Stat;
 use crate::scenario::{RobotsSpec, Scenario, ScenarioError};
 use crate::{Simulation, strategy};
 use rayon::prelude::*;
@@ -28,7 +27,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-pub use summary::{SummaryRow, TeamLine, summarise, summary_table, team_size_lines, write_summary};
+pub use summary::{TeamLine, summarise, summary_table, team_size_lines, write_summary};
 
 /// Most jobs one sweep may list: a million runs (days on a cluster); the
 /// list itself then takes tens of MiB.
@@ -433,7 +432,7 @@ pub struct SweepReport {
     /// Every row of `results.csv`, in job order.
     pub rows: Vec<Row>,
     /// The summary written to `summary.csv`.
-    pub summary: Vec<SummaryRow>,
+    pub summary: Vec<crate::experiment::Summary>,
 }
 
 /// Runs the sweep's jobs (this shard's, those not already in

@@ -180,3 +180,24 @@ pub(super) fn write_rows(path: &Path, rows: &[Row]) -> Result<(), SweepError> {
     }
     std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
+
+impl crate::experiment::RunFigures for Row {
+    fn completed(&self) -> bool {
+        self.completed
+    }
+    fn makespan(&self) -> Option<u64> {
+        self.makespan_ticks
+    }
+    fn distance(&self) -> u64 {
+        self.total_distance
+    }
+    fn messages(&self) -> u64 {
+        self.messages_sent
+    }
+    fn bytes(&self) -> u64 {
+        self.bytes_sent
+    }
+    fn finished(&self) -> u64 {
+        self.finished_ticks
+    }
+}

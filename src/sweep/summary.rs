@@ -2,49 +2,15 @@
 //! robots, protocol, loss) with means and 95% intervals over the seeds, as
 //! `summary.csv` and as a table. Owns those formats; it runs nothing.
 
-use super::{BTreeMap, Stat};
+use super::BTreeMap;
 use super::{Row, SweepError, io_err};
+use crate::experiment::Summary;
 use serde::Serialize;
 use std::path::Path;
 
-/// One configuration's summary.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SummaryRow {
-    /// The scenario's name.
-    pub scenario: String,
-    /// The strategy's name.
-    pub strategy: String,
-    /// Robots.
-    pub robots: usize,
-    /// The protocol's name.
-    pub protocol: String,
-    /// The constant loss, if the sweep set one.
-    pub loss: Option<f64>,
-    /// Runs (one per seed).
-    pub runs: usize,
-    /// Runs that ended `complete`.
-    pub completed: usize,
-    /// Mean makespan over the runs that reached it.
-    pub makespan_mean: f64,
-    /// Half-width of its 95% interval.
-    pub makespan_ci95: f64,
-    /// Mean cells travelled by the team.
-    pub distance_mean: f64,
-    /// Half-width of its 95% interval.
-    pub distance_ci95: f64,
-    /// Mean broadcasts.
-    pub messages_mean: f64,
-    /// Half-width of its 95% interval.
-    pub messages_ci95: f64,
-    /// Mean bytes sent.
-    pub bytes_mean: f64,
-    /// Half-width of its 95% interval.
-    pub bytes_ci95: f64,
-}
-
 /// Mean and 95% CI per (scenario, strategy, robots), in the order the
 /// configurations first appear in `rows`.
-pub fn summarise(rows: &[Row]) -> Vec<SummaryRow> {
+pub fn summarise(rows: &[Row]) -> Vec<Summary> {
     // The configuration: everything but the seed. The loss is a key by its
     // text, so that floats never decide an ordering.
     type Config = (String, String, usize, String, String);
@@ -67,45 +33,59 @@ pub fn summarise(rows: &[Row]) -> Vec<SummaryRow> {
         .into_iter()
         .map(|k| {
             let g = &groups[&k];
-            let stat = |f: &dyn Fn(&Row) -> Option<f64>| {
-                Stat::of(&g.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
-            };
-            let m = stat(&|r| r.makespan_ticks.map(|t| t as f64));
-            let d = stat(&|r| Some(r.total_distance as f64));
-            let msg = stat(&|r| Some(r.messages_sent as f64));
-            let b = stat(&|r| Some(r.bytes_sent as f64));
-            SummaryRow {
-                scenario: k.0,
-                strategy: k.1,
-                robots: k.2,
-                protocol: k.3,
-                loss: g[0].loss,
-                runs: g.len(),
-                completed: g.iter().filter(|r| r.completed).count(),
-                makespan_mean: m.mean,
-                makespan_ci95: m.ci95,
-                distance_mean: d.mean,
-                distance_ci95: d.ci95,
-                messages_mean: msg.mean,
-                messages_ci95: msg.ci95,
-                bytes_mean: b.mean,
-                bytes_ci95: b.ci95,
-            }
+            Summary::of(k.0, k.1, k.2, k.3, g[0].loss, g)
         })
         .collect()
 }
 
 /// Writes `summary.csv`.
-pub fn write_summary(path: &Path, rows: &[SummaryRow]) -> Result<(), SweepError> {
+pub fn write_summary(path: &Path, rows: &[Summary]) -> Result<(), SweepError> {
+    // The record of `summary.csv`: its columns and their order are the
+    // file format.
+    #[derive(Serialize)]
+    struct Record<'a> {
+        scenario: &'a str,
+        strategy: &'a str,
+        robots: usize,
+        protocol: &'a str,
+        loss: Option<f64>,
+        runs: usize,
+        completed: usize,
+        makespan_mean: f64,
+        makespan_ci95: f64,
+        distance_mean: f64,
+        distance_ci95: f64,
+        messages_mean: f64,
+        messages_ci95: f64,
+        bytes_mean: f64,
+        bytes_ci95: f64,
+    }
     let mut w = csv::Writer::from_path(path).map_err(|e| io_err(path, e))?;
     for r in rows {
-        w.serialize(r).map_err(|e| io_err(path, e))?;
+        let record = Record {
+            scenario: &r.scenario,
+            strategy: &r.strategy,
+            robots: r.robots,
+            protocol: &r.protocol,
+            loss: r.loss,
+            runs: r.runs,
+            completed: r.completed,
+            makespan_mean: r.makespan.mean,
+            makespan_ci95: r.makespan.ci95,
+            distance_mean: r.distance.mean,
+            distance_ci95: r.distance.ci95,
+            messages_mean: r.messages.mean,
+            messages_ci95: r.messages.ci95,
+            bytes_mean: r.bytes.mean,
+            bytes_ci95: r.bytes.ci95,
+        };
+        w.serialize(record).map_err(|e| io_err(path, e))?;
     }
     w.flush().map_err(|e| io_err(path, e))
 }
 
 /// The summary as an aligned table.
-pub fn summary_table(rows: &[SummaryRow]) -> String {
+pub fn summary_table(rows: &[Summary]) -> String {
     let mut s = format!(
         "{:<16} {:<14} {:>6} {:<13} {:>5} {:>5} {:>5} {:>16} {:>18} {:>14}\n",
         "scenario",
@@ -131,9 +111,9 @@ pub fn summary_table(rows: &[SummaryRow]) -> String {
             loss,
             r.runs,
             r.completed,
-            pm(r.makespan_mean, r.makespan_ci95),
-            pm(r.distance_mean, r.distance_ci95),
-            r.bytes_mean
+            pm(r.makespan.mean, r.makespan.ci95),
+            pm(r.distance.mean, r.distance.ci95),
+            r.bytes.mean
         ));
     }
     s
@@ -149,9 +129,9 @@ pub type TeamLine = (String, Vec<(usize, f64, f64)>);
 /// (a configuration where none did has no point). The label names the
 /// scenario and strategy, and the protocol and loss when the summary has
 /// more than one of them.
-pub fn team_size_lines(rows: &[SummaryRow]) -> Vec<TeamLine> {
-    let loss = |r: &SummaryRow| r.loss.map_or("-".to_string(), |l| format!("{l}"));
-    let several = |f: &dyn Fn(&SummaryRow) -> String| {
+pub fn team_size_lines(rows: &[Summary]) -> Vec<TeamLine> {
+    let loss = |r: &Summary| r.loss.map_or("-".to_string(), |l| format!("{l}"));
+    let several = |f: &dyn Fn(&Summary) -> String| {
         rows.iter()
             .map(f)
             .collect::<std::collections::BTreeSet<_>>()
@@ -168,7 +148,7 @@ pub fn team_size_lines(rows: &[SummaryRow]) -> Vec<TeamLine> {
         if losses {
             label.push_str(&format!(" · loss {}", loss(r)));
         }
-        let point = (r.robots, r.makespan_mean, r.makespan_ci95);
+        let point = (r.robots, r.makespan.mean, r.makespan.ci95);
         match lines.iter_mut().find(|(l, _)| *l == label) {
             Some((_, pts)) => pts.push(point),
             None => lines.push((label, vec![point])),

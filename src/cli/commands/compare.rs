@@ -272,16 +272,13 @@ fn compare(
     .map_err(|e| e.to_string())?;
     counter.finish();
     let outcomes: Vec<_> = runs.iter().map(|r| r.0.clone()).collect();
-    let rows = experiment::summarise(&outcomes, &names);
+    let rows = experiment::summarise(&s, &outcomes, &names);
     match format {
         TableFormat::Table => {
             outln!("{} ({} robots), seeds 1..={seeds}", s.name, s.starts.len());
             out!("{}", experiment::summary_table(&rows));
         }
-        TableFormat::Json => outln!(
-            "{}",
-            serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
-        ),
+        TableFormat::Json => outln!("{}", experiment::summary_json(&rows)),
         TableFormat::Csv => out!("{}", experiment::summary_csv(&rows)),
     }
     if let Some(p) = plot {
