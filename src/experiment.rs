@@ -287,23 +287,13 @@ pub enum CompareError {
     Strategy(#[from] strategy::UnknownStrategy),
 }
 
-/// One (protocol, loss) setting of a radio comparison, over the seeds.
+/// One (protocol, loss) setting of a radio comparison, over the seeds: the
+/// [`Summary`] of its runs (`protocol` and `loss` set) and what the radio
+/// did.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RadioSummary {
-    /// The protocol's name, as given.
-    pub protocol: String,
-    /// The constant loss rate.
-    pub loss: f64,
-    /// Runs (one per seed).
-    pub runs: usize,
-    /// Runs that ended `complete`.
-    pub completed: usize,
-    /// Makespan over the runs that reached it.
-    pub makespan: Stat,
-    /// Mean tick at which the last robot stopped.
-    pub finished_mean: f64,
-    /// Mean bytes sent.
-    pub bytes_mean: f64,
+    /// Makespan, distance, messages, bytes and finish over the seeds.
+    pub summary: Summary,
     /// Mean receptions the channel lost.
     pub dropped_mean: f64,
     /// Mean final divergence.
@@ -353,20 +343,21 @@ pub fn compare_radio(
             .into_iter()
             .map(|r| r.0)
             .collect();
-            let stat = |f: &dyn Fn(&Outcome) -> Option<f64>| {
-                Stat::of(&runs.iter().filter_map(f).collect::<Vec<_>>())
-            };
+            let mean =
+                |f: fn(&Outcome) -> f64| Stat::of(&runs.iter().map(f).collect::<Vec<_>>()).mean;
+            let all: Vec<&Outcome> = runs.iter().collect();
             rows.push(RadioSummary {
-                protocol: name.clone(),
-                loss,
-                runs: runs.len(),
-                completed: runs.iter().filter(|o| o.completed).count(),
-                makespan: stat(&|o| o.makespan_ticks.map(|t| t as f64)),
-                finished_mean: stat(&|o| Some(o.finished_ticks as f64)).mean,
-                bytes_mean: stat(&|o| Some(o.bytes_sent as f64)).mean,
-                dropped_mean: stat(&|o| Some(o.messages_dropped as f64)).mean,
-                final_divergence: stat(&|o| Some(o.final_divergence)).mean,
-                mean_divergence: stat(&|o| Some(o.mean_divergence)).mean,
+                summary: Summary::of(
+                    s.name.clone(),
+                    s.strategy.clone(),
+                    s.starts.len(),
+                    name.clone(),
+                    Some(loss),
+                    &all,
+                ),
+                dropped_mean: mean(|o| o.messages_dropped as f64),
+                final_divergence: mean(|o| o.final_divergence),
+                mean_divergence: mean(|o| o.mean_divergence),
             });
         }
     }

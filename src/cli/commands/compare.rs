@@ -163,14 +163,14 @@ fn compare_radio(
         .iter()
         .map(|r| {
             serde_json::json!({
-                "protocol": r.protocol,
-                "loss": r.loss,
-                "runs": r.runs,
-                "completed": r.completed,
-                "makespan_mean": r.makespan.mean,
-                "makespan_ci95": r.makespan.ci95,
-                "finished_mean": r.finished_mean,
-                "bytes_mean": r.bytes_mean,
+                "protocol": r.summary.protocol,
+                "loss": r.summary.loss,
+                "runs": r.summary.runs,
+                "completed": r.summary.completed,
+                "makespan_mean": r.summary.makespan.mean,
+                "makespan_ci95": r.summary.makespan.ci95,
+                "finished_mean": r.summary.finished.mean,
+                "bytes_mean": r.summary.bytes.mean,
                 "dropped_mean": r.dropped_mean,
                 "final_divergence": r.final_divergence,
                 "mean_divergence": r.mean_divergence,
