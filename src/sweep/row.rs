@@ -1,6 +1,13 @@
 //! One line of a sweep's `results.csv`: the job's parameters and every
-//! outcome field, and reading and writing the file. Owns the file's
-//! columns; it runs nothing.
+//! outcome field but the per-robot rows, and reading and writing the file.
+//! Owns the file's columns; it runs nothing.
+//!
+//! The row spells the outcome's fields out rather than flattening an
+//! [`Outcome`] into it: the csv crate cannot serialize `#[serde(flatten)]`
+//! (BurntSushi/rust-csv#155), and the columns keep the order files written
+//! earlier have, so that a new field goes last. `Row::of` is the one place
+//! an outcome becomes a row; `tests/integration/sweep.rs` fails when the
+//! outcome has a field the row lacks or a row differs from its run.
 
 use super::{Job, Sweep, SweepError, io_err, protocol_name, run_key};
 use crate::metrics::Outcome;
@@ -86,6 +93,9 @@ pub struct Row {
     /// As the outcome's [`pose_error_max`](crate::Outcome::pose_error_max).
     #[serde(default)]
     pub pose_error_max: u32,
+    /// As the outcome's [`messages_relayed`](crate::Outcome::messages_relayed).
+    #[serde(default)]
+    pub messages_relayed: u64,
 }
 
 impl Row {
@@ -128,6 +138,7 @@ impl Row {
             map_conflicts: o.map_conflicts,
             pose_error_mean: o.pose_error_mean,
             pose_error_max: o.pose_error_max,
+            messages_relayed: o.messages_relayed,
         }
     }
 

@@ -446,3 +446,34 @@ fn the_command_off_a_terminal_writes_a_line_per_finished_run() {
     assert_eq!(String::from_utf8_lossy(&o.stderr), "");
     let _ = std::fs::remove_dir_all(&base);
 }
+
+/// `results.csv` is the outcome flattened: every outcome field but the
+/// per-robot rows is a column, and each row holds its run's values.
+#[test]
+fn a_row_is_its_runs_outcome_without_the_robots() {
+    let base = tmp("row");
+    std::fs::create_dir_all(&base).unwrap();
+    let scen = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let p = base.join("s.ron");
+    let text = format!(
+        "Sweep(scenarios: [{:?}], strategies: [\"nearest\", \"greedy\"], seeds: 2, loss: [0.2])",
+        scen.join("rooms.ron")
+    );
+    std::fs::write(&p, text).unwrap();
+    let sw = Sweep::from_file(&p).unwrap();
+    let report = sweep::run(&sw, &opts(base.join("out"), 1, None)).unwrap();
+    assert_eq!(report.rows.len(), sw.jobs.len());
+    let read_back = sweep::read_results(&base.join("out").join("results.csv")).unwrap();
+    assert_eq!(read_back, report.rows);
+    for (job, row) in sw.jobs.iter().zip(&read_back) {
+        let scenario = sw.scenario_for(job);
+        let outcome = essaim::Simulation::new(&scenario).unwrap().run().outcome;
+        let mut want = serde_json::to_value(&outcome).unwrap();
+        want.as_object_mut().unwrap().remove("per_robot");
+        let mut got = serde_json::to_value(row).unwrap();
+        for key in ["job", "protocol", "loss"] {
+            got.as_object_mut().unwrap().remove(key);
+        }
+        assert_eq!(got, want, "{}", sw.describe(job));
+    }
+}
