@@ -11,6 +11,7 @@ mod common;
 mod cli;
 mod costs;
 mod crdt;
+mod decisions;
 mod determinism;
 mod errors;
 mod figures;
