@@ -33,7 +33,7 @@ impl TraceSink for Decisions {
             _ => return,
         };
         let line = serde_json::to_string(event).expect("events serialize");
-        let h = self.robots.entry(robot as u32).or_insert(FNV_OFFSET);
+        let h = self.robots.entry(robot).or_insert(FNV_OFFSET);
         for b in line.bytes().chain(std::iter::once(b'\n')) {
             *h = (*h ^ b as u64).wrapping_mul(FNV_PRIME);
         }
