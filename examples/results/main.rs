@@ -18,11 +18,14 @@
 
 mod tables;
 
+use tables::scale;
+
 use std::path::PathBuf;
 
 fn usage() -> String {
     let mut s = String::from(
-        "usage: cargo run --release --example results -- PAGE [--out FILE] [--from DIR,DIR...]\npages:\n",
+        "usage: cargo run --release --example results -- PAGE [--out FILE] [--from DIR,DIR...]\n\
+         scale: [--rows ID,ID...] [--repeat N] [--bin ESSAIM] [--against OLD_ESSAIM] [--max-ticks N]\npages:\n",
     );
     for p in tables::PAGES {
         s.push_str(&format!("  {:<16} {}\n", p.name, p.about));
@@ -48,16 +51,38 @@ fn run() -> Result<(), String> {
     }
     let mut out: Option<PathBuf> = None;
     let mut from: Vec<PathBuf> = Vec::new();
+    let mut scale = scale::Options::default();
+    // The flags as given, for the page's header (all but --out).
+    let mut shown: Vec<String> = Vec::new();
     let mut k = 1;
     while k < args.len() {
         let value = || {
             args.get(k + 1)
                 .ok_or_else(|| format!("{} needs a value\n{}", args[k], usage()))
         };
+        let number = |what: &str| {
+            value()?
+                .parse::<u64>()
+                .map_err(|_| format!("{what} takes a number, not `{}`", args[k + 1]))
+        };
         match args[k].as_str() {
             "--out" => out = Some(PathBuf::from(value()?)),
             "--from" => from.extend(value()?.split(',').map(PathBuf::from)),
-            other => return Err(format!("unknown argument `{other}`\n{}", usage())),
+            "--rows" => scale.rows = value()?.split(',').map(String::from).collect(),
+            "--repeat" => scale.repeat = number("--repeat")?.max(1) as usize,
+            "--bin" => scale.bin = PathBuf::from(value()?),
+            "--against" => scale.against = Some(PathBuf::from(value()?)),
+            "--max-ticks" => scale.max_ticks = Some(number("--max-ticks")?),
+            other => {
+                return Err(format!(
+                    "unknown argument `{other}`\n{}\nscale rows: {}",
+                    usage(),
+                    scale::row_ids()
+                ));
+            }
+        }
+        if !matches!(args[k].as_str(), "--out" | "--from") {
+            shown.push(format!("{} {}", args[k], args[k + 1]));
         }
         k += 2;
     }
@@ -66,11 +91,17 @@ fn run() -> Result<(), String> {
         .find(|p| p.name == name)
         .ok_or_else(|| format!("no page `{name}`\n{}", usage()))?;
     let t0 = std::time::Instant::now();
-    let body = (page.make)(&tables::Inputs { from: from.clone() })?;
+    let body = (page.make)(&tables::Inputs {
+        from: from.clone(),
+        scale,
+    })?;
     let mut command = format!("cargo run --release --example results -- {name}");
     if !from.is_empty() {
         let dirs: Vec<String> = from.iter().map(|p| p.display().to_string()).collect();
         command.push_str(&format!(" --from {}", dirs.join(",")));
+    }
+    for f in &shown {
+        command.push_str(&format!(" {f}"));
     }
     if let Some(o) = &out {
         command.push_str(&format!(" --out {}", o.display()));

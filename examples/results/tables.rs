@@ -16,10 +16,15 @@ use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+#[path = "scale.rs"]
+pub mod scale;
+
 /// What a page may read besides the shipped scenarios.
 pub struct Inputs {
     /// Sweep directories (`results.csv` in each), for pages made from sweeps.
     pub from: Vec<PathBuf>,
+    /// What the `scale` page runs.
+    pub scale: scale::Options,
 }
 
 /// One page of `docs/results/`.
@@ -83,6 +88,12 @@ pub const PAGES: &[Page] = &[
         title: "Coordinated strategies on the peer's mazes",
         about: "every strategy under the peer's model and the rounds setting, 10 seeds (an hour)",
         make: |_| peer_strategies(10),
+    },
+    Page {
+        name: "scale",
+        title: "Large runs: 64 to 1 024 robots",
+        about: "whole runs as processes of target/release/essaim (--rows, --repeat, --against OLD_BIN, --max-ticks; minutes to hours)",
+        make: |i| scale::page(&i.scale),
     },
     Page {
         name: "team-size",

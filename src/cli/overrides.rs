@@ -33,6 +33,12 @@ pub struct Overrides {
     /// Dissemination protocol: delta, full, buffer, radius, nack, ack, anti-entropy (default parameters).
     #[arg(long, value_name = "NAME")]
     pub protocol: Option<String>,
+    /// Stop the run at tick N (`max_ticks: N`; the outcome then says `max_ticks` unless it completed first).
+    #[arg(long, value_name = "N")]
+    pub max_ticks: Option<u64>,
+    /// When robots run their strategy again: target_gone (default), on_arrival or every_step (`redecide: ...`).
+    #[arg(long, value_name = "WHEN", value_parser = parse_redecide)]
+    pub redecide: Option<essaim::pilot::Redecide>,
     /// Ticks the radio keeps running once every robot has stopped.
     #[arg(long, value_name = "N")]
     pub settle_ticks: Option<u64>,
@@ -189,6 +195,13 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     if let Some(seed) = o.seed {
         s.seed = seed;
     }
+    if let Some(t) = o.max_ticks {
+        s.max_ticks = t;
+        s.recheck().map_err(|e| format!("--max-ticks {t}: {e}"))?;
+    }
+    if let Some(r) = o.redecide {
+        s.redecide = r;
+    }
     if let Some(p) = &o.protocol {
         // `--settle-ticks`, applied below, overrides the default this sets.
         s.comm.set_protocol(essaim::net::ProtocolSpec::by_name(p)?);
@@ -258,4 +271,16 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
         s.recheck().map_err(|e| e.to_string())?;
     }
     Ok(s)
+}
+
+fn parse_redecide(v: &str) -> Result<essaim::pilot::Redecide, String> {
+    use essaim::pilot::Redecide;
+    match v {
+        "target_gone" => Ok(Redecide::TargetGone),
+        "on_arrival" => Ok(Redecide::OnArrival),
+        "every_step" => Ok(Redecide::EveryStep),
+        _ => Err(format!(
+            "expected target_gone, on_arrival or every_step, not {v:?} (a scenario file also takes every(K))"
+        )),
+    }
 }

@@ -62,6 +62,18 @@ pub struct Ranks {
     used: Vec<u64>,
     my_buckets: Vec<Vec<u32>>,
     their_buckets: Vec<Vec<(u32, u16)>>,
+    /// Greedy's guide: each cell's cost to the nearest candidate
+    /// ([`UNREACHABLE`] where none is reachable), and the cells written.
+    to_goal: Vec<Cost>,
+    to_goal_touched: Vec<u32>,
+    /// Greedy's labels by guided cost (cost so far plus `to_goal`).
+    guided_buckets: Vec<Vec<(u32, u16)>>,
+    goal_cells: Vec<Cell>,
+    /// How far the guide's wave has expanded (an index into
+    /// `to_goal_touched`).
+    guide_head: usize,
+    /// Cells where a robot's guided wave waits for the guide to arrive.
+    source_bits: Vec<u64>,
 }
 
 impl Ranks {
@@ -273,8 +285,20 @@ impl Ranks {
         let dims = map.dims();
         let avoided = self.prepare(map, team.len(), model, avoid);
         let mut served = vec![false; team.len()];
+        let guided = model.uniform4() && self.collect_goals(map, candidates, &goal);
         loop {
-            let r = if model.uniform4() {
+            let r = if guided {
+                self.seed_guide(map, false);
+                self.greedy_round_guided(
+                    map,
+                    model.step,
+                    team,
+                    me,
+                    &avoided,
+                    candidates,
+                    &mut served,
+                )
+            } else if model.uniform4() {
                 let steps = Uniform4 {
                     w: model.step,
                     width: dims.width as usize,
@@ -457,6 +481,414 @@ impl Ranks {
             d += 1;
         }
         Round::Over { progress }
+    }
+
+    /// The candidates the guide of
+    /// [`greedy_round_guided`](Self::greedy_round_guided) grows from, into
+    /// `goal_cells`. False (and nothing to guide by) when the `candidates`
+    /// cells satisfying `goal` are not all frontier cells of `map`, the
+    /// only cells it looks at.
+    fn collect_goals(
+        &mut self,
+        map: &LocalMap,
+        candidates: usize,
+        goal: &impl Fn(Cell) -> bool,
+    ) -> bool {
+        let n = map.dims().len();
+        if self.to_goal.len() != n {
+            self.to_goal = vec![UNREACHABLE; n];
+            self.to_goal_touched.clear();
+            self.source_bits = vec![0; n.div_ceil(64)];
+        }
+        let mut cells = std::mem::take(&mut self.goal_cells);
+        map.frontier_cells_into(&mut cells);
+        cells.retain(|&c| goal(c));
+        self.goal_cells = cells;
+        self.goal_cells.len() == candidates
+    }
+
+    /// Starts the guide again from the candidates (`unused_only`: those
+    /// this round has not given to a robot yet): cost 0 at each, the rest
+    /// grown on demand by [`grow_guide`](Self::grow_guide).
+    fn seed_guide(&mut self, map: &LocalMap, unused_only: bool) {
+        let dims = map.dims();
+        for &i in &self.to_goal_touched {
+            self.to_goal[i as usize] = UNREACHABLE;
+        }
+        self.to_goal_touched.clear();
+        self.guide_head = 0;
+        for &c in &self.goal_cells {
+            let i = dims.index(c);
+            if unused_only && self.used[i / 64] >> (i % 64) & 1 == 1 {
+                continue;
+            }
+            self.to_goal[i] = 0;
+            self.to_goal_touched.push(i as u32);
+        }
+    }
+
+    /// Grows the guide (a breadth-first wave from every candidate over the
+    /// passable cells, 4-connected steps of cost `w`) until every cell
+    /// within `upto` of a candidate has its cost there; returns false once
+    /// the wave has nothing left to grow. Cells marked in `source_bits`
+    /// that get their cost are pushed to `resolved`.
+    fn grow_guide(&mut self, map: &LocalMap, w: Cost, upto: Cost, resolved: &mut Vec<u32>) -> bool {
+        let dims = map.dims();
+        let (width, height) = (dims.width as usize, dims.height as usize);
+        // The touched list is the wave's FIFO: uniform steps, so cells come
+        // out level by level, and those below `upto - w` are expanded.
+        let queue = &mut self.to_goal_touched;
+        while self.guide_head < queue.len() {
+            let i = queue[self.guide_head] as usize;
+            let nd = self.to_goal[i] + w;
+            if nd > upto {
+                return true;
+            }
+            self.guide_head += 1;
+            let (x, y) = (i % width, i / width);
+            let mut visit = |j: usize| {
+                if self.to_goal[j] == UNREACHABLE && map.is_passable_index(j) {
+                    self.to_goal[j] = nd;
+                    queue.push(j as u32);
+                    let (s, bit) = (j / 64, 1u64 << (j % 64));
+                    if self.source_bits[s] & bit != 0 {
+                        self.source_bits[s] &= !bit;
+                        resolved.push(j as u32);
+                    }
+                }
+            };
+            if y > 0 {
+                visit(i - width);
+            }
+            if x + 1 < width {
+                visit(i + 1);
+            }
+            if y + 1 < height {
+                visit(i + width);
+            }
+            if x > 0 {
+                visit(i - 1);
+            }
+        }
+        false
+    }
+
+    /// One round of greedy over the robots not yet `served`, each robot's
+    /// wave guided toward the candidates (A* with `to_goal` as the
+    /// estimate), for 4-connected uniform steps of cost `w`.
+    ///
+    /// Why it gives the pairs [`greedy_round`](Self::greedy_round) gives:
+    /// `to_goal` is each cell's exact cost to the nearest candidate without
+    /// the avoided cells, so it never overestimates what is left of a
+    /// robot's way to any candidate, and it drops by at most `w` a step
+    /// (consistent). Labels then come out in order of their guided cost
+    /// (cost so far plus `to_goal`), each (robot, cell) first by a cheapest
+    /// way, and at a candidate (`to_goal` 0) the guided cost is the cost:
+    /// every pair of one cost comes out in that cost's level, as in the
+    /// plain waves, and they are taken in the same (cost, robot, target)
+    /// order. A label where no candidate is reachable leads to no pair and
+    /// is dropped.
+    ///
+    /// The guide is grown only as far as the levels reached need (a step
+    /// from level `d` reads costs up to `d + w`): a round that ends at
+    /// level `d` has looked only at cells within `d + w` of a candidate,
+    /// and each robot's wave only at cells on its ways toward candidates.
+    ///
+    /// Once the candidates near the robots are taken, the guide still
+    /// points at them and the waves left spread around them. After more
+    /// labels than the guide has cells, the round starts its waves again
+    /// from the robots left, guided toward the candidates not yet taken
+    /// only (when one was taken since the waves started: the guide is then
+    /// another): every pair of those robots with a taken candidate is skipped
+    /// anyway, and none with a free one lies below the level reached (it
+    /// would have been taken), so the waves started again give the pairs
+    /// still to come, in the same order.
+    ///
+    /// Plain waves with 64 robots on a 512² map spent most of their visits
+    /// on the cells away from the candidates (`cargo run --release
+    /// --example scale -- --map 64room --robots 64 --range 1000 --strategy
+    /// greedy`).
+    #[allow(clippy::too_many_arguments)]
+    fn greedy_round_guided(
+        &mut self,
+        map: &LocalMap,
+        w: Cost,
+        team: &[Cell],
+        me: usize,
+        avoided: &[u32],
+        candidates: usize,
+        served: &mut [bool],
+    ) -> Round {
+        let mut left = candidates;
+        let mut progress = false;
+        loop {
+            // Twice the guide's cells, and at least half the map's: a start
+            // again costs about what the guide has grown so far.
+            let budget = self.to_goal_touched.len().max(map.dims().len() / 4) * 2;
+            let end = self.guided_waves(
+                map,
+                w,
+                team,
+                me,
+                avoided,
+                served,
+                &mut left,
+                &mut progress,
+                budget,
+            );
+            match end {
+                Some(r) => return r,
+                None => {
+                    // Start the waves again: their marks go, the targets
+                    // taken stay.
+                    let words = self.words;
+                    for &i in &self.touched {
+                        let i = i as usize;
+                        self.seen[i * words..(i + 1) * words].fill(0);
+                    }
+                    self.seed_guide(map, true);
+                }
+            }
+        }
+    }
+
+    /// The waves of [`greedy_round_guided`](Self::greedy_round_guided) from
+    /// the robots not yet `served`; `None` when more than `budget` labels
+    /// have come out at the end of a level and a candidate was taken since
+    /// they started, for the round to start them again.
+    #[allow(clippy::too_many_arguments)]
+    fn guided_waves(
+        &mut self,
+        map: &LocalMap,
+        w: Cost,
+        team: &[Cell],
+        me: usize,
+        avoided: &[u32],
+        served: &mut [bool],
+        left: &mut usize,
+        progress: &mut bool,
+        budget: usize,
+    ) -> Option<Round> {
+        let dims = map.dims();
+        let (width, height) = (dims.width as usize, dims.height as usize);
+        // A step between passable cells raises the guided cost by 0 to 2w.
+        let nb = 2 * w as usize + 1;
+        if self.guided_buckets.len() != nb {
+            self.guided_buckets = vec![Vec::new(); nb];
+        }
+        for b in self.guided_buckets.iter_mut() {
+            b.clear();
+        }
+        let words = self.words;
+        let is_avoided =
+            |j: usize| !avoided.is_empty() && avoided.binary_search(&(j as u32)).is_ok();
+        // Where each robot's wave starts: (cell, robot, cost so far). A
+        // robot on a cell it does not know as free starts from its
+        // passable neighbours, one step in (its own cell is no candidate).
+        let mut starts: Vec<(u32, u16, Cost)> = Vec::new();
+        for (k, &c) in team.iter().enumerate() {
+            if served[k] || !dims.contains(c) {
+                continue;
+            }
+            let i = dims.index(c);
+            if map.is_passable_index(i) {
+                starts.push((i as u32, k as u16, 0));
+                continue;
+            }
+            let (wi, bit) = (i * words + k / 64, 1u64 << (k % 64));
+            if self.seen[i * words..(i + 1) * words]
+                .iter()
+                .all(|&b| b == 0)
+            {
+                self.touched.push(i as u32);
+            }
+            self.seen[wi] |= bit;
+            let (x, y) = (i % width, i / width);
+            let mut near = Vec::with_capacity(4);
+            if y > 0 {
+                near.push(i - width);
+            }
+            if x + 1 < width {
+                near.push(i + 1);
+            }
+            if y + 1 < height {
+                near.push(i + width);
+            }
+            if x > 0 {
+                near.push(i - 1);
+            }
+            for j in near {
+                if map.is_passable_index(j) && !is_avoided(j) {
+                    starts.push((j as u32, k as u16, w));
+                }
+            }
+        }
+        // Starts wait until the guide reaches their cell; then they join
+        // the level of their guided cost (never one already passed: a
+        // start the guide had not reached by level d - 1 lies more than
+        // d - 1 + w from every candidate).
+        let mut waiting: Vec<(u32, u16, Cost)> = Vec::new();
+        let mut ready: Vec<(Cost, u16, u32)> = Vec::new();
+        for &(i, k, g) in &starts {
+            self.source_bits[i as usize / 64] |= 1u64 << (i % 64);
+            waiting.push((i, k, g));
+        }
+        let mut resolved: Vec<u32> = Vec::new();
+        let mut pending = 0usize;
+        let mut labels = 0usize;
+        let mut taken = 0usize;
+        let mut pairs: Vec<(u16, u32, u32, u32)> = Vec::new();
+        let mut d: Cost = 0;
+        let mut first = true;
+        let result = loop {
+            let growing = self.grow_guide(map, w, d + w, &mut resolved);
+            // Starts already inside the guide (seeded candidates, or
+            // reached by an earlier round's growth) are found the first
+            // time; later, only when the guide reached one.
+            if first || !resolved.is_empty() {
+                first = false;
+                resolved.clear();
+                waiting.retain(|&(i, k, g)| {
+                    let h = self.to_goal[i as usize];
+                    if h == UNREACHABLE {
+                        return true;
+                    }
+                    ready.push((g + h, k, i));
+                    false
+                });
+            }
+            if pending == 0 {
+                // Nothing queued: on to the next start's level, or as far
+                // as the guide is sure no waiting start lies before (one
+                // still waiting is more than d + w from every candidate).
+                let next = ready.iter().map(|r| r.0).min();
+                debug_assert!(next.is_none_or(|f| f >= d), "a start's level was passed");
+                match next {
+                    Some(f) if f == d => {}
+                    Some(f) if f <= d + w + 1 || !growing => {
+                        d = f;
+                        continue;
+                    }
+                    _ if growing => {
+                        d += w + 1;
+                        continue;
+                    }
+                    _ => {
+                        break Some(Round::Over {
+                            progress: *progress,
+                        });
+                    }
+                }
+            }
+            let slot = d as usize % nb;
+            let mut bucket = std::mem::take(&mut self.guided_buckets[slot]);
+            ready.retain(|&(f, k, i)| {
+                if f == d {
+                    bucket.push((i, k));
+                    pending += 1;
+                }
+                f != d
+            });
+            // Steps that keep the guided cost push onto this level's own
+            // bucket: it is worked off until empty.
+            while let Some((x, k)) = bucket.pop() {
+                pending -= 1;
+                let i = x as usize;
+                if served[k as usize] {
+                    continue;
+                }
+                let (wi, bit) = (i * words + k as usize / 64, 1u64 << (k % 64));
+                if self.seen[wi] & bit != 0 {
+                    continue;
+                }
+                if self.seen[i * words..(i + 1) * words]
+                    .iter()
+                    .all(|&b| b == 0)
+                {
+                    self.touched.push(x);
+                }
+                self.seen[wi] |= bit;
+                labels += 1;
+                let h = self.to_goal[i];
+                let y = i / width;
+                let xx = i - y * width;
+                if h == 0 {
+                    pairs.push((k, y as u32, xx as u32, x));
+                }
+                let g = d - h;
+                let mut step = |j: usize, bucket: &mut Vec<(u32, u16)>| {
+                    if self.seen[j * words + k as usize / 64] >> (k % 64) & 1 == 1 {
+                        return;
+                    }
+                    // Unreached by the guide grown to d + w: no candidate
+                    // can be reached from there (a neighbour of a cell
+                    // within d of one is within d + w).
+                    let hj = self.to_goal[j];
+                    if hj == UNREACHABLE || is_avoided(j) {
+                        return;
+                    }
+                    let nf = g + w + hj;
+                    if nf == d {
+                        bucket.push((j as u32, k));
+                    } else {
+                        let s = bucket_of(slot, d, nf, nb);
+                        self.guided_buckets[s].push((j as u32, k));
+                    }
+                    pending += 1;
+                };
+                if y > 0 {
+                    step(i - width, &mut bucket);
+                }
+                if xx + 1 < width {
+                    step(i + 1, &mut bucket);
+                }
+                if y + 1 < height {
+                    step(i + width, &mut bucket);
+                }
+                if xx > 0 {
+                    step(i - 1, &mut bucket);
+                }
+            }
+            self.guided_buckets[slot] = bucket;
+            pairs.sort_unstable();
+            let mut end = None;
+            for &(k, y, x, i) in &pairs {
+                let (k, i) = (k as usize, i as usize);
+                let (wd, bit) = (i / 64, 1u64 << (i % 64));
+                if served[k] || self.used[wd] & bit != 0 {
+                    continue;
+                }
+                if k == me {
+                    end = Some(Round::Me((Cell::new(x, y), d)));
+                    break;
+                }
+                served[k] = true;
+                self.used[wd] |= bit;
+                taken += 1;
+                *progress = true;
+                *left -= 1;
+                if *left == 0 {
+                    end = Some(Round::Over {
+                        progress: *progress,
+                    });
+                    break;
+                }
+            }
+            pairs.clear();
+            if end.is_some() {
+                break end;
+            }
+            // Only when a candidate was taken since the waves started does
+            // starting again change their guide.
+            if labels > budget && taken > 0 {
+                break None;
+            }
+            d += 1;
+        };
+        for &(i, _, _) in &starts {
+            self.source_bits[i as usize / 64] = 0;
+        }
+        result
     }
 }
 

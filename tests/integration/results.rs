@@ -23,7 +23,10 @@ const PINNED: &[&str] = &[
 
 #[test]
 fn cheap_result_pages_are_as_committed() {
-    let inputs = tables::Inputs { from: Vec::new() };
+    let inputs = tables::Inputs {
+        from: Vec::new(),
+        scale: tables::scale::Options::default(),
+    };
     for name in PINNED {
         let page = tables::PAGES
             .iter()

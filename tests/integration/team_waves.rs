@@ -3,7 +3,9 @@
 //! [`CostOracle::greedy`]) answer exactly as the team-by-candidates matrix
 //! of full distance fields does: random maps, teams (robots sharing cells,
 //! standing on walls or unknown cells), avoided cells, candidate subsets and
-//! cost models (uneven frontier prices, 8-connected steps).
+//! cost models (uneven frontier prices, 8-connected steps). Enough cases
+//! that greedy's guided waves start again (after more labels than the
+//! guide has cells) a few dozen times.
 
 use essaim::cost::{Cost, CostModel, CostOracle, Rank, UNREACHABLE};
 use essaim::geom::{Cell, Dims, Movement};
@@ -100,7 +102,7 @@ fn reference(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(600))]
+    #![proptest_config(ProptestConfig::with_cases(5000))]
 
     #[test]
     fn one_wavefront_gives_the_matrix_answer(c in case()) {
