@@ -74,6 +74,8 @@ pub struct Ranks {
     guide_head: usize,
     /// Cells where a robot's guided wave waits for the guide to arrive.
     source_bits: Vec<u64>,
+    /// Labels claimed at the level being worked off.
+    claimed: Vec<(u32, u16)>,
 }
 
 impl Ranks {
@@ -791,23 +793,37 @@ impl Ranks {
             });
             // Steps that keep the guided cost push onto this level's own
             // bucket: it is worked off until empty.
-            while let Some((x, k)) = bucket.pop() {
-                pending -= 1;
+            // Labels a step gave this same level are claimed at once (a
+            // label's cost so far is its level less its guide, so no other
+            // way in can be cheaper) and kept apart: they need no check
+            // when they come out, and a cell reached twice at one level is
+            // queued once.
+            let mut claimed = std::mem::take(&mut self.claimed);
+            loop {
+                let (x, k) = if let Some(e) = claimed.pop() {
+                    e
+                } else if let Some((x, k)) = bucket.pop() {
+                    pending -= 1;
+                    let i = x as usize;
+                    if served[k as usize] {
+                        continue;
+                    }
+                    let (wi, bit) = (i * words + k as usize / 64, 1u64 << (k % 64));
+                    if self.seen[wi] & bit != 0 {
+                        continue;
+                    }
+                    if self.seen[i * words..(i + 1) * words]
+                        .iter()
+                        .all(|&b| b == 0)
+                    {
+                        self.touched.push(x);
+                    }
+                    self.seen[wi] |= bit;
+                    (x, k)
+                } else {
+                    break;
+                };
                 let i = x as usize;
-                if served[k as usize] {
-                    continue;
-                }
-                let (wi, bit) = (i * words + k as usize / 64, 1u64 << (k % 64));
-                if self.seen[wi] & bit != 0 {
-                    continue;
-                }
-                if self.seen[i * words..(i + 1) * words]
-                    .iter()
-                    .all(|&b| b == 0)
-                {
-                    self.touched.push(x);
-                }
-                self.seen[wi] |= bit;
                 labels += 1;
                 let h = self.to_goal[i];
                 let y = i / width;
@@ -816,39 +832,49 @@ impl Ranks {
                     pairs.push((k, y as u32, xx as u32, x));
                 }
                 let g = d - h;
-                let mut step = |j: usize, bucket: &mut Vec<(u32, u16)>| {
-                    if self.seen[j * words + k as usize / 64] >> (k % 64) & 1 == 1 {
+                let mut step = |j: usize, claimed: &mut Vec<(u32, u16)>| {
+                    let (wj, bit) = (j * words + k as usize / 64, 1u64 << (k % 64));
+                    if self.seen[wj] & bit != 0 {
                         return;
                     }
                     // Unreached by the guide grown to d + w: no candidate
                     // can be reached from there (a neighbour of a cell
-                    // within d of one is within d + w).
+                    // within d of one is within d + w). The guide crosses
+                    // passable cells only.
                     let hj = self.to_goal[j];
                     if hj == UNREACHABLE || is_avoided(j) {
                         return;
                     }
                     let nf = g + w + hj;
                     if nf == d {
-                        bucket.push((j as u32, k));
+                        if self.seen[j * words..(j + 1) * words]
+                            .iter()
+                            .all(|&b| b == 0)
+                        {
+                            self.touched.push(j as u32);
+                        }
+                        self.seen[wj] |= bit;
+                        claimed.push((j as u32, k));
                     } else {
                         let s = bucket_of(slot, d, nf, nb);
                         self.guided_buckets[s].push((j as u32, k));
+                        pending += 1;
                     }
-                    pending += 1;
                 };
                 if y > 0 {
-                    step(i - width, &mut bucket);
+                    step(i - width, &mut claimed);
                 }
                 if xx + 1 < width {
-                    step(i + 1, &mut bucket);
+                    step(i + 1, &mut claimed);
                 }
                 if y + 1 < height {
-                    step(i + width, &mut bucket);
+                    step(i + width, &mut claimed);
                 }
                 if xx > 0 {
-                    step(i - 1, &mut bucket);
+                    step(i - 1, &mut claimed);
                 }
             }
+            self.claimed = claimed;
             self.guided_buckets[slot] = bucket;
             pairs.sort_unstable();
             let mut end = None;
