@@ -5,10 +5,15 @@
 //! every peer in every decision). A fixed number of ticks, so that a figure
 //! is a cost per tick and its growth with the team shows directly.
 //!
-//! Run: `cargo bench --bench scale` (`examples/scale.rs` measures whole
-//! runs with peak memory).
+//! The second group is the comparison the project is used for: nearest,
+//! greedy, MinPos and Hungarian with 64 robots on Moving AI `64room_005`
+//! (512², robots around (5, 5), a radio that reaches everyone), over the
+//! first 200 ticks, in robot-ticks per second (criterion's throughput).
+//!
+//! Run: `cargo bench --bench scale` (`cargo run --release --example
+//! results -- scale` times whole runs with peak memory).
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use essaim::geom::Cell;
 use essaim::scenario::generate::{Kind, MapSpec, generate};
 use essaim::{Scenario, Simulation};
@@ -66,5 +71,29 @@ fn scale(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, scale);
+/// Robot-ticks per second of the strategies users compare, 64 robots on
+/// `64room_005`, range 1000, the first 200 ticks.
+fn strategies_at_64(c: &mut Criterion) {
+    let mut g = c.benchmark_group("64room_005 64 robots range 1000, 200 ticks");
+    g.sample_size(10);
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/scale/64room-r1000.ron"
+    );
+    let base = Scenario::from_file(path).expect("the shipped scale scenario");
+    let ticks = 200;
+    g.throughput(Throughput::Elements(ticks * base.starts.len() as u64));
+    for strategy in ["nearest", "greedy", "minpos", "hungarian"] {
+        let mut s = base.clone();
+        s.set_strategy(strategy).expect("a shipped strategy");
+        s.max_ticks = ticks;
+        s.recheck().expect("valid");
+        g.bench_with_input(BenchmarkId::from_parameter(strategy), &s, |b, s| {
+            b.iter(|| Simulation::new(s).unwrap().run().outcome.events)
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, scale, strategies_at_64);
 criterion_main!(benches);

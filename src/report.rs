@@ -46,7 +46,11 @@ pub fn outcome_table(o: &Outcome) -> String {
         ("makespan", makespan),
         (
             "finished",
-            format!("{} ticks (last robot stopped)", o.finished_ticks),
+            if o.reason == crate::metrics::EndReason::MaxTicks {
+                format!("{} ticks (cut off at max_ticks)", o.finished_ticks)
+            } else {
+                format!("{} ticks (last robot stopped)", o.finished_ticks)
+            },
         ),
         ("distance", format!("{} cells in total", o.total_distance)),
         ("idle", format!("{} robot-ticks", o.idle_ticks)),

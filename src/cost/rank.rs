@@ -1,7 +1,9 @@
 //! MinPos positions by one wavefront that carries robot labels: the
 //! candidate where the fewest robots of a team are strictly cheaper than the
-//! deciding robot, without one distance field per robot. Owns its scratch
-//! buffers; reads a [`LocalMap`] only, never the true world.
+//! deciding robot, without one distance field per robot; and greedy's
+//! pairs by the same labels, each robot's wave guided toward the candidates
+//! ([`Ranks::greedy`]). Owns its scratch buffers; reads a [`LocalMap`]
+//! only, never the true world.
 //!
 //! Why: MinPos re-deciding every step with 64 robots on a 512² map spent
 //! nine tenths of its time computing 64 fields per decision. Most of those
