@@ -22,7 +22,7 @@
 //! ahead at every later cell of the path), so its own wave can stop wherever
 //! it is too far behind to matter, and the costs it reaches are exact.
 
-use super::field::{General, Relaxer, Steps, Uniform4, bucket_of};
+use super::field::{General, Relaxer, Steps, Uniform4, bucket_of, each_neighbour4};
 use super::{Cost, CostModel, UNREACHABLE};
 use crate::geom::Cell;
 use crate::map::LocalMap;
@@ -461,30 +461,55 @@ impl Ranks {
             }
             bucket.clear();
             self.their_buckets[slot] = bucket;
-            // The matrix's order within one cost: robot, then target in
-            // reading order.
-            pairs.sort_unstable();
-            for &(k, y, x, i) in &pairs {
-                let (k, i) = (k as usize, i as usize);
-                let (w, bit) = (i / 64, 1u64 << (i % 64));
-                if served[k] || self.used[w] & bit != 0 {
-                    continue;
-                }
-                if k == me {
-                    return Round::Me((Cell::new(x, y), d));
-                }
-                served[k] = true;
-                self.used[w] |= bit;
-                progress = true;
-                left -= 1;
-                if left == 0 {
-                    return Round::Over { progress };
-                }
+            let mut taken = 0;
+            let end = self.take_pairs(&mut pairs, d, me, served, &mut left, &mut taken);
+            progress |= taken > 0;
+            if let Some(end) = end {
+                return end.or_over(progress);
             }
-            pairs.clear();
             d += 1;
         }
         Round::Over { progress }
+    }
+
+    /// Greedy's choices among the pairs (robot, row, column, cell) of cost
+    /// `d`, in the matrix's order (robot, then target in reading order):
+    /// each robot not yet served takes its first target not yet used.
+    /// Ends the round when `me` is served (its target at cost `d`) or the
+    /// last of the `left` candidates is taken; counts the robots served
+    /// in `taken`. Clears `pairs`.
+    fn take_pairs(
+        &mut self,
+        pairs: &mut Vec<(u16, u32, u32, u32)>,
+        d: Cost,
+        me: usize,
+        served: &mut [bool],
+        left: &mut usize,
+        taken: &mut usize,
+    ) -> Option<LevelEnd> {
+        pairs.sort_unstable();
+        let mut end = None;
+        for &(k, y, x, i) in pairs.iter() {
+            let (k, i) = (k as usize, i as usize);
+            let (w, bit) = (i / 64, 1u64 << (i % 64));
+            if served[k] || self.used[w] & bit != 0 {
+                continue;
+            }
+            if k == me {
+                end = Some(LevelEnd::Me((Cell::new(x, y), d)));
+                break;
+            }
+            served[k] = true;
+            self.used[w] |= bit;
+            *taken += 1;
+            *left -= 1;
+            if *left == 0 {
+                end = Some(LevelEnd::Spent);
+                break;
+            }
+        }
+        pairs.clear();
+        end
     }
 
     /// The candidates the guide of
@@ -550,7 +575,7 @@ impl Ranks {
             }
             self.guide_head += 1;
             let (x, y) = (i % width, i / width);
-            let mut visit = |j: usize| {
+            each_neighbour4(i, x, y, width, height, |j| {
                 if self.to_goal[j] == UNREACHABLE && map.is_passable_index(j) {
                     self.to_goal[j] = nd;
                     queue.push(j as u32);
@@ -560,19 +585,7 @@ impl Ranks {
                         resolved.push(j as u32);
                     }
                 }
-            };
-            if y > 0 {
-                visit(i - width);
-            }
-            if x + 1 < width {
-                visit(i + 1);
-            }
-            if y + 1 < height {
-                visit(i + width);
-            }
-            if x > 0 {
-                visit(i - 1);
-            }
+            });
         }
         false
     }
@@ -708,24 +721,11 @@ impl Ranks {
             }
             self.seen[wi] |= bit;
             let (x, y) = (i % width, i / width);
-            let mut near = Vec::with_capacity(4);
-            if y > 0 {
-                near.push(i - width);
-            }
-            if x + 1 < width {
-                near.push(i + 1);
-            }
-            if y + 1 < height {
-                near.push(i + width);
-            }
-            if x > 0 {
-                near.push(i - 1);
-            }
-            for j in near {
+            each_neighbour4(i, x, y, width, height, |j| {
                 if map.is_passable_index(j) && !is_avoided(j) {
                     starts.push((j as u32, k as u16, w));
                 }
-            }
+            });
         }
         // Starts wait until the guide reaches their cell; then they join
         // the level of their guided cost (never one already passed: a
@@ -863,46 +863,14 @@ impl Ranks {
                         pending += 1;
                     }
                 };
-                if y > 0 {
-                    step(i - width, &mut claimed);
-                }
-                if xx + 1 < width {
-                    step(i + 1, &mut claimed);
-                }
-                if y + 1 < height {
-                    step(i + width, &mut claimed);
-                }
-                if xx > 0 {
-                    step(i - 1, &mut claimed);
-                }
+                each_neighbour4(i, xx, y, width, height, |j| step(j, &mut claimed));
             }
             self.claimed = claimed;
             self.guided_buckets[slot] = bucket;
-            pairs.sort_unstable();
-            let mut end = None;
-            for &(k, y, x, i) in &pairs {
-                let (k, i) = (k as usize, i as usize);
-                let (wd, bit) = (i / 64, 1u64 << (i % 64));
-                if served[k] || self.used[wd] & bit != 0 {
-                    continue;
-                }
-                if k == me {
-                    end = Some(Round::Me((Cell::new(x, y), d)));
-                    break;
-                }
-                served[k] = true;
-                self.used[wd] |= bit;
-                taken += 1;
-                *progress = true;
-                *left -= 1;
-                if *left == 0 {
-                    end = Some(Round::Over {
-                        progress: *progress,
-                    });
-                    break;
-                }
-            }
-            pairs.clear();
+            let end = self
+                .take_pairs(&mut pairs, d, me, served, left, &mut taken)
+                .map(|e| e.or_over(*progress || taken > 0));
+            *progress |= taken > 0;
             if end.is_some() {
                 break end;
             }
@@ -917,6 +885,23 @@ impl Ranks {
             self.source_bits[i as usize / 64] = 0;
         }
         result
+    }
+}
+
+/// How a level's pairs ended a greedy round.
+enum LevelEnd {
+    /// `me` got this target, at this cost.
+    Me((Cell, Cost)),
+    /// The last candidate was taken.
+    Spent,
+}
+
+impl LevelEnd {
+    fn or_over(self, progress: bool) -> Round {
+        match self {
+            LevelEnd::Me(answer) => Round::Me(answer),
+            LevelEnd::Spent => Round::Over { progress },
+        }
     }
 }
 

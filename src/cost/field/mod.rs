@@ -336,24 +336,12 @@ impl DistanceField {
                 if found.is_some() {
                     continue;
                 }
-                let mut visit = |j: usize| {
+                each_neighbour4(i, x, y, width, height, |j| {
                     if self.dist[j] == UNREACHABLE && map.is_passable_index(j) {
                         self.dist[j] = nd;
                         self.touched.push(j as u32);
                     }
-                };
-                if y > 0 {
-                    visit(i - width);
-                }
-                if x + 1 < width {
-                    visit(i + 1);
-                }
-                if y + 1 < height {
-                    visit(i + width);
-                }
-                if x > 0 {
-                    visit(i - 1);
-                }
+                });
             }
             if let Some(f) = found {
                 return Some((map.dims().cell(f), d));
@@ -583,6 +571,33 @@ impl DistanceField {
 /// robot may enter in one step, with the cost of reaching it.
 pub(super) trait Steps {
     fn each(&self, map: &LocalMap, i: usize, c: Cell, d: Cost, relax: &mut impl Relaxer);
+}
+
+/// Calls `f` with the index of each 4-neighbour of cell `i` (at column
+/// `x`, row `y` of a `width` × `height` grid) that lies on the grid, in the
+/// order up, right, down, left. Index arithmetic, no division: the inner
+/// loop of the breadth-first waves.
+#[inline(always)]
+pub(super) fn each_neighbour4(
+    i: usize,
+    x: usize,
+    y: usize,
+    width: usize,
+    height: usize,
+    mut f: impl FnMut(usize),
+) {
+    if y > 0 {
+        f(i - width);
+    }
+    if x + 1 < width {
+        f(i + 1);
+    }
+    if y + 1 < height {
+        f(i + width);
+    }
+    if x > 0 {
+        f(i - 1);
+    }
 }
 
 /// The bucket of cost `nd` in a ring of `nb` buckets whose slot `slot`
