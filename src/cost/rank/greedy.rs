@@ -310,7 +310,8 @@ impl Ranks {
     ///
     /// Once the candidates near the robots are taken, the guide still
     /// points at them and the waves left spread around them. After more
-    /// labels than the guide has cells, the round starts its waves again
+    /// labels than twice the guide's cells (and than half the map's), the
+    /// round starts its waves again
     /// from the robots left, guided toward the candidates not yet taken
     /// only (when one was taken since the waves started: the guide is then
     /// another): every pair of those robots with a taken candidate is skipped
