@@ -14,7 +14,7 @@
 //! | `oracle.rs` | [`CostOracle`], the cached interface strategies query |
 //! | `keep.rs` | the nearest frontier kept from one step's search to the next while nothing that changed can matter |
 //! | `pool.rs` | [`FieldPool`], the field buffers the oracles of one run share |
-//! | `rank.rs` | [`Ranks`]: MinPos positions by one wavefront carrying robot labels |
+//! | `rank/` | [`Ranks`]: MinPos positions by one wavefront carrying robot labels (`mod.rs`), greedy by the same labels with each robot's wave guided toward the candidates (`greedy.rs`) |
 //! | `octile.rs` | exact 8-connected costs `a + b√2`, the Moving AI reference |
 //!
 //! Why fields: a decision needs the cost from every robot to every frontier.
