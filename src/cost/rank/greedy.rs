@@ -132,13 +132,7 @@ impl Ranks {
                 if self.seen[w] & bit != 0 {
                     continue; // reached cheaper (or as cheap) before
                 }
-                if self.seen[i * words..(i + 1) * words]
-                    .iter()
-                    .all(|&b| b == 0)
-                {
-                    self.touched.push(x);
-                }
-                self.seen[w] |= bit;
+                mark(&mut self.seen, &mut self.touched, words, i, w, bit);
                 let y = i / width;
                 let c = Cell::new((i - y * width) as u32, y as u32);
                 if goal(c) {
@@ -411,13 +405,7 @@ impl Ranks {
                 continue;
             }
             let (wi, bit) = (i * words + k / 64, 1u64 << (k % 64));
-            if self.seen[i * words..(i + 1) * words]
-                .iter()
-                .all(|&b| b == 0)
-            {
-                self.touched.push(i as u32);
-            }
-            self.seen[wi] |= bit;
+            mark(&mut self.seen, &mut self.touched, words, i, wi, bit);
             let (x, y) = (i % width, i / width);
             each_neighbour4(i, x, y, width, height, |j| {
                 if map.is_passable_index(j) && !is_avoided(j) {
@@ -512,13 +500,7 @@ impl Ranks {
                     if self.seen[wi] & bit != 0 {
                         continue;
                     }
-                    if self.seen[i * words..(i + 1) * words]
-                        .iter()
-                        .all(|&b| b == 0)
-                    {
-                        self.touched.push(x);
-                    }
-                    self.seen[wi] |= bit;
+                    mark(&mut self.seen, &mut self.touched, words, i, wi, bit);
                     (x, k)
                 } else {
                     break;
@@ -547,13 +529,7 @@ impl Ranks {
                     }
                     let nf = g + w + hj;
                     if nf == d {
-                        if self.seen[j * words..(j + 1) * words]
-                            .iter()
-                            .all(|&b| b == 0)
-                        {
-                            self.touched.push(j as u32);
-                        }
-                        self.seen[wj] |= bit;
+                        mark(&mut self.seen, &mut self.touched, words, j, wj, bit);
                         claimed.push((j as u32, k));
                     } else {
                         let s = bucket_of(slot, d, nf, nb);
@@ -584,6 +560,17 @@ impl Ranks {
         }
         result
     }
+}
+
+/// Marks cell `i` as reached by the robot of bit `bit` in word `word` of
+/// `seen` (`words` words a cell), noting the cell in `touched` the first
+/// time any robot reaches it, for the reset.
+#[inline(always)]
+fn mark(seen: &mut [u64], touched: &mut Vec<u32>, words: usize, i: usize, word: usize, bit: u64) {
+    if seen[i * words..(i + 1) * words].iter().all(|&b| b == 0) {
+        touched.push(i as u32);
+    }
+    seen[word] |= bit;
 }
 
 /// How a level's pairs ended a greedy round.
