@@ -305,6 +305,102 @@ impl CostOracle {
         m
     }
 
+    /// The held field from `r` searched at least to `limit`: a full field,
+    /// or a cut one already deep enough, or one cut lower before (carried
+    /// on), or a new cut search. Call after [`sync`](Self::sync).
+    fn field_within(&mut self, map: &LocalMap, r: Cell, limit: Cost) -> usize {
+        let model = self.model;
+        let within = |k: Kind| matches!(k, Kind::Within { .. });
+        if let Some(k) = self.find(r, |k| k == Kind::Full) {
+            return k;
+        }
+        if let Some(k) = self.find(r, within) {
+            if let Kind::Within { limit: lim, done } = self.held[k].kind
+                && !done
+                && lim < limit
+            {
+                let h = &mut self.held[k];
+                let done = h.field.extend_within(map, model, &self.avoid, limit);
+                h.kind = Kind::Within { limit, done };
+            }
+            return k;
+        }
+        self.cap(within);
+        let mut f = self.pool.take(map.dims());
+        let done = f.compute_within(map, model, r, &self.avoid, limit);
+        self.wavefronts += 1;
+        self.held.push(Held {
+            kind: Kind::Within { limit, done },
+            field: f,
+        });
+        self.held.len() - 1
+    }
+
+    /// How far the held field `k` is searched: every cost up to the limit
+    /// is final, and all of them when the search is done.
+    fn searched(&self, k: usize) -> (Cost, bool) {
+        match self.held[k].kind {
+            Kind::Within { limit, done } => (limit, done),
+            _ => (UNREACHABLE, true),
+        }
+    }
+
+    /// The `k` cheapest of `targets` from `from`, as (index in `targets`,
+    /// cost) in target order: those no dearer than the `k`-th cheapest,
+    /// ties at that cost included, or every reachable one if there are
+    /// fewer. One wavefront, deepened until it has passed `k` targets and
+    /// not kept: what an assignment needs when no robot gains from a
+    /// dearer target
+    /// ([`hungarian_restricted`](crate::strategy::assign::hungarian_restricted)).
+    pub fn cheapest(
+        &mut self,
+        map: &LocalMap,
+        from: Cell,
+        targets: &[Cell],
+        k: usize,
+    ) -> Vec<(usize, Cost)> {
+        self.sync(map);
+        let model = self.model;
+        let mut scratch = None;
+        let (field, lim) = match self.find(from, |k| k == Kind::Full) {
+            Some(h) => (&self.held[h].field, UNREACHABLE - 1),
+            None => {
+                let f = scratch.insert(self.pool.take_recent(map.dims()));
+                let mut limit = 16 * model.max_step();
+                let mut done = f.compute_within(map, model, from, &self.avoid, limit);
+                self.wavefronts += 1;
+                loop {
+                    let within = targets.iter().filter(|&&t| f.cost(t) <= limit).count();
+                    if done || within >= k || limit >= UNREACHABLE - 1 {
+                        break;
+                    }
+                    limit = limit.saturating_mul(2).min(UNREACHABLE - 1);
+                    done = f.extend_within(map, model, &self.avoid, limit);
+                }
+                (&*f, if done { UNREACHABLE - 1 } else { limit })
+            }
+        };
+        let mut costs: Vec<Cost> = targets
+            .iter()
+            .map(|&t| field.cost(t))
+            .filter(|&c| c <= lim)
+            .collect();
+        let bound = match k {
+            k if k > 0 && costs.len() >= k => *costs.select_nth_unstable(k - 1).1,
+            _ => lim,
+        };
+        let listed = targets
+            .iter()
+            .enumerate()
+            .map(|(j, &t)| (j, field.cost(t)))
+            .filter(|&(_, c)| c <= bound)
+            .collect();
+        if let Some(f) = scratch {
+            self.pool.give(None, f);
+        }
+        listed
+    }
+
     /// The robots-by-targets costs up to `limit`: an entry above the limit
     /// reads [`UNREACHABLE`] unless every field ran out of cells before the
     /// limit, in which case the matrix is complete (the `bool`). One
@@ -318,45 +414,12 @@ impl CostOracle {
         limit: Cost,
     ) -> (DMatrix<Cost>, bool) {
         self.sync(map);
-        let model = self.model;
         let mut m = DMatrix::from_element(robots.len(), targets.len(), UNREACHABLE);
         let mut complete = true;
-        let within = |k: Kind| matches!(k, Kind::Within { .. });
         for (i, &r) in robots.iter().enumerate() {
-            // A full field, or one already searched at least this far, or
-            // one cut lower before (carried on), or a new cut search.
-            let k = match self.find(r, |k| k == Kind::Full) {
-                Some(k) => k,
-                None => match self.find(r, within) {
-                    Some(k) => {
-                        if let Kind::Within { limit: lim, done } = self.held[k].kind
-                            && !done
-                            && lim < limit
-                        {
-                            let h = &mut self.held[k];
-                            let done = h.field.extend_within(map, model, &self.avoid, limit);
-                            h.kind = Kind::Within { limit, done };
-                        }
-                        k
-                    }
-                    None => {
-                        self.cap(within);
-                        let mut f = self.pool.take(map.dims());
-                        let done = f.compute_within(map, model, r, &self.avoid, limit);
-                        self.wavefronts += 1;
-                        self.held.push(Held {
-                            kind: Kind::Within { limit, done },
-                            field: f,
-                        });
-                        self.held.len() - 1
-                    }
-                },
-            };
+            let k = self.field_within(map, r, limit);
+            let (lim, done) = self.searched(k);
             let h = &self.held[k];
-            let (lim, done) = match h.kind {
-                Kind::Within { limit, done } => (limit, done),
-                _ => (UNREACHABLE, true),
-            };
             complete &= done;
             for (j, &t) in targets.iter().enumerate() {
                 let c = h.field.cost(t);

@@ -201,6 +201,39 @@ pub fn minpos_row(c: &DMatrix<Cost>, i: usize) -> Option<usize> {
         .min_by_key(|&j| (position(c, i, j), c[(i, j)], j))
 }
 
+/// The optimal min-sum assignment from each robot's cheapest targets
+/// alone: `c` holds, in row `i`, robot `i`'s costs to its `n` cheapest
+/// targets (`n` the number of robots, ties at the `n`-th cost included;
+/// all its reachable targets if it has fewer) and [`UNREACHABLE`]
+/// elsewhere, as [`CostOracle::cheapest`](crate::cost::CostOracle::cheapest)
+/// lists them. `None` when those targets are fewer than the robots (then
+/// only the whole matrix will do).
+///
+/// Why the dearer targets can be left out: in an assignment of distinct
+/// targets, a robot holding a target dearer than its `n`-th cheapest
+/// leaves at least one of those `n` free (the others hold `n − 1`
+/// targets), and moving it there costs strictly less. So every optimal
+/// assignment of the whole matrix uses only the pairs in `c`, and an
+/// optimum over the columns `c` uses is an optimum of the whole matrix.
+/// When several assignments are optimal, which one Kuhn-Munkres returns
+/// depends on the columns it is given: ties go to the first optimum it
+/// finds over the columns listed, in target order.
+pub fn hungarian_restricted(c: &DMatrix<Cost>) -> Option<Assignment> {
+    let cols: Vec<usize> = (0..c.ncols())
+        .filter(|&j| c.column(j).iter().any(|&v| v != UNREACHABLE))
+        .collect();
+    if cols.len() < c.nrows() {
+        return None;
+    }
+    let sub = DMatrix::from_fn(c.nrows(), cols.len(), |i, k| c[(i, cols[k])]);
+    Some(
+        hungarian(&sub)
+            .into_iter()
+            .map(|a| a.map(|k| cols[k]))
+            .collect(),
+    )
+}
+
 /// MinPos for robot `i` over a matrix cut at `limit` (every entry above it
 /// reads [`UNREACHABLE`], the same cut for every robot): `Some(answer)` when
 /// the cut settles it, the same as [`minpos_row`] over the whole matrix;

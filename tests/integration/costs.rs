@@ -48,6 +48,23 @@ fn model() -> impl Strategy<Value = CostModel> {
     ]
 }
 
+/// A map known but for a few scattered cells: frontiers far apart, so that
+/// searches for the nearest few go deeper than their first cut.
+fn sparse_frontiers(w: u32, h: u32) -> impl Strategy<Value = LocalMap> {
+    prop::collection::vec(0u16..1000, (w * h) as usize).prop_map(move |v| {
+        let dims = Dims::new(w, h);
+        let mut m = LocalMap::new(dims);
+        for (i, k) in v.into_iter().enumerate() {
+            match k {
+                0..750 => m.observe(dims.cell(i), CellState::Free),
+                750..995 => m.observe(dims.cell(i), CellState::Obstacle),
+                _ => continue,
+            };
+        }
+        m
+    })
+}
+
 fn free_cells(m: &LocalMap) -> Vec<Cell> {
     let d = m.dims();
     (0..d.len())
@@ -271,6 +288,60 @@ proptest! {
                     prop_assert_eq!(oracle.path(&m, r, t), fresh.path(&m, r, t));
                 }
             }
+        }
+    }
+
+    #[test]
+    fn each_robots_cheapest_targets_give_the_whole_matrixs_optimum(
+        m in prop_oneof![known_map(16, 12), sparse_frontiers(64, 48)],
+        model in model(),
+        picks in prop::collection::vec(any::<prop::sample::Index>(), 1..7),
+        k_extra in 0usize..3,
+        avoid_pick in any::<prop::sample::Index>(),
+    ) {
+        use essaim::strategy::assign::{hungarian, hungarian_restricted, total_cost};
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let robots: Vec<Cell> = picks.iter().map(|p| free[p.index(free.len())]).collect();
+        let frontiers = m.frontier_cells();
+        let mut oracle = CostOracle::new(model);
+        oracle.set_avoid(vec![free[avoid_pick.index(free.len())]]);
+        let mut fields = CostOracle::new(model);
+        fields.set_avoid(oracle.avoided().to_vec());
+        let full = fields.matrix(&m, &robots, &frontiers);
+        let k = robots.len() + k_extra;
+        let mut cut = full.map(|_| UNREACHABLE);
+        for (i, &r) in robots.iter().enumerate() {
+            let listed = oracle.cheapest(&m, r, &frontiers, k);
+            // Exactly the targets no dearer than the k-th cheapest.
+            let mut row: Vec<_> = full.row(i).iter().copied().filter(|&c| c != UNREACHABLE).collect();
+            row.sort_unstable();
+            let bound = row.get(k - 1).copied().unwrap_or(UNREACHABLE - 1);
+            let want: Vec<(usize, u32)> = (0..frontiers.len())
+                .filter(|&j| full[(i, j)] <= bound)
+                .map(|j| (j, full[(i, j)]))
+                .collect();
+            prop_assert_eq!(&listed, &want);
+            for (j, c) in listed {
+                cut[(i, j)] = c;
+            }
+        }
+        // With lists as long as the team, the restricted optimum is an
+        // optimum of the whole matrix, and uses no pair left out.
+        if frontiers.len() >= robots.len()
+            && let Some(a) = hungarian_restricted(&cut)
+        {
+            let best = hungarian(&full);
+            prop_assert_eq!(total_cost(&full, &a), total_cost(&full, &best));
+            prop_assert_eq!(
+                a.iter().filter(|j| j.is_some()).count(),
+                best.iter().filter(|j| j.is_some()).count()
+            );
+            let mut used: Vec<usize> = a.iter().flatten().copied().collect();
+            let n_used = used.len();
+            used.sort_unstable();
+            used.dedup();
+            prop_assert_eq!(used.len(), n_used);
         }
     }
 

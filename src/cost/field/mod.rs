@@ -26,6 +26,9 @@ pub struct DistanceField {
     /// A search cut at its cost limit: the level it stopped at and the
     /// entries still queued.
     paused: Option<(Cost, usize)>,
+    /// A breadth-first search cut at its cost limit: the level it stopped
+    /// at and where that level's cells lie in `touched`.
+    level: Option<(Cost, usize, usize)>,
     /// One bit per cell for [`first_place`](Self::first_place): reached
     /// first (or tied first) by the robot it asks for. Empty until then,
     /// and all clear between calls.
@@ -43,6 +46,7 @@ impl DistanceField {
             touched: Vec::new(),
             exhausted: false,
             paused: None,
+            level: None,
             marks: Vec::new(),
         }
     }
@@ -101,7 +105,9 @@ impl DistanceField {
         }
         self.start(map, source, (model.max_step() as usize + 1).max(2), 0);
         self.mark_avoided(avoid);
-        let r = self.bfs4(map, model.step, |i, _, _| map.is_frontier_index(i));
+        let r = self.bfs4(map, model.step, UNREACHABLE - 1, |i, _, _| {
+            map.is_frontier_index(i)
+        });
         self.clear_avoided(avoid);
         r
     }
@@ -158,6 +164,7 @@ impl DistanceField {
         self.buckets[slot].push(s as u32);
         self.exhausted = false;
         self.paused = None;
+        self.level = None;
     }
 
     /// Carries a search paused at its cost limit on to a higher `limit`,
@@ -174,6 +181,10 @@ impl DistanceField {
     ) -> bool {
         if let Some((d, pending)) = self.paused.take() {
             self.expand(map, model, avoid, limit, |_| false, d, pending);
+        } else if let Some((d, lo, hi)) = self.level.take() {
+            self.mark_avoided(avoid);
+            self.bfs4_levels(map, model.step, |_, _, _| false, limit, d, lo, hi);
+            self.clear_avoided(avoid);
         }
         self.exhausted
     }
@@ -193,9 +204,9 @@ impl DistanceField {
         let dims = map.dims();
         self.mark_avoided(avoid);
         if model.uniform4() {
-            if d == 0 && pending == 1 && limit == UNREACHABLE - 1 {
-                // A fresh search that no limit cuts: the plain BFS.
-                let r = self.bfs4(map, model.step, |_, x, y| goal(Cell::new(x, y)));
+            if d == 0 && pending == 1 {
+                // A fresh search: the plain BFS, paused at the limit.
+                let r = self.bfs4(map, model.step, limit, |_, x, y| goal(Cell::new(x, y)));
                 self.clear_avoided(avoid);
                 return r;
             }
@@ -302,24 +313,50 @@ impl DistanceField {
         &mut self,
         map: &LocalMap,
         w: Cost,
+        limit: Cost,
         goal: impl Fn(usize, u32, u32) -> bool,
     ) -> Option<(Cell, Cost)> {
-        let (width, height) = (map.dims().width as usize, map.dims().height as usize);
-        let div = FastDiv::new(width as u64);
         // The list of touched cells is the queue: each level is appended to
         // it as it is reached (one push a cell instead of two, and no level
         // buffers). The source is listed twice (once by `start`), which
         // only resets it twice.
         let first = std::mem::take(&mut self.buckets[0]);
-        let mut lo = self.touched.len();
+        let lo = self.touched.len();
         self.touched.extend_from_slice(&first);
-        let mut hi = self.touched.len();
+        let hi = self.touched.len();
         self.buckets[0] = first;
         self.buckets[0].clear();
-        let mut d: Cost = 0;
+        self.bfs4_levels(map, w, goal, limit, 0, lo, hi)
+    }
+
+    /// The level loop of [`bfs4`](Self::bfs4) from level `d`, whose cells
+    /// are `touched[lo..hi]`; cells listed after `hi` before the call (the
+    /// avoided cells, marked again when a paused search goes on) are no
+    /// level. Stops before a level dearer than `limit`, every cell up to
+    /// the limit then having its final cost, and keeps the level for
+    /// [`extend_within`](Self::extend_within).
+    #[allow(clippy::too_many_arguments)]
+    fn bfs4_levels(
+        &mut self,
+        map: &LocalMap,
+        w: Cost,
+        goal: impl Fn(usize, u32, u32) -> bool,
+        limit: Cost,
+        mut d: Cost,
+        mut lo: usize,
+        mut hi: usize,
+    ) -> Option<(Cell, Cost)> {
+        let (width, height) = (map.dims().width as usize, map.dims().height as usize);
+        let div = FastDiv::new(width as u64);
+        self.exhausted = false;
+        let mut next = self.touched.len();
         loop {
             if lo == hi {
                 self.exhausted = true;
+                return None;
+            }
+            if d > limit {
+                self.level = Some((d, lo, hi));
                 return None;
             }
             let nd = d + w;
@@ -346,7 +383,8 @@ impl DistanceField {
             if let Some(f) = found {
                 return Some((map.dims().cell(f), d));
             }
-            (lo, hi) = (hi, self.touched.len());
+            (lo, hi) = (next, self.touched.len());
+            next = hi;
             d = nd;
         }
     }
