@@ -41,8 +41,8 @@ impl Strategy for Greedy {
         // Berlin_1_256, 430 s a run (`essaim run
         // tests/data/movingai/Berlin_1_256.map --robots 8 --strategy
         // greedy`).
-        ctx.decide_on_cut_costs(|c, me, complete| {
-            if complete {
+        ctx.decide_on_cut_costs(|c, me, within| {
+            if within.is_none() {
                 return Cut::Settled(assign::greedy_until(c, Some(me))[me]);
             }
             match assign::greedy_first_pass(c, me) {

@@ -41,8 +41,8 @@ impl Strategy for MinPos {
         // Too large a team and map for that scratch: the cut matrix, usually settled
         // as soon as the frontiers within the cut prove the best position
         // (`assign::minpos_row_within`).
-        ctx.decide_on_cut_costs(|c, me, complete| {
-            if complete {
+        ctx.decide_on_cut_costs(|c, me, within| {
+            if within.is_none() {
                 Cut::Settled(assign::minpos_row(c, me))
             } else {
                 assign::minpos_row_within(c, me).map_or(Cut::Deeper, Cut::Settled)

@@ -116,15 +116,15 @@ impl DecisionContext<'_> {
 
     /// Decides from team costs cut at a limit, for a strategy that can
     /// often settle on the cheap pairs alone: `settle(costs, my_row,
-    /// complete)` sees the matrix with every entry above the limit read as
-    /// [`UNREACHABLE`](crate::cost::UNREACHABLE) (the whole matrix when
-    /// `complete`, and then it must settle). The limit doubles, the
+    /// within)` sees the matrix with every entry above the limit `within`
+    /// read as [`UNREACHABLE`](crate::cost::UNREACHABLE) (the whole matrix
+    /// when `within` is `None`, and then it must settle). The limit doubles, the
     /// searches carrying on, until it settles; [`Cut::Whole`] asks for the
     /// whole matrix at once. The decision is then the one the whole matrix
     /// gives, if `settle` is right about what the cut proves.
     pub fn decide_on_cut_costs(
         &mut self,
-        mut settle: impl FnMut(&DMatrix<Cost>, usize, bool) -> Cut,
+        mut settle: impl FnMut(&DMatrix<Cost>, usize, Option<Cost>) -> Cut,
     ) -> Option<Decision> {
         use crate::cost::UNREACHABLE;
         if self.frontiers.is_empty() {
@@ -136,7 +136,7 @@ impl DecisionContext<'_> {
             let (c, complete) = self
                 .costs
                 .matrix_within(self.map, &team, self.frontiers, limit);
-            limit = match settle(&c, me, complete) {
+            limit = match settle(&c, me, (!complete).then_some(limit)) {
                 Cut::Settled(j) => return pick(self, &c, me, j),
                 Cut::Deeper => limit.saturating_mul(2).min(UNREACHABLE - 1),
                 Cut::Whole => UNREACHABLE - 1,
