@@ -11,7 +11,7 @@ fn exploration(c: &mut Criterion) {
         let base = Scenario::from_file(&path).expect("shipped scenario");
         let mut g = c.benchmark_group(format!("run_{scenario}"));
         g.sample_size(20);
-        for name in strategy::names() {
+        for name in strategy::BUILT_IN.iter().map(|b| b.0) {
             let mut s = base.clone();
             s.set_strategy(name).unwrap();
             g.bench_with_input(BenchmarkId::from_parameter(name), &s, |b, s| {

@@ -54,7 +54,8 @@
 //!
 //! ## Plug in your own
 //!
-//! Strategies ([`Simulation::with_strategy`]), dissemination protocols
+//! Strategies ([`Simulation::with_strategy`] for one run, or
+//! [`strategy::register`] by name for every entry point), dissemination protocols
 //! ([`Simulation::with_protocol`]), channel models
 //! ([`Simulation::with_channel`]) and sensors ([`Simulation::with_sensor`])
 //! are traits; the engine does not change. `examples/custom_strategy.rs`

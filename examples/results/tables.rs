@@ -160,9 +160,9 @@ fn header(out: &mut String, columns: &[&str]) {
 
 /// Makespan per strategy, mean ± 95% CI, on the five small scenarios.
 pub fn strategies(seeds: u64) -> Result<String, String> {
-    let names: Vec<String> = essaim::strategy::names()
-        .into_iter()
-        .map(String::from)
+    let names: Vec<String> = essaim::strategy::BUILT_IN
+        .iter()
+        .map(|b| b.0.to_string())
         .collect();
     let mut out = format!(
         "Makespan (ticks until the union of the robots' maps covers the area), mean ± 95% CI \

@@ -1,6 +1,6 @@
 //! Frontier-allocation strategies: the [`Strategy`] trait, one file per
 //! strategy, the assignment cores they share ([`assign`]), and the registry
-//! of names the CLI and scenarios use.
+//! of names every entry point resolves ([`register`], [`by_name`]).
 //!
 //! A strategy runs inside one robot and decides from that robot's view only:
 //! its map, its beliefs of the others (as last heard), its own cost oracle
@@ -18,6 +18,7 @@ mod minpos;
 mod minpos_sorted;
 mod nearest;
 mod random;
+mod registry;
 mod utility;
 
 pub use auction::Auction;
@@ -28,6 +29,10 @@ pub use minpos::MinPos;
 pub use minpos_sorted::MinPosSorted;
 pub use nearest::Nearest;
 pub use random::RandomFrontier;
+pub use registry::{
+    BUILT_IN, BuiltIn, RegisterError, StrategyFactory, UnknownStrategy, by_name, described, names,
+    register,
+};
 pub use utility::Utility;
 
 use crate::cost::{Cost, CostOracle};
@@ -243,82 +248,6 @@ pub enum Targets {
     /// planning (`planner: (unknown_cost: Some(k))`), 4-connected movement;
     /// a target is gone once it is known.
     Unknown,
-}
-
-/// Builds a fresh strategy for each robot.
-pub type StrategyFactory = fn() -> Box<dyn Strategy>;
-
-/// The registered strategies: (name, one-line description, factory).
-pub const REGISTRY: &[(&str, &str, StrategyFactory)] = &[
-    (
-        "nearest",
-        "each robot goes to its cheapest reachable frontier (Yamauchi 1998; study 6.3)",
-        || Box::new(Nearest),
-    ),
-    (
-        "greedy",
-        "repeatedly the cheapest remaining (robot, frontier) pair over the known team (study 6.4)",
-        || Box::new(Greedy),
-    ),
-    (
-        "utility",
-        "information gain minus path cost, gains discounted near assigned targets (Burgard et al. 2005; study 6.5)",
-        || Box::new(Utility::default()),
-    ),
-    (
-        "minpos",
-        "the frontier where the fewest robots are closer (Bautin et al. 2012; study 6.7)",
-        || Box::new(MinPos),
-    ),
-    (
-        "minpos-sorted",
-        "the study's algorithm 5: frontiers by Manhattan distance, first one where this robot is cheapest (study 7.4)",
-        || Box::new(MinPosSorted),
-    ),
-    (
-        "hungarian",
-        "optimal min-sum assignment of the known team to frontiers (Kuhn-Munkres; the optimum to compare with)",
-        || Box::new(Hungarian),
-    ),
-    (
-        "auction",
-        "the discoverer of a frontier segment auctions it over the radio; the cheapest bid wins (study 6.6)",
-        || Box::new(Auction::default()),
-    ),
-    (
-        "dispersion",
-        "MinPos with a penalty for frontiers near other robots' positions and targets (study section 10)",
-        || Box::new(Dispersion::default()),
-    ),
-    (
-        "random",
-        "a uniformly random reachable frontier (the sanity floor)",
-        || Box::new(RandomFrontier),
-    ),
-];
-
-/// The names [`by_name`] accepts.
-pub fn names() -> Vec<&'static str> {
-    REGISTRY.iter().map(|r| r.0).collect()
-}
-
-/// Error for a strategy name that is not registered.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown strategy `{name}`; valid strategies: {}", names().join(", "))]
-pub struct UnknownStrategy {
-    /// The name asked for.
-    pub name: String,
-}
-
-/// Looks a strategy factory up by name.
-pub fn by_name(name: &str) -> Result<StrategyFactory, UnknownStrategy> {
-    REGISTRY
-        .iter()
-        .find(|r| r.0 == name)
-        .map(|r| r.2)
-        .ok_or_else(|| UnknownStrategy {
-            name: name.to_string(),
-        })
 }
 
 /// A test of "is `c` one of the candidate targets" (a context's

@@ -272,9 +272,28 @@ impl Sweep {
         Ok(Sweep { scenarios, jobs })
     }
 
-    /// The scenario a job runs.
-    pub fn scenario_for(&self, job: &Job) -> Scenario {
-        let mut s = self.scenarios[job.scenario].clone();
+    /// The scenario of one job: its scenario with the job's strategy,
+    /// seed, robots, protocol and loss. An error (never a panic) for a job
+    /// that does not fit the sweep (a sweep built in code may hold one):
+    /// a scenario index out of range, an unknown strategy or protocol, a
+    /// robot count the map cannot hold, a loss outside 0..1.
+    pub fn scenario_for(&self, job: &Job) -> Result<Scenario, SweepError> {
+        let invalid = |message: String| SweepError::Invalid {
+            path: format!("job {}", job.index),
+            message,
+        };
+        let mut s = self
+            .scenarios
+            .get(job.scenario)
+            .ok_or_else(|| {
+                invalid(format!(
+                    "names scenario {} of a sweep of {}",
+                    job.scenario,
+                    self.scenarios.len()
+                ))
+            })?
+            .clone();
+        strategy::by_name(&job.strategy).map_err(|e| invalid(e.to_string()))?;
         s.strategy = job.strategy.clone();
         s.seed = job.seed;
         if let Some(n) = job.robots {
@@ -283,17 +302,26 @@ impl Sweep {
                 count: n,
                 start: (st.x, st.y),
             })
-            .expect("robot counts were checked when the sweep was read");
+            .map_err(|e| invalid(e.to_string()))?;
         }
         if let Some(p) = &job.protocol {
-            s.comm.set_protocol(
-                crate::net::ProtocolSpec::by_name(p).expect("protocols were checked"),
-            );
+            s.comm
+                .set_protocol(crate::net::ProtocolSpec::by_name(p).map_err(invalid)?);
         }
         if let Some(l) = job.loss {
+            if !(0.0..=1.0).contains(&l) {
+                return Err(invalid(format!("loss {l}; expected a probability in 0..1")));
+            }
             s.comm.loss = crate::world::Loss::Constant(l);
         }
-        s
+        Ok(s)
+    }
+
+    /// Checks that every job fits the sweep ([`scenario_for`](Self::scenario_for)).
+    pub fn check(&self) -> Result<(), SweepError> {
+        self.jobs
+            .iter()
+            .try_for_each(|j| self.scenario_for(j).map(drop))
     }
 
     /// A job as a person reads it: "64room-r1000, minpos, 64 robots, seed
@@ -439,6 +467,7 @@ pub struct SweepReport {
 /// `out/results.csv`), then rewrites `results.csv` in job order and
 /// `summary.csv`.
 pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> {
+    sweep.check()?;
     std::fs::create_dir_all(&opts.out).map_err(|e| io_err(&opts.out, e))?;
     // What this directory is part of, for `merge`. Resuming into the
     // directory of another sweep would mix their rows; carrying a shard's
@@ -498,8 +527,20 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
                 }
             };
             tell(&Progress::Started { job: j, total });
-            let scenario = sweep.scenario_for(j);
-            let mut sim = Simulation::new(&scenario).expect("strategies were checked");
+            // Checked before the work starts; a job that fails anyway
+            // ends the sweep with its error rather than a panic.
+            let fail = |e: String| {
+                let mut g = sink.lock().expect("no panics while holding the lock");
+                g.2.get_or_insert(format!("job {}: {e}", j.index));
+            };
+            let scenario = match sweep.scenario_for(j) {
+                Ok(s) => s,
+                Err(e) => return fail(e.to_string()),
+            };
+            let mut sim = match Simulation::new(&scenario) {
+                Ok(s) => s,
+                Err(e) => return fail(e.to_string()),
+            };
             if opts.on_progress.is_some() {
                 sim =
                     sim.with_progress(PROGRESS_TICKS, |at| tell(&Progress::Running { job: j, at }));
@@ -629,12 +670,17 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<SweepReport,
     })
 }
 
+/// A robot count and its mean explored fraction against ticks.
+pub type CoverageCurve = (usize, Vec<(u64, f64)>);
+
 /// Mean explored fraction against ticks, one series per robot count, over
 /// the seeds of the sweep's first scenario and first strategy (the runs are
 /// done again with a time-series probe, in parallel).
-pub fn coverage_by_robots(sweep: &Sweep) -> Vec<(usize, Vec<(u64, f64)>)> {
+pub fn coverage_by_robots(sweep: &Sweep) -> Result<Vec<CoverageCurve>, SweepError> {
     use crate::report::TimeSeries;
-    let first = &sweep.jobs[0];
+    let Some(first) = sweep.jobs.first() else {
+        return Ok(Vec::new());
+    };
     let jobs: Vec<&Job> = sweep
         .jobs
         .iter()
@@ -643,23 +689,26 @@ pub fn coverage_by_robots(sweep: &Sweep) -> Vec<(usize, Vec<(u64, f64)>)> {
     let series: Vec<(usize, TimeSeries)> = jobs
         .par_iter()
         .map(|j| {
-            let s = sweep.scenario_for(j);
+            let s = sweep.scenario_for(j)?;
             let mut ts = TimeSeries::new(1);
             Simulation::new(&s)
-                .expect("strategies were checked")
+                .map_err(|e| SweepError::Invalid {
+                    path: format!("job {}", j.index),
+                    message: e.to_string(),
+                })?
                 .with_probe(&mut ts)
                 .run();
-            (s.starts.len(), ts)
+            Ok((s.starts.len(), ts))
         })
-        .collect();
+        .collect::<Result<_, SweepError>>()?;
     let mut counts: Vec<usize> = series.iter().map(|s| s.0).collect();
     counts.sort_unstable();
     counts.dedup();
-    counts
+    Ok(counts
         .into_iter()
         .map(|n| {
             let mine: Vec<&TimeSeries> = series.iter().filter(|s| s.0 == n).map(|s| &s.1).collect();
             (n, crate::experiment::mean_explored(&mine))
         })
-        .collect()
+        .collect())
 }

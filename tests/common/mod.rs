@@ -76,3 +76,9 @@ pub fn known_map(
         m
     })
 }
+
+/// The built-in strategies' names: what "every strategy" means in a test
+/// binary where other tests register strategies of their own.
+pub fn strategies() -> Vec<&'static str> {
+    essaim::strategy::BUILT_IN.iter().map(|b| b.0).collect()
+}

@@ -196,7 +196,7 @@ fn strategies_lists_every_registered_name() {
     let o = essaim(&["strategies"]);
     assert!(o.status.success());
     let out = stdout(&o);
-    for name in essaim::strategy::names() {
+    for name in crate::common::strategies() {
         assert!(
             out.lines().any(|l| l.starts_with(name)),
             "{name} missing:\n{out}"

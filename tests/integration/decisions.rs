@@ -134,7 +134,7 @@ fn every_shipped_scenario_and_strategy_decides_as_recorded() {
     let mut runs = Vec::new();
     for path in shipped_scenarios() {
         let base = Scenario::from_file(&path).unwrap();
-        for name in essaim::strategy::names() {
+        for name in crate::common::strategies() {
             let mut s = base.clone();
             s.strategy = name.to_string();
             runs.push((key(&path, name), s));

@@ -28,6 +28,7 @@ mod outputs;
 mod pool;
 mod radio;
 mod random_scenarios;
+mod registry;
 mod results;
 mod scenarios;
 mod schedule;

@@ -543,7 +543,7 @@ fn every_protocol_runs_with_every_strategy() {
     use essaim::net::ProtocolSpec;
     for scenario in ["t_junction.ron", "rooms.ron"] {
         for name in ProtocolSpec::NAMES {
-            for strategy in essaim::strategy::names() {
+            for strategy in crate::common::strategies() {
                 let mut s = Scenario::from_file(common::scenario_path(scenario)).unwrap();
                 s.set_strategy(strategy).unwrap();
                 s.comm.protocol = ProtocolSpec::by_name(name).unwrap();

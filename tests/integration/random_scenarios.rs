@@ -55,7 +55,7 @@ prop_compose! {
         h in 4usize..18,
         cells in prop::collection::vec(prop::bool::weighted(0.25), 24 * 18),
         robots in 1usize..6,
-        strategy in prop::sample::select(essaim::strategy::names()),
+        strategy in prop::sample::select(crate::common::strategies()),
         protocol in prop::sample::select(PROTOCOLS.to_vec()),
         redecide in prop::sample::select(REDECIDE.to_vec()),
         loss in prop_oneof![Just(0.0), 0.0f64..0.6],

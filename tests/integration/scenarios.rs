@@ -115,7 +115,7 @@ fn redecide_and_costs_parse_from_ron() {
 #[test]
 fn every_strategy_completes_every_shipped_scenario() {
     for name in common::SHIPPED {
-        for strategy in essaim::strategy::names() {
+        for strategy in crate::common::strategies() {
             let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
             s.set_strategy(strategy).unwrap();
             let o = Simulation::new(&s).unwrap().run().outcome;
@@ -566,7 +566,7 @@ fn every_strategy_completes_the_shipped_scenarios_planning_optimistically() {
     // Paths across unknown cells meet walls the robots had not seen: the
     // body stops before them and the pilot plans again, until done.
     for name in common::SHIPPED {
-        for strategy in essaim::strategy::names() {
+        for strategy in crate::common::strategies() {
             let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
             s.set_strategy(strategy).unwrap();
             s.planner.unknown_cost = Some(1);
@@ -627,7 +627,7 @@ fn unknown_cells_as_targets_are_the_cells_to_see_not_the_cells_to_see_from() {
 #[test]
 fn every_strategy_completes_the_shipped_scenarios_aiming_at_unknown_cells() {
     for name in common::SHIPPED {
-        for strategy in essaim::strategy::names() {
+        for strategy in crate::common::strategies() {
             let mut s = Scenario::from_file(common::scenario_path(name)).unwrap();
             s.set_strategy(strategy).unwrap();
             s.planner.unknown_cost = Some(1);

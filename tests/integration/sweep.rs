@@ -466,7 +466,7 @@ fn a_row_is_its_runs_outcome_without_the_robots() {
     let read_back = sweep::read_results(&base.join("out").join("results.csv")).unwrap();
     assert_eq!(read_back, report.rows);
     for (job, row) in sw.jobs.iter().zip(&read_back) {
-        let scenario = sw.scenario_for(job);
+        let scenario = sw.scenario_for(job).unwrap();
         let outcome = essaim::Simulation::new(&scenario).unwrap().run().outcome;
         let mut want = serde_json::to_value(&outcome).unwrap();
         want.as_object_mut().unwrap().remove("per_robot");

@@ -252,12 +252,7 @@ fn compare(
 ) -> Result<(), String> {
     check_seeds(seeds)?;
     let s = load(scenario, o)?;
-    let names: Vec<String> = strategies.unwrap_or_else(|| {
-        essaim::strategy::names()
-            .into_iter()
-            .map(String::from)
-            .collect()
-    });
+    let names: Vec<String> = strategies.unwrap_or_else(essaim::strategy::names);
     // A name twice would count its runs twice in every mean and interval.
     if let Some(k) = (1..names.len()).find(|&k| names[..k].contains(&names[k])) {
         return Err(format!(

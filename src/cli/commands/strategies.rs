@@ -7,7 +7,7 @@
 pub struct Args {}
 
 pub fn exec(_: Args) -> Result<(), String> {
-    for (name, about, _) in essaim::strategy::REGISTRY {
+    for (name, about) in essaim::strategy::described() {
         outln!("{name:<14} {about}");
     }
     Ok(())

@@ -75,6 +75,7 @@ fn sweep(
     }
     if let Some(p) = plot {
         let lines: Vec<Series> = essaim::sweep::coverage_by_robots(&sw)
+            .map_err(|e| e.to_string())?
             .into_iter()
             .map(|(n, points)| Series {
                 label: format!("{n} robots"),
