@@ -3,8 +3,10 @@
 //! sensor of the caller's in place of the scenario's, and hands them to the
 //! engine.
 //!
-//! Owns the assembly of a run; never decides anything itself and never
-//! reads a run's state while it goes (probes and traces do that).
+//! Owns the assembly of a run and its step loop; never decides anything
+//! itself. Between steps it hands out read-only views of the run (a
+//! robot's map, a body's pose, the swarm's coverage); nothing it shows
+//! reaches a robot.
 
 use crate::cost;
 use crate::engine::Finished;
@@ -42,6 +44,16 @@ pub struct Simulation<'a> {
     sensor: Option<Box<dyn Sensor>>,
     stop: Option<&'a std::sync::atomic::AtomicBool>,
     progress: Option<(Tick, engine::ProgressFn<'a>)>,
+    /// The run, once stepped: built at the first step.
+    stepped: Option<Stepped<'a>>,
+}
+
+/// A run being stepped: the engine, the last tick run through, and how it
+/// ended if it has.
+struct Stepped<'a> {
+    engine: Engine<'a>,
+    at: Option<Tick>,
+    ended: Option<crate::metrics::EndReason>,
 }
 
 impl<'a> Simulation<'a> {
@@ -59,6 +71,7 @@ impl<'a> Simulation<'a> {
             sensor: None,
             stop: None,
             progress: None,
+            stepped: None,
         })
     }
 
@@ -166,8 +179,103 @@ impl<'a> Simulation<'a> {
         self
     }
 
-    /// Runs to the end.
+    /// Runs to the end (from where the steps left it, if it was stepped).
     pub fn run(mut self) -> Finished {
+        match self.stepped.take() {
+            None => self.build().run(),
+            Some(mut st) => {
+                let reason = match st.ended {
+                    Some(r) => r,
+                    None => st
+                        .engine
+                        .advance(None)
+                        .expect("a run without a last tick ends"),
+                };
+                st.engine.end(reason)
+            }
+        }
+    }
+
+    /// Runs one tick: every event of the tick after the last one run
+    /// (tick 0 at the first call). Builders (`with_*`) given after the
+    /// first step have no effect. A run stepped to its end, or stepped and
+    /// then [`run`](Self::run), is the same run as `run()` alone: the same
+    /// events in the same order, the same trace and outcome.
+    ///
+    /// ```
+    /// # use essaim::{Scenario, Simulation};
+    /// # let scenario = Scenario::from_ron(r#"Scenario(map: Inline(["........", "........"]), robots: At([(0, 0)]))"#, "doc", ".".as_ref()).unwrap();
+    /// let mut sim = Simulation::new(&scenario)?;
+    /// while !sim.is_done() {
+    ///     sim.step();
+    ///     let seen = sim.explored_fraction();
+    ///     assert!((0.0..=1.0).contains(&seen));
+    /// }
+    /// let stepped = sim.run().outcome;
+    /// assert_eq!(stepped, Simulation::new(&scenario)?.run().outcome);
+    /// # Ok::<(), essaim::strategy::UnknownStrategy>(())
+    /// ```
+    pub fn step(&mut self) {
+        let next = self.tick().map_or(0, |t| t + 1);
+        self.run_until(next);
+    }
+
+    /// Runs every event up to and including tick `tick` (nothing if the
+    /// run is already there or over).
+    pub fn run_until(&mut self, tick: Tick) {
+        let st = self.stepped();
+        if st.ended.is_some() || st.at.is_some_and(|t| t >= tick) {
+            return;
+        }
+        st.ended = st.engine.advance(Some(tick));
+        st.at = Some(tick);
+    }
+
+    /// Whether the run is over (it ended at or before the last tick run).
+    pub fn is_done(&self) -> bool {
+        self.stepped.as_ref().is_some_and(|s| s.ended.is_some())
+    }
+
+    /// The last tick run through by [`step`](Self::step) or
+    /// [`run_until`](Self::run_until); `None` before the first.
+    pub fn tick(&self) -> Option<Tick> {
+        self.stepped.as_ref().and_then(|s| s.at)
+    }
+
+    /// Robot `r`'s own map as it stands between steps (`None` for no such
+    /// robot, or before the first step).
+    pub fn robot_map(&self, r: usize) -> Option<&LocalMap> {
+        self.stepped.as_ref()?.engine.robot_map(r)
+    }
+
+    /// Where robot `r`'s body really stands between steps.
+    pub fn pose(&self, r: usize) -> Option<crate::geom::Pose> {
+        self.stepped.as_ref()?.engine.pose(r)
+    }
+
+    /// The fraction of the reachable free cells the swarm knows together
+    /// (0 before the first step).
+    pub fn explored_fraction(&self) -> f64 {
+        self.stepped
+            .as_ref()
+            .map_or(0.0, |s| s.engine.explored_fraction())
+    }
+
+    fn stepped(&mut self) -> &mut Stepped<'a> {
+        if self.stepped.is_none() {
+            let mut engine = self.build();
+            engine.begin();
+            self.stepped = Some(Stepped {
+                engine,
+                at: None,
+                ended: None,
+            });
+        }
+        self.stepped.as_mut().expect("built above")
+    }
+
+    /// The engine of this run, with everything the builders gave it.
+    fn build(&mut self) -> Engine<'a> {
         let s = self.scenario;
         let sensor: Box<dyn Sensor> = match (self.sensor.take(), s.sensor.model) {
             (Some(custom), _) => custom,
@@ -255,19 +363,19 @@ impl<'a> Simulation<'a> {
                 scenario::Fault::AckLoss(p) => engine = engine.with_ack_loss(p),
             }
         }
-        if let Some(sink) = self.sink {
+        if let Some(sink) = self.sink.take() {
             engine = engine.with_trace(sink);
         }
-        for p in self.probes {
+        for p in std::mem::take(&mut self.probes) {
             engine = engine.with_probe(p);
         }
         if let Some(flag) = self.stop {
             engine = engine.with_stop(flag);
         }
-        if let Some((every, report)) = self.progress {
+        if let Some((every, report)) = self.progress.take() {
             engine = engine.with_progress(every, report);
         }
-        engine.run()
+        engine
     }
 }
 

@@ -131,6 +131,8 @@ pub(crate) struct Engine<'a> {
     channel: Box<dyn Channel>,
     channel_rng: ChaCha8Rng,
     queue: EventQueue<Event>,
+    /// An event popped past the tick a stepped run was advanced to.
+    held: Option<(Tick, Event)>,
     /// Crashes still in the queue: when nothing else is, and every robot
     /// has stopped, the run is over (a crash after the end changes nothing).
     crashes_pending: usize,
@@ -233,6 +235,7 @@ impl<'a> Engine<'a> {
             channel,
             channel_rng: channel_stream(seed),
             queue: EventQueue::default(),
+            held: None,
             crashes_pending: 0,
             now: 0,
             max_ticks,
@@ -376,17 +379,55 @@ impl<'a> Engine<'a> {
 
     /// Runs to the end and reports.
     pub(crate) fn run(mut self) -> Finished {
+        self.begin();
+        let reason = self.advance(None).expect("a run without a last tick ends");
+        self.end(reason)
+    }
+
+    /// Robot `r`'s own map, between events.
+    pub(crate) fn robot_map(&self, r: usize) -> Option<&LocalMap> {
+        self.pilots.get(r).map(|p| p.map())
+    }
+
+    /// Where robot `r`'s body stands, between events.
+    pub(crate) fn pose(&self, r: usize) -> Option<Pose> {
+        (r < self.pilots.len()).then(|| self.world.pose(r))
+    }
+
+    /// The fraction of the reachable free cells some robot knows.
+    pub(crate) fn explored_fraction(&self) -> f64 {
+        self.coverage.explored_fraction()
+    }
+
+    /// Queues every robot's start: the run's first events.
+    pub(crate) fn begin(&mut self) {
         for r in 0..self.pilots.len() {
             self.schedule(0, Event::Start(r));
         }
         self.batches.cap = MAX_EVENTS_PER_TICK_PER_ROBOT * self.pilots.len().max(1) as u64;
+    }
+
+    /// Runs every event up to tick `until` (to the end when `None`):
+    /// `Some(reason)` once the run is over, `None` when the next event is
+    /// later. That event is held back, not queued again, so a run advanced
+    /// in steps takes its events in the order one [`run`](Self::run) does.
+    pub(crate) fn advance(&mut self, until: Option<Tick>) -> Option<EndReason> {
         let reason = loop {
-            let next = match self.schedule {
-                Schedule::Simultaneous => self.queue.pop(),
-                Schedule::Sequential | Schedule::Rounds | Schedule::Turns => {
-                    self.queue.pop_lowest(Event::turn)
-                }
+            let next = match self.held.take() {
+                Some(e) => Some(e),
+                None => match self.schedule {
+                    Schedule::Simultaneous => self.queue.pop(),
+                    Schedule::Sequential | Schedule::Rounds | Schedule::Turns => {
+                        self.queue.pop_lowest(Event::turn)
+                    }
+                },
             };
+            if let (Some((tick, _)), Some(t)) = (&next, until)
+                && *tick > t
+            {
+                self.held = next;
+                return None;
+            }
             let Some((tick, event)) = next else {
                 break if self.all_done() {
                     EndReason::Complete
@@ -460,6 +501,12 @@ impl<'a> Engine<'a> {
                 break EndReason::Stalled;
             }
         };
+        Some(reason)
+    }
+
+    /// Closes a run that [`advance`](Self::advance) ended with `reason`
+    /// and reports.
+    pub(crate) fn end(mut self, reason: EndReason) -> Finished {
         // "Complete" only when the union knows every reachable cell; what
         // the robots did not learn gets its own reason.
         let reason = match reason {

@@ -33,6 +33,7 @@ mod results;
 mod scenarios;
 mod schedule;
 mod sensors;
+mod stepping;
 mod sweep;
 mod team_waves;
 mod wide;
