@@ -80,18 +80,15 @@ fn a_sweep_file_runs_a_registered_strategy() {
     };
     let report = sweep::run(&sw, &opts).unwrap();
     assert_eq!(report.rows.len(), 4);
-    let twin: Vec<Option<u64>> = report
-        .rows
-        .iter()
-        .filter(|r| r.strategy == "registered-twin")
-        .map(|r| r.makespan_ticks)
-        .collect();
-    let near: Vec<Option<u64>> = report
-        .rows
-        .iter()
-        .filter(|r| r.strategy == "nearest")
-        .map(|r| r.makespan_ticks)
-        .collect();
+    let makespans = |name: &str| -> Vec<Option<u64>> {
+        report
+            .rows
+            .iter()
+            .filter(|r| r.strategy == name)
+            .map(|r| r.makespan_ticks)
+            .collect()
+    };
+    let (twin, near) = (makespans("registered-twin"), makespans("nearest"));
     assert_eq!(twin.len(), 2);
     assert_eq!(twin, near);
     let _ = std::fs::remove_dir_all(&dir);
