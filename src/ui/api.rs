@@ -121,6 +121,22 @@ pub fn apply(edit: &Edit, root: &Path) -> View {
         .collect();
     let ron = comment + &file.to_ron();
     let base = base_of(root, origin);
+    if let MapSpec::File(rel) = &file.map {
+        let under = Path::new(origin)
+            .parent()
+            .unwrap_or(Path::new(""))
+            .join(rel);
+        if let Err(e @ UiError::Forbidden(_)) =
+            super::paths::readable(root, &under.to_string_lossy())
+        {
+            return View {
+                ron,
+                error: Some(format!("map file {rel}: {e}")),
+                settings: settings_of(&file),
+                ..View::default()
+            };
+        }
+    }
     let grid = file.load_grid(origin, &base);
     let mut view = View {
         settings: settings_of(&file),
@@ -240,7 +256,7 @@ pub fn save(edit: &Edit, to: &str, overwrite: bool, root: &Path) -> Result<Saved
     if let Some(e) = &view.error {
         return Err(UiError::Request(format!("not saved: {e}")));
     }
-    let target = root.join(to);
+    let target = super::paths::writable(root, to)?;
     if target.exists() && !overwrite && to != edit.path {
         return Err(UiError::Exists(to.to_string()));
     }
@@ -292,9 +308,10 @@ pub fn save(edit: &Edit, to: &str, overwrite: bool, root: &Path) -> Result<Saved
     })
 }
 
-/// Reads a scenario file (`path` relative to `root`) into a view.
+/// Reads a scenario file (`path` relative to `root`, and under it) into a
+/// view.
 pub fn load(path: &str, root: &Path) -> Result<View, UiError> {
-    let full = root.join(path);
+    let full = super::paths::readable(root, path)?;
     let ron = std::fs::read_to_string(&full)
         .map_err(|e| UiError::Request(format!("cannot read {}: {e}", full.display())))?;
     Ok(apply(
@@ -348,13 +365,29 @@ pub fn import_bytes(
             "{name}: a ROS map_server .yaml names its image file; type the .yaml's path (relative to where essaim ui runs) instead of uploading it"
         )));
     }
-    let dir = std::env::temp_dir().join(format!("essaim-ui-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| UiError::Io(format!("{}: {e}", dir.display())))?;
-    let tmp = dir.join(format!("import.{ext}"));
-    std::fs::write(&tmp, bytes).map_err(|e| UiError::Io(format!("{}: {e}", tmp.display())))?;
+    // A directory of this process's own (mode 0700, a name nobody can
+    // predict) and a file created new in it: no other local user can
+    // plant a link where the upload is written. Both go when `dir` drops.
+    let dir = tempfile::Builder::new()
+        .prefix("essaim-ui-")
+        .tempdir()
+        .map_err(|e| {
+            UiError::Io(format!(
+                "cannot make a private directory for the upload: {e}"
+            ))
+        })?;
+    let tmp = dir.path().join(format!("import.{ext}"));
+    let write = || -> std::io::Result<()> {
+        use std::io::Write;
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
+        f.write_all(bytes)
+    };
+    write().map_err(|e| UiError::Io(format!("{}: {e}", tmp.display())))?;
     let result = scenario::maps::load_map_file_with(&tmp, opts)
         .map_err(|e| UiError::Request(e.to_string().replace(&tmp.display().to_string(), name)));
-    let _ = std::fs::remove_file(&tmp);
     placed(result?, name, count)
 }
 

@@ -26,6 +26,7 @@
 //! ```
 
 pub mod api;
+pub mod paths;
 
 use crate::engine::{Probe, Snapshot};
 use crate::metrics::Outcome;
@@ -91,6 +92,10 @@ pub enum UiError {
     /// A file could not be read or written (500).
     #[error("{0}")]
     Io(String),
+    /// The path leads outside the directory the ui serves, or to a file
+    /// that is not a regular file (403).
+    #[error("{0}")]
+    Forbidden(String),
 }
 
 impl UiError {
@@ -98,6 +103,7 @@ impl UiError {
         match self {
             UiError::Request(_) => 400,
             UiError::Exists(_) | UiError::Busy => 409,
+            UiError::Forbidden(_) => 403,
             UiError::Bind { .. } | UiError::Io(_) => 500,
         }
     }
@@ -249,7 +255,8 @@ impl Ui {
                     ..Default::default()
                 };
                 match (q("path"), q("name")) {
-                    (Some(p), _) => api::import_file(&root.join(p), opts, count),
+                    (Some(p), _) => paths::readable(root, &p)
+                        .and_then(|full| api::import_file(&full, opts, count)),
                     (None, Some(n)) => api::import_bytes(&n, &body, opts, count),
                     (None, None) => Err(UiError::Request(
                         "import: give ?path=FILE or ?name=FILE with the file as the body".into(),
@@ -297,7 +304,9 @@ impl Ui {
             .lock()
             .unwrap_or_else(|p| p.into_inner())
             .clone();
-        match std::fs::read_to_string(self.cfg.root.join(&c.0)) {
+        match paths::readable(&self.cfg.root, &c.0)
+            .and_then(|p| std::fs::read_to_string(p).map_err(|e| UiError::Io(e.to_string())))
+        {
             Ok(text) if c.0.ends_with(".ron") => (c.0, text),
             _ => c,
         }

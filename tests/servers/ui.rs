@@ -123,15 +123,18 @@ fn an_edit_is_checked_as_essaim_validate_checks_a_file() {
 
 #[test]
 fn an_unchanged_scenario_runs_as_the_file_does() {
-    let root = common::root().join("scenarios");
+    // Served from the repository: the shipped scenarios name maps under
+    // `tests/data/`, which must be inside the directory served.
+    let root = common::root();
     for name in ["rooms.ron", "movingai_maze.ron", "maze_eight.ron"] {
+        let name = format!("scenarios/{name}");
         let e = Edit {
-            path: name.into(),
-            ron: std::fs::read_to_string(root.join(name)).unwrap(),
+            path: name.clone(),
+            ron: std::fs::read_to_string(root.join(&name)).unwrap(),
             ..Edit::default()
         };
-        let from_ui = api::scenario_for_run(&e, &root).unwrap();
-        let from_file = Scenario::from_file(root.join(name)).unwrap();
+        let from_ui = api::scenario_for_run(&e, root).unwrap();
+        let from_file = Scenario::from_file(root.join(&name)).unwrap();
         let a = essaim::Simulation::new(&from_ui).unwrap().run().outcome;
         let b = essaim::Simulation::new(&from_file).unwrap().run().outcome;
         assert_eq!(a.trace_hash, b.trace_hash, "{name}");
@@ -203,14 +206,20 @@ fn a_map_file_is_still_found_from_where_the_scenario_is_saved() {
     let a = Scenario::from_file(dir.join("berlin.ron")).unwrap();
     // Saved outside the map's directory: the map is written inline, and
     // the page is told.
+    let inl = api::save(&e, "other/outside.ron", false, &dir).unwrap();
+    assert!(inl.note.as_deref().unwrap().contains("written inline"));
+    let b = Scenario::from_file(dir.join("other/outside.ron")).unwrap();
+    // Out of the directory served: refused, and nothing written.
     let e3 = Edit {
         path: "berlin.ron".into(),
         ron: "Scenario(map: File(\"berlin.map\"), robots: Around(count: 2, start: (5, 5)))".into(),
         ..Edit::default()
     };
-    let inl = api::save(&e3, "../outside.ron", false, &dir.join("maps")).unwrap();
-    assert!(inl.note.as_deref().unwrap().contains("written inline"));
-    let b = Scenario::from_file(dir.join("outside.ron")).unwrap();
+    assert!(matches!(
+        api::save(&e3, "../outside.ron", false, &dir.join("maps")),
+        Err(UiError::Forbidden(_))
+    ));
+    assert!(!dir.join("outside.ron").exists());
     assert_eq!(a.grid.to_ascii(), b.grid.to_ascii());
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -258,8 +267,8 @@ fn http(addr: &str, method: &str, path: &str, token: Option<&str>, body: &str) -
 #[test]
 fn the_server_answers_only_with_its_token_and_runs_one_scenario_at_a_time() {
     let ui = Ui::bind(UiConfig {
-        root: common::root().join("scenarios"),
-        ..UiConfig::local(0, Some("rooms.ron".into()))
+        root: common::root().to_path_buf(),
+        ..UiConfig::local(0, Some("scenarios/rooms.ron".into()))
     })
     .unwrap();
     let url = ui.url();
@@ -282,7 +291,19 @@ fn the_server_answers_only_with_its_token_and_runs_one_scenario_at_a_time() {
     let (st, info) = http(&addr, "GET", "/api/info", Some(&token), "");
     assert_eq!(st, 200);
     let info: serde_json::Value = serde_json::from_str(&info).unwrap();
-    let edit = serde_json::json!({ "path": "rooms.ron", "ron": info["ron"] }).to_string();
+    let edit = serde_json::json!({ "path": "scenarios/rooms.ron", "ron": info["ron"] }).to_string();
+    // Reads and writes keep to the directory served.
+    for (method, path) in [
+        ("POST", "/api/load?path=../Cargo.toml"),
+        ("POST", "/api/load?path=/etc/passwd"),
+        ("POST", "/api/import?path=../README.md"),
+        ("POST", "/api/save?to=/tmp/essaim-ui-escape.ron"),
+        ("POST", "/api/save?to=../escape.ron"),
+    ] {
+        let (st, r) = http(&addr, method, path, Some(&token), &edit);
+        assert_eq!(st, 403, "{path}: {r}");
+    }
+    assert!(!std::path::Path::new("/tmp/essaim-ui-escape.ron").exists());
     let (st, r) = http(&addr, "POST", "/api/run", Some(&token), &edit);
     assert_eq!(st, 200, "{r}");
     // Poll until the run is done; its page is then served.
@@ -304,7 +325,7 @@ fn the_server_answers_only_with_its_token_and_runs_one_scenario_at_a_time() {
     // A long run: a second launch is refused until it is stopped.
     let long = serde_json::json!({
         "path": "berlin.ron",
-        "ron": "Scenario(map: File(\"../tests/data/movingai/Berlin_1_256.map\"), robots: Around(count: 8, start: (5, 5)), strategy: \"greedy\")",
+        "ron": "Scenario(map: File(\"tests/data/movingai/Berlin_1_256.map\"), robots: Around(count: 8, start: (5, 5)), strategy: \"greedy\")",
     })
     .to_string();
     assert_eq!(http(&addr, "POST", "/api/run", Some(&token), &long).0, 200);
