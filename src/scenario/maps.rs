@@ -5,7 +5,7 @@
 //! Each importer turns a file into a ground-truth [`Grid`], or an error that
 //! names the file and the line (or pixel) and says what was expected.
 
-use super::{MAX_CELLS, ScenarioError, read};
+use super::{MAX_CELLS, ScenarioError, check_file, read};
 use crate::geom::{Cell, Dims};
 use crate::world::Grid;
 use serde::{Deserialize, Serialize};
@@ -181,6 +181,7 @@ pub fn load_ros(path: &Path, opts: ImportOptions) -> Result<Grid, ScenarioError>
         ));
     }
     let image_path = path.parent().unwrap_or(Path::new(".")).join(&y.image);
+    check_file(&image_path)?;
     let img = image::ImageReader::open(&image_path)
         .map_err(|e| ScenarioError::Io {
             path: format!(
@@ -220,6 +221,7 @@ pub fn load_ros(path: &Path, opts: ImportOptions) -> Result<Grid, ScenarioError>
 
 /// Reads a PNG: pixels darker than `png_threshold` are obstacles.
 pub fn load_png(path: &Path, opts: ImportOptions) -> Result<Grid, ScenarioError> {
+    check_file(path)?;
     let img = image::ImageReader::open(path)
         .map_err(|e| ScenarioError::Io {
             path: path.display().to_string(),

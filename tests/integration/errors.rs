@@ -269,3 +269,38 @@ fn an_empty_or_garbage_file_is_an_error_not_a_panic() {
         );
     }
 }
+
+#[test]
+fn files_that_never_end_or_fill_the_memory_are_refused_before_reading() {
+    use essaim::scenario::maps::load_map_file;
+    let dir = std::env::temp_dir().join(format!("essaim-errors-big-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Sparse: no disk is used, yet it is larger than any map is read.
+    let big = dir.join("big.map");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(essaim::scenario::MAX_FILE_BYTES + 1)
+        .unwrap();
+    let e = load_map_file(&big).unwrap_err().to_string();
+    assert!(
+        e.contains("a scenario or map file is at most 256 MiB"),
+        "{e}"
+    );
+    let e = Scenario::from_file(&big).unwrap_err().to_string();
+    assert!(e.contains("at most 256 MiB"), "{e}");
+    if Path::new("/dev/zero").exists() {
+        for f in ["/dev/zero", "/dev/null"] {
+            let e = load_map_file(Path::new(f)).unwrap_err().to_string();
+            assert!(e.contains("not a regular file"), "{e}");
+        }
+        // An image that is a device, behind a link: refused before decoding.
+        #[cfg(unix)]
+        {
+            let png = dir.join("zero.png");
+            std::os::unix::fs::symlink("/dev/zero", &png).unwrap();
+            let e = load_map_file(&png).unwrap_err().to_string();
+            assert!(e.contains("not a regular file"), "{e}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
