@@ -181,14 +181,25 @@ pub fn load_ros(path: &Path, opts: ImportOptions) -> Result<Grid, ScenarioError>
         ));
     }
     let image_path = path.parent().unwrap_or(Path::new(".")).join(&y.image);
-    check_file(&image_path)?;
+    let named = format!(
+        "{} (the image named in {})",
+        image_path.display(),
+        path.display()
+    );
+    check_file(&image_path).map_err(|e| match e {
+        ScenarioError::Io { source, .. } => ScenarioError::Io {
+            path: named.clone(),
+            source,
+        },
+        ScenarioError::Invalid { message, .. } => ScenarioError::Invalid {
+            path: named.clone(),
+            message,
+        },
+        other => other,
+    })?;
     let img = image::ImageReader::open(&image_path)
         .map_err(|e| ScenarioError::Io {
-            path: format!(
-                "{} (the image named in {})",
-                image_path.display(),
-                path.display()
-            ),
+            path: named,
             source: e,
         })?
         .with_guessed_format()
