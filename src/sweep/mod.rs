@@ -318,10 +318,23 @@ impl Sweep {
     }
 
     /// Checks that every job fits the sweep ([`scenario_for`](Self::scenario_for)).
+    /// Jobs that differ only by seed fit alike, so each configuration is
+    /// built once, not once per seed.
     pub fn check(&self) -> Result<(), SweepError> {
-        self.jobs
-            .iter()
-            .try_for_each(|j| self.scenario_for(j).map(drop))
+        let mut seen = std::collections::BTreeSet::new();
+        for j in &self.jobs {
+            let key = (
+                j.scenario,
+                &j.strategy,
+                j.robots,
+                &j.protocol,
+                j.loss.map(f64::to_bits),
+            );
+            if seen.insert(key) {
+                self.scenario_for(j)?;
+            }
+        }
+        Ok(())
     }
 
     /// A job as a person reads it: "64room-r1000, minpos, 64 robots, seed
