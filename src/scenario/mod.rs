@@ -33,6 +33,8 @@ use std::path::Path;
 mod error;
 pub use error::ScenarioError;
 mod check;
+mod field;
+pub use field::SECTIONS;
 pub mod generate;
 pub mod maps;
 mod read;

@@ -14,6 +14,7 @@ mod crdt;
 mod decisions;
 mod determinism;
 mod errors;
+mod fields;
 mod figures;
 mod imports;
 mod isolation;
