@@ -12,13 +12,16 @@
 //! `AvoidOthers` is nearest-frontier with a penalty for frontiers close to
 //! what the other robots last announced as their targets, so that robots
 //! that hear each other spread out. It sees only what its robot heard: a
-//! robot out of radio range is invisible to it.
+//! robot out of radio range is invisible to it. Registered by name, it runs
+//! from a scenario file that names it, against `nearest` over ten seeds,
+//! and in a sweep over the radio range.
 //!
 //! Run: `cargo run --release --example custom_strategy`
 
 use essaim::cost::UNREACHABLE;
 use essaim::strategy::{Decision, DecisionContext, Strategy};
-use essaim::{Scenario, Simulation};
+use essaim::sweep::{self, Sweep};
+use essaim::{Scenario, Simulation, experiment};
 
 struct AvoidOthers {
     /// Cost units added per cell of closeness to another robot's target,
@@ -53,30 +56,57 @@ impl Strategy for AvoidOthers {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/rooms.ron");
-    let scenario = Scenario::from_file(path)?;
-    let nearest = Simulation::new(&scenario)?.run().outcome;
-    let custom = Simulation::new(&scenario)?
-        .with_strategy("avoid-others", |_robot| {
-            Box::new(AvoidOthers {
-                weight: 2,
-                radius: 6,
-            })
+    // Registered once, by name, it is a strategy like the built-in ones.
+    essaim::strategy::register("avoid-others", "nearest, away from peers' targets", || {
+        Box::new(AvoidOthers {
+            weight: 2,
+            radius: 6,
         })
-        .run()
-        .outcome;
+    })?;
+
+    // A scenario file may name it.
+    let dir = std::env::temp_dir().join(format!("essaim-custom-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let rooms = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/rooms.ron");
+    let text = std::fs::read_to_string(rooms)?
+        .replace("strategy: \"nearest\"", "strategy: \"avoid-others\"");
+    let file = dir.join("rooms-avoid.ron");
+    std::fs::write(&file, text)?;
+    let scenario = Scenario::from_file(&file)?;
+    let one = Simulation::new(&scenario)?.run().outcome;
+    let makespan = one
+        .makespan_ticks
+        .map_or("never".into(), |t| format!("{t} ticks"));
     println!(
-        "{:<14} {:>9} {:>9} {:>9}",
-        "strategy", "makespan", "distance", "overlap"
+        "{}: {} robots, makespan {makespan}, {} cells walked\n",
+        scenario.origin, one.robots, one.total_distance
     );
-    for o in [&nearest, &custom] {
-        let makespan = o
-            .makespan_ticks
-            .map_or("never".to_string(), |t| t.to_string());
-        println!(
-            "{:<14} {:>9} {:>9} {:>9}",
-            o.strategy, makespan, o.total_distance, o.overlap_cells
-        );
-    }
+
+    // Against nearest over ten seeds, as `essaim compare` does.
+    let names = ["nearest".to_string(), "avoid-others".to_string()];
+    let runs = experiment::run_all(&scenario, &names, 10)?;
+    print!(
+        "{}",
+        experiment::summary_table(&experiment::summarise(&scenario, &runs, &names))
+    );
+
+    // And in a sweep over the radio range, as `essaim sweep` runs one.
+    let sweep = Sweep::builder()
+        .scenario(scenario)
+        .strategies(names)
+        .vary("comm.range", ["3.0", "10.0", "30.0"])
+        .seeds(5)
+        .build()?;
+    let report = sweep::run(
+        &sweep,
+        &sweep::RunOptions {
+            out: dir.join("sweep"),
+            jobs: 0,
+            shard: None,
+            on_progress: None,
+        },
+    )?;
+    print!("\n{}", sweep::summary_table(&report.summary));
+    println!("\nrows in {}", dir.join("sweep/results.csv").display());
     Ok(())
 }

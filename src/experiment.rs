@@ -135,6 +135,9 @@ pub struct Summary {
     pub bytes: Stat,
     /// Tick at which the last robot stopped.
     pub finished: Stat,
+    /// A sweep's axes over scenario fields: each path and its value (RON
+    /// text) in these runs; empty outside such sweeps.
+    pub axes: Vec<(String, String)>,
 }
 
 impl Summary {
@@ -163,6 +166,7 @@ impl Summary {
             messages: col(&|r| Some(r.messages() as f64)),
             bytes: col(&|r| Some(r.bytes() as f64)),
             finished: col(&|r| Some(r.finished() as f64)),
+            axes: Vec::new(),
         }
     }
 }

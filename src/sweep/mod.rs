@@ -17,12 +17,16 @@ use crate::scenario::{RobotsSpec, Scenario, ScenarioError};
 use crate::{Simulation, strategy};
 use rayon::prelude::*;
 
+mod axes;
+mod build;
 mod manifest;
 mod row;
 mod summary;
+pub use axes::{Axis, Vary};
+pub use build::SweepBuilder;
 pub use manifest::Manifest;
-use row::write_rows;
 pub use row::{Row, read_results};
+use row::{RowWriter, write_rows};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -41,6 +45,7 @@ pub const MAX_JOBS: usize = 1_000_000;
 ///     strategies: ["nearest", "minpos"],
 ///     robots: [2, 4, 8],                      // [] = each scenario's own robots
 ///     seeds: 10,                              // seeds 1..=10
+///     vary: {"comm.range": [5.0, 10.0]},      // any scenario field
 /// )
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -62,6 +67,11 @@ pub struct SweepFile {
     pub loss: Vec<f64>,
     /// Seeds `1..=seeds`.
     pub seeds: u64,
+    /// Axes over any scenario field, by its path in a scenario file, with
+    /// values written as there (`{"comm.range": [5.0, 10.0], "redecide":
+    /// [target_gone, every_step]}`); each is a column of the results.
+    #[serde(default)]
+    pub vary: Vary,
 }
 
 /// One run of a sweep.
@@ -79,6 +89,8 @@ pub struct Job {
     pub protocol: Option<String>,
     /// `None`: the scenario's own channel.
     pub loss: Option<f64>,
+    /// For each of [`Sweep::axes`], the index of its value in this run.
+    pub axes: Vec<usize>,
     /// The seed.
     pub seed: u64,
 }
@@ -88,6 +100,8 @@ pub struct Job {
 pub struct Sweep {
     /// The scenarios, loaded and checked.
     pub scenarios: Vec<Scenario>,
+    /// The axes over scenario fields, in the order given.
+    pub axes: Vec<Axis>,
     /// Every run, in the sweep's fixed order.
     pub jobs: Vec<Job>,
 }
@@ -135,43 +149,25 @@ impl Sweep {
     /// A sweep from its text; `origin` names it in errors, scenario paths
     /// are relative to `base`.
     pub fn from_ron(text: &str, origin: &str, base: &Path) -> Result<Sweep, SweepError> {
-        let origin = origin.to_string();
         let file: SweepFile = ron::from_str(text).map_err(|e| SweepError::Invalid {
             path: format!("{origin}:{}:{}", e.span.start.line, e.span.start.col),
             message: e.code.to_string(),
         })?;
-        let invalid = |message: String| SweepError::Invalid {
-            path: origin.clone(),
-            message,
-        };
-        if file.scenarios.is_empty() || file.strategies.is_empty() {
-            return Err(invalid(
-                "a sweep needs at least one scenario and one strategy".into(),
-            ));
+        let mut b = SweepBuilder::new()
+            .origin(origin)
+            .strategies(file.strategies)
+            .robots(file.robots)
+            .protocols(file.protocols)
+            .loss(file.loss)
+            .seeds(file.seeds)
+            .places(axes::positions(text));
+        for a in file.vary.0 {
+            b = b.vary(a.path, a.values);
         }
-        if file.seeds == 0 {
-            return Err(invalid(
-                "seeds is 0; expected the number of seeds to run, from 1".into(),
-            ));
+        if file.scenarios.is_empty() {
+            return b.build(); // says what is missing
         }
-        for s in &file.strategies {
-            strategy::by_name(s).map_err(|e| invalid(e.to_string()))?;
-        }
-        for p in &file.protocols {
-            crate::net::ProtocolSpec::by_name(p).map_err(invalid)?;
-        }
-        if let Some(l) = file.loss.iter().find(|l| !(0.0..=1.0).contains(*l)) {
-            return Err(invalid(format!(
-                "loss lists {l}; expected probabilities in 0..1"
-            )));
-        }
-
-        if let Some(0) = file.robots.iter().copied().find(|&r| r == 0) {
-            return Err(invalid(
-                "robots lists 0; every count must be at least 1".into(),
-            ));
-        }
-        let mut scenarios = Vec::new();
+        b.check_lists()?;
         for rel in &file.scenarios {
             let p = base.join(rel);
             let s = if p.extension().and_then(|e| e.to_str()) == Some("ron") {
@@ -179,97 +175,14 @@ impl Sweep {
             } else {
                 Scenario::from_map_file(&p, 4, None)?
             };
-            // Check every robot count against the map now, not mid-sweep.
-            for &n in &file.robots {
-                let mut t = s.clone();
-                let st = s.starts[0].cell;
-                t.set_robots(RobotsSpec::Around {
-                    count: n,
-                    start: (st.x, st.y),
-                })?;
-            }
-            scenarios.push(s);
+            b = b.scenario_as(rel.clone(), s);
         }
-        // Rows are keyed by scenario name, strategy, robots, protocol, loss
-        // and seed: a repeat would run twice and keep one row (which one
-        // depending on thread timing), or mix two maps under one name.
-        for (k, s) in scenarios.iter().enumerate() {
-            if let Some(j) = (0..k).find(|&j| scenarios[j].name == s.name) {
-                return Err(invalid(format!(
-                    "scenarios {:?} and {:?} are both named `{}`: results are keyed by name, so give one another `name:` (or list a scenario once)",
-                    file.scenarios[j], file.scenarios[k], s.name
-                )));
-            }
-        }
-        fn repeated<T: PartialEq + std::fmt::Debug>(what: &str, v: &[T]) -> Result<(), String> {
-            match (1..v.len()).find(|&k| v[..k].contains(&v[k])) {
-                Some(k) => Err(format!("{what} lists {:?} twice; each value once", v[k])),
-                None => Ok(()),
-            }
-        }
-        repeated("strategies", &file.strategies)
-            .and_then(|_| repeated("robots", &file.robots))
-            .and_then(|_| repeated("protocols", &file.protocols))
-            .and_then(|_| repeated("loss", &file.loss))
-            .map_err(invalid)?;
-        let protocols: Vec<Option<String>> = if file.protocols.is_empty() {
-            vec![None]
-        } else {
-            file.protocols.iter().cloned().map(Some).collect()
-        };
-        let losses: Vec<Option<f64>> = if file.loss.is_empty() {
-            vec![None]
-        } else {
-            file.loss.iter().map(|&l| Some(l)).collect()
-        };
-        let robots: Vec<Option<usize>> = if file.robots.is_empty() {
-            vec![None]
-        } else {
-            file.robots.iter().map(|&r| Some(r)).collect()
-        };
-        // Every job is listed up front (the order is the sweep's identity),
-        // so their number is bounded by memory, not by the file.
-        let total = (scenarios.len() as u128)
-            * file.strategies.len() as u128
-            * robots.len() as u128
-            * protocols.len() as u128
-            * losses.len() as u128
-            * file.seeds as u128;
-        if total > MAX_JOBS as u128 {
-            return Err(invalid(format!(
-                "{total} jobs ({} scenarios × {} strategies × {} robot counts × {} protocols × {} losses × {} seeds); \
-                 at most {MAX_JOBS}: split it into several sweeps",
-                scenarios.len(),
-                file.strategies.len(),
-                robots.len(),
-                protocols.len(),
-                losses.len(),
-                file.seeds
-            )));
-        }
-        let mut jobs = Vec::new();
-        for sc in 0..scenarios.len() {
-            for st in &file.strategies {
-                for &r in &robots {
-                    for pr in &protocols {
-                        for &loss in &losses {
-                            for seed in 1..=file.seeds {
-                                jobs.push(Job {
-                                    index: jobs.len(),
-                                    scenario: sc,
-                                    strategy: st.clone(),
-                                    robots: r,
-                                    protocol: pr.clone(),
-                                    loss,
-                                    seed,
-                                });
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        Ok(Sweep { scenarios, jobs })
+        b.build()
+    }
+
+    /// A sweep put together in code ([`SweepBuilder`]).
+    pub fn builder() -> SweepBuilder {
+        SweepBuilder::new()
     }
 
     /// The scenario of one job: its scenario with the job's strategy,
@@ -314,6 +227,24 @@ impl Sweep {
             }
             s.comm.loss = crate::world::Loss::Constant(l);
         }
+        if job.axes.len() != self.axes.len() {
+            return Err(invalid(format!(
+                "gives {} axis values for a sweep of {} axes",
+                job.axes.len(),
+                self.axes.len()
+            )));
+        }
+        for (a, &k) in self.axes.iter().zip(&job.axes) {
+            let v = a.values.get(k).ok_or_else(|| {
+                invalid(format!(
+                    "names value {k} of `{}`, which has {}",
+                    a.path,
+                    a.values.len()
+                ))
+            })?;
+            s.set_field(&a.path, v)
+                .map_err(|m| invalid(format!("{}: {m}", self.describe_config(job))))?;
+        }
         Ok(s)
     }
 
@@ -329,6 +260,7 @@ impl Sweep {
                 j.robots,
                 &j.protocol,
                 j.loss.map(f64::to_bits),
+                &j.axes,
             );
             if seen.insert(key) {
                 self.scenario_for(j)?;
@@ -350,7 +282,27 @@ impl Sweep {
         if let Some(l) = j.loss {
             d += &format!(", loss {l}");
         }
+        for (path, value) in self.axis_values(j) {
+            d += &format!(", {path} {value}");
+        }
         d + &format!(", seed {}", j.seed)
+    }
+
+    /// [`describe`](Self::describe) without the seed: the configuration.
+    fn describe_config(&self, j: &Job) -> String {
+        let d = self.describe(j);
+        d.rsplit_once(", seed ")
+            .map_or(d.clone(), |(c, _)| c.to_string())
+    }
+
+    /// Each axis's path and its value in `j`, as RON text (empty when the
+    /// job names a value the axis does not have).
+    pub fn axis_values(&self, j: &Job) -> Vec<(String, String)> {
+        self.axes
+            .iter()
+            .zip(&j.axes)
+            .map(|(a, &k)| (a.path.clone(), a.values.get(k).cloned().unwrap_or_default()))
+            .collect()
     }
 
     /// The key of a job's row: what identifies a run across files.
@@ -366,6 +318,7 @@ impl Sweep {
             j.robots.unwrap_or(s.starts.len()),
             &protocol,
             j.loss,
+            &self.axis_values(j),
             j.seed,
         )
     }
@@ -381,10 +334,15 @@ fn run_key(
     robots: usize,
     protocol: &str,
     loss: Option<f64>,
+    axes: &[(String, String)],
     seed: u64,
 ) -> String {
     let loss = loss.map_or(String::new(), |l| format!("{l}"));
-    format!("{scenario}\t{strategy}\t{robots}\t{protocol}\t{loss}\t{seed}")
+    let mut k = format!("{scenario}\t{strategy}\t{robots}\t{protocol}\t{loss}");
+    for (path, value) in axes {
+        k += &format!("\t{path}={value}");
+    }
+    k + &format!("\t{seed}")
 }
 
 /// A shard of a sweep: the K-th of N slices (K from 1).
@@ -506,6 +464,20 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
         // even after a cut-off write.
         write_rows(&results, &existing)?;
     }
+    let paths: Vec<&str> = sweep.axes.iter().map(|a| a.path.as_str()).collect();
+    if let Some(r) = existing.first() {
+        let there: Vec<&str> = r.axes.iter().map(|(p, _)| p.as_str()).collect();
+        if there != paths {
+            return Err(io_err(
+                &results,
+                format!(
+                    "holds runs over the axes [{}], not this sweep's [{}]: use another --out",
+                    there.join(", "),
+                    paths.join(", ")
+                ),
+            ));
+        }
+    }
     let done: std::collections::BTreeSet<_> = existing.iter().map(Row::key).collect();
     let key_of = |j: &Job| sweep.key_of(j);
     let mine: Vec<&Job> = sweep
@@ -527,9 +499,7 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
         std::fs::OpenOptions::new().append(true).open(&results)
     }
     .map_err(|e| io_err(&results, e))?;
-    let append = csv::WriterBuilder::new()
-        .has_headers(existing.is_empty())
-        .from_writer(file);
+    let append = RowWriter::new(file, existing.is_empty());
     let sink = Mutex::new((append, 0u64, None::<String>));
     let total = todo.len() as u64;
     let work = || {
@@ -562,7 +532,7 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
             let row = Row::of(sweep, j, &o);
             let mut g = sink.lock().expect("no panics while holding the lock");
             if let Err(e) =
-                g.0.serialize(&row)
+                g.0.write(&row)
                     .and_then(|_| g.0.flush().map_err(Into::into))
             {
                 g.2.get_or_insert(e.to_string());

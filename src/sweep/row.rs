@@ -14,8 +14,9 @@ use crate::metrics::Outcome;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// One line of `results.csv`: the job's parameters, then the outcome.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// One line of `results.csv`: the job's parameters, then the outcome,
+/// then one column per sweep axis.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// The run's position in the sweep's order (what merged shards sort
     /// on).
@@ -96,6 +97,10 @@ pub struct Row {
     /// As the outcome's [`messages_relayed`](crate::Outcome::messages_relayed).
     #[serde(default)]
     pub messages_relayed: u64,
+    /// Each sweep axis's path and value (RON text), the last columns, one
+    /// per axis, headed by the path.
+    #[serde(skip)]
+    pub axes: Vec<(String, String)>,
 }
 
 impl Row {
@@ -139,6 +144,7 @@ impl Row {
             pose_error_mean: o.pose_error_mean,
             pose_error_max: o.pose_error_max,
             messages_relayed: o.messages_relayed,
+            axes: sweep.axis_values(job),
         }
     }
 
@@ -150,6 +156,7 @@ impl Row {
             self.robots,
             &self.protocol,
             self.loss,
+            &self.axes,
             self.seed,
         )
     }
@@ -167,15 +174,90 @@ pub fn read_results(path: &Path) -> Result<Vec<Row>, SweepError> {
         let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
         bytes.truncate(keep);
     }
+    let bad = |e: String| {
+        io_err(
+            path,
+            format!("not a results file written by essaim sweep: {e}"),
+        )
+    };
     let mut rd = csv::Reader::from_reader(bytes.as_slice());
-    rd.deserialize::<Row>()
-        .collect::<Result<Vec<Row>, _>>()
-        .map_err(|e| {
-            io_err(
-                path,
-                format!("not a results file written by essaim sweep: {e}"),
-            )
-        })
+    let headers = rd.headers().map_err(|e| bad(e.to_string()))?.clone();
+    // The columns past the row's own are the sweep's axes.
+    let own = columns().len();
+    let axes: Vec<String> = headers.iter().skip(own).map(str::to_string).collect();
+    let mut rows = Vec::new();
+    for rec in rd.records() {
+        let rec = rec.map_err(|e| bad(e.to_string()))?;
+        let mut row: Row = rec
+            .deserialize(Some(&headers))
+            .map_err(|e| bad(e.to_string()))?;
+        row.axes = axes
+            .iter()
+            .zip(rec.iter().skip(own))
+            .map(|(p, v)| (p.clone(), v.to_string()))
+            .collect();
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// The row's own column names, in order.
+fn columns() -> Vec<String> {
+    // A plain struct of numbers and strings always serialises.
+    record_of(&Row::default())
+        .map(|(h, _)| h.iter().map(str::to_string).collect())
+        .unwrap_or_default()
+}
+
+/// A record's column names and fields, as the csv crate writes them.
+pub(super) fn record_of<T: Serialize>(
+    item: &T,
+) -> Result<(csv::StringRecord, csv::StringRecord), csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.serialize(item)?;
+    let bytes = w.into_inner().map_err(|e| e.into_error())?;
+    let mut rd = csv::Reader::from_reader(bytes.as_slice());
+    let head = rd.headers()?.clone();
+    let mut rec = csv::StringRecord::new();
+    rd.read_record(&mut rec)?;
+    Ok((head, rec))
+}
+
+/// Writes rows as CSV: the row's own columns, then one per axis.
+pub(super) struct RowWriter<W: std::io::Write> {
+    w: csv::Writer<W>,
+    header: bool,
+}
+
+impl<W: std::io::Write> RowWriter<W> {
+    /// A writer that starts with the header line if `header`.
+    pub(super) fn new(out: W, header: bool) -> Self {
+        RowWriter {
+            w: csv::WriterBuilder::new()
+                .has_headers(false)
+                .from_writer(out),
+            header,
+        }
+    }
+
+    /// Writes one row (after the header line, the first time).
+    pub(super) fn write(&mut self, r: &Row) -> Result<(), csv::Error> {
+        if std::mem::take(&mut self.header) {
+            let mut h = columns();
+            h.extend(r.axes.iter().map(|(p, _)| p.clone()));
+            self.w.write_record(&h)?;
+        }
+        let (_, mut rec) = record_of(r)?;
+        for (_, v) in &r.axes {
+            rec.push_field(v);
+        }
+        self.w.write_record(&rec)
+    }
+
+    /// Flushes what was written.
+    pub(super) fn flush(&mut self) -> std::io::Result<()> {
+        self.w.flush()
+    }
 }
 
 /// Writes `rows` as `results.csv` at `path`, through a temporary file so
@@ -183,9 +265,10 @@ pub fn read_results(path: &Path) -> Result<Vec<Row>, SweepError> {
 pub(super) fn write_rows(path: &Path, rows: &[Row]) -> Result<(), SweepError> {
     let tmp = path.with_extension("csv.tmp");
     {
-        let mut w = csv::Writer::from_path(&tmp).map_err(|e| io_err(&tmp, e))?;
+        let f = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
+        let mut w = RowWriter::new(std::io::BufWriter::new(f), true);
         for r in rows {
-            w.serialize(r).map_err(|e| io_err(&tmp, e))?;
+            w.write(r).map_err(|e| io_err(&tmp, e))?;
         }
         w.flush().map_err(|e| io_err(&tmp, e))?;
     }

@@ -8,12 +8,13 @@ use crate::experiment::Summary;
 use serde::Serialize;
 use std::path::Path;
 
-/// Mean and 95% CI per (scenario, strategy, robots), in the order the
-/// configurations first appear in `rows`.
+/// Mean and 95% CI per configuration (scenario, strategy, robots,
+/// protocol, loss and the axes' values), in the order the configurations
+/// first appear in `rows`.
 pub fn summarise(rows: &[Row]) -> Vec<Summary> {
     // The configuration: everything but the seed. The loss is a key by its
     // text, so that floats never decide an ordering.
-    type Config = (String, String, usize, String, String);
+    type Config = (String, String, usize, String, String, Vec<(String, String)>);
     let mut order: Vec<Config> = Vec::new();
     let mut groups: BTreeMap<Config, Vec<&Row>> = BTreeMap::new();
     for r in rows {
@@ -23,6 +24,7 @@ pub fn summarise(rows: &[Row]) -> Vec<Summary> {
             r.robots,
             r.protocol.clone(),
             r.loss.map_or(String::new(), |l| format!("{l}")),
+            r.axes.clone(),
         );
         if !groups.contains_key(&k) {
             order.push(k.clone());
@@ -33,7 +35,11 @@ pub fn summarise(rows: &[Row]) -> Vec<Summary> {
         .into_iter()
         .map(|k| {
             let g = &groups[&k];
-            Summary::of(k.0, k.1, k.2, k.3, g[0].loss, g)
+            let axes = k.5.clone();
+            Summary {
+                axes,
+                ..Summary::of(k.0, k.1, k.2, k.3, g[0].loss, g)
+            }
         })
         .collect()
 }
@@ -60,8 +66,11 @@ pub fn write_summary(path: &Path, rows: &[Summary]) -> Result<(), SweepError> {
         bytes_mean: f64,
         bytes_ci95: f64,
     }
-    let mut w = csv::Writer::from_path(path).map_err(|e| io_err(path, e))?;
-    for r in rows {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_path(path)
+        .map_err(|e| io_err(path, e))?;
+    for (k, r) in rows.iter().enumerate() {
         let record = Record {
             scenario: &r.scenario,
             strategy: &r.strategy,
@@ -79,36 +88,60 @@ pub fn write_summary(path: &Path, rows: &[Summary]) -> Result<(), SweepError> {
             bytes_mean: r.bytes.mean,
             bytes_ci95: r.bytes.ci95,
         };
-        w.serialize(record).map_err(|e| io_err(path, e))?;
+        let (head, mut rec) = super::row::record_of(&record).map_err(|e| io_err(path, e))?;
+        if k == 0 {
+            let mut head = head;
+            head.extend(r.axes.iter().map(|(p, _)| p.as_str()));
+            w.write_record(&head).map_err(|e| io_err(path, e))?;
+        }
+        for (_, v) in &r.axes {
+            rec.push_field(v);
+        }
+        w.write_record(&rec).map_err(|e| io_err(path, e))?;
     }
     w.flush().map_err(|e| io_err(path, e))
 }
 
-/// The summary as an aligned table.
+/// The summary as an aligned table (a column per sweep axis after the
+/// loss).
 pub fn summary_table(rows: &[Summary]) -> String {
+    let axes: Vec<&str> = rows
+        .first()
+        .map(|r| r.axes.iter().map(|(p, _)| p.as_str()).collect())
+        .unwrap_or_default();
+    // Each axis column as wide as its path or its widest value.
+    let widths: Vec<usize> = (0..axes.len())
+        .map(|k| {
+            rows.iter()
+                .filter_map(|r| r.axes.get(k).map(|(_, v)| v.len()))
+                .chain([axes[k].len()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
     let mut s = format!(
-        "{:<16} {:<14} {:>6} {:<13} {:>5} {:>5} {:>5} {:>16} {:>18} {:>14}\n",
-        "scenario",
-        "strategy",
-        "robots",
-        "protocol",
-        "loss",
-        "runs",
-        "done",
-        "makespan",
-        "distance",
-        "bytes"
+        "{:<16} {:<14} {:>6} {:<13} {:>5} ",
+        "scenario", "strategy", "robots", "protocol", "loss"
+    );
+    for (a, w) in axes.iter().zip(&widths) {
+        s += &format!("{a:>w$} ");
+    }
+    s += &format!(
+        "{:>5} {:>5} {:>16} {:>18} {:>14}\n",
+        "runs", "done", "makespan", "distance", "bytes"
     );
     let pm = crate::experiment::plus_minus;
     for r in rows {
         let loss = r.loss.map_or("-".to_string(), |l| format!("{l}"));
         s.push_str(&format!(
-            "{:<16} {:<14} {:>6} {:<13} {:>5} {:>5} {:>5} {:>16} {:>18} {:>14.0}\n",
-            r.scenario,
-            r.strategy,
-            r.robots,
-            r.protocol,
-            loss,
+            "{:<16} {:<14} {:>6} {:<13} {:>5} ",
+            r.scenario, r.strategy, r.robots, r.protocol, loss
+        ));
+        for ((_, v), w) in r.axes.iter().zip(&widths) {
+            s += &format!("{v:>w$} ");
+        }
+        s.push_str(&format!(
+            "{:>5} {:>5} {:>16} {:>18} {:>14.0}\n",
             r.runs,
             r.completed,
             pm(r.makespan.mean, r.makespan.ci95),
@@ -139,6 +172,7 @@ pub fn team_size_lines(rows: &[Summary]) -> Vec<TeamLine> {
             > 1
     };
     let (protocols, losses) = (several(&|r| r.protocol.clone()), several(&loss));
+    let axes = several(&|r| format!("{:?}", r.axes));
     let mut lines: Vec<TeamLine> = Vec::new();
     for r in rows.iter().filter(|r| r.completed > 0) {
         let mut label = format!("{} · {}", r.scenario, r.strategy);
@@ -147,6 +181,11 @@ pub fn team_size_lines(rows: &[Summary]) -> Vec<TeamLine> {
         }
         if losses {
             label.push_str(&format!(" · loss {}", loss(r)));
+        }
+        if axes {
+            for (p, v) in &r.axes {
+                label.push_str(&format!(" · {p} {v}"));
+            }
         }
         let point = (r.robots, r.makespan.mean, r.makespan.ci95);
         match lines.iter_mut().find(|(l, _)| *l == label) {

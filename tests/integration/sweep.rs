@@ -477,3 +477,137 @@ fn a_row_is_its_runs_outcome_without_the_robots() {
         assert_eq!(got, want, "{}", sw.describe(job));
     }
 }
+
+#[test]
+fn any_scenario_field_is_an_axis_with_its_own_column() {
+    let base = tmp("axes");
+    std::fs::create_dir_all(&base).unwrap();
+    let rooms = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/rooms.ron");
+    let text = format!(
+        "Sweep(\n    scenarios: [{rooms:?}],\n    strategies: [\"nearest\"],\n    seeds: 2,\n    vary: {{\"comm.range\": [2.0, 20.0], \"redecide\": [target_gone, every_step]}},\n)"
+    );
+    let p = base.join("s.ron");
+    std::fs::write(&p, &text).unwrap();
+    let sw = Sweep::from_file(&p).unwrap();
+    assert_eq!(sw.jobs.len(), 8);
+    let r = sweep::run(&sw, &opts(base.join("a"), 2, None)).unwrap();
+    // Each row is the run of the scenario with those fields set.
+    let scenario = essaim::Scenario::from_file(&rooms).unwrap();
+    for row in &r.rows {
+        let mut s = scenario.clone();
+        for (path, value) in &row.axes {
+            s.set_field(path, value).unwrap();
+        }
+        s.seed = row.seed;
+        let o = essaim::Simulation::new(&s).unwrap().run().outcome;
+        assert_eq!(o.trace_hash, row.trace_hash, "{:?}", row.axes);
+    }
+    let ranges: Vec<&str> = r.rows.iter().map(|r| r.axes[0].1.as_str()).collect();
+    assert_eq!(
+        ranges,
+        ["2.0", "2.0", "2.0", "2.0", "20.0", "20.0", "20.0", "20.0"]
+    );
+    assert_ne!(
+        r.rows[0].trace_hash, r.rows[4].trace_hash,
+        "the range matters"
+    );
+    // One column per axis, in results.csv and summary.csv, read back.
+    let csv = String::from_utf8(read(&base.join("a/results.csv"))).unwrap();
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with(",comm.range,redecide")
+    );
+    let summary = String::from_utf8(read(&base.join("a/summary.csv"))).unwrap();
+    assert!(
+        summary
+            .lines()
+            .next()
+            .unwrap()
+            .ends_with(",comm.range,redecide")
+    );
+    assert_eq!(r.summary.len(), 4);
+    assert_eq!(
+        sweep::read_results(&base.join("a/results.csv")).unwrap(),
+        r.rows
+    );
+    // Resumed: nothing to do. Another set of axes in that directory: refused.
+    let again = sweep::run(&sw, &opts(base.join("a"), 2, None)).unwrap();
+    assert_eq!((again.ran, again.skipped), (0, 8));
+    let other = Sweep::builder()
+        .scenario(scenario.clone())
+        .strategies(["nearest"])
+        .vary("sensor.radius", ["2.0", "3.0", "4.0", "5.0"])
+        .seeds(2)
+        .build()
+        .unwrap();
+    let e = sweep::run(&other, &opts(base.join("a"), 2, None)).unwrap_err();
+    assert!(
+        e.to_string().contains("not this sweep's [sensor.radius]"),
+        "{e}"
+    );
+    // The same sweep built in code writes the same files.
+    let built = Sweep::builder()
+        .scenario(scenario)
+        .strategies(["nearest"])
+        .seeds(2)
+        .vary("comm.range", ["2.0", "20.0"])
+        .vary("redecide", ["target_gone", "every_step"])
+        .build()
+        .unwrap();
+    sweep::run(&built, &opts(base.join("b"), 1, None)).unwrap();
+    assert_eq!(
+        read(&base.join("a/results.csv")),
+        read(&base.join("b/results.csv"))
+    );
+    std::fs::remove_dir_all(base).ok();
+}
+
+#[test]
+fn bad_axes_are_refused_where_they_are_written() {
+    let base = tmp("bad-axes");
+    std::fs::create_dir_all(&base).unwrap();
+    let rooms = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/rooms.ron");
+    let p = base.join("s.ron");
+    for (vary, expect) in [
+        (
+            "\"comm.rnage\": [2.0]",
+            "s.ron:2:23: comm has no field `rnage`; its fields are",
+        ),
+        (
+            "\"comm.range\": [2.0, -1.0]",
+            "s.ron:2:28: comm.range is -1",
+        ),
+        (
+            "\"comm.loss\": [sometimes]",
+            "s.ron:2:22: comm.loss = sometimes",
+        ),
+        ("\"comm.range\": [2.0, 2.0]", "lists 2.0 twice"),
+        ("\"seed\": [1, 2]", "the sweep's own `seeds` list"),
+        ("\"comm.protocol\": [full]", "own `protocols` list"),
+        ("\"body.slip\": []", "no value"),
+        ("\"max_ticks\": [\"many\"]", "max_ticks = \"many\""),
+    ] {
+        let text = format!(
+            "Sweep(scenarios: [{rooms:?}], strategies: [\"nearest\"], seeds: 1,\nvary: {{{vary}}})"
+        );
+        std::fs::write(&p, &text).unwrap();
+        let e = Sweep::from_file(&p).unwrap_err().to_string();
+        assert!(e.contains(expect), "{vary}: {e}");
+    }
+    // Values that fit alone but not together are refused before any run.
+    let scenario = essaim::Scenario::from_file(&rooms).unwrap();
+    let sw = Sweep::builder()
+        .scenario(scenario)
+        .strategies(["nearest"])
+        .seeds(1)
+        .vary("targets", ["cells", "unknown"])
+        .build();
+    let e = match sw {
+        Ok(sw) => sweep::run(&sw, &opts(base.join("out"), 1, None)).unwrap_err(),
+        Err(e) => e,
+    };
+    assert!(e.to_string().contains("unknown"), "{e}");
+    std::fs::remove_dir_all(base).ok();
+}
