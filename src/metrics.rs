@@ -355,6 +355,26 @@ impl Coverage {
         }
     }
 
+    /// The true world changed at `tick`: `reachable` (with `total` cells)
+    /// is what the robots can reach now. Cells seen stay seen; the
+    /// makespan is the first tick at which the union knew every cell
+    /// reachable then, so a change that makes an unseen cell reachable
+    /// takes it back until that cell is seen.
+    pub fn set_reachable(&mut self, reachable: Vec<bool>, total: usize, tick: u64) {
+        self.known_reachable = reachable
+            .iter()
+            .zip(&self.seen_by)
+            .filter(|&(&r, &s)| r && s != UNSEEN)
+            .count() as u64;
+        self.reachable = reachable;
+        self.reachable_total = total as u64;
+        if self.known_reachable < self.reachable_total {
+            self.makespan = None;
+        } else if self.makespan.is_none() {
+            self.makespan = Some(tick);
+        }
+    }
+
     /// Cells (reachable or not, free or obstacle) the swarm knows.
     pub fn known_total(&self) -> u64 {
         self.known_total

@@ -10,7 +10,7 @@
 
 use crate::cost;
 use crate::engine::Finished;
-use crate::engine::{self, Engine, RunLabels, robot_stream};
+use crate::engine::{self, Engine, RunLabels};
 use crate::ids::{RobotId, Tick};
 use crate::map::{self, LocalMap};
 use crate::net;
@@ -20,8 +20,10 @@ use crate::strategy::{self, Strategy};
 use crate::trace::TraceSink;
 use crate::world::{Sensor, World};
 
-type Factory = Box<dyn Fn(RobotId) -> Box<dyn Strategy>>;
-type ProtocolFactory = Box<dyn Fn(RobotId, u32) -> Box<dyn net::Protocol>>;
+// Shared, not boxed: the engine keeps a copy to make a revived robot's
+// controller again.
+type Factory = std::rc::Rc<dyn Fn(RobotId) -> Box<dyn Strategy>>;
+type ProtocolFactory = std::rc::Rc<dyn Fn(RobotId, u32) -> Box<dyn net::Protocol>>;
 
 /// One run of a scenario, configured before it starts.
 ///
@@ -63,7 +65,7 @@ impl<'a> Simulation<'a> {
         Ok(Simulation {
             scenario,
             strategy_name: scenario.strategy.clone(),
-            factory: Box::new(move |_| f()),
+            factory: std::rc::Rc::new(move |_| f()),
             sink: None,
             probes: Vec::new(),
             protocol: None,
@@ -82,7 +84,7 @@ impl<'a> Simulation<'a> {
         make: impl Fn(RobotId) -> Box<dyn Strategy> + 'static,
     ) -> Self {
         self.strategy_name = name.into();
-        self.factory = Box::new(make);
+        self.factory = std::rc::Rc::new(make);
         self
     }
 
@@ -106,7 +108,7 @@ impl<'a> Simulation<'a> {
         mut self,
         make: impl Fn(RobotId, u32) -> Box<dyn net::Protocol> + 'static,
     ) -> Self {
-        self.protocol = Some(Box::new(make));
+        self.protocol = Some(std::rc::Rc::new(make));
         self
     }
 
@@ -231,6 +233,39 @@ impl<'a> Simulation<'a> {
         st.at = Some(tick);
     }
 
+    /// Acts on the run between two steps: crash or revive a robot, start
+    /// or end its blackout, close or open a cell of the true world (see
+    /// [`Action`](engine::Action)). The action takes effect first of the
+    /// next tick (tick 0 before the first step), before anything else
+    /// happens then, and is traced there; actions taken between the same
+    /// two steps take effect in the order taken. The same script of
+    /// actions gives the same run. Refused, with the run unchanged, when it
+    /// does not fit the run as it stands (a robot crashed twice, a cell
+    /// closed under a robot) or once the run is over.
+    ///
+    /// ```
+    /// use essaim::engine::Action;
+    /// use essaim::geom::Cell;
+    /// # use essaim::{Scenario, Simulation};
+    /// let scenario = Scenario::from_file("scenarios/rooms.ron").unwrap();
+    /// let mut sim = Simulation::new(&scenario)?;
+    /// sim.run_until(100);
+    /// sim.act(Action::Close(Cell::new(16, 5))).unwrap(); // the door east of the first room
+    /// sim.act(Action::Crash(3)).unwrap();
+    /// assert!(sim.act(Action::Crash(3)).is_err()); // crashed already
+    /// let run = sim.run();
+    /// assert_eq!(run.outcome.robots, 4);
+    /// # Ok::<(), essaim::strategy::UnknownStrategy>(())
+    /// ```
+    pub fn act(&mut self, action: engine::Action) -> Result<(), engine::ActionError> {
+        let st = self.stepped();
+        if st.ended.is_some() {
+            return Err(engine::ActionError::NotRunning("the run is over"));
+        }
+        let next = st.at.map_or(0, |t| t + 1);
+        st.engine.take_action(action, next)
+    }
+
     /// Whether the run is over (it ended at or before the last tick run).
     pub fn is_done(&self) -> bool {
         self.stepped.as_ref().is_some_and(|s| s.ended.is_some())
@@ -251,6 +286,27 @@ impl<'a> Simulation<'a> {
     /// Where robot `r`'s body really stands between steps.
     pub fn pose(&self, r: usize) -> Option<crate::geom::Pose> {
         self.stepped.as_ref()?.engine.pose(r)
+    }
+
+    /// Robot `r`'s latest strategy call between steps (`None` before its
+    /// first, or for no such robot).
+    pub fn last_decision(&self, r: usize) -> Option<engine::LastDecision> {
+        self.stepped.as_ref()?.engine.last_decision(r)
+    }
+
+    /// Whether robot `r` has crashed (a scenario fault or
+    /// [`Action::Crash`](engine::Action::Crash)) and not been revived.
+    pub fn has_crashed(&self, r: usize) -> bool {
+        self.stepped
+            .as_ref()
+            .is_some_and(|s| s.engine.has_crashed(r))
+    }
+
+    /// The radio's counts so far (all 0 before the first step).
+    pub fn radio(&self) -> engine::RadioCounters {
+        self.stepped
+            .as_ref()
+            .map_or_else(Default::default, |s| s.engine.radio_counters())
     }
 
     /// The fraction of the reachable free cells the swarm knows together
@@ -304,44 +360,58 @@ impl<'a> Simulation<'a> {
         let cfg = s.pilot_config();
         let prior = s.prior_cells();
         let team = s.starts.len() as u32;
-        let protocol = |r: RobotId| match &self.protocol {
-            Some(make) => make(r, team),
-            None => s.comm.protocol.build(r, team),
-        };
         // One pool of field buffers for the whole swarm: the engine runs
         // one robot at a time, so a decision's fields can be lent and taken
         // back instead of kept per robot.
         let pool = cost::FieldPool::new();
-        let pilots: Vec<Box<dyn Controller>> = (0..s.starts.len() as RobotId)
+        let (factory, protocols) = (self.factory.clone(), self.protocol.clone());
+        let (seed, built_in) = (s.seed, s.comm.protocol);
+        // Robot r's controller around `map`; its `life`-th (a revival
+        // draws from a stream of its own).
+        let make = move |r: usize, map: LocalMap, life: u32| -> Box<dyn Controller> {
+            let r = r as RobotId;
+            let protocol = match &protocols {
+                Some(make) => make(r, team),
+                None => built_in.build(r, team),
+            };
+            Box::new(
+                Explorer::new(
+                    r,
+                    map,
+                    factory(r),
+                    protocol,
+                    costs,
+                    engine::robot_stream_of_life(seed, r, life),
+                    cfg,
+                )
+                .with_field_pool(pool.clone()),
+            )
+        };
+        let pilots: Vec<Box<dyn Controller>> = (0..s.starts.len())
             .map(|r| {
-                Box::new(
-                    Explorer::new(
-                        r,
-                        with_mapping(
-                            LocalMap::with_prior(
-                                s.grid.dims(),
-                                prior.iter().map(|&i| {
-                                    let c = s.grid.dims().cell(i);
-                                    let st = if s.grid.is_obstacle(c) {
-                                        map::CellState::Obstacle
-                                    } else {
-                                        map::CellState::Free
-                                    };
-                                    (c, st)
-                                }),
-                            ),
-                            s.mapping,
-                        ),
-                        (self.factory)(r),
-                        protocol(r),
-                        costs,
-                        robot_stream(s.seed, r),
-                        cfg,
-                    )
-                    .with_field_pool(pool.clone()),
-                ) as Box<dyn Controller>
+                let map = with_mapping(
+                    LocalMap::with_prior(
+                        s.grid.dims(),
+                        prior.iter().map(|&i| {
+                            let c = s.grid.dims().cell(i);
+                            let st = if s.grid.is_obstacle(c) {
+                                map::CellState::Obstacle
+                            } else {
+                                map::CellState::Free
+                            };
+                            (c, st)
+                        }),
+                    ),
+                    s.mapping,
+                );
+                make(r, map, 0)
             })
             .collect();
+        let mut lives = vec![0u32; pilots.len()];
+        let revive: engine::MakePilot<'a> = Box::new(move |r, map| {
+            lives[r] += 1;
+            make(r, map, lives[r])
+        });
         let channel: Box<dyn crate::world::Channel> = match self.channel.take() {
             Some(c) => c,
             None => Box::new(s.comm.radio()),
@@ -356,7 +426,8 @@ impl<'a> Simulation<'a> {
             .with_settle(s.comm.settle_ticks)
             .with_relay(s.comm.relay_hops)
             .with_schedule(s.schedule)
-            .with_central(s.comm.model == scenario::CommModel::Central);
+            .with_central(s.comm.model == scenario::CommModel::Central)
+            .with_revive(revive);
         for f in &s.faults {
             match *f {
                 scenario::Fault::Crash { robot, at } => engine = engine.with_crash(robot, at),

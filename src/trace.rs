@@ -123,6 +123,15 @@ pub enum TraceEvent {
         /// Receptions the channel lost.
         lost: u32,
     },
+    /// The driver of a stepped run acted on it between two ticks
+    /// ([`Simulation::act`](crate::Simulation::act)); traced at the tick
+    /// it takes effect, before that tick's other events.
+    Act {
+        /// The tick it took effect at.
+        tick: u64,
+        /// What was done.
+        action: crate::engine::Action,
+    },
 }
 
 /// Receives every event of a run, in order.

@@ -34,6 +34,8 @@ pub(super) enum Event {
     /// turn, to plan its step ([`Phase::TurnPlan`]) and, once its body has
     /// stepped and sensed, to speak ([`Phase::TurnSpeak`]).
     RoundEnd(usize, Phase),
+    /// An action taken between two steps (actions.rs), first of its tick.
+    Act(super::Action),
 }
 
 impl Event {
@@ -44,6 +46,8 @@ impl Event {
         match *self {
             Event::Deliver(r, ..) => 3 * r,
             Event::Deliveries(..) => unreachable!("batches only under the simultaneous schedule"),
+            Event::Act(_) => 0, // queued first of its tick anyway
+
             Event::Start(r)
             | Event::Wake(r)
             | Event::Observe(r, ..)

@@ -17,7 +17,7 @@ impl Engine<'_> {
         let (errors, wrong) = crate::metrics::map_errors(&maps, self.world.grid());
         let per_robot: Vec<RobotOutcome> = (0..self.pilots.len())
             .map(|r| {
-                let c = self.pilots[r].counters();
+                let c = self.carried[r].plus(self.pilots[r].counters());
                 RobotOutcome {
                     id: r as u32,
                     distance: self.world.distance(r),
@@ -48,7 +48,9 @@ impl Engine<'_> {
             messages_delivered: self.messages_delivered,
             bytes_sent: self.bytes_sent,
             messages_dropped: self.messages_dropped,
-            duplicates_received: self.pilots.iter().map(|p| p.counters().duplicates).sum(),
+            duplicates_received: (0..self.pilots.len())
+                .map(|r| self.carried[r].duplicates + self.pilots[r].counters().duplicates)
+                .sum(),
             final_divergence: self.divergence(),
             mean_divergence: if self.divergence_ticks == 0 {
                 self.divergence()

@@ -22,11 +22,14 @@
 //! for the channel: [`robot_stream`], [`channel_stream`]), so adding a robot
 //! or a metric shifts no other robot's draws.
 
+mod actions;
 mod event;
 mod finish;
 mod probe;
 mod queue;
 mod radio;
+mod views;
+pub use views::{LastDecision, RadioCounters};
 
 use crate::geom::Pose;
 use crate::ids::{RobotId, Tick};
@@ -37,6 +40,7 @@ use crate::pilot::{Controller, Input, Outbox, Phase, PhaseRequest};
 use crate::trace::{StableHasher, TraceEvent, TraceSink, hash_event};
 use crate::world::World;
 use crate::world::{Channel, Reception};
+pub use actions::{Action, ActionError};
 use event::Event;
 pub use event::Schedule;
 pub use probe::{Probe, Progress, ProgressFn, Snapshot};
@@ -54,6 +58,17 @@ const STREAM_ODOMETRY: u64 = 5 << 32;
 pub fn robot_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(STREAM_ROBOT | r as u64);
+    rng
+}
+
+/// Robot `r`'s random stream in its `life`-th life (0: from the start of
+/// the run; a revival starts another, so that it does not draw again what
+/// its first life drew).
+pub fn robot_stream_of_life(seed: u64, r: RobotId, life: u32) -> ChaCha8Rng {
+    let mut rng = robot_stream(seed, r);
+    if life > 0 {
+        rng.set_stream(STREAM_ROBOT | r as u64 | (life as u64) << 40);
+    }
     rng
 }
 
@@ -183,7 +198,21 @@ pub(crate) struct Engine<'a> {
     pose_error_max: u32,
     /// Set from outside (another thread) to end the run at the next tick.
     stop: Option<&'a std::sync::atomic::AtomicBool>,
+    /// Actions taken between steps, for tick `actions_at` (actions.rs).
+    actions: Vec<Action>,
+    actions_at: Tick,
+    /// Robots in a blackout begun by an action: they hear nothing.
+    deaf: Vec<bool>,
+    /// Makes robot r's controller again, with the map it had (a revival).
+    revive: Option<MakePilot<'a>>,
+    /// Counters of the controllers a revival replaced, per robot.
+    carried: Vec<crate::pilot::PilotCounters>,
+    /// Each robot's last decision note (views.rs).
+    last_decision: Vec<Option<LastDecision>>,
 }
+
+/// Makes robot `r`'s controller around the map it is given.
+pub(crate) type MakePilot<'a> = Box<dyn FnMut(usize, LocalMap) -> Box<dyn Controller> + 'a>;
 
 /// Which messages a robot has heard, per origin (sequence numbers grow by
 /// one per broadcast, so a bitset stays dense).
@@ -275,6 +304,12 @@ impl<'a> Engine<'a> {
             turn_credit: None,
             pose_error_max: 0,
             stop: None,
+            actions: Vec::new(),
+            actions_at: 0,
+            deaf: vec![false; n],
+            revive: None,
+            carried: vec![Default::default(); n],
+            last_decision: vec![None; n],
         }
     }
 
@@ -359,6 +394,12 @@ impl<'a> Engine<'a> {
         self
     }
 
+    /// How a revived robot's controller is made ([`Action::Revive`]).
+    pub(crate) fn with_revive(mut self, make: MakePilot<'a>) -> Self {
+        self.revive = Some(make);
+        self
+    }
+
     /// Sends every trace event to `sink` as well as into the hash.
     pub(crate) fn with_trace(mut self, sink: Box<dyn TraceSink + 'a>) -> Self {
         self.sink = Some(sink);
@@ -384,21 +425,6 @@ impl<'a> Engine<'a> {
         self.end(reason)
     }
 
-    /// Robot `r`'s own map, between events.
-    pub(crate) fn robot_map(&self, r: usize) -> Option<&LocalMap> {
-        self.pilots.get(r).map(|p| p.map())
-    }
-
-    /// Where robot `r`'s body stands, between events.
-    pub(crate) fn pose(&self, r: usize) -> Option<Pose> {
-        (r < self.pilots.len()).then(|| self.world.pose(r))
-    }
-
-    /// The fraction of the reachable free cells some robot knows.
-    pub(crate) fn explored_fraction(&self) -> f64 {
-        self.coverage.explored_fraction()
-    }
-
     /// Queues every robot's start: the run's first events.
     pub(crate) fn begin(&mut self) {
         for r in 0..self.pilots.len() {
@@ -412,8 +438,15 @@ impl<'a> Engine<'a> {
     /// later. That event is held back, not queued again, so a run advanced
     /// in steps takes its events in the order one [`run`](Self::run) does.
     pub(crate) fn advance(&mut self, until: Option<Tick>) -> Option<EndReason> {
+        self.queue_actions();
         let reason = loop {
+            // Actions come first of their tick, before an event the last
+            // step held back (which is of a later tick, or of that tick).
             let next = match self.held.take() {
+                Some(e) if self.queue.has_urgent() => {
+                    self.held = Some(e);
+                    self.queue.pop()
+                }
                 Some(e) => Some(e),
                 None => match self.schedule {
                     Schedule::Simultaneous => self.queue.pop(),
@@ -557,6 +590,10 @@ impl<'a> Engine<'a> {
             self.deliver_batch(batch, &msg, hops_left);
             return;
         }
+        if let Event::Act(a) = event {
+            self.act(a);
+            return;
+        }
         let robot = match &event {
             Event::Start(r)
             | Event::Wake(r)
@@ -566,7 +603,7 @@ impl<'a> Engine<'a> {
             | Event::Timer(r, _)
             | Event::RoundEnd(r, _) => *r,
             Event::Crash(r) => *r,
-            Event::Deliveries(..) => unreachable!("handled above"),
+            Event::Deliveries(..) | Event::Act(_) => unreachable!("handled above"),
         };
         // A turn lasts while the robot's own events of it run.
         match event {
@@ -638,7 +675,7 @@ impl<'a> Engine<'a> {
                 self.deliver_to_pilot(r, Input::Ack(&ack));
             }
             Event::Deliver(r, msg, hops_left) => self.deliver(r, &msg, hops_left),
-            Event::Deliveries(..) => {}
+            Event::Deliveries(..) | Event::Act(_) => {}
             Event::Timer(r, token) => self.deliver_to_pilot(r, Input::Timer(token)),
             Event::RoundEnd(r, phase) => self.deliver_to_pilot(r, Input::Phase(phase)),
         }
@@ -683,6 +720,13 @@ impl<'a> Engine<'a> {
     fn apply(&mut self, r: usize, out: &mut Outbox) {
         let now = self.now;
         for note in out.notes.drain(..) {
+            if let crate::pilot::Note::Decision { target, cost, .. } = &note {
+                self.last_decision[r] = Some(LastDecision {
+                    tick: now,
+                    target: *target,
+                    cost: *cost,
+                });
+            }
             self.trace(TraceEvent::Note {
                 tick: now,
                 robot: r as RobotId,

@@ -89,6 +89,11 @@ impl<E> EventQueue<E> {
         self.len += 1;
     }
 
+    /// Whether an urgent event is waiting.
+    pub(super) fn has_urgent(&self) -> bool {
+        !self.urgent.is_empty()
+    }
+
     fn pop_urgent(&mut self) -> Option<(Tick, E)> {
         let e = self.urgent.pop_front()?;
         self.len -= 1;

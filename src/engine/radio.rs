@@ -178,6 +178,13 @@ impl Engine<'_> {
 
     /// Robot `r` receives `msg`.
     pub(super) fn deliver(&mut self, r: usize, msg: &Arc<Message>, hops_left: u8) {
+        if self.deaf[r] {
+            // In a blackout begun between steps: lost on arrival (what was
+            // on the air when it began included), neither heard nor
+            // relayed.
+            self.messages_dropped += 1;
+            return;
+        }
         if self.relay_hops > 0 {
             // Flooding: the first copy of a message is handed up and sent
             // on; later copies die here.

@@ -190,6 +190,21 @@ pub struct PilotCounters {
     pub requeries: u64,
 }
 
+impl PilotCounters {
+    /// Both counts added, field by field (a revived robot's two lives).
+    pub fn plus(self, o: PilotCounters) -> PilotCounters {
+        PilotCounters {
+            decisions: self.decisions + o.decisions,
+            target_changes: self.target_changes + o.target_changes,
+            oscillations: self.oscillations + o.oscillations,
+            messages_received: self.messages_received + o.messages_received,
+            yields: self.yields + o.yields,
+            duplicates: self.duplicates + o.duplicates,
+            requeries: self.requeries + o.requeries,
+        }
+    }
+}
+
 /// A robot controller. The engine owns one per robot.
 pub trait Controller: Send {
     /// Handles one input at tick `now`, answering through `out`.

@@ -11,6 +11,7 @@ pub use crate::body::BodyTiming;
 use crate::body::{Ack, Leg, Observation, Order, StopReason};
 use crate::geom::{Cell, Dims, Heading, Movement, Pose, line_of_sight};
 
+mod changes;
 pub mod channel;
 mod footprint;
 mod noise;
