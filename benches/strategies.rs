@@ -6,10 +6,9 @@
 //! Run: `cargo bench --bench strategies`
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
-use essaim::cost::{CostModel, CostOracle};
 use essaim::geom::{Cell, Dims};
 use essaim::map::{CellState, LocalMap};
-use essaim::strategy::{self, DecisionContext, PeerBelief};
+use essaim::strategy::{self, PeerBelief, Situation};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -84,30 +83,14 @@ fn strategies(c: &mut Criterion) {
             g.bench_with_input(BenchmarkId::from_parameter(name), &inp, |b, inp| {
                 b.iter_batched(
                     || {
-                        (
-                            make(),
-                            CostOracle::new(CostModel::default()),
-                            ChaCha8Rng::seed_from_u64(1),
-                        )
+                        let mut at = Situation::new(inp.map.clone(), inp.me)
+                            .with_peers(inp.peers.iter().map(|p| (p.id, p.cell)));
+                        at.tick = 10;
+                        // The candidates as a list, as a pilot gives them.
+                        at.all_frontiers = false;
+                        (make(), at)
                     },
-                    |(mut s, mut costs, mut rng)| {
-                        let mut outbox = Vec::new();
-                        let mut ctx = DecisionContext {
-                            me: 0,
-                            tick: 10,
-                            position: inp.me,
-                            map: &inp.map,
-                            frontiers: &inp.frontiers,
-                            all_frontiers: false,
-                            peers: &inp.peers,
-                            costs: &mut costs,
-                            rng: &mut rng,
-                            current_target: None,
-                            sensor_radius: 2.0,
-                            outbox: &mut outbox,
-                        };
-                        s.decide(&mut ctx)
-                    },
+                    |(mut s, mut at)| at.decide(s.as_mut()),
                     BatchSize::SmallInput,
                 )
             });

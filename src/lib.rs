@@ -74,22 +74,31 @@ pub mod ids;
 pub mod map;
 pub mod metrics;
 pub mod net;
+#[cfg(feature = "pictures")]
 pub mod picture;
 pub mod pilot;
 pub mod report;
 pub mod scenario;
+#[cfg(feature = "servers")]
 pub mod serve;
 mod simulation;
 pub mod strategy;
 pub mod sweep;
 pub mod trace;
 pub mod trail;
+#[cfg(feature = "servers")]
 pub mod ui;
 pub mod viewer;
 pub mod world;
 
 pub use engine::Finished;
+// The crates whose types the public API shows: a strategy's random stream
+// (`rand_chacha::ChaCha8Rng` and `rand`'s traits to draw from it) and cost
+// matrices (`nalgebra::DMatrix`), at the versions essaim was built with.
 pub use metrics::Outcome;
+pub use nalgebra;
+pub use rand;
+pub use rand_chacha;
 pub use scenario::{Scenario, ScenarioError};
 pub use simulation::Simulation;
 

@@ -19,6 +19,7 @@ mod minpos_sorted;
 mod nearest;
 mod random;
 mod registry;
+mod situation;
 mod utility;
 
 pub use auction::Auction;
@@ -33,6 +34,7 @@ pub use registry::{
     BUILT_IN, BuiltIn, RegisterError, StrategyFactory, UnknownStrategy, by_name, described, names,
     register,
 };
+pub use situation::Situation;
 pub use utility::Utility;
 
 use crate::cost::{Cost, CostOracle};
