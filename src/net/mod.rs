@@ -18,7 +18,7 @@ pub mod protocol;
 
 pub use protocol::{
     AckAll, ActionBuffer, AntiEntropy, DeltaBroadcast, FullMap, Nack, Protocol, ProtocolSpec,
-    RadiusMap,
+    RadiusMap, register_protocol,
 };
 
 use crate::geom::Cell;

@@ -159,3 +159,76 @@ fn names_are_checked_when_registered() {
         Err(RegisterError::Taken("registered-once".into()))
     );
 }
+
+/// `delta` under another name: its runs must be `delta`'s runs.
+fn register_delta_twin() {
+    use essaim::net::{DeltaBroadcast, Protocol};
+    match essaim::net::register_protocol("delta-twin", "delta, registered by a test", |_, _| {
+        Box::new(DeltaBroadcast::default()) as Box<dyn Protocol>
+    }) {
+        Ok(()) | Err(RegisterError::Taken(_)) => {}
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn a_registered_protocol_runs_from_scenario_text_sweeps_and_by_name() {
+    register_delta_twin();
+    let text = std::fs::read_to_string(crate::common::scenario_path("maze.ron"))
+        .unwrap()
+        .replacen(
+            "Scenario(",
+            "Scenario(\n    comm: (protocol: registered(\"delta-twin\")),",
+            1,
+        );
+    let base = crate::common::scenario_path("maze.ron");
+    let s = Scenario::from_ron(&text, "maze-twin.ron", base.parent().unwrap()).unwrap();
+    assert_eq!(s.comm.protocol.name(), "delta-twin");
+    let twin = Simulation::new(&s).unwrap().run().outcome;
+    let plain = Simulation::new(&maze()).unwrap().run().outcome;
+    assert_eq!(
+        twin.trace_hash, plain.trace_hash,
+        "the same protocol under a name"
+    );
+    // By name: sweeps and the command line's --protocol.
+    let spec = essaim::net::ProtocolSpec::by_name("delta-twin").unwrap();
+    assert_eq!(spec, s.comm.protocol);
+    let sw = Sweep::builder()
+        .scenario(maze())
+        .strategies(["nearest"])
+        .protocols(["delta", "delta-twin"])
+        .seeds(1)
+        .build()
+        .unwrap();
+    let out = std::env::temp_dir().join(format!("essaim-proto-twin-{}", std::process::id()));
+    let r = sweep::run(
+        &sw,
+        &RunOptions {
+            out: out.clone(),
+            jobs: 1,
+            shard: None,
+            on_progress: None,
+        },
+    )
+    .unwrap();
+    assert_eq!(r.rows[1].protocol, "delta-twin");
+    assert_eq!(r.rows[0].trace_hash, r.rows[1].trace_hash);
+    std::fs::remove_dir_all(out).ok();
+    // Unknown in a file: the file's error, with the names there are.
+    let bad = text.replace("delta-twin", "nope");
+    let e = Scenario::from_ron(&bad, "bad.ron", base.parent().unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("no protocol registered as `nope`") && e.contains("delta-twin"),
+        "{e}"
+    );
+    let e = essaim::net::ProtocolSpec::by_name("nope").unwrap_err();
+    assert!(e.contains("delta, full") && e.contains("delta-twin"), "{e}");
+    assert!(matches!(
+        essaim::net::register_protocol("delta", "", |_, _| Box::new(
+            essaim::net::DeltaBroadcast::default()
+        )),
+        Err(RegisterError::Taken(_))
+    ));
+}

@@ -12,10 +12,12 @@ use serde::{Deserialize, Serialize};
 
 mod ack;
 mod nack;
+pub mod registry;
 pub(crate) mod seqset;
 
 pub use ack::AckAll;
 pub use nack::Nack;
+pub use registry::{ProtocolFactory, RegisteredProtocol, register_protocol};
 
 /// A dissemination protocol. Implement it to change what robots say about
 /// their maps; the pilot calls it, the engine never does.
@@ -241,6 +243,10 @@ pub enum ProtocolSpec {
         #[serde(default = "default_timeout")]
         timeout: u64,
     },
+    /// A protocol the program registered
+    /// ([`register_protocol`](registry::register_protocol)), by name:
+    /// `registered("name")`.
+    Registered(registry::RegisteredProtocol),
 }
 
 fn default_period() -> u64 {
@@ -282,10 +288,16 @@ impl ProtocolSpec {
                 period: default_period(),
                 timeout: default_timeout(),
             }),
-            _ => Err(format!(
-                "unknown protocol `{name}`; valid protocols: {}",
-                Self::NAMES.join(", ")
-            )),
+            _ => registry::RegisteredProtocol::find(name)
+                .map(ProtocolSpec::Registered)
+                .ok_or_else(|| {
+                    let mut all: Vec<&str> = Self::NAMES.to_vec();
+                    all.extend(registry::registered_names());
+                    format!(
+                        "unknown protocol `{name}`; valid protocols: {}",
+                        all.join(", ")
+                    )
+                }),
         }
     }
 
@@ -299,6 +311,7 @@ impl ProtocolSpec {
             ProtocolSpec::AntiEntropy { .. } => "anti-entropy",
             ProtocolSpec::Nack { .. } => "nack",
             ProtocolSpec::Ack { .. } => "ack",
+            ProtocolSpec::Registered(p) => p.name(),
         }
     }
 
@@ -308,13 +321,16 @@ impl ProtocolSpec {
 
     /// Does it broadcast periodically (so that runs end by `settle_ticks`)?
     pub fn periodic(&self) -> bool {
-        matches!(
-            self,
-            ProtocolSpec::Full { .. }
-                | ProtocolSpec::AntiEntropy { .. }
-                | ProtocolSpec::Nack { .. }
-                | ProtocolSpec::Ack { .. }
-        )
+        match self {
+            ProtocolSpec::Registered(p) => p.periodic(),
+            _ => matches!(
+                self,
+                ProtocolSpec::Full { .. }
+                    | ProtocolSpec::AntiEntropy { .. }
+                    | ProtocolSpec::Nack { .. }
+                    | ProtocolSpec::Ack { .. }
+            ),
+        }
     }
 
     /// A fresh protocol for robot `me` of a team of `team` robots (ids
@@ -340,6 +356,7 @@ impl ProtocolSpec {
             ProtocolSpec::Ack { period, timeout } => {
                 Box::new(AckAll::new(me, team, period, timeout))
             }
+            ProtocolSpec::Registered(p) => p.build(me, team),
         }
     }
 }
