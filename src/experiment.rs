@@ -438,6 +438,7 @@ pub fn summary_json(rows: &[Summary]) -> String {
 
 /// `compare` as CSV (header line, then one line per strategy).
 pub fn summary_csv(rows: &[Summary]) -> String {
+    use crate::report::Fixed;
     let mut s = String::from(
         "strategy,runs,completed,makespan_mean,makespan_ci95,distance_mean,distance_ci95,messages_mean,messages_ci95,bytes_mean,finished_mean\n",
     );
@@ -447,14 +448,14 @@ pub fn summary_csv(rows: &[Summary]) -> String {
             r.strategy,
             r.runs,
             r.completed,
-            r.makespan.mean,
-            r.makespan.ci95,
-            r.distance.mean,
-            r.distance.ci95,
-            r.messages.mean,
-            r.messages.ci95,
-            r.bytes.mean,
-            r.finished.mean
+            Fixed(r.makespan.mean),
+            Fixed(r.makespan.ci95),
+            Fixed(r.distance.mean),
+            Fixed(r.distance.ci95),
+            Fixed(r.messages.mean),
+            Fixed(r.messages.ci95),
+            Fixed(r.bytes.mean),
+            Fixed(r.finished.mean)
         ));
     }
     s

@@ -73,6 +73,7 @@ pub mod geom;
 pub mod ids;
 pub mod map;
 pub mod metrics;
+pub mod names;
 pub mod net;
 #[cfg(feature = "pictures")]
 pub mod picture;

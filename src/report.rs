@@ -8,6 +8,28 @@ use crate::map::CellState;
 use crate::metrics::Outcome;
 use std::fmt::Write;
 
+/// A number for a CSV cell or a table, at the formatter's precision (3
+/// by default), never written `-0.000`: a value that rounds to zero is
+/// written as zero, whatever its sign.
+///
+/// ```
+/// use essaim::report::Fixed;
+/// assert_eq!(format!("{:.3}", Fixed(-0.0001)), "0.000");
+/// assert_eq!(format!("{:.1}", Fixed(-2.25)), "-2.2");
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Fixed(pub f64);
+
+impl std::fmt::Display for Fixed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = format!("{:.*}", f.precision().unwrap_or(3), self.0);
+        match s.strip_prefix('-') {
+            Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => f.write_str(rest),
+            _ => f.write_str(&s),
+        }
+    }
+}
+
 /// The outcome as a short aligned table.
 pub fn outcome_table(o: &Outcome) -> String {
     let mut s = String::new();
@@ -202,14 +224,18 @@ impl TimeSeries {
             let _ = write!(
                 s,
                 "{},{:.6},{},{},{:.6}",
-                row.tick, row.explored_fraction, row.messages_sent, row.bytes_sent, row.divergence
+                row.tick,
+                Fixed(row.explored_fraction),
+                row.messages_sent,
+                row.bytes_sent,
+                Fixed(row.divergence)
             );
             for d in &row.distances {
                 let _ = write!(s, ",{d}");
             }
             let [ff, fo, cf] = row.map_errors;
             let (pm, px) = row.pose_error;
-            let _ = writeln!(s, ",{ff},{fo},{cf},{pm:.3},{px}");
+            let _ = writeln!(s, ",{ff},{fo},{cf},{:.3},{px}", Fixed(pm));
         }
         s
     }

@@ -345,6 +345,11 @@ impl<'a> Simulation<'a> {
                 .collect();
             world.set_sensor_noise(s.sensor.noise, streams);
         }
+        world.set_sensor_streams(
+            (0..s.starts.len())
+                .map(|r| engine::sensor_stream(s.seed, r as RobotId))
+                .collect(),
+        );
         if s.body.slip > 0.0 || s.body.heading_error > 0.0 {
             let streams = (0..s.starts.len())
                 .map(|r| engine::odometry_stream(s.seed, r as RobotId))

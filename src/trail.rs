@@ -1,5 +1,7 @@
-//! A body's trail: the cells it stood on, in order, packed a byte a step.
-//! Owns the encoding only; it knows nothing of maps, robots or runs.
+//! A body's trail: the cells it stood on, in order, packed a byte a step,
+//! and the tick it reached each (the gap since the previous one, a byte
+//! for a gap under 128). Owns the encoding only; it knows nothing of maps,
+//! robots or runs.
 //!
 //! A run keeps every robot's trail for pictures and checks. As a list of
 //! cells (8 bytes each, doubled by the list's growth) the trails were two
@@ -37,6 +39,12 @@ const STEPS: [(i64, i64); 8] = [
 /// assert_eq!(t.last(), Cell::new(9, 9));
 /// assert_eq!(t.to_vec(), vec![Cell::new(2, 2), Cell::new(3, 2), Cell::new(9, 9)]);
 /// assert!(t.contains(&Cell::new(3, 2)));
+///
+/// // With the ticks each cell was reached at (a run's trails have them).
+/// let mut t = Trail::new(Cell::new(0, 0));
+/// t.push_at(Cell::new(1, 0), 3);
+/// t.push_at(Cell::new(2, 0), 400);
+/// assert_eq!(t.timed(), vec![(0, Cell::new(0, 0)), (3, Cell::new(1, 0)), (400, Cell::new(2, 0))]);
 /// ```
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Trail {
@@ -44,6 +52,9 @@ pub struct Trail {
     last: Cell,
     len: usize,
     steps: Vec<u8>,
+    /// Ticks between consecutive cells, LEB128 (7 bits a byte).
+    gaps: Vec<u8>,
+    last_tick: u64,
 }
 
 impl Trail {
@@ -54,12 +65,34 @@ impl Trail {
             last: first,
             len: 1,
             steps: Vec::new(),
+            gaps: Vec::new(),
+            last_tick: 0,
         }
     }
 
-    /// Appends `c` (also when it is the last cell again: callers that want
-    /// moves only check [`last`](Self::last) first).
+    /// Appends `c`, reached at the tick of the cell before.
     pub fn push(&mut self, c: Cell) {
+        self.push_at(c, self.last_tick);
+    }
+
+    /// Appends `c`, reached at `tick` (at least the last cell's; the first
+    /// cell is at tick 0).
+    pub fn push_at(&mut self, c: Cell, tick: u64) {
+        let mut gap = tick.saturating_sub(self.last_tick);
+        self.last_tick = self.last_tick.max(tick);
+        loop {
+            let more = gap >= 0x80;
+            self.gaps
+                .push((gap & 0x7f) as u8 | if more { 0x80 } else { 0 });
+            gap >>= 7;
+            if !more {
+                break;
+            }
+        }
+        self.push_cell(c);
+    }
+
+    fn push_cell(&mut self, c: Cell) {
         let (dx, dy) = (
             i64::from(c.x) - i64::from(self.last.x),
             i64::from(c.y) - i64::from(self.last.y),
@@ -117,9 +150,31 @@ impl Trail {
         v
     }
 
-    /// Bytes held (the packed steps).
+    /// The tick each cell was reached at, in order (0 for the first).
+    pub fn ticks(&self) -> Vec<u64> {
+        let mut out = Vec::with_capacity(self.len);
+        out.push(0);
+        let (mut t, mut gap, mut shift) = (0u64, 0u64, 0);
+        for &b in &self.gaps {
+            gap |= u64::from(b & 0x7f) << shift;
+            shift += 7;
+            if b & 0x80 == 0 {
+                t += gap;
+                out.push(t);
+                (gap, shift) = (0, 0);
+            }
+        }
+        out
+    }
+
+    /// Each cell with the tick it was reached at.
+    pub fn timed(&self) -> Vec<(u64, Cell)> {
+        self.ticks().into_iter().zip(self.iter()).collect()
+    }
+
+    /// Bytes held (the packed steps and tick gaps).
     pub fn packed_bytes(&self) -> usize {
-        self.steps.len()
+        self.steps.len() + self.gaps.len()
     }
 }
 

@@ -53,6 +53,7 @@ const STREAM_CHANNEL: u64 = 2 << 32;
 const STREAM_FAULTS: u64 = 3 << 32;
 const STREAM_NOISE: u64 = 4 << 32;
 const STREAM_ODOMETRY: u64 = 5 << 32;
+const STREAM_SENSOR: u64 = 6 << 32;
 
 /// Robot `r`'s random stream for a run seeded with `seed`.
 pub fn robot_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
@@ -92,6 +93,14 @@ pub fn noise_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
 pub fn odometry_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(STREAM_ODOMETRY | r as u64);
+    rng
+}
+
+/// Robot `r`'s stream for its sensor ([`SenseContext`](crate::world::SenseContext))
+/// in a run seeded with `seed`.
+pub fn sensor_stream(seed: u64, r: RobotId) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(STREAM_SENSOR | r as u64);
     rng
 }
 
@@ -586,6 +595,7 @@ impl<'a> Engine<'a> {
 
     fn dispatch(&mut self, event: Event) {
         let now = self.now;
+        self.world.set_tick(now);
         if let Event::Deliveries(batch, msg, hops_left) = event {
             self.deliver_batch(batch, &msg, hops_left);
             return;
@@ -632,7 +642,7 @@ impl<'a> Engine<'a> {
                 self.pose_error_max = self.pose_error_max.max(err);
                 let here = self.world.pose(r).cell;
                 if self.paths[r].last() != here {
-                    self.paths[r].push(here);
+                    self.paths[r].push_at(here, now);
                 }
                 self.body_output(r, out);
             }

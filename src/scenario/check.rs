@@ -330,7 +330,7 @@ impl SensorSpec {
                     ));
                 }
             }
-            SensorModel::LineOfSight | SensorModel::Bump => {}
+            SensorModel::LineOfSight | SensorModel::Bump | SensorModel::Registered(_) => {}
         }
         Ok(())
     }

@@ -30,7 +30,9 @@ use crate::world::{BodyTiming, Grid};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+mod builtin;
 mod error;
+pub use builtin::{BUILTIN, builtin};
 pub use error::ScenarioError;
 mod check;
 mod field;
@@ -99,6 +101,11 @@ pub enum SensorModel {
         /// Half the side, the robot's cell not counted.
         half: u32,
     },
+    /// A sensor the program registered
+    /// ([`register_sensor`](crate::world::register_sensor)), by name:
+    /// `registered("name")`; it sees as far as `radius` says to
+    /// strategies.
+    Registered(crate::world::RegisteredSensor),
 }
 
 /// A scenario's `sensor`: the model, its radius and its noise.
@@ -126,6 +133,7 @@ impl SensorSpec {
                 corners,
             } => Box::new(RaySensor::new(count, range, corners)),
             SensorModel::Square { half } => Box::new(SquareSensor::new(half)),
+            SensorModel::Registered(r) => r.build(self),
         }
     }
 
@@ -133,7 +141,9 @@ impl SensorSpec {
     /// weigh a frontier by what a robot would see there are told.
     pub fn reach(&self) -> f64 {
         match self.model {
-            SensorModel::LineOfSight | SensorModel::Bump => self.radius,
+            SensorModel::LineOfSight | SensorModel::Bump | SensorModel::Registered(_) => {
+                self.radius
+            }
             SensorModel::Rays { range, .. } => f64::from(range),
             SensorModel::Square { half } => f64::from(half) * std::f64::consts::SQRT_2,
         }

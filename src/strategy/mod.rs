@@ -183,7 +183,6 @@ pub struct Decision {
 /// /// Goes to the reachable frontier farthest from the robot.
 /// struct Farthest;
 /// impl Strategy for Farthest {
-///     fn name(&self) -> &str { "farthest" }
 ///     fn decide(&mut self, ctx: &mut DecisionContext<'_>) -> Option<Decision> {
 ///         let field = ctx.costs.field(ctx.map, ctx.position);
 ///         ctx.frontiers
@@ -195,8 +194,14 @@ pub struct Decision {
 /// }
 /// ```
 pub trait Strategy: Send {
-    /// The name it is registered and reported under.
-    fn name(&self) -> &str;
+    /// A name for messages of one's own (default: the type's name). Runs
+    /// are named by the name a strategy is registered or given under
+    /// ([`register`], [`Simulation::with_strategy`](crate::Simulation::with_strategy)),
+    /// not by this.
+    fn name(&self) -> &str {
+        let full = std::any::type_name::<Self>();
+        full.rsplit("::").next().unwrap_or(full)
+    }
 
     /// Chooses a target, or `None` when no frontier is worth going to.
     fn decide(&mut self, ctx: &mut DecisionContext<'_>) -> Option<Decision>;

@@ -13,7 +13,7 @@ use super::{
     Auction, Dispersion, Greedy, Hungarian, MinPos, MinPosSorted, Nearest, RandomFrontier,
     Strategy, Utility,
 };
-use std::sync::{Arc, RwLock};
+use std::sync::Arc;
 
 /// Builds a fresh strategy for each robot.
 pub type StrategyFactory = Arc<dyn Fn() -> Box<dyn Strategy> + Send + Sync>;
@@ -70,33 +70,11 @@ pub const BUILT_IN: &[(&str, &str, BuiltIn)] = &[
     ),
 ];
 
-struct Registered {
-    name: String,
-    about: String,
-    make: StrategyFactory,
-}
-
 /// Strategies registered by the program, in registration order.
-static REGISTERED: RwLock<Vec<Registered>> = RwLock::new(Vec::new());
+static REGISTERED: crate::names::Registry<StrategyFactory> =
+    crate::names::Registry::new("strategy");
 
-fn registered() -> std::sync::RwLockReadGuard<'static, Vec<Registered>> {
-    // A panic while the lock was held cannot leave the list half-written
-    // (a push is the only write), so a poisoned lock is still sound.
-    REGISTERED.read().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Why [`register`] refused a strategy.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum RegisterError {
-    /// The name is taken, by a built-in strategy or an earlier registration.
-    #[error("a strategy named `{0}` is already registered")]
-    Taken(String),
-    /// The name could not be written in a scenario file or on a command line.
-    #[error(
-        "`{0}` is not a strategy name; expected letters, digits, `-`, `_` or `.`, starting with a letter"
-    )]
-    BadName(String),
-}
+pub use crate::names::RegisterError;
 
 /// Registers a strategy under `name`, with a one-line description, for the
 /// whole process: from then on a scenario file, [`Simulation::new`](crate::Simulation::new),
@@ -113,22 +91,8 @@ pub fn register(
     about: &str,
     make: impl Fn() -> Box<dyn Strategy> + Send + Sync + 'static,
 ) -> Result<(), RegisterError> {
-    let ok = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
-    if !ok {
-        return Err(RegisterError::BadName(name.to_string()));
-    }
-    let mut list = REGISTERED.write().unwrap_or_else(|e| e.into_inner());
-    if BUILT_IN.iter().any(|b| b.0 == name) || list.iter().any(|r| r.name == name) {
-        return Err(RegisterError::Taken(name.to_string()));
-    }
-    list.push(Registered {
-        name: name.to_string(),
-        about: about.to_string(),
-        make: Arc::new(make),
-    });
+    let built_in: Vec<&str> = BUILT_IN.iter().map(|b| b.0).collect();
+    REGISTERED.add(name, about, Arc::new(make), &built_in)?;
     Ok(())
 }
 
@@ -144,9 +108,10 @@ pub fn described() -> Vec<(String, String)> {
         .iter()
         .map(|b| (b.0.to_string(), b.1.to_string()))
         .chain(
-            registered()
-                .iter()
-                .map(|r| (r.name.clone(), r.about.clone())),
+            REGISTERED
+                .described()
+                .into_iter()
+                .map(|(n, a)| (n.to_string(), a)),
         )
         .collect()
 }
@@ -165,10 +130,9 @@ pub fn by_name(name: &str) -> Result<StrategyFactory, UnknownStrategy> {
         let make = b.2;
         return Ok(Arc::new(make));
     }
-    registered()
-        .iter()
-        .find(|r| r.name == name)
-        .map(|r| r.make.clone())
+    REGISTERED
+        .find(name)
+        .map(|k| REGISTERED.get(k).1)
         .ok_or_else(|| UnknownStrategy {
             name: name.to_string(),
         })

@@ -16,13 +16,17 @@ pub mod channel;
 mod footprint;
 mod noise;
 mod odometry;
+pub mod registry;
 mod sensor;
 pub use channel::{
     Blackout, Channel, LineOfSight, Loss, Overflow, Radio, Reception, Transmission, UnitDisk,
 };
 pub use noise::SensorNoise;
 pub use odometry::to_believed_frame;
-pub use sensor::{BumpSensor, LineOfSightSensor, RaySensor, SenseEvent, Sensor, SquareSensor};
+pub use registry::{RegisteredSensor, SensorFactory, register_sensor};
+pub use sensor::{
+    BumpSensor, LineOfSightSensor, RaySensor, SenseContext, SenseEvent, Sensor, SquareSensor,
+};
 
 /// The ground-truth grid: each cell free or obstacle.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -214,6 +218,10 @@ pub struct World {
     /// Every robot's id and true cell, in id order, kept as they move: the
     /// radio lists them for each broadcast.
     cells: Vec<(u32, Cell)>,
+    /// The tick now, told by the engine, for sensors.
+    tick: crate::ids::Tick,
+    /// Each robot's stream for its sensor ([`SenseContext::rng`]).
+    sensor_streams: Vec<rand_chacha::ChaCha8Rng>,
 }
 
 impl World {
@@ -271,7 +279,24 @@ impl World {
                 .enumerate()
                 .map(|(r, p)| (r as u32, p.cell))
                 .collect(),
+            tick: 0,
+            sensor_streams: (0..starts.len())
+                .map(|r| crate::engine::sensor_stream(0, r as crate::ids::RobotId))
+                .collect(),
         }
+    }
+
+    /// Each robot's stream for its sensor, one per robot in id order (the
+    /// run's: [`engine::sensor_stream`](crate::engine::sensor_stream) of
+    /// the scenario seed).
+    pub fn set_sensor_streams(&mut self, streams: Vec<rand_chacha::ChaCha8Rng>) {
+        debug_assert_eq!(streams.len(), self.bodies.len());
+        self.sensor_streams = streams;
+    }
+
+    /// The tick now, for the sensor's [`SenseContext`].
+    pub fn set_tick(&mut self, tick: crate::ids::Tick) {
+        self.tick = tick;
     }
 
     /// Whether robots stop each other's steps (the default) or may share a
@@ -402,12 +427,15 @@ impl World {
     }
 
     fn observe(&mut self, r: usize, event: SenseEvent) -> Observation {
-        let pose = match event {
-            SenseEvent::Start(p) | SenseEvent::Arrived(p) | SenseEvent::Bumped { pose: p, .. } => p,
-        };
+        let pose = event.pose();
         let mut cells = self.spare_cells.pop().unwrap_or_default();
         cells.clear();
-        self.sensor.sense(&self.grid, event, &mut cells);
+        let at = SenseContext {
+            robot: r as crate::ids::RobotId,
+            tick: self.tick,
+            rng: &mut self.sensor_streams[r],
+        };
+        self.sensor.sense_in(&self.grid, event, at, &mut cells);
         // Every body has a bumper: the wall it ran into is known to be one,
         // whatever its range sensor said of it (with a perfect range
         // sensor a robot never runs into a wall it has not seen).
@@ -572,6 +600,10 @@ impl World {
         if let Some(Task::Turn { heading }) = self.bodies[r].task {
             self.finish_turn(r, heading);
             self.bodies[r].task = None;
+            if self.sensor.directional() {
+                let pose = self.bodies[r].pose;
+                out.observation = Some(self.observe(r, SenseEvent::Turned(pose)));
+            }
             out.acks.push(Ack::Turned { heading });
             if std::mem::take(&mut self.bodies[r].stop_requested) {
                 out.acks.push(Ack::Stopped);

@@ -6,6 +6,7 @@
 use super::Grid;
 use crate::body::StopReason;
 use crate::geom::{Cell, Pose};
+use crate::ids::{RobotId, Tick};
 use crate::map::CellState;
 
 /// What just happened to a body, for a sensor to react to.
@@ -15,6 +16,9 @@ pub enum SenseEvent {
     Start(Pose),
     /// The body has just arrived on `pose.cell`.
     Arrived(Pose),
+    /// The body has just turned in place to `pose.heading` (only for a
+    /// [`directional`](Sensor::directional) sensor).
+    Turned(Pose),
     /// The body tried to step into `into` and could not.
     Bumped {
         /// Where the body stands.
@@ -27,14 +31,34 @@ pub enum SenseEvent {
 }
 
 impl SenseEvent {
-    /// Where the body stands when it has just started or arrived (a range
-    /// sensor looks around then); `None` for a bump.
+    /// Where the body stands when it has just started, arrived or turned
+    /// (a range sensor looks around then); `None` for a bump.
     pub fn standing(&self) -> Option<Pose> {
         match *self {
-            SenseEvent::Start(p) | SenseEvent::Arrived(p) => Some(p),
+            SenseEvent::Start(p) | SenseEvent::Arrived(p) | SenseEvent::Turned(p) => Some(p),
             SenseEvent::Bumped { .. } => None,
         }
     }
+
+    /// The body's pose, whatever happened.
+    pub fn pose(&self) -> Pose {
+        match *self {
+            SenseEvent::Start(p) | SenseEvent::Arrived(p) | SenseEvent::Turned(p) => p,
+            SenseEvent::Bumped { pose, .. } => pose,
+        }
+    }
+}
+
+/// Who senses and when, with a random stream of the robot's own for the
+/// sensor (drawn from the scenario seed; untouched by the built-in
+/// sensors, so a sensor that draws changes no other stream).
+pub struct SenseContext<'a> {
+    /// The robot whose body senses.
+    pub robot: RobotId,
+    /// Now.
+    pub tick: Tick,
+    /// The sensor's stream for this robot.
+    pub rng: &'a mut rand_chacha::ChaCha8Rng,
 }
 
 /// A sensor model: which true cell states a body learns on an event.
@@ -44,6 +68,25 @@ pub trait Sensor: Send {
     fn name(&self) -> &'static str;
     /// Appends the cells observed on `event` to `out`.
     fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>);
+    /// [`sense`](Self::sense), told which robot senses, when, and given the
+    /// robot's own stream for the sensor; what the world calls. The
+    /// default ignores them and calls `sense`.
+    fn sense_in(
+        &self,
+        grid: &Grid,
+        event: SenseEvent,
+        at: SenseContext<'_>,
+        out: &mut Vec<(Cell, CellState)>,
+    ) {
+        let _ = at;
+        self.sense(grid, event, out);
+    }
+    /// Whether it sees only where the body faces, so that a turn in place
+    /// shows something new ([`SenseEvent::Turned`]). Default: no (every
+    /// built-in sensor sees all around).
+    fn directional(&self) -> bool {
+        false
+    }
 }
 
 fn true_state(grid: &Grid, c: Cell) -> CellState {
@@ -124,7 +167,9 @@ impl Sensor for BumpSensor {
     }
     fn sense(&self, grid: &Grid, event: SenseEvent, out: &mut Vec<(Cell, CellState)>) {
         match event {
-            SenseEvent::Start(p) | SenseEvent::Arrived(p) => out.push((p.cell, CellState::Free)),
+            SenseEvent::Start(p) | SenseEvent::Arrived(p) | SenseEvent::Turned(p) => {
+                out.push((p.cell, CellState::Free))
+            }
             SenseEvent::Bumped {
                 into: Some(c),
                 by: StopReason::Obstacle,

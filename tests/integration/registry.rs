@@ -26,7 +26,7 @@ fn register_twin() {
     match strategy::register("registered-twin", "nearest, registered by a test", || {
         Box::new(Twin(Nearest))
     }) {
-        Ok(()) | Err(RegisterError::Taken(_)) => {}
+        Ok(()) | Err(RegisterError::Taken { .. }) => {}
         Err(e) => panic!("{e}"),
     }
 }
@@ -145,18 +145,27 @@ fn names_are_checked_when_registered() {
     let make = || Box::new(Nearest) as Box<dyn Strategy>;
     assert_eq!(
         strategy::register("nearest", "again", make),
-        Err(RegisterError::Taken("nearest".into()))
+        Err(RegisterError::Taken {
+            kind: "strategy",
+            name: "nearest".into()
+        })
     );
     for bad in ["", "two words", "9lives", "semi;colon"] {
         assert_eq!(
             strategy::register(bad, "bad", make),
-            Err(RegisterError::BadName(bad.into()))
+            Err(RegisterError::BadName {
+                kind: "strategy",
+                name: bad.into()
+            })
         );
     }
     strategy::register("registered-once", "once", make).unwrap();
     assert_eq!(
         strategy::register("registered-once", "twice", make),
-        Err(RegisterError::Taken("registered-once".into()))
+        Err(RegisterError::Taken {
+            kind: "strategy",
+            name: "registered-once".into()
+        })
     );
 }
 
@@ -166,7 +175,7 @@ fn register_delta_twin() {
     match essaim::net::register_protocol("delta-twin", "delta, registered by a test", |_, _| {
         Box::new(DeltaBroadcast::default()) as Box<dyn Protocol>
     }) {
-        Ok(()) | Err(RegisterError::Taken(_)) => {}
+        Ok(()) | Err(RegisterError::Taken { .. }) => {}
         Err(e) => panic!("{e}"),
     }
 }
@@ -229,6 +238,6 @@ fn a_registered_protocol_runs_from_scenario_text_sweeps_and_by_name() {
         essaim::net::register_protocol("delta", "", |_, _| Box::new(
             essaim::net::DeltaBroadcast::default()
         )),
-        Err(RegisterError::Taken(_))
+        Err(RegisterError::Taken { .. })
     ));
 }

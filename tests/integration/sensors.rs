@@ -148,3 +148,108 @@ fn footprints_are_chosen_in_the_scenario_and_checked() {
         assert!(e.starts_with("s.ron"), "{bad}: {e}");
     }
 }
+
+/// Three cells straight ahead (a camera), each missed with probability
+/// one half from the robot's own sensor stream; records who sensed when.
+struct Camera {
+    calls: std::sync::Arc<std::sync::Mutex<Vec<(u32, u64)>>>,
+}
+
+impl Sensor for Camera {
+    fn name(&self) -> &'static str {
+        "camera"
+    }
+    fn sense(&self, _: &Grid, _: SenseEvent, _: &mut Vec<(Cell, CellState)>) {
+        unreachable!("the world calls sense_in")
+    }
+    fn sense_in(
+        &self,
+        grid: &Grid,
+        event: SenseEvent,
+        at: essaim::world::SenseContext<'_>,
+        out: &mut Vec<(Cell, CellState)>,
+    ) {
+        use essaim::rand::RngExt;
+        self.calls.lock().unwrap().push((at.robot, at.tick));
+        let Some(pose) = event.standing() else { return };
+        out.push((pose.cell, CellState::Free));
+        let mut c = pose.cell;
+        for _ in 0..3 {
+            let Some(n) = c.step(pose.heading, grid.dims()) else {
+                return;
+            };
+            let missed: bool = at.rng.random_bool(0.5);
+            if grid.is_obstacle(n) {
+                if !missed {
+                    out.push((n, CellState::Obstacle));
+                }
+                return;
+            }
+            if !missed {
+                out.push((n, CellState::Free));
+            }
+            c = n;
+        }
+    }
+    fn directional(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn a_registered_directional_sensor_senses_on_turns_with_its_own_stream() {
+    let calls = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let log = calls.clone();
+    match essaim::world::register_sensor("camera-test", "three cells ahead", move |_| {
+        Box::new(Camera { calls: log.clone() }) as Box<dyn Sensor>
+    }) {
+        Ok(()) | Err(essaim::names::RegisterError::Taken { .. }) => {}
+        Err(e) => panic!("{e}"),
+    }
+    let text = r#"Scenario(
+        map: Inline([".......", ".##.##.", "......."]),
+        robots: At([(0, 0), (6, 2)]),
+        sensor: (model: registered("camera-test"), radius: 3.0),
+    )"#;
+    let run = |seed: u64| {
+        let mut s = Scenario::from_ron(text, "camera.ron", ".".as_ref()).unwrap();
+        s.seed = seed;
+        let mut trace = Vec::new();
+        let o = essaim::Simulation::new(&s)
+            .unwrap()
+            .with_trace(&mut trace)
+            .run()
+            .outcome;
+        (o, trace)
+    };
+    calls.lock().unwrap().clear();
+    let (a, trace) = run(1);
+    let seen: Vec<(u32, u64)> = std::mem::take(&mut *calls.lock().unwrap());
+    assert!(a.completed, "{:?}", a.reason);
+    assert_eq!(run(1).0, a, "the same seed, the same run");
+    assert_ne!(
+        run(2).0.trace_hash,
+        a.trace_hash,
+        "the sensor's draws follow the seed"
+    );
+    // Both robots sense at tick 0, and the ticks it is told only grow.
+    assert!(seen.contains(&(0, 0)) && seen.contains(&(1, 0)));
+    assert!(seen.windows(2).all(|w| w[0].1 <= w[1].1));
+    // A turn in place shows the camera something: an observation comes
+    // with (just before) the turn's acknowledgement.
+    use essaim::trace::TraceEvent;
+    let turned_and_saw = trace.windows(2).any(|w| {
+        matches!(
+            (&w[0], &w[1]),
+            (TraceEvent::Observe { robot: r, .. }, TraceEvent::Ack { robot: q, ack: essaim::body::Ack::Turned { .. }, .. }) if r == q
+        )
+    });
+    assert!(turned_and_saw);
+    let e = Scenario::from_ron(&text.replace("camera-test", "nope"), "x.ron", ".".as_ref())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("no sensor registered as `nope`") && e.contains("camera-test"),
+        "{e}"
+    );
+}

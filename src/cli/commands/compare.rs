@@ -183,6 +183,7 @@ fn compare_radio(
             serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
         ),
         TableFormat::Csv => {
+            let num = |v: &serde_json::Value| essaim::report::Fixed(v.as_f64().unwrap_or(f64::NAN));
             outln!(
                 "protocol,loss,runs,completed,makespan_mean,makespan_ci95,finished_mean,bytes_mean,dropped_mean,final_divergence,mean_divergence"
             );
@@ -193,13 +194,13 @@ fn compare_radio(
                     r["loss"],
                     r["runs"],
                     r["completed"],
-                    r["makespan_mean"].as_f64().unwrap_or(f64::NAN),
-                    r["makespan_ci95"].as_f64().unwrap_or(f64::NAN),
-                    r["finished_mean"].as_f64().unwrap_or(f64::NAN),
-                    r["bytes_mean"].as_f64().unwrap_or(f64::NAN),
-                    r["dropped_mean"].as_f64().unwrap_or(f64::NAN),
-                    r["final_divergence"].as_f64().unwrap_or(f64::NAN),
-                    r["mean_divergence"].as_f64().unwrap_or(f64::NAN)
+                    num(&r["makespan_mean"]),
+                    num(&r["makespan_ci95"]),
+                    num(&r["finished_mean"]),
+                    num(&r["bytes_mean"]),
+                    num(&r["dropped_mean"]),
+                    num(&r["final_divergence"]),
+                    num(&r["mean_divergence"])
                 );
             }
         }

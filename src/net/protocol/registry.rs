@@ -7,30 +7,19 @@
 
 use super::{Protocol, ProtocolSpec};
 use crate::ids::RobotId;
-use crate::strategy::RegisterError;
+use crate::names::RegisterError;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
-use std::sync::{Arc, RwLock};
+use std::sync::Arc;
 
 /// Builds robot `me`'s protocol for a team of `team` robots.
 pub type ProtocolFactory = Arc<dyn Fn(RobotId, u32) -> Box<dyn Protocol> + Send + Sync>;
 
-struct Entry {
-    /// Leaked once per registration: names live as long as the process,
-    /// as [`ProtocolSpec::name`] promises.
-    name: &'static str,
-    about: String,
-    make: ProtocolFactory,
-    /// Whether it broadcasts on a heartbeat (asked of one instance when
-    /// registered), so that runs end by `settle_ticks`.
-    periodic: bool,
-}
+/// What a registration keeps: the factory, and whether the protocol
+/// broadcasts on a heartbeat (asked of one instance when registered), so
+/// that runs end by `settle_ticks`.
+type Entry = (ProtocolFactory, bool);
 
-static REGISTERED: RwLock<Vec<Entry>> = RwLock::new(Vec::new());
-
-fn registered() -> std::sync::RwLockReadGuard<'static, Vec<Entry>> {
-    // A push is the only write: a poisoned lock holds a whole list.
-    REGISTERED.read().unwrap_or_else(|e| e.into_inner())
-}
+static REGISTERED: crate::names::Registry<Entry> = crate::names::Registry::new("protocol");
 
 /// A registered protocol, by its place in the registry; written in a
 /// scenario file by its name.
@@ -40,24 +29,20 @@ pub struct RegisteredProtocol(u32);
 impl RegisteredProtocol {
     /// The name it was registered under.
     pub fn name(self) -> &'static str {
-        registered()[self.0 as usize].name
+        REGISTERED.get(self.0 as usize).0
     }
 
     /// Looks a registered name up.
     pub fn find(name: &str) -> Option<RegisteredProtocol> {
-        registered()
-            .iter()
-            .position(|e| e.name == name)
-            .map(|k| RegisteredProtocol(k as u32))
+        REGISTERED.find(name).map(|k| RegisteredProtocol(k as u32))
     }
 
     pub(super) fn build(self, me: RobotId, team: u32) -> Box<dyn Protocol> {
-        let make = registered()[self.0 as usize].make.clone();
-        make(me, team)
+        (REGISTERED.get(self.0 as usize).1.0)(me, team)
     }
 
     pub(super) fn periodic(self) -> bool {
-        registered()[self.0 as usize].periodic
+        REGISTERED.get(self.0 as usize).1.1
     }
 }
 
@@ -97,30 +82,19 @@ pub fn register_protocol(
     about: &str,
     make: impl Fn(RobotId, u32) -> Box<dyn Protocol> + Send + Sync + 'static,
 ) -> Result<(), RegisterError> {
-    let ok = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
-    if !ok {
-        return Err(RegisterError::BadName(name.to_string()));
-    }
     let periodic = make(0, 1).heartbeat().is_some();
-    let mut list = REGISTERED.write().unwrap_or_else(|e| e.into_inner());
-    if ProtocolSpec::NAMES.contains(&name) || list.iter().any(|e| e.name == name) {
-        return Err(RegisterError::Taken(name.to_string()));
-    }
-    list.push(Entry {
-        name: Box::leak(name.to_string().into_boxed_str()),
-        about: about.to_string(),
-        make: Arc::new(make),
-        periodic,
-    });
+    REGISTERED.add(
+        name,
+        about,
+        (Arc::new(make), periodic),
+        &ProtocolSpec::NAMES,
+    )?;
     Ok(())
 }
 
 /// The registered protocols' names, in registration order.
 pub fn registered_names() -> Vec<&'static str> {
-    registered().iter().map(|e| e.name).collect()
+    REGISTERED.names()
 }
 
 /// Every protocol's name, built-in then registered, with its description
@@ -130,9 +104,10 @@ pub fn protocols_described() -> Vec<(String, String)> {
         .iter()
         .map(|n| (n.to_string(), String::new()))
         .chain(
-            registered()
-                .iter()
-                .map(|e| (e.name.to_string(), e.about.clone())),
+            REGISTERED
+                .described()
+                .into_iter()
+                .map(|(n, a)| (n.to_string(), a)),
         )
         .collect()
 }
