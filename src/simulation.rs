@@ -36,7 +36,8 @@ type ProtocolFactory = std::rc::Rc<dyn Fn(RobotId, u32) -> Box<dyn net::Protocol
 /// # Ok::<(), essaim::strategy::UnknownStrategy>(())
 /// ```
 pub struct Simulation<'a> {
-    scenario: &'a Scenario,
+    /// Borrowed ([`new`](Self::new)) or owned ([`owning`](Self::owning)).
+    scenario: std::borrow::Cow<'a, Scenario>,
     strategy_name: String,
     factory: Factory,
     sink: Option<Box<dyn TraceSink + 'a>>,
@@ -61,10 +62,14 @@ struct Stepped<'a> {
 impl<'a> Simulation<'a> {
     /// A run of `scenario` with the strategy it names.
     pub fn new(scenario: &'a Scenario) -> Result<Self, strategy::UnknownStrategy> {
+        Simulation::of(std::borrow::Cow::Borrowed(scenario))
+    }
+
+    fn of(scenario: std::borrow::Cow<'a, Scenario>) -> Result<Self, strategy::UnknownStrategy> {
         let f = strategy::by_name(&scenario.strategy)?;
         Ok(Simulation {
-            scenario,
             strategy_name: scenario.strategy.clone(),
+            scenario,
             factory: std::rc::Rc::new(move |_| f()),
             sink: None,
             probes: Vec::new(),
@@ -75,6 +80,19 @@ impl<'a> Simulation<'a> {
             progress: None,
             stepped: None,
         })
+    }
+
+    /// A run that owns its scenario, for a caller that cannot keep the
+    /// scenario alive beside the run (a binding to another language). The
+    /// builders that borrow (`with_trace` of a borrowed sink, `with_stop`,
+    /// probes) need `'a` data; owned ones work as with [`new`](Self::new).
+    pub fn owning(scenario: Scenario) -> Result<Simulation<'static>, strategy::UnknownStrategy> {
+        Simulation::of(std::borrow::Cow::Owned(scenario))
+    }
+
+    /// The scenario this run is of.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
     }
 
     /// Uses a strategy of your own: `make` builds one for each robot.
@@ -332,7 +350,7 @@ impl<'a> Simulation<'a> {
 
     /// The engine of this run, with everything the builders gave it.
     fn build(&mut self) -> Engine<'a> {
-        let s = self.scenario;
+        let s: &Scenario = &self.scenario;
         let sensor: Box<dyn Sensor> = match (self.sensor.take(), s.sensor.model) {
             (Some(custom), _) => custom,
             (None, _) => s.sensor.build(),

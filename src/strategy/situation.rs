@@ -13,8 +13,8 @@ use rand_chacha::ChaCha8Rng;
 
 /// Everything one decision is made from, owned, with defaults for all but
 /// the map and the robot's cell: robot 0, tick 0, every frontier cell of
-/// the map a candidate, no peers, unit step costs, sensor radius 2, and
-/// robot 0's random stream of seed 1.
+/// the map a candidate, no peers, unit step costs, sensor radius 2, and a
+/// random stream seeded with 1 whose stream number is the robot's id.
 ///
 /// ```
 /// use essaim::geom::{Cell, Dims};
@@ -68,17 +68,17 @@ impl Situation {
             map,
             peers: Vec::new(),
             costs: CostOracle::new(CostModel::default()),
-            rng: crate::engine::robot_stream(1, 0),
+            rng: stream(0),
             current_target: None,
             sensor_radius: 2.0,
             outbox: Vec::new(),
         }
     }
 
-    /// The deciding robot is `me`, with its own stream of seed 1.
+    /// The deciding robot is `me`, with its own stream.
     pub fn with_robot(mut self, me: RobotId) -> Situation {
         self.me = me;
-        self.rng = crate::engine::robot_stream(1, me);
+        self.rng = stream(me);
         self
     }
 
@@ -136,4 +136,12 @@ impl Situation {
     pub fn decide(&mut self, strategy: &mut dyn Strategy) -> Option<Decision> {
         strategy.decide(&mut self.context())
     }
+}
+
+/// The default stream of robot `me`.
+fn stream(me: RobotId) -> ChaCha8Rng {
+    use rand::SeedableRng;
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    rng.set_stream(u64::from(me));
+    rng
 }

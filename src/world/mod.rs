@@ -17,6 +17,7 @@ mod footprint;
 mod noise;
 mod odometry;
 pub mod registry;
+mod sensing;
 mod sensor;
 pub use channel::{
     Blackout, Channel, LineOfSight, Loss, Overflow, Radio, Reception, Transmission, UnitDisk,
@@ -286,19 +287,6 @@ impl World {
         }
     }
 
-    /// Each robot's stream for its sensor, one per robot in id order (the
-    /// run's: [`engine::sensor_stream`](crate::engine::sensor_stream) of
-    /// the scenario seed).
-    pub fn set_sensor_streams(&mut self, streams: Vec<rand_chacha::ChaCha8Rng>) {
-        debug_assert_eq!(streams.len(), self.bodies.len());
-        self.sensor_streams = streams;
-    }
-
-    /// The tick now, for the sensor's [`SenseContext`].
-    pub fn set_tick(&mut self, tick: crate::ids::Tick) {
-        self.tick = tick;
-    }
-
     /// Whether robots stop each other's steps (the default) or may share a
     /// cell, as in the study's simulator, where robots are drawn over each
     /// other. Sensors never see robots either way; with sharing, a body
@@ -424,55 +412,6 @@ impl World {
     /// Does the sensor misread (a perfect sensor's maps are never wrong)?
     pub fn has_sensor_noise(&self) -> bool {
         self.noise.is_some()
-    }
-
-    fn observe(&mut self, r: usize, event: SenseEvent) -> Observation {
-        let pose = event.pose();
-        let mut cells = self.spare_cells.pop().unwrap_or_default();
-        cells.clear();
-        let at = SenseContext {
-            robot: r as crate::ids::RobotId,
-            tick: self.tick,
-            rng: &mut self.sensor_streams[r],
-        };
-        self.sensor.sense_in(&self.grid, event, at, &mut cells);
-        // Every body has a bumper: the wall it ran into is known to be one,
-        // whatever its range sensor said of it (with a perfect range
-        // sensor a robot never runs into a wall it has not seen).
-        if let SenseEvent::Bumped {
-            into: Some(c),
-            by: crate::body::StopReason::Obstacle,
-            ..
-        } = event
-            && !cells.iter().any(|&(x, _)| x == c)
-        {
-            cells.push((c, crate::map::CellState::Obstacle));
-        }
-        // A range reading may be wrong; where the body stands, and what it
-        // bumped into, it knows.
-        if let (Some((noise, streams)), Some(at)) = (&mut self.noise, event.standing()) {
-            let rng = &mut streams[r];
-            for (c, s) in cells.iter_mut() {
-                if *c != at.cell {
-                    let (dx, dy) = (c.x.abs_diff(at.cell.x), c.y.abs_diff(at.cell.y));
-                    let d = f64::from(dx * dx + dy * dy).sqrt();
-                    *s = noise.read(*s, d, rng);
-                }
-            }
-        }
-        // A wide body stands on all of its cells: they are free.
-        let half = self.timing.half();
-        if half > 0
-            && let Some(cover) = self.grid.footprint(pose.cell, half)
-        {
-            for c in cover {
-                match cells.iter_mut().find(|(x, _)| *x == c) {
-                    Some(e) => e.1 = crate::map::CellState::Free,
-                    None => cells.push((c, crate::map::CellState::Free)),
-                }
-            }
-        }
-        Observation { pose, cells }
     }
 
     /// Hands an observation's buffer back for a later one, once it has
