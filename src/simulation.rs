@@ -49,6 +49,9 @@ pub struct Simulation<'a> {
     progress: Option<(Tick, engine::ProgressFn<'a>)>,
     /// The run, once stepped: built at the first step.
     stepped: Option<Stepped<'a>>,
+    /// Robots driven from outside, one move at a time, instead of by a
+    /// strategy ([`with_commands`](Self::with_commands)).
+    commands: Option<crate::pilot::Commands>,
 }
 
 /// A run being stepped: the engine, the last tick run through, and how it
@@ -79,6 +82,7 @@ impl<'a> Simulation<'a> {
             stop: None,
             progress: None,
             stepped: None,
+            commands: None,
         })
     }
 
@@ -93,6 +97,36 @@ impl<'a> Simulation<'a> {
     /// The scenario this run is of.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
+    }
+
+    /// Every robot is driven from outside, one move at a time
+    /// ([`Commanded`](crate::pilot::Commanded)): it keeps and shares its
+    /// own map as a strategy's robot does, and carries out the moves
+    /// `commands` gives it between steps. The run's strategy is then
+    /// named `commanded`; the run goes on until `max_ticks` or until the
+    /// driver stops stepping it.
+    ///
+    /// ```
+    /// use essaim::geom::Heading;
+    /// use essaim::pilot::{Commands, Move};
+    /// # use essaim::{Scenario, Simulation};
+    /// let scenario = Scenario::from_file("scenarios/corridor.ron").unwrap();
+    /// let commands = Commands::new(scenario.starts.len());
+    /// let mut sim = Simulation::new(&scenario)?.with_commands(&commands);
+    /// sim.step(); // tick 0: the bodies start
+    /// commands.give(3, Move::Go(Heading::E)); // the rightmost robot
+    /// commands.give(0, Move::Go(Heading::E)); // robot 1 stands in its way
+    /// while !commands.all_over() {
+    ///     sim.step();
+    /// }
+    /// assert_eq!((commands.moved(3), commands.moved(0)), (1, 0));
+    /// assert_eq!(sim.pose(3).unwrap().cell, essaim::geom::Cell::new(12, 1));
+    /// # Ok::<(), essaim::strategy::UnknownStrategy>(())
+    /// ```
+    pub fn with_commands(mut self, commands: &crate::pilot::Commands) -> Self {
+        self.commands = Some(commands.clone());
+        self.strategy_name = "commanded".into();
+        self
     }
 
     /// Uses a strategy of your own: `make` builds one for each robot.
@@ -320,6 +354,12 @@ impl<'a> Simulation<'a> {
             .is_some_and(|s| s.engine.has_crashed(r))
     }
 
+    /// Cells (free or obstacle) some robot knows (0 before the first
+    /// step): what a reward for exploring counts.
+    pub fn known_cells(&self) -> u64 {
+        self.stepped.as_ref().map_or(0, |s| s.engine.known_cells())
+    }
+
     /// The radio's counts so far (all 0 before the first step).
     pub fn radio(&self) -> engine::RadioCounters {
         self.stepped
@@ -391,12 +431,23 @@ impl<'a> Simulation<'a> {
         let (seed, built_in) = (s.seed, s.comm.protocol);
         // Robot r's controller around `map`; its `life`-th (a revival
         // draws from a stream of its own).
+        let commands = self.commands.clone();
         let make = move |r: usize, map: LocalMap, life: u32| -> Box<dyn Controller> {
             let r = r as RobotId;
             let protocol = match &protocols {
                 Some(make) => make(r, team),
                 None => built_in.build(r, team),
             };
+            if let Some(c) = &commands {
+                let period = cfg.broadcast_period;
+                return Box::new(crate::pilot::Commanded::new(
+                    r,
+                    map,
+                    protocol,
+                    period,
+                    c.clone(),
+                ));
+            }
             Box::new(
                 Explorer::new(
                     r,

@@ -80,7 +80,11 @@ class Simulation:
         seed: Optional[int] = None,
         max_ticks: Optional[int] = None,
         fields: Optional[Mapping[str, FieldValue]] = None,
-    ) -> None: ...
+        commanded: bool = False,
+    ) -> None:
+        """``commanded=True``: no strategy; each robot carries out the moves
+        given with ``give`` (keeping and sharing its own map as ever)."""
+        ...
     @staticmethod
     def from_ron(
         text: str,
@@ -88,6 +92,7 @@ class Simulation:
         seed: Optional[int] = None,
         max_ticks: Optional[int] = None,
         fields: Optional[Mapping[str, FieldValue]] = None,
+        commanded: bool = False,
     ) -> "Simulation": ...
     def step(self) -> None:
         """Runs one tick (tick 0 at the first call)."""
@@ -119,4 +124,27 @@ class Simulation:
         ...
     def positions(self) -> npt.NDArray[np.int64]:
         """(robots, 2) int64: each body's true cell, x then y."""
+        ...
+    def give(self, robot: int, move_code: int) -> None:
+        """A commanded robot's next move: 0 stays, 1-4 go N, E, S, W (5-8: NE, SE, SW, NW)."""
+        ...
+    def pending(self, robot: int) -> bool:
+        """Whether the robot has a move given and not yet over."""
+        ...
+    def all_over(self) -> bool:
+        """Whether every robot's moves are over."""
+        ...
+    @property
+    def moves(self) -> int:
+        """Moves a commanded robot may take: 5, or 9 with 8-connected movement."""
+        ...
+    @property
+    def known_cells(self) -> int:
+        """Cells (free or obstacle) some robot knows."""
+        ...
+    def windows(self, half: int) -> npt.NDArray[np.uint8]:
+        """(robots, 2*half+1, 2*half+1) uint8: each robot's own map around its cell (off the map: 2)."""
+        ...
+    def poses(self) -> npt.NDArray[np.int64]:
+        """(robots, 3) int64: x, y, heading (0 N, 1 E, 2 S, 3 W, 4 NE, 5 SE, 6 SW, 7 NW)."""
         ...

@@ -7,7 +7,7 @@
 
 use essaim::cost::UNREACHABLE;
 use essaim::engine::Finished;
-use essaim::geom::{Cell, Dims};
+use essaim::geom::{Cell, Dims, Heading};
 use essaim::map::LocalMap;
 use essaim::strategy::{Decision, DecisionContext, Strategy};
 use essaim::{Scenario, Simulation as CoreSimulation};
@@ -306,10 +306,26 @@ struct Simulation {
     true_map: Vec<u8>,
     /// The last tick run, once the run is over.
     last_tick: Option<u64>,
+    /// The moves of robots driven from Python (``commanded=True``).
+    commands: Option<essaim::pilot::Commands>,
+    /// Headings a move may take: 4, or 8 with 8-connected movement.
+    headings: usize,
 }
 
+/// Move codes: 0 stays, then the headings in this order.
+const HEADINGS: [Heading; 8] = [
+    Heading::N,
+    Heading::E,
+    Heading::S,
+    Heading::W,
+    Heading::NE,
+    Heading::SE,
+    Heading::SW,
+    Heading::NW,
+];
+
 impl Simulation {
-    fn build(s: Scenario, strategy: Option<StrategyArg>) -> PyResult<Simulation> {
+    fn build(s: Scenario, strategy: Option<StrategyArg>, commanded: bool) -> PyResult<Simulation> {
         let failure: Failure = Arc::new(Mutex::new(None));
         let dims = s.grid.dims();
         let true_map = (0..dims.len())
@@ -318,6 +334,15 @@ impl Simulation {
         let robots = s.starts.len();
         let starts = s.starts.iter().map(|p| p.cell).collect();
         let python = matches!(strategy, Some(StrategyArg::Python(_)));
+        if commanded && strategy.is_some() {
+            return Err(PyValueError::new_err(
+                "a commanded simulation's robots take moves, not a strategy: give one or the other",
+            ));
+        }
+        let headings = match s.movement {
+            essaim::geom::Movement::Four => 4,
+            essaim::geom::Movement::Eight => 8,
+        };
         let mut sim =
             CoreSimulation::owning(s).map_err(|e| PyValueError::new_err(e.to_string()))?;
         if let Some(StrategyArg::Python(obj)) = strategy {
@@ -330,6 +355,10 @@ impl Simulation {
                 })
             });
         }
+        let commands = commanded.then(|| essaim::pilot::Commands::new(robots));
+        if let Some(c) = &commands {
+            sim = sim.with_commands(c);
+        }
         Ok(Simulation {
             state: Some(State::Running(Box::new(sim))),
             failure,
@@ -339,6 +368,8 @@ impl Simulation {
             dims,
             true_map,
             last_tick: None,
+            commands,
+            headings,
         })
     }
 
@@ -390,6 +421,24 @@ impl Simulation {
         }
     }
 
+    fn commands(&self) -> PyResult<&essaim::pilot::Commands> {
+        self.commands.as_ref().ok_or_else(|| {
+            PyRuntimeError::new_err(
+                "this simulation's robots follow a strategy: Simulation(..., commanded=True) takes moves",
+            )
+        })
+    }
+
+    /// Each body's true cell (its start before the first step).
+    fn cells(&self) -> PyResult<Vec<Cell>> {
+        Ok(match self.state()? {
+            State::Running(s) => (0..self.robots)
+                .map(|r| s.pose(r).map_or(self.starts[r], |p| p.cell))
+                .collect(),
+            State::Over(f) => f.poses.iter().map(|p| p.cell).collect(),
+        })
+    }
+
     fn state(&self) -> PyResult<&State> {
         self.state
             .as_ref()
@@ -400,34 +449,155 @@ impl Simulation {
 #[pymethods]
 impl Simulation {
     #[new]
-    #[pyo3(signature = (path, strategy=None, seed=None, max_ticks=None, fields=None))]
+    #[pyo3(signature = (path, strategy=None, seed=None, max_ticks=None, fields=None, commanded=false))]
     fn new(
         path: PathBuf,
         strategy: Option<&Bound<'_, PyAny>>,
         seed: Option<u64>,
         max_ticks: Option<u64>,
         fields: Option<&Bound<'_, PyDict>>,
+        commanded: bool,
     ) -> PyResult<Simulation> {
         let strategy = strategy_arg(strategy)?;
         let s = scenario_with(load(&path)?, &strategy, seed, max_ticks, fields)?;
-        Simulation::build(s, strategy)
+        Simulation::build(s, strategy, commanded)
     }
 
     /// A simulation of scenario text (RON, as a `.ron` file holds; map
     /// files it names are looked up from the working directory).
     #[staticmethod]
-    #[pyo3(signature = (text, strategy=None, seed=None, max_ticks=None, fields=None))]
+    #[pyo3(signature = (text, strategy=None, seed=None, max_ticks=None, fields=None, commanded=false))]
     fn from_ron(
         text: &str,
         strategy: Option<&Bound<'_, PyAny>>,
         seed: Option<u64>,
         max_ticks: Option<u64>,
         fields: Option<&Bound<'_, PyDict>>,
+        commanded: bool,
     ) -> PyResult<Simulation> {
         let strategy = strategy_arg(strategy)?;
         let s = Scenario::from_ron(text, "<text>", Path::new(".")).map_err(scenario_error)?;
         let s = scenario_with(s, &strategy, seed, max_ticks, fields)?;
-        Simulation::build(s, strategy)
+        Simulation::build(s, strategy, commanded)
+    }
+
+    /// Gives robot `robot` of a commanded simulation its next move: 0
+    /// stays, 1 to 4 go one cell N, E, S, W (5 to 8: NE, SE, SW, NW, with
+    /// 8-connected movement). It begins at the robot's next tick.
+    fn give(&self, robot: usize, move_code: usize) -> PyResult<()> {
+        let c = self.commands()?;
+        if robot >= self.robots {
+            return Err(PyIndexError::new_err(format!(
+                "no robot {robot}; the run has {}",
+                self.robots
+            )));
+        }
+        let m = match move_code {
+            0 => essaim::pilot::Move::Stay,
+            k if k <= self.headings => essaim::pilot::Move::Go(HEADINGS[k - 1]),
+            k => {
+                return Err(PyValueError::new_err(format!(
+                    "move {k}; expected 0 (stay) to {} (the headings)",
+                    self.headings
+                )));
+            }
+        };
+        c.give(robot, m);
+        Ok(())
+    }
+
+    /// Whether robot `robot` has a move given and not yet over.
+    fn pending(&self, robot: usize) -> PyResult<bool> {
+        Ok(self.commands()?.pending(robot))
+    }
+
+    /// Whether every robot's moves are over.
+    fn all_over(&self) -> PyResult<bool> {
+        Ok(self.commands()?.all_over())
+    }
+
+    /// Moves a commanded robot may take: 5 (stay and 4 headings) or 9.
+    #[getter]
+    fn moves(&self) -> usize {
+        self.headings + 1
+    }
+
+    /// Cells (free or obstacle) some robot knows.
+    #[getter]
+    fn known_cells(&self) -> PyResult<u64> {
+        Ok(match self.state()? {
+            State::Running(s) => s.known_cells(),
+            State::Over(f) => f.union_map().known_count() as u64,
+        })
+    }
+
+    /// Each robot's own map around its cell: ``uint8`` (robots, 2·half+1,
+    /// 2·half+1), in the encoding of ``known_map``; cells past the map's
+    /// edge read 2 (an obstacle: no robot crosses it).
+    fn windows<'py>(
+        &self,
+        py: Python<'py>,
+        half: usize,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        let side = 2 * half + 1;
+        let poses = self.cells()?;
+        let mut v = vec![2u8; self.robots * side * side];
+        for (r, at) in poses.iter().enumerate() {
+            let read = |m: &LocalMap, out: &mut [u8]| {
+                for dy in 0..side {
+                    for dx in 0..side {
+                        let x = at.x as i64 + dx as i64 - half as i64;
+                        let y = at.y as i64 + dy as i64 - half as i64;
+                        if x >= 0
+                            && y >= 0
+                            && (x as u32) < self.dims.width
+                            && (y as u32) < self.dims.height
+                        {
+                            out[dy * side + dx] = m.get(Cell::new(x as u32, y as u32)) as u8;
+                        }
+                    }
+                }
+            };
+            let out = &mut v[r * side * side..(r + 1) * side * side];
+            match self.state()? {
+                State::Running(s) => match s.robot_map(r) {
+                    Some(m) => read(m, out),
+                    None => out.fill(0),
+                },
+                State::Over(f) => read(&f.maps[r], out),
+            }
+        }
+        Ok(
+            numpy::ndarray::Array3::from_shape_vec((self.robots, side, side), v)
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?
+                .into_pyarray(py),
+        )
+    }
+
+    /// Each body's true pose: ``int64`` (robots, 3), x, y and the heading
+    /// (0 N, 1 E, 2 S, 3 W, 4 NE, 5 SE, 6 SW, 7 NW).
+    fn poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let poses: Vec<essaim::geom::Pose> = match self.state()? {
+            State::Running(s) => (0..self.robots)
+                .map(|r| {
+                    s.pose(r).unwrap_or(essaim::geom::Pose {
+                        cell: self.starts[r],
+                        heading: Heading::E,
+                    })
+                })
+                .collect(),
+            State::Over(f) => f.poses.clone(),
+        };
+        let flat: Vec<i64> = poses
+            .iter()
+            .flat_map(|p| {
+                let h = HEADINGS.iter().position(|&h| h == p.heading).unwrap_or(0);
+                [p.cell.x as i64, p.cell.y as i64, h as i64]
+            })
+            .collect();
+        Ok(Array2::from_shape_vec((self.robots, 3), flat)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?
+            .into_pyarray(py))
     }
 
     /// Runs one tick (tick 0 at the first call).
@@ -544,14 +714,7 @@ impl Simulation {
 
     /// Where each body truly stands: ``int64`` (robots, 2), x then y.
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
-        let cells: Vec<Cell> = match self.state()? {
-            // Before the first step the bodies stand at their starts.
-            State::Running(s) => (0..self.robots)
-                .map(|r| s.pose(r).map_or(self.starts[r], |p| p.cell))
-                .collect(),
-            State::Over(f) => f.poses.iter().map(|p| p.cell).collect(),
-        };
-        cell_array(py, cells.into_iter())
+        cell_array(py, self.cells()?.into_iter())
     }
 
     fn __repr__(&self) -> String {
@@ -587,7 +750,7 @@ fn run(
     let s = scenario_with(load(&path)?, &strategy, seed, max_ticks, fields)?;
     match strategy {
         Some(StrategyArg::Python(_)) => {
-            let mut sim = Simulation::build(s, strategy)?;
+            let mut sim = Simulation::build(s, strategy, false)?;
             sim.advance(None)?;
             sim.outcome(py)
         }

@@ -56,6 +56,11 @@ impl Engine<'_> {
         self.crashed.get(r).copied().unwrap_or(false)
     }
 
+    /// Cells (free or obstacle, reachable or not) some robot knows.
+    pub(crate) fn known_cells(&self) -> u64 {
+        self.coverage.known_total()
+    }
+
     /// The fraction of the reachable free cells some robot knows.
     pub(crate) fn explored_fraction(&self) -> f64 {
         self.coverage.explored_fraction()

@@ -32,6 +32,7 @@
 //! module and the files see them as its children.
 
 mod broadcast;
+mod commanded;
 mod config;
 mod controller;
 mod cspace;
@@ -46,6 +47,7 @@ mod traffic;
 #[cfg(test)]
 mod tests;
 
+pub use commanded::{Commanded, Commands, Move};
 pub use config::{PilotConfig, Redecide};
 pub use controller::{
     Controller, Input, Note, Outbox, Phase, PhaseRequest, PhaseRequests, PilotCounters, Tick,

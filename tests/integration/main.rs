@@ -10,6 +10,7 @@ mod common;
 
 mod actions;
 mod cli;
+mod commanded;
 mod costs;
 mod crdt;
 mod decisions;
