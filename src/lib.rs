@@ -66,6 +66,8 @@
 #![warn(clippy::self_named_module_files)]
 
 pub mod body;
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod cost;
 pub mod engine;
 pub mod experiment;

@@ -3,10 +3,10 @@
 //! paths and their errors; it may not change the scenario.
 
 use crate::cli::progress::{Pace, duration, run_status};
-use essaim::picture::{self, Animation, Series};
-use essaim::report::TimeSeries;
-use essaim::trace::JsonLines;
-use essaim::{Finished, Scenario, Simulation};
+use crate::picture::{self, Animation, Series};
+use crate::report::TimeSeries;
+use crate::trace::JsonLines;
+use crate::{Finished, Scenario, Simulation};
 use std::path::{Path, PathBuf};
 
 /// Files a run can write besides its outcome.
@@ -144,8 +144,8 @@ pub fn write_file(path: &Path, text: &str) -> Result<(), String> {
 pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     let mut series = TimeSeries::new(out.every);
     let mut anim = Animation::new(s.grid.dims(), out.every);
-    let mut replay = essaim::viewer::Replay::new(s.starts.len());
-    let mut messages = essaim::viewer::Messages::new();
+    let mut replay = crate::viewer::Replay::new(s.starts.len());
+    let mut messages = crate::viewer::Messages::new();
     let mut pace = (!out.quiet).then(Pace::new);
     let mut sim = Simulation::new(s).map_err(|e| e.to_string())?;
     if out.csv.is_some() || out.plot.is_some() {
@@ -210,7 +210,7 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     if let Some(p) = &out.html {
         write_file(
             p,
-            &essaim::viewer::to_html(s, &replay, Some(&messages), &run),
+            &crate::viewer::to_html(s, &replay, Some(&messages), &run),
         )?;
     }
     Ok(run)
@@ -219,14 +219,14 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
 /// One trace to two sinks (`--trace` and `--html`).
 struct Both<'a, A, B>(&'a mut A, &'a mut B);
 
-impl<A: essaim::trace::TraceSink, B: essaim::trace::TraceSink> essaim::trace::TraceSink
+impl<A: crate::trace::TraceSink, B: crate::trace::TraceSink> crate::trace::TraceSink
     for Both<'_, A, B>
 {
-    fn record(&mut self, e: &essaim::trace::TraceEvent) {
+    fn record(&mut self, e: &crate::trace::TraceEvent) {
         self.0.record(e);
         self.1.record(e);
     }
-    fn lost(&mut self, tick: u64, from: essaim::net::RobotId, to: &[essaim::net::RobotId]) {
+    fn lost(&mut self, tick: u64, from: crate::net::RobotId, to: &[crate::net::RobotId]) {
         self.0.lost(tick, from, to);
         self.1.lost(tick, from, to);
     }

@@ -2,9 +2,9 @@
 //! (`--strategy`, `--seed`, `--robots`, `--start`, `--loss`, ...). Owns how
 //! a command-line flag changes a scenario; it may not run anything.
 
-use essaim::Scenario;
-use essaim::geom::Cell;
-use essaim::scenario::RobotsSpec;
+use crate::Scenario;
+use crate::geom::Cell;
+use crate::scenario::RobotsSpec;
 use std::path::Path;
 
 #[derive(clap::Args, Default)]
@@ -38,7 +38,7 @@ pub struct Overrides {
     pub max_ticks: Option<u64>,
     /// When robots run their strategy again: target_gone (default), on_arrival or every_step (`redecide: ...`).
     #[arg(long, value_name = "WHEN", value_parser = parse_redecide)]
-    pub redecide: Option<essaim::pilot::Redecide>,
+    pub redecide: Option<crate::pilot::Redecide>,
     /// Ticks the radio keeps running once every robot has stopped.
     #[arg(long, value_name = "N")]
     pub settle_ticks: Option<u64>,
@@ -53,7 +53,7 @@ pub struct Overrides {
     pub robots_overlap: bool,
     /// The order of a tick's events: simultaneous (default), sequential (robot by robot in id order, each acting on what the ones before it sent this tick), rounds (sequential moves, then every robot speaks, then every robot decides) or turns (each robot in id order plans, steps, senses and speaks in its own turn; targets chosen at the end of the round).
     #[arg(long, value_name = "NAME", value_parser = parse_schedule)]
-    pub schedule: Option<essaim::scenario::Schedule>,
+    pub schedule: Option<crate::scenario::Schedule>,
     /// Plan around the cells where other robots said they stand (`planner: (robots_as_obstacles: true)`); `--robots-as-obstacles=false` turns it off.
     #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true")]
     pub robots_as_obstacles: Option<bool>,
@@ -65,10 +65,10 @@ pub struct Overrides {
     pub max_move: Option<OrNone>,
     /// Which of equally short paths robots walk: headings (default) or row-major (the path of a Dijkstra search ordering ties by row then column, as the peer's) (`planner: (path_ties: row_major)`).
     #[arg(long, value_name = "NAME", value_parser = parse_path_ties)]
-    pub path_ties: Option<essaim::cost::PathTies>,
+    pub path_ties: Option<crate::cost::PathTies>,
     /// What strategies choose among: cells (frontier cells, default), segments, or unknown (the unknown cells next to the frontier; needs --unknown-cost).
     #[arg(long, value_name = "NAME", value_parser = parse_targets)]
-    pub targets: Option<essaim::strategy::Targets>,
+    pub targets: Option<crate::strategy::Targets>,
     /// Sensor noise: each cell seen is misread with probability P, either way (`sensor: (noise: (false_free: P, false_obstacle: P))`).
     #[arg(long, value_name = "P")]
     pub sensor_noise: Option<f64>,
@@ -80,15 +80,15 @@ pub struct Overrides {
     pub size: Option<u32>,
     /// How maps count observations: ternary (each cell the join of its observations: one misread is a conflict for good) or occupancy (evidence counts thresholded, margin 1, cap 15) (`mapping: occupancy(margin: 1, cap: 15)`).
     #[arg(long, value_name = "NAME", value_parser = parse_mapping)]
-    pub mapping: Option<essaim::map::Mapping>,
+    pub mapping: Option<crate::map::Mapping>,
 }
 
-fn parse_mapping(s: &str) -> Result<essaim::map::Mapping, String> {
+fn parse_mapping(s: &str) -> Result<crate::map::Mapping, String> {
     match s {
-        "ternary" => Ok(essaim::map::Mapping::Ternary),
-        "occupancy" => Ok(essaim::map::Mapping::Occupancy {
-            margin: essaim::map::Occupancy::default().margin,
-            cap: essaim::map::Occupancy::default().cap,
+        "ternary" => Ok(crate::map::Mapping::Ternary),
+        "occupancy" => Ok(crate::map::Mapping::Occupancy {
+            margin: crate::map::Occupancy::default().margin,
+            cap: crate::map::Occupancy::default().cap,
         }),
         _ => Err(format!(
             "unknown mapping `{s}`; expected ternary or occupancy (for other thresholds write mapping: occupancy(margin: m, cap: c) in the scenario)"
@@ -109,8 +109,8 @@ pub fn parse_or_none(s: &str) -> Result<OrNone, String> {
         .map_err(|_| format!("expected a whole number or none, got {s:?}"))
 }
 
-pub fn parse_path_ties(s: &str) -> Result<essaim::cost::PathTies, String> {
-    use essaim::cost::PathTies;
+pub fn parse_path_ties(s: &str) -> Result<crate::cost::PathTies, String> {
+    use crate::cost::PathTies;
     match s {
         "headings" => Ok(PathTies::Headings),
         "row-major" | "row_major" => Ok(PathTies::RowMajor),
@@ -118,8 +118,8 @@ pub fn parse_path_ties(s: &str) -> Result<essaim::cost::PathTies, String> {
     }
 }
 
-pub fn parse_targets(s: &str) -> Result<essaim::strategy::Targets, String> {
-    use essaim::strategy::Targets;
+pub fn parse_targets(s: &str) -> Result<crate::strategy::Targets, String> {
+    use crate::strategy::Targets;
     match s {
         "cells" => Ok(Targets::Cells),
         "segments" => Ok(Targets::Segments),
@@ -128,12 +128,12 @@ pub fn parse_targets(s: &str) -> Result<essaim::strategy::Targets, String> {
     }
 }
 
-pub fn parse_schedule(s: &str) -> Result<essaim::scenario::Schedule, String> {
+pub fn parse_schedule(s: &str) -> Result<crate::scenario::Schedule, String> {
     match s {
-        "simultaneous" => Ok(essaim::scenario::Schedule::Simultaneous),
-        "sequential" => Ok(essaim::scenario::Schedule::Sequential),
-        "rounds" => Ok(essaim::scenario::Schedule::Rounds),
-        "turns" => Ok(essaim::scenario::Schedule::Turns),
+        "simultaneous" => Ok(crate::scenario::Schedule::Simultaneous),
+        "sequential" => Ok(crate::scenario::Schedule::Sequential),
+        "rounds" => Ok(crate::scenario::Schedule::Rounds),
+        "turns" => Ok(crate::scenario::Schedule::Turns),
         _ => Err(format!(
             "expected simultaneous, sequential, rounds or turns, got {s:?}"
         )),
@@ -182,7 +182,7 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
         }
         s
     } else {
-        let opts = essaim::scenario::ImportOptions {
+        let opts = crate::scenario::ImportOptions {
             cell_size: o.cell_size.unwrap_or(1),
             ..Default::default()
         };
@@ -204,7 +204,7 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if let Some(p) = &o.protocol {
         // `--settle-ticks`, applied below, overrides the default this sets.
-        s.comm.set_protocol(essaim::net::ProtocolSpec::by_name(p)?);
+        s.comm.set_protocol(crate::net::ProtocolSpec::by_name(p)?);
     }
     if let Some(t) = o.settle_ticks {
         s.comm.settle_ticks = t;
@@ -263,7 +263,7 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     }
     if o.loss.is_some() || o.range.is_some() || o.protocol.is_some() || o.settle_ticks.is_some() {
         if let Some(p) = o.loss {
-            s.comm.loss = essaim::world::Loss::Constant(p);
+            s.comm.loss = crate::world::Loss::Constant(p);
         }
         if let Some(r) = o.range {
             s.comm.range = r;
@@ -273,8 +273,8 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
     Ok(s)
 }
 
-fn parse_redecide(v: &str) -> Result<essaim::pilot::Redecide, String> {
-    use essaim::pilot::Redecide;
+fn parse_redecide(v: &str) -> Result<crate::pilot::Redecide, String> {
+    use crate::pilot::Redecide;
     match v {
         "target_gone" => Ok(Redecide::TargetGone),
         "on_arrival" => Ok(Redecide::OnArrival),

@@ -2,8 +2,8 @@
 //! in place on a terminal, a plain line every minute otherwise (a log file,
 //! a cluster job's output), and nothing at all for work shorter than that.
 //! Owns the wording and the pacing; the figures come from the library's
-//! progress reports ([`essaim::engine::Progress`],
-//! [`essaim::sweep::Progress`]). Standard output is never touched: it holds
+//! progress reports ([`crate::engine::Progress`],
+//! [`crate::sweep::Progress`]). Standard output is never touched: it holds
 //! the results.
 
 use std::io::{IsTerminal, Write};
@@ -130,7 +130,7 @@ impl RunCounter {
 
 /// Where a run stands: "tick 3 200 of at most 100 000, 61.0% explored,
 /// 12.3 M events".
-pub fn run_status(p: &essaim::engine::Progress) -> String {
+pub fn run_status(p: &crate::engine::Progress) -> String {
     format!(
         "tick {} of at most {}, {:.1}% explored, {} events",
         grouped(p.tick),

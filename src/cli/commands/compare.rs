@@ -5,10 +5,10 @@
 
 use crate::cli::overrides::{Overrides, load, parse_cell};
 use crate::cli::progress::RunCounter;
-use essaim::experiment;
-use essaim::geom::Cell;
-use essaim::picture::{self, Series};
-use essaim::report::TimeSeries;
+use crate::experiment;
+use crate::geom::Cell;
+use crate::picture::{self, Series};
+use crate::report::TimeSeries;
 use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -60,7 +60,7 @@ pub struct Args {
     isolation_ticks: Option<u64>,
     /// The order of a tick's events: simultaneous (default), sequential, rounds or turns.
     #[arg(long, value_name = "NAME", value_parser = crate::cli::overrides::parse_schedule)]
-    schedule: Option<essaim::scenario::Schedule>,
+    schedule: Option<crate::scenario::Schedule>,
     /// Robots may share a cell and never stop each other.
     #[arg(long)]
     robots_overlap: bool,
@@ -75,10 +75,10 @@ pub struct Args {
     max_move: Option<crate::cli::overrides::OrNone>,
     /// Which of equally short paths robots walk: headings (default) or row-major.
     #[arg(long, value_name = "NAME", value_parser = crate::cli::overrides::parse_path_ties)]
-    path_ties: Option<essaim::cost::PathTies>,
+    path_ties: Option<crate::cost::PathTies>,
     /// Candidate targets: cells, segments or unknown (needs --unknown-cost).
     #[arg(long, value_name = "NAME", value_parser = crate::cli::overrides::parse_targets)]
-    targets: Option<essaim::strategy::Targets>,
+    targets: Option<crate::strategy::Targets>,
     /// Sensor noise: each cell seen is misread with probability P.
     #[arg(long, value_name = "P")]
     sensor_noise: Option<f64>,
@@ -141,7 +141,7 @@ fn compare_radio(
     o: &Overrides,
     format: TableFormat,
 ) -> Result<(), String> {
-    use essaim::experiment::plus_minus;
+    use crate::experiment::plus_minus;
     check_seeds(seeds)?;
     let base = load(scenario, o)?;
     let names = protocols.unwrap_or_else(|| vec!["delta".to_string()]);
@@ -183,7 +183,7 @@ fn compare_radio(
             serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
         ),
         TableFormat::Csv => {
-            let num = |v: &serde_json::Value| essaim::report::Fixed(v.as_f64().unwrap_or(f64::NAN));
+            let num = |v: &serde_json::Value| crate::report::Fixed(v.as_f64().unwrap_or(f64::NAN));
             outln!(
                 "protocol,loss,runs,completed,makespan_mean,makespan_ci95,finished_mean,bytes_mean,dropped_mean,final_divergence,mean_divergence"
             );
@@ -253,7 +253,7 @@ fn compare(
 ) -> Result<(), String> {
     check_seeds(seeds)?;
     let s = load(scenario, o)?;
-    let names: Vec<String> = strategies.unwrap_or_else(essaim::strategy::names);
+    let names: Vec<String> = strategies.unwrap_or_else(crate::strategy::names);
     // A name twice would count its runs twice in every mean and interval.
     if let Some(k) = (1..names.len()).find(|&k| names[..k].contains(&names[k])) {
         return Err(format!(
@@ -316,7 +316,7 @@ fn check_seeds(seeds: u64) -> Result<(), String> {
 }
 
 /// How a run ended, for a progress line.
-fn ended(o: &essaim::Outcome) -> String {
+fn ended(o: &crate::Outcome) -> String {
     match o.makespan_ticks {
         Some(m) => format!("makespan {m}"),
         None => format!(

@@ -2,7 +2,7 @@
 //! Moving AI `.map`, to standard output or a file. Owns this command's
 //! flags and printing. It may hold no logic a library user would need.
 
-use essaim::scenario::generate::{Kind, MapSpec, generate, to_movingai};
+use crate::scenario::generate::{Kind, MapSpec, generate, to_movingai};
 use std::path::PathBuf;
 
 /// Generate a map (Moving AI .map) from a seed: rooms with doors, a one-cell maze, a cave or random obstacles.

@@ -18,8 +18,8 @@ pub struct Args {
 }
 
 pub fn exec(a: Args) -> Result<(), String> {
-    let r = essaim::sweep::merge(&a.dirs, &a.out, a.partial).map_err(|e| e.to_string())?;
-    out!("{}", essaim::sweep::summary_table(&r.summary));
+    let r = crate::sweep::merge(&a.dirs, &a.out, a.partial).map_err(|e| e.to_string())?;
+    out!("{}", crate::sweep::summary_table(&r.summary));
     outln!("{} runs merged into {}", r.rows.len(), a.out.display());
     Ok(())
 }

@@ -3,7 +3,7 @@
 //! and drawing are library calls.
 //! It may hold no logic a library user would need.
 
-use essaim::picture::{self, TeamSeries};
+use crate::picture::{self, TeamSeries};
 use std::path::PathBuf;
 
 /// Plot mean makespan (with 95% intervals) against team size from sweep directories, one line per scenario and strategy.
@@ -37,14 +37,14 @@ pub fn exec(a: Args) -> Result<(), String> {
                 dir.display()
             ));
         }
-        for r in essaim::sweep::read_results(file).map_err(|e| e.to_string())? {
+        for r in crate::sweep::read_results(file).map_err(|e| e.to_string())? {
             if seen.insert(r.key()) {
                 rows.push(r);
             }
         }
     }
-    let summary = essaim::sweep::summarise(&rows);
-    let lines: Vec<TeamSeries> = essaim::sweep::team_size_lines(&summary)
+    let summary = crate::sweep::summarise(&rows);
+    let lines: Vec<TeamSeries> = crate::sweep::team_size_lines(&summary)
         .into_iter()
         .map(|(label, points)| TeamSeries { label, points })
         .collect();
@@ -55,7 +55,7 @@ pub fn exec(a: Args) -> Result<(), String> {
         ));
     }
     picture::team_size_plot(&lines, &a.title, &a.out).map_err(|e| e.to_string())?;
-    out!("{}", essaim::sweep::summary_table(&summary));
+    out!("{}", crate::sweep::summary_table(&summary));
     outln!(
         "{} runs, {} lines: plot written to {}",
         rows.len(),

@@ -4,7 +4,7 @@
 
 use crate::cli::outputs::{Outputs, simulate};
 use crate::cli::overrides::{Overrides, load};
-use essaim::report;
+use crate::report;
 use std::path::PathBuf;
 
 /// Run a scenario and print the final known map (ASCII, robots as digits), or draw it with --png.

@@ -5,7 +5,7 @@
 
 use crate::cli::outputs::{Outputs, simulate};
 use crate::cli::overrides::{Overrides, load};
-use essaim::{Scenario, report};
+use crate::{Scenario, report};
 use std::path::{Path, PathBuf};
 
 /// The scenario `essaim` runs when given no command (compiled in, so it

@@ -1,10 +1,10 @@
 //! `essaim serve`: the scenario's robot bodies behind TCP for external
 //! pilots, until Ctrl-C or an idle timeout, then the outcome. Owns this
-//! command's flags and printing; the server is [`essaim::serve`].
+//! command's flags and printing; the server is [`crate::serve`].
 //! It may hold no logic a library user would need.
 
 use crate::cli::overrides::{Overrides, load};
-use essaim::{picture, report};
+use crate::{picture, report};
 use std::path::{Path, PathBuf};
 
 /// Serve the scenario's robot bodies over TCP to external pilots (the study's PIL protocol, port 4646).
@@ -55,7 +55,7 @@ pub struct Args {
     png: Option<PathBuf>,
 }
 
-/// `--framing` (see [`essaim::serve::Framing`]).
+/// `--framing` (see [`crate::serve::Framing`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum FramingArg {
     Read,
@@ -64,8 +64,8 @@ pub enum FramingArg {
 
 pub fn exec(a: Args) -> Result<(), String> {
     let framing = match a.framing {
-        FramingArg::Read => essaim::serve::Framing::Read,
-        FramingArg::Gap => essaim::serve::Framing::Gap,
+        FramingArg::Read => crate::serve::Framing::Read,
+        FramingArg::Gap => crate::serve::Framing::Gap,
     };
     serve(
         &a.scenario,
@@ -91,7 +91,7 @@ fn serve(
     pilot: Option<String>,
     tick_ms: u64,
     newline: bool,
-    framing: essaim::serve::Framing,
+    framing: crate::serve::Framing,
     idle_exit: Option<f64>,
     trace: Option<PathBuf>,
     png: Option<PathBuf>,
@@ -108,7 +108,7 @@ fn serve(
             "--idle-exit {t:?}: expected a number of seconds above 0 and at most {MAX_IDLE_EXIT} (a year)"
         ));
     }
-    let cfg = essaim::serve::ServeConfig {
+    let cfg = crate::serve::ServeConfig {
         host_base,
         port,
         tick_ms: tick_ms.max(1),
@@ -120,7 +120,7 @@ fn serve(
         status: true,
         ..Default::default()
     };
-    let server = essaim::serve::Server::start(&s, cfg).map_err(|e| e.to_string())?;
+    let server = crate::serve::Server::start(&s, cfg).map_err(|e| e.to_string())?;
     for (k, a) in server.addrs().iter().enumerate() {
         eprintln!("robot {k}: listening on {a}");
     }

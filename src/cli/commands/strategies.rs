@@ -7,7 +7,7 @@
 pub struct Args {}
 
 pub fn exec(_: Args) -> Result<(), String> {
-    for (name, about) in essaim::strategy::described() {
+    for (name, about) in crate::strategy::described() {
         outln!("{name:<14} {about}");
     }
     Ok(())

@@ -4,8 +4,8 @@
 //! It may hold no logic a library user would need.
 
 use crate::cli::progress::{Pace, duration, grouped, run_status};
-use essaim::picture::{self, Series};
-use essaim::sweep::Progress;
+use crate::picture::{self, Series};
+use crate::sweep::Progress;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -28,7 +28,7 @@ pub struct Args {
     jobs: usize,
     /// Run only the K-th of N slices of the jobs (a cluster array task), e.g. 3/8.
     #[arg(long, value_name = "K/N")]
-    shard: Option<essaim::sweep::Shard>,
+    shard: Option<crate::sweep::Shard>,
     /// No progress bar, no summary table.
     #[arg(long)]
     quiet: bool,
@@ -45,27 +45,27 @@ fn sweep(
     file: &Path,
     out: PathBuf,
     jobs: usize,
-    shard: Option<essaim::sweep::Shard>,
+    shard: Option<crate::sweep::Shard>,
     quiet: bool,
     plot: Option<&Path>,
 ) -> Result<(), String> {
     crate::cli::outputs::check_plot(plot, &[file])?;
-    let sw = essaim::sweep::Sweep::from_file(file).map_err(|e| e.to_string())?;
+    let sw = crate::sweep::Sweep::from_file(file).map_err(|e| e.to_string())?;
     let watch = (!quiet).then(|| Watch::new(&sw)).transpose()?;
-    let opts = essaim::sweep::RunOptions {
+    let opts = crate::sweep::RunOptions {
         out: out.clone(),
         jobs,
         shard,
         on_progress: watch
             .clone()
-            .map(|w| Box::new(move |p: &Progress<'_>| w.tell(p)) as essaim::sweep::OnProgress),
+            .map(|w| Box::new(move |p: &Progress<'_>| w.tell(p)) as crate::sweep::OnProgress),
     };
-    let report = essaim::sweep::run(&sw, &opts).map_err(|e| e.to_string())?;
+    let report = crate::sweep::run(&sw, &opts).map_err(|e| e.to_string())?;
     if let Some(w) = &watch {
         w.finish();
     }
     if !quiet {
-        out!("{}", essaim::sweep::summary_table(&report.summary));
+        out!("{}", crate::sweep::summary_table(&report.summary));
         outln!(
             "{} runs done, {} already in {}; results.csv and summary.csv written there",
             report.ran,
@@ -74,7 +74,7 @@ fn sweep(
         );
     }
     if let Some(p) = plot {
-        let lines: Vec<Series> = essaim::sweep::coverage_by_robots(&sw)
+        let lines: Vec<Series> = crate::sweep::coverage_by_robots(&sw)
             .map_err(|e| e.to_string())?
             .into_iter()
             .map(|(n, points)| Series {
@@ -106,13 +106,13 @@ struct Watch {
 struct WatchState {
     pace: Pace,
     /// Runs under way, by job index: when they began, where they stand.
-    running: BTreeMap<usize, (Instant, Option<essaim::engine::Progress>)>,
+    running: BTreeMap<usize, (Instant, Option<crate::engine::Progress>)>,
     done: u64,
     total: u64,
 }
 
 impl Watch {
-    fn new(sw: &essaim::sweep::Sweep) -> Result<Watch, String> {
+    fn new(sw: &crate::sweep::Sweep) -> Result<Watch, String> {
         use indicatif::{ProgressBar, ProgressStyle};
         let pace = Pace::new();
         let bar = if pace.is_terminal() {

@@ -1,6 +1,6 @@
 //! `essaim ui`: the scenario editor and replay in a browser, served until
 //! Ctrl-C. Owns this command's flags and printing; the server is
-//! [`essaim::ui`]. It may hold no logic a library user would need.
+//! [`crate::ui`]. It may hold no logic a library user would need.
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::Arc;
@@ -25,13 +25,13 @@ pub struct Args {
 
 pub fn exec(args: Args) -> Result<(), String> {
     let ip = args.addr.unwrap_or(IpAddr::V4(Ipv4Addr::LOCALHOST));
-    let cfg = essaim::ui::UiConfig {
+    let cfg = crate::ui::UiConfig {
         addr: SocketAddr::new(ip, args.port),
         root: ".".into(),
         open: args.scenario,
     };
-    let ui = essaim::ui::Ui::bind(cfg).map_err(|e| match e {
-        essaim::ui::UiError::Bind { .. } => {
+    let ui = crate::ui::Ui::bind(cfg).map_err(|e| match e {
+        crate::ui::UiError::Bind { .. } => {
             format!("{e} (another essaim ui? try --port 0 for any free port)")
         }
         e => e.to_string(),
