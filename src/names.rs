@@ -1,6 +1,6 @@
 //! The process-wide lists of names a program registers (strategies,
 //! protocols, sensors), each beside the built-in ones of its kind: one
-//! [`Registry`] per kind. Owns the list and the rule for a name; the kinds'
+//! `Registry` per kind. Owns the list and the rule for a name; the kinds'
 //! modules own what a name builds.
 //!
 //! Registration is additive (a name, once registered, stays): a run

@@ -16,8 +16,8 @@ class ScenarioError(ValueError):
     the file, line and column and what was expected)."""
 
 class StrategyError(RuntimeError):
-    """A Python strategy raised (the cause) or returned something that is
-    not a candidate; the message names the robot and the tick."""
+    """A Python strategy raised (the cause); the message names the robot
+    and the tick. A return value that is not a candidate is a ValueError."""
 
 class DecisionContext(Protocol):
     """What ``decide(ctx)`` is given: one robot's own view."""

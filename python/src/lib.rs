@@ -30,7 +30,7 @@ create_exception!(
     essaim,
     StrategyError,
     PyRuntimeError,
-    "A Python strategy raised, or returned something that is not a candidate: the message names the robot and the tick; the strategy's own exception is the cause."
+    "A Python strategy raised: the message names the robot and the tick; the strategy's own exception is the cause. (A return value that is not a candidate is a ValueError.)"
 );
 
 fn scenario_error(e: impl std::fmt::Display) -> PyErr {
@@ -168,7 +168,7 @@ impl Strategy for PyStrategy {
             }
             match got.extract::<i64>() {
                 Ok(k) if (0..cells.len() as i64).contains(&k) => Ok(Some(k as usize)),
-                _ => Err(StrategyError::new_err(format!(
+                _ => Err(PyValueError::new_err(format!(
                     "decide() returned {} for robot {me} at tick {tick}; expected an index into ctx.candidates (0 to {}) or None",
                     got.repr().map(|r| r.to_string()).unwrap_or_default(),
                     cells.len() as i64 - 1

@@ -36,7 +36,7 @@ def at_root(monkeypatch):
 
 @pytest.mark.parametrize(
     "path,strategy,expected",
-    [r for r in recorded_hashes() if "scenarios/figures/" not in r[0]][::3],
+    [r for r in recorded_hashes() if "scenarios/figures/" not in r[0]],
 )
 def test_runs_give_the_recorded_trace_hashes(path, strategy, expected):
     out = essaim.run(path, strategy=strategy)
@@ -149,14 +149,14 @@ def test_a_bad_return_value_is_a_clear_error():
         def decide(self, ctx):
             return len(ctx.costs)  # one past the end
 
-    with pytest.raises(essaim.StrategyError, match=r"expected an index into ctx.candidates"):
+    with pytest.raises(ValueError, match=r"robot 0 at tick 0; expected an index into ctx.candidates"):
         essaim.run("scenarios/maze.ron", strategy=Wrong())
 
     class Text:
         def decide(self, ctx):
             return "north"
 
-    with pytest.raises(essaim.StrategyError, match=r"returned 'north'"):
+    with pytest.raises(ValueError, match=r"returned 'north'"):
         essaim.run("scenarios/maze.ron", strategy=Text())
 
 

@@ -244,7 +244,7 @@ pub enum ProtocolSpec {
         timeout: u64,
     },
     /// A protocol the program registered
-    /// ([`register_protocol`](registry::register_protocol)), by name:
+    /// ([`register_protocol`]), by name:
     /// `registered("name")`.
     Registered(registry::RegisteredProtocol),
 }
