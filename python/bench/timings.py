@@ -1,6 +1,6 @@
 """Timings of the Python package (a benchmark script, not a test):
 
-    .venv/bin/python python/bench.py [--quick]
+    .venv/bin/python python/bench/timings.py [--quick]
 
 1. essaim.run on 64 robots on 64room_005 (range 1000) against the command
    line, timed alternately;
@@ -18,7 +18,7 @@ import numpy as np
 
 import essaim
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 G1 = "scenarios/scale/64room-r1000.ron"
 
 
