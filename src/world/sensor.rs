@@ -82,8 +82,10 @@ pub trait Sensor: Send {
         self.sense(grid, event, out);
     }
     /// Whether it sees only where the body faces, so that a turn in place
-    /// shows something new ([`SenseEvent::Turned`]). Default: no (every
-    /// built-in sensor sees all around).
+    /// shows something new: the body senses again when a turn order ends
+    /// ([`SenseEvent::Turned`]; the turn that opens a `Join` leg is
+    /// followed by the leg's first step, which senses on arrival).
+    /// Default: no (every built-in sensor sees all around).
     fn directional(&self) -> bool {
         false
     }
