@@ -127,6 +127,11 @@ struct Runs {
     pages: Vec<(u64, Arc<String>)>,
 }
 
+/// Threads that answer requests.
+pub const WORKERS: usize = 4;
+/// Requests that may wait for a worker before the next is turned away.
+pub const WAITING: usize = 32;
+
 /// The editor's server.
 pub struct Ui {
     server: tiny_http::Server,
@@ -173,19 +178,59 @@ impl Ui {
     }
 
     /// Answers requests until `stop` is set (checked every 200 ms); a run in
-    /// progress is stopped then.
-    pub fn serve(&self, stop: &AtomicBool) -> Result<(), UiError> {
-        while !stop.load(Ordering::Relaxed) {
-            match self.server.recv_timeout(Duration::from_millis(200)) {
-                Ok(Some(req)) => self.answer(req),
-                Ok(None) => {}
-                Err(e) => return Err(UiError::Io(format!("the server stopped: {e}"))),
-            }
+    /// progress is stopped then. Requests are answered by [`WORKERS`]
+    /// threads, so that a client that stalls mid-request (headers sent, the
+    /// body never) holds one of them, not the server: the others answer,
+    /// and Ctrl-C ends it at once. Past [`WAITING`] requests waiting for a
+    /// worker, the next is answered 503 at once.
+    pub fn serve(self, stop: &AtomicBool) -> Result<(), UiError> {
+        let ui = Arc::new(self);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<tiny_http::Request>(WAITING);
+        let rx = Arc::new(Mutex::new(rx));
+        for k in 0..WORKERS {
+            let (ui, rx) = (Arc::clone(&ui), Arc::clone(&rx));
+            std::thread::Builder::new()
+                .name(format!("essaim-ui-{k}"))
+                .spawn(move || {
+                    loop {
+                        // The lock is held only to take a request.
+                        let next = rx.lock().unwrap_or_else(|e| e.into_inner()).recv();
+                        match next {
+                            Ok(req) => ui.answer(req),
+                            Err(_) => return, // the server stopped
+                        }
+                    }
+                })
+                .map_err(|e| UiError::Io(format!("cannot start a worker thread: {e}")))?;
         }
-        if let Some(r) = &lock(&self.runs).current {
+        let result = loop {
+            if stop.load(Ordering::Relaxed) {
+                break Ok(());
+            }
+            match ui.server.recv_timeout(Duration::from_millis(200)) {
+                Ok(Some(req)) => {
+                    if let Err(std::sync::mpsc::TrySendError::Full(req)) = tx.try_send(req) {
+                        // Answered on its own thread: it may stall too.
+                        let _ = std::thread::Builder::new().spawn(move || {
+                            let _ = req.respond(text(
+                                503,
+                                "text/plain; charset=utf-8",
+                                "essaim ui: busy, try again\n".into(),
+                            ));
+                        });
+                    }
+                }
+                Ok(None) => {}
+                Err(e) => break Err(UiError::Io(format!("the server stopped: {e}"))),
+            }
+        };
+        // Workers end once they are done with their request; one stalled
+        // by its client ends with the process.
+        drop(tx);
+        if let Some(r) = &lock(&ui.runs).current {
             r.stop.store(true, Ordering::Relaxed);
         }
-        Ok(())
+        result
     }
 
     fn answer(&self, mut req: tiny_http::Request) {

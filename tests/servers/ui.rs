@@ -380,3 +380,54 @@ fn a_run_stops_when_asked_and_only_then() {
         "a flag never set changes nothing"
     );
 }
+
+#[test]
+fn clients_that_stall_mid_request_hold_neither_the_others_nor_the_stop() {
+    let ui = Ui::bind(UiConfig {
+        root: common::root().to_path_buf(),
+        ..UiConfig::local(0, Some("scenarios/rooms.ron".into()))
+    })
+    .unwrap();
+    let url = ui.url();
+    let (addr, token) = url
+        .trim_start_matches("http://")
+        .split_once("/?token=")
+        .map(|(a, t)| (a.to_string(), t.to_string()))
+        .unwrap();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop.clone();
+    let server = std::thread::spawn(move || ui.serve(&flag));
+    // Headers with a body announced, then silence, with and without the
+    // token: each holds a worker (the HTTP library reads a body to its end
+    // before it answers), fewer of them than there are workers.
+    let mut stalled = Vec::new();
+    for k in 0..essaim::ui::WORKERS - 1 {
+        let mut s = std::net::TcpStream::connect(&addr).unwrap();
+        let auth = if k == 0 {
+            format!("X-Essaim-Token: {token}\r\n")
+        } else {
+            String::new()
+        };
+        write!(
+            s,
+            "POST /api/apply HTTP/1.1\r\nHost: {addr}\r\n{auth}Content-Length: 5000\r\n\r\n{{\"pa"
+        )
+        .unwrap();
+        stalled.push(s);
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let t = std::time::Instant::now();
+    for _ in 0..3 {
+        let (st, _) = http(&addr, "GET", "/api/info", Some(&token), "");
+        assert_eq!(st, 200);
+    }
+    assert!(t.elapsed().as_secs() < 5, "answered while others stall");
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let t = std::time::Instant::now();
+    server.join().unwrap().unwrap();
+    assert!(
+        t.elapsed().as_secs() < 2,
+        "the stop is not held by stalled clients"
+    );
+    drop(stalled);
+}
