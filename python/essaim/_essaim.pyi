@@ -148,3 +148,13 @@ class Simulation:
     def poses(self) -> npt.NDArray[np.int64]:
         """(robots, 3) int64: x, y, heading (0 N, 1 E, 2 S, 3 W, 4 NE, 5 SE, 6 SW, 7 NW)."""
         ...
+    def act(self, action: str, robot: Optional[int] = None, cell: Optional[tuple[int, int]] = None) -> None:
+        """Between steps: "crash", "revive", "blackout_start", "blackout_end" (robot=)
+        or "close", "open" (cell=(x, y)); first of the next tick, traced there."""
+        ...
+    def last_decision(self, robot: int) -> Optional[tuple[int, Optional[tuple[int, int]], Optional[int]]]:
+        """(tick, target or None, cost or None) of the robot's latest decision."""
+        ...
+    def radio(self) -> dict[str, int]:
+        """messages_sent, messages_relayed, messages_delivered, messages_dropped, bytes_sent so far."""
+        ...

@@ -280,6 +280,9 @@ fn outcome_dict(py: Python<'_>, f: &Finished) -> PyResult<Py<PyAny>> {
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
 }
 
+/// A decision as Python sees it: (tick, target (x, y) or None, cost or None).
+type DecisionSeen = (u64, Option<(u32, u32)>, Option<u32>);
+
 /// A run being driven: stepping, or over.
 enum State {
     Running(Box<CoreSimulation<'static>>),
@@ -479,6 +482,74 @@ impl Simulation {
         let s = Scenario::from_ron(text, "<text>", Path::new(".")).map_err(scenario_error)?;
         let s = scenario_with(s, &strategy, seed, max_ticks, fields)?;
         Simulation::build(s, strategy, commanded)
+    }
+
+    /// Acts on the run between steps, as ``essaim::engine::Action``:
+    /// ``"crash"``, ``"revive"``, ``"blackout_start"``, ``"blackout_end"``
+    /// (with ``robot=``) or ``"close"``, ``"open"`` (with ``cell=(x, y)``,
+    /// a cell of the true world). It takes effect first of the next tick
+    /// and is traced there; one that does not fit the run (a robot crashed
+    /// twice, a cell closed under a robot) is a ``ValueError``.
+    #[pyo3(signature = (action, robot=None, cell=None))]
+    fn act(&mut self, action: &str, robot: Option<u32>, cell: Option<(u32, u32)>) -> PyResult<()> {
+        use essaim::engine::Action;
+        let need_robot =
+            || robot.ok_or_else(|| PyValueError::new_err(format!("{action} needs robot=")));
+        let need_cell = || {
+            cell.map(|(x, y)| Cell::new(x, y))
+                .ok_or_else(|| PyValueError::new_err(format!("{action} needs cell=(x, y)")))
+        };
+        let a = match action {
+            "crash" => Action::Crash(need_robot()?),
+            "revive" => Action::Revive(need_robot()?),
+            "blackout_start" => Action::BlackoutStart(need_robot()?),
+            "blackout_end" => Action::BlackoutEnd(need_robot()?),
+            "close" => Action::Close(need_cell()?),
+            "open" => Action::Open(need_cell()?),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "no action {other:?}; expected crash, revive, blackout_start, blackout_end, close or open"
+                )));
+            }
+        };
+        match self.running() {
+            Some(sim) => sim.act(a).map_err(|e| PyValueError::new_err(e.to_string())),
+            None => Err(PyValueError::new_err("the run is over")),
+        }
+    }
+
+    /// Robot `robot`'s latest decision: ``(tick, (x, y) or None, cost or
+    /// None)``, or None before its first.
+    fn last_decision(&self, robot: usize) -> PyResult<Option<DecisionSeen>> {
+        Ok(match self.state()? {
+            State::Running(s) => s
+                .last_decision(robot)
+                .map(|d| (d.tick, d.target.map(|c| (c.x, c.y)), d.cost)),
+            State::Over(_) => None,
+        })
+    }
+
+    /// The radio's counts so far: a dict of ``messages_sent``,
+    /// ``messages_relayed``, ``messages_delivered``, ``messages_dropped``,
+    /// ``bytes_sent``.
+    fn radio<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let r = match self.state()? {
+            State::Running(s) => s.radio(),
+            State::Over(f) => essaim::engine::RadioCounters {
+                messages_sent: f.outcome.messages_sent,
+                messages_relayed: f.outcome.messages_relayed,
+                messages_delivered: f.outcome.messages_delivered,
+                messages_dropped: f.outcome.messages_dropped,
+                bytes_sent: f.outcome.bytes_sent,
+            },
+        };
+        d.set_item("messages_sent", r.messages_sent)?;
+        d.set_item("messages_relayed", r.messages_relayed)?;
+        d.set_item("messages_delivered", r.messages_delivered)?;
+        d.set_item("messages_dropped", r.messages_dropped)?;
+        d.set_item("bytes_sent", r.bytes_sent)?;
+        Ok(d)
     }
 
     /// Gives robot `robot` of a commanded simulation its next move: 0

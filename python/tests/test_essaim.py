@@ -198,3 +198,26 @@ def test_sweeps_return_one_row_per_run_with_axis_columns(tmp_path):
     again = essaim.sweep(sweep, jobs=1, out=tmp_path / "out")
     assert again == rows
     assert (tmp_path / "out" / "results.csv").exists()
+
+
+def test_acting_between_steps_is_reproducible_and_refused_when_it_does_not_fit():
+    def scripted():
+        sim = essaim.Simulation("scenarios/rooms.ron", seed=1)
+        sim.run(until=100)
+        sim.act("close", cell=(16, 5))  # the door between the upper rooms
+        sim.act("crash", robot=3)
+        with pytest.raises(ValueError, match="crashed already"):
+            sim.act("crash", robot=3)
+        with pytest.raises(ValueError, match="outside"):
+            sim.act("close", cell=(99, 1))
+        with pytest.raises(ValueError, match="needs robot"):
+            sim.act("revive")
+        sim.run(until=150)
+        assert sim.last_decision(3)[0] <= 100
+        assert sim.radio()["messages_sent"] > 0
+        sim.run()
+        return sim.outcome()
+
+    a, b = scripted(), scripted()
+    assert a == b
+    assert a["trace_hash"] != essaim.run("scenarios/rooms.ron", seed=1)["trace_hash"]
