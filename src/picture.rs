@@ -198,49 +198,153 @@ pub fn save_run_png(grid: &Grid, run: &Finished, path: &Path) -> Result<(), Pict
 
 /// A probe that records an animation frame every `every` ticks: the
 /// swarm's knowledge, the trails so far and the robots. Frames are at most
-/// 512 pixels wide so that a GIF of a large map stays small.
+/// 512 pixels wide so that a GIF of a large map stays small. Kept in
+/// memory ([`new`](Self::new), then [`save_gif`](Self::save_gif)), or
+/// encoded into a GIF file as they come ([`streaming_gif`](Self::streaming_gif),
+/// then [`finish`](Self::finish)): a long run on a large map holds one
+/// frame at a time.
 pub struct Animation {
     every: u64,
     scale: u32,
     trails: Vec<Vec<Cell>>,
-    frames: Vec<RgbImage>,
+    frames: Frames,
+}
+
+enum Frames {
+    Memory(Vec<RgbImage>),
+    Gif {
+        enc: Box<image::codecs::gif::GifEncoder<Shared>>,
+        /// The file behind the encoder, to flush once its trailer is in.
+        file: Shared,
+        path: std::path::PathBuf,
+        frame_ms: u32,
+        written: usize,
+        /// The first error while encoding; the frames after it are skipped.
+        error: Option<PictureError>,
+    },
 }
 
 impl Animation {
-    /// An animation of a map of `dims`, a frame every `every` ticks.
+    /// An animation of a map of `dims`, a frame every `every` ticks, kept
+    /// in memory.
     pub fn new(dims: Dims, every: u64) -> Self {
         Animation {
             every: every.max(1),
             scale: scale_for(dims, 512).min(12),
             trails: Vec::new(),
-            frames: Vec::new(),
+            frames: Frames::Memory(Vec::new()),
         }
+    }
+
+    /// An animation written to the looping GIF `path` frame by frame as
+    /// the run goes, `frame_ms` milliseconds a frame; [`finish`](Self::finish)
+    /// ends the file and says whether every frame was written.
+    pub fn streaming_gif(
+        dims: Dims,
+        every: u64,
+        path: &Path,
+        frame_ms: u32,
+    ) -> Result<Self, PictureError> {
+        let mut a = Animation::new(dims, every);
+        let file = std::fs::File::create(path).map_err(|e| write_err(path, e))?;
+        let shared = Shared(std::sync::Arc::new(std::sync::Mutex::new(
+            std::io::BufWriter::new(file),
+        )));
+        let mut enc = image::codecs::gif::GifEncoder::new_with_speed(shared.clone(), 10);
+        enc.set_repeat(image::codecs::gif::Repeat::Infinite)
+            .map_err(|e| write_err(path, e))?;
+        a.frames = Frames::Gif {
+            enc: Box::new(enc),
+            file: shared,
+            path: path.to_path_buf(),
+            frame_ms,
+            written: 0,
+            error: None,
+        };
+        Ok(a)
     }
 
     /// Frames recorded so far.
     pub fn frames(&self) -> usize {
-        self.frames.len()
+        match &self.frames {
+            Frames::Memory(v) => v.len(),
+            Frames::Gif { written, .. } => *written,
+        }
     }
 
-    /// Writes the frames as a looping GIF, `frame_ms` milliseconds each.
+    /// Writes the frames kept in memory as a looping GIF, `frame_ms`
+    /// milliseconds each (an error for a streaming animation, whose
+    /// frames are in its file already).
     pub fn save_gif(&self, path: &Path, frame_ms: u32) -> Result<(), PictureError> {
-        use image::codecs::gif::{GifEncoder, Repeat};
+        let Frames::Memory(frames) = &self.frames else {
+            return Err(PictureError::Invalid(
+                "a streaming animation is written as it goes: call finish()".into(),
+            ));
+        };
         let file = std::fs::File::create(path).map_err(|e| write_err(path, e))?;
-        let mut enc = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);
-        enc.set_repeat(Repeat::Infinite)
+        let mut enc =
+            image::codecs::gif::GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);
+        enc.set_repeat(image::codecs::gif::Repeat::Infinite)
             .map_err(|e| write_err(path, e))?;
-        for f in &self.frames {
-            let rgba = image::DynamicImage::ImageRgb8(f.clone()).into_rgba8();
-            let frame = image::Frame::from_parts(
-                rgba,
-                0,
-                0,
-                image::Delay::from_numer_denom_ms(frame_ms, 1),
-            );
-            enc.encode_frame(frame).map_err(|e| write_err(path, e))?;
+        for f in frames {
+            enc.encode_frame(gif_frame(f.clone(), frame_ms))
+                .map_err(|e| write_err(path, e))?;
         }
         Ok(())
     }
+
+    /// Ends a streaming animation's file: the frames written, or the
+    /// first error met (a kept-in-memory animation: its frame count).
+    pub fn finish(self) -> Result<usize, PictureError> {
+        match self.frames {
+            Frames::Memory(v) => Ok(v.len()),
+            Frames::Gif {
+                enc,
+                file,
+                path,
+                written,
+                error,
+                ..
+            } => {
+                if let Some(e) = error {
+                    return Err(e);
+                }
+                // The encoder writes the trailer when dropped; the flush
+                // after it reports a full disk.
+                drop(enc);
+                use std::io::Write;
+                file.lock().flush().map_err(|e| write_err(&path, e))?;
+                Ok(written)
+            }
+        }
+    }
+}
+
+/// A GIF file the encoder writes through while the animation keeps a
+/// handle on it.
+#[derive(Clone)]
+struct Shared(std::sync::Arc<std::sync::Mutex<std::io::BufWriter<std::fs::File>>>);
+
+impl Shared {
+    fn lock(&self) -> std::sync::MutexGuard<'_, std::io::BufWriter<std::fs::File>> {
+        // Only this thread writes: a poisoned lock still holds the file.
+        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+impl std::io::Write for Shared {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        self.lock().write(b)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.lock().flush()
+    }
+}
+
+/// One frame of a GIF.
+fn gif_frame(img: RgbImage, frame_ms: u32) -> image::Frame {
+    let rgba = image::DynamicImage::ImageRgb8(img).into_rgba8();
+    image::Frame::from_parts(rgba, 0, 0, image::Delay::from_numer_denom_ms(frame_ms, 1))
 }
 
 impl Probe for Animation {
@@ -256,6 +360,9 @@ impl Probe for Animation {
                 t.push(p.cell);
             }
         }
+        if let Frames::Gif { error: Some(_), .. } = self.frames {
+            return; // the file failed: no more frames
+        }
         let s = self.scale;
         let cov = snap.coverage;
         let mut img = base_image(snap.grid, |i| cov.is_known(i).then_some(CellState::Free), s);
@@ -265,7 +372,20 @@ impl Probe for Animation {
         for (r, &p) in snap.poses.iter().enumerate() {
             draw_robot(&mut img, p, s, robot_colour(r));
         }
-        self.frames.push(img);
+        match &mut self.frames {
+            Frames::Memory(v) => v.push(img),
+            Frames::Gif {
+                enc,
+                path,
+                frame_ms,
+                written,
+                error,
+                ..
+            } => match enc.encode_frame(gif_frame(img, *frame_ms)) {
+                Ok(()) => *written += 1,
+                Err(e) => *error = Some(write_err(path, e)),
+            },
+        }
     }
 }
 

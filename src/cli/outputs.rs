@@ -143,7 +143,13 @@ pub fn write_file(path: &Path, text: &str) -> Result<(), String> {
 /// Runs `s`, writing the outputs asked for.
 pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     let mut series = TimeSeries::new(out.every);
-    let mut anim = Animation::new(s.grid.dims(), out.every);
+    // Encoded as the run goes: one frame in memory at a time.
+    let mut anim = match &out.gif {
+        Some(p) => Some(
+            Animation::streaming_gif(s.grid.dims(), out.every, p, 80).map_err(|e| e.to_string())?,
+        ),
+        None => None,
+    };
     let mut replay = crate::viewer::Replay::new(s.starts.len());
     let mut messages = crate::viewer::Messages::new();
     let mut pace = (!out.quiet).then(Pace::new);
@@ -151,8 +157,8 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     if out.csv.is_some() || out.plot.is_some() {
         sim = sim.with_probe(&mut series);
     }
-    if out.gif.is_some() {
-        sim = sim.with_probe(&mut anim);
+    if let Some(anim) = anim.as_mut() {
+        sim = sim.with_probe(anim);
     }
     if out.html.is_some() {
         sim = sim.with_probe(&mut replay);
@@ -204,8 +210,8 @@ pub fn simulate(s: &Scenario, out: &Outputs) -> Result<Finished, String> {
     if let Some(p) = &out.png {
         picture::save_run_png(&s.grid, &run, p).map_err(|e| e.to_string())?;
     }
-    if let Some(p) = &out.gif {
-        anim.save_gif(p, 80).map_err(|e| e.to_string())?;
+    if let Some(anim) = anim {
+        anim.finish().map_err(|e| e.to_string())?;
     }
     if let Some(p) = &out.html {
         write_file(

@@ -337,3 +337,32 @@ fn a_replay_lists_the_receptions_the_radio_lost_without_changing_the_trace() {
         );
     }
 }
+
+#[test]
+fn a_gif_streamed_as_the_run_goes_is_the_gif_of_the_frames_kept() {
+    let s = rooms();
+    let dir = std::env::temp_dir().join(format!("essaim-gif-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (kept_path, streamed_path) = (dir.join("kept.gif"), dir.join("streamed.gif"));
+    let mut kept = Animation::new(s.grid.dims(), 9);
+    let mut streamed = Animation::streaming_gif(s.grid.dims(), 9, &streamed_path, 80).unwrap();
+    Simulation::new(&s)
+        .unwrap()
+        .with_probe(&mut kept)
+        .with_probe(&mut streamed)
+        .run();
+    kept.save_gif(&kept_path, 80).unwrap();
+    assert!(
+        streamed.save_gif(&kept_path, 80).is_err(),
+        "its frames are in its file"
+    );
+    assert_eq!(streamed.frames(), kept.frames());
+    assert_eq!(streamed.finish().unwrap(), kept.frames());
+    let (a, b) = (
+        std::fs::read(&kept_path).unwrap(),
+        std::fs::read(&streamed_path).unwrap(),
+    );
+    assert!(a.len() > 1000 && a.starts_with(b"GIF89a"));
+    assert_eq!(a, b);
+    std::fs::remove_dir_all(dir).ok();
+}
