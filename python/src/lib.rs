@@ -315,17 +315,9 @@ struct Simulation {
     headings: usize,
 }
 
-/// Move codes: 0 stays, then the headings in this order.
-const HEADINGS: [Heading; 8] = [
-    Heading::N,
-    Heading::E,
-    Heading::S,
-    Heading::W,
-    Heading::NE,
-    Heading::SE,
-    Heading::SW,
-    Heading::NW,
-];
+/// Move codes: 0 stays, then the headings in this order (N, E, S, W,
+/// NE, SE, SW, NW).
+const HEADINGS: [Heading; 8] = Heading::ALL8;
 
 impl Simulation {
     fn build(s: Scenario, strategy: Option<StrategyArg>, commanded: bool) -> PyResult<Simulation> {

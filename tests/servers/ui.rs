@@ -247,6 +247,22 @@ fn imported_maps_are_read_by_the_scenario_code() {
     assert!(err.contains("type the .yaml's path"), "{err}");
 }
 
+/// A server of the repository opening `rooms`, its address and token.
+fn rooms_ui() -> (Ui, String, String) {
+    let ui = Ui::bind(UiConfig {
+        root: common::root().to_path_buf(),
+        ..UiConfig::local(0, Some("scenarios/rooms.ron".into()))
+    })
+    .unwrap();
+    let url = ui.url();
+    let (addr, token) = url
+        .trim_start_matches("http://")
+        .split_once("/?token=")
+        .map(|(a, t)| (a.to_string(), t.to_string()))
+        .unwrap();
+    (ui, addr, token)
+}
+
 /// A GET or POST to the server, as (status, body).
 fn http(addr: &str, method: &str, path: &str, token: Option<&str>, body: &str) -> (u16, String) {
     let mut s = std::net::TcpStream::connect(addr).unwrap();
@@ -266,17 +282,7 @@ fn http(addr: &str, method: &str, path: &str, token: Option<&str>, body: &str) -
 
 #[test]
 fn the_server_answers_only_with_its_token_and_runs_one_scenario_at_a_time() {
-    let ui = Ui::bind(UiConfig {
-        root: common::root().to_path_buf(),
-        ..UiConfig::local(0, Some("scenarios/rooms.ron".into()))
-    })
-    .unwrap();
-    let url = ui.url();
-    let (addr, token) = url
-        .trim_start_matches("http://")
-        .split_once("/?token=")
-        .map(|(a, t)| (a.to_string(), t.to_string()))
-        .unwrap();
+    let (ui, addr, token) = rooms_ui();
     assert!(addr.starts_with("127.0.0.1:"), "{addr}");
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = stop.clone();
@@ -383,17 +389,7 @@ fn a_run_stops_when_asked_and_only_then() {
 
 #[test]
 fn clients_that_stall_mid_request_hold_neither_the_others_nor_the_stop() {
-    let ui = Ui::bind(UiConfig {
-        root: common::root().to_path_buf(),
-        ..UiConfig::local(0, Some("scenarios/rooms.ron".into()))
-    })
-    .unwrap();
-    let url = ui.url();
-    let (addr, token) = url
-        .trim_start_matches("http://")
-        .split_once("/?token=")
-        .map(|(a, t)| (a.to_string(), t.to_string()))
-        .unwrap();
+    let (ui, addr, token) = rooms_ui();
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = stop.clone();
     let server = std::thread::spawn(move || ui.serve(&flag));
