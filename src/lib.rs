@@ -65,6 +65,7 @@
 #![deny(missing_docs)]
 #![warn(clippy::self_named_module_files)]
 
+pub mod action;
 pub mod body;
 #[cfg(feature = "cli")]
 pub mod cli;

@@ -130,7 +130,7 @@ pub enum TraceEvent {
         /// The tick it took effect at.
         tick: u64,
         /// What was done.
-        action: crate::engine::Action,
+        action: crate::action::Action,
     },
 }
 

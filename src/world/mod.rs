@@ -281,8 +281,14 @@ impl World {
                 .map(|(r, p)| (r as u32, p.cell))
                 .collect(),
             tick: 0,
+            // Until the run sets its own (`set_sensor_streams`).
             sensor_streams: (0..starts.len())
-                .map(|r| crate::engine::sensor_stream(0, r as crate::ids::RobotId))
+                .map(|r| {
+                    use rand::SeedableRng;
+                    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+                    rng.set_stream(r as u64);
+                    rng
+                })
                 .collect(),
         }
     }
