@@ -259,8 +259,11 @@ impl Controller for Commanded {
     }
 
     fn is_done(&self) -> bool {
-        // Its driver decides when the run is over.
-        !self.ordered && !self.commands.pending(self.id as usize)
+        // Its driver decides when the run is over: an idle robot may be
+        // given a move at the next step, so a run of commanded robots
+        // never ends by itself (nor by `settle_ticks`), only at
+        // `max_ticks`.
+        false
     }
 
     fn map(&self) -> &LocalMap {
