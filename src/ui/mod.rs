@@ -273,7 +273,7 @@ impl Ui {
                 "ron": self.current().1,
                 "root": root.display().to_string(),
                 "strategies": crate::strategy::names(),
-                "protocols": crate::net::ProtocolSpec::NAMES,
+                "protocols": crate::net::ProtocolSpec::names(),
             })),
             (true, "/api/apply") => edit_of(&body)
                 .map(|e| api::apply(&e, root))

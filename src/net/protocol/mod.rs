@@ -291,14 +291,20 @@ impl ProtocolSpec {
             _ => registry::RegisteredProtocol::find(name)
                 .map(ProtocolSpec::Registered)
                 .ok_or_else(|| {
-                    let mut all: Vec<&str> = Self::NAMES.to_vec();
-                    all.extend(registry::registered_names());
                     format!(
                         "unknown protocol `{name}`; valid protocols: {}",
-                        all.join(", ")
+                        Self::names().join(", ")
                     )
                 }),
         }
+    }
+
+    /// Every name [`by_name`](Self::by_name) accepts: the built-in ones,
+    /// then the registered ones in registration order.
+    pub fn names() -> Vec<&'static str> {
+        let mut all = Self::NAMES.to_vec();
+        all.extend(registry::registered_names());
+        all
     }
 
     /// The CLI name of the protocol.
