@@ -26,6 +26,8 @@ mod relay;
 mod run;
 mod session;
 
+pub use session::MAX_CONNECTIONS;
+
 use crate::engine::Finished;
 use crate::geom::Cell;
 use crate::metrics::Outcome;
@@ -65,6 +67,10 @@ pub struct ServeConfig {
     pub idle_exit: Option<Duration>,
     /// Write every connection, order, ack and radio line here, as JSON lines.
     pub trace: Option<PathBuf>,
+    /// The trace stops at this many bytes (one `trace-full` line says so;
+    /// the closing counts are still written), so that a long run or a
+    /// chattering pilot cannot fill the disk.
+    pub trace_limit: u64,
     /// Print the live status line on standard error.
     pub status: bool,
 }
@@ -81,10 +87,14 @@ impl Default for ServeConfig {
             pilot: None,
             idle_exit: None,
             trace: None,
+            trace_limit: DEFAULT_TRACE_LIMIT,
             status: false,
         }
     }
 }
+
+/// [`ServeConfig::trace_limit`] unless told: 1 GiB.
+pub const DEFAULT_TRACE_LIMIT: u64 = 1 << 30;
 
 /// Where a pilot's message ends when no newline or next header says so.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -168,9 +178,15 @@ struct Shared {
     /// lines to it wait until then.
     ready: Vec<bool>,
     junk: u64,
+    /// Connections closed at once: the port held [`MAX_CONNECTIONS`].
+    refused: u64,
     connected: Vec<bool>,
     last_activity: Option<Instant>,
     trace: Option<std::io::BufWriter<std::fs::File>>,
+    /// Bytes written to the trace.
+    trace_bytes: u64,
+    /// The trace reached its limit.
+    trace_full: bool,
     hasher: crate::trace::StableHasher,
 }
 
@@ -229,8 +245,14 @@ pub struct ServeReport {
     pub outcome: Outcome,
     /// The end state, for pictures.
     pub finished: Finished,
-    /// Bytes received that were not messages.
+    /// Inputs that were no orders (bytes outside messages, messages too
+    /// long or for no robot order).
     pub junk: u64,
+    /// Connections closed at once because their robot's port held
+    /// [`MAX_CONNECTIONS`] (or no thread could be started).
+    pub refused: u64,
+    /// The trace stopped at [`ServeConfig::trace_limit`].
+    pub trace_full: bool,
     /// Per pilot (robot id), the radio lines it sent and their fate.
     pub radio: Vec<RadioCounts>,
     /// Per robot, the steps another robot stopped (always 0 with
@@ -325,9 +347,12 @@ impl Server {
             robot_stops: vec![0; n],
             ready: vec![false; n],
             junk: 0,
+            refused: 0,
             connected: vec![false; n],
             last_activity: None,
             trace,
+            trace_bytes: 0,
+            trace_full: false,
             hasher: crate::trace::StableHasher::default(),
         };
         let core = Arc::new(Core {

@@ -116,9 +116,15 @@ impl Server {
                 }
                 while heap.peek().is_some_and(|p| p.due <= Instant::now()) {
                     let p = heap.pop().expect("peeked");
-                    // Never waits: a full queue is a pilot not reading.
-                    if queues[p.to].try_send((p.from, p.line)).is_err() {
-                        let mut s = core.shared.lock().expect("no panic holds the lock");
+                    // Under the lock, with the stop read there: a writer
+                    // counts what is left in its queue under the same lock
+                    // once it stops, so a copy is in the queue then or
+                    // counted here, never neither.
+                    let mut s = core.shared.lock().expect("no panic holds the lock");
+                    if core.stop.load(Ordering::SeqCst) {
+                        s.radio[p.from].undelivered += 1;
+                    } else if queues[p.to].try_send((p.from, p.line)).is_err() {
+                        // Never waits: a full queue is a pilot not reading.
                         s.radio[p.from].not_read += 1;
                     }
                 }
@@ -149,17 +155,25 @@ impl Server {
                 for line in reader.lines() {
                     let Ok(line) = line else { break };
                     let line: String = line.chars().take(protocol::MAX_MESSAGE).collect();
+                    // The lock is held until every copy is counted or on
+                    // its way to the relay, which counts what it holds
+                    // under the same lock once it stops.
+                    let mut s = core.shared.lock().expect("no panic holds the lock");
+                    s.radio[k].sent += 1;
+                    s.radio_bytes += line.len() as u64 + 1;
+                    // Not activity for `idle_exit`: the study's pilot
+                    // chatters every 500 ms for ever, done or not.
+                    core.log(&mut s, "radio", Some(k), &line);
+                    let others: Vec<(RobotId, Cell)> = (0..s.world.robot_count())
+                        .filter(|&j| j != k)
+                        .map(|j| (j as RobotId, s.world.pose(j).cell))
+                        .collect();
+                    if core.stop.load(Ordering::SeqCst) {
+                        // Written as the server stops: cut, every copy.
+                        s.radio[k].undelivered += others.len() as u64;
+                        continue;
+                    }
                     let receptions: Vec<Reception> = {
-                        let mut s = core.shared.lock().expect("no panic holds the lock");
-                        s.radio[k].sent += 1;
-                        s.radio_bytes += line.len() as u64 + 1;
-                        // Not activity for `idle_exit`: the study's pilot
-                        // chatters every 500 ms for ever, done or not.
-                        core.log(&mut s, "radio", Some(k), &line);
-                        let others: Vec<(RobotId, Cell)> = (0..s.world.robot_count())
-                            .filter(|&j| j != k)
-                            .map(|j| (j as RobotId, s.world.pose(j).cell))
-                            .collect();
                         let tx = Transmission {
                             tick: core.tick(),
                             from: k as RobotId,
@@ -177,13 +191,16 @@ impl Server {
                     for rec in receptions {
                         let due =
                             Instant::now() + Duration::from_millis(rec.delay * core.cfg.tick_ms);
-                        let _ = tx.send(Pending {
+                        let sent = tx.send(Pending {
                             due,
                             seq: seq.fetch_add(1, Ordering::SeqCst),
                             from: k,
                             to: rec.to as usize,
                             line: line.clone(),
                         });
+                        if sent.is_err() {
+                            s.radio[k].undelivered += 1; // the relay has ended
+                        }
                     }
                 }
             }));

@@ -30,9 +30,28 @@ impl Core {
         use std::hash::Hasher;
         s.hasher.write(event.as_bytes());
         s.hasher.write(text.as_bytes());
+        let closing = matches!(event, "radio-counts" | "end");
+        if s.trace.is_none() || (s.trace_full && !closing) {
+            return;
+        }
+        let mut bytes = serde_json::to_vec(&line).unwrap_or_default();
+        bytes.push(b'\n');
+        if !closing && s.trace_bytes + bytes.len() as u64 > self.cfg.trace_limit {
+            s.trace_full = true;
+            let full = TraceLine {
+                event: "trace-full",
+                text: &format!(
+                    "the trace reached {} bytes: no more lines but the closing counts",
+                    self.cfg.trace_limit
+                ),
+                ..line
+            };
+            bytes = serde_json::to_vec(&full).unwrap_or_default();
+            bytes.push(b'\n');
+        }
+        s.trace_bytes += bytes.len() as u64;
         if let Some(t) = &mut s.trace {
-            let _ = serde_json::to_writer(&mut *t, &line);
-            let _ = t.write_all(b"\n");
+            let _ = t.write_all(&bytes);
         }
     }
 
@@ -259,6 +278,8 @@ impl Server {
             outcome,
             finished,
             junk: s.junk,
+            refused: s.refused,
+            trace_full: s.trace_full,
             radio: s.radio.clone(),
             robot_stops: s.robot_stops.clone(),
         }

@@ -3,14 +3,14 @@
 //! clock and answering in the pilot's frame; and the listener that accepts
 //! (and replaces) connections. It may not touch the radio relay.
 
-use super::protocol::{self, Frame, Framer, WireOrder};
+use super::protocol::{self, BadOrder, Frame, Framer, WireOrder};
 use super::{Core, Framing};
 use crate::body::{Ack, Leg, Order};
 use crate::geom::Heading;
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::sync::Arc;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 impl Core {
@@ -256,20 +256,26 @@ fn connection(core: Arc<Core>, r: usize, mut stream: TcpStream) {
         for f in frames {
             let reply = match f {
                 Frame::Message(m) => {
-                    {
-                        let mut s = core.shared.lock().expect("no panic holds the lock");
-                        s.orders += 1;
-                        s.last_activity = Some(Instant::now());
-                        core.log(&mut s, "order", Some(r), &m);
-                    }
-                    let reply = match protocol::parse_order(&m) {
-                        Ok(o) => core.execute(r, o),
-                        Err(_) => protocol::IGNORED.to_string(),
-                    };
+                    let order = protocol::parse_order(&m);
                     let mut s = core.shared.lock().expect("no panic holds the lock");
+                    if let Err(BadOrder::NotAnOrder(_)) = order {
+                        // Not answered, so that junk never comes back as
+                        // more bytes than it took.
+                        s.junk += 1;
+                        let text = format!("{} bytes that are no order for ROB, ignored", m.len());
+                        core.log(&mut s, "junk", Some(r), &text);
+                        continue;
+                    }
+                    s.orders += 1;
                     s.last_activity = Some(Instant::now());
-                    core.log(&mut s, "ack", Some(r), &reply);
-                    Some(reply)
+                    core.log(&mut s, "order", Some(r), &m);
+                    drop(s);
+                    match order {
+                        Ok(o) => Some(core.execute(r, o)),
+                        // A `robord` it cannot carry out is answered, as the
+                        // study's robot did.
+                        Err(_) => Some(protocol::IGNORED.to_string()),
+                    }
                 }
                 Frame::Junk(n) | Frame::TooLong(n) => {
                     let mut s = core.shared.lock().expect("no panic holds the lock");
@@ -285,32 +291,83 @@ fn connection(core: Arc<Core>, r: usize, mut stream: TcpStream) {
             };
             if let Some(reply) = reply {
                 let newline = core.cfg.newline.unwrap_or(framer.newline_seen);
+                // A pilot replaced while its order was carried out never
+                // reads the answer: the trace says so, not `ack`.
+                let replaced = core.epochs[r].load(Ordering::SeqCst) != epoch;
                 // One write per acknowledgement: the study's pilot takes any
                 // incoming bytes as the whole answer.
-                if stream
-                    .write_all(protocol::ack(&reply, newline).as_bytes())
-                    .is_err()
-                {
+                let written = !replaced
+                    && stream
+                        .write_all(protocol::ack(&reply, newline).as_bytes())
+                        .is_ok();
+                let mut s = core.shared.lock().expect("no panic holds the lock");
+                s.last_activity = Some(Instant::now());
+                if written {
+                    core.log(&mut s, "ack", Some(r), &reply);
+                } else {
+                    let why = if replaced {
+                        "another pilot took the robot over"
+                    } else {
+                        "the connection is closed"
+                    };
+                    core.log(
+                        &mut s,
+                        "ack-lost",
+                        Some(r),
+                        &format!("{reply} (not answered: {why})"),
+                    );
                     break;
                 }
             }
         }
     }
+    // Closed both ways at once, so that a pilot that closed only its own
+    // side (half-open) gets its FIN now, not when another pilot takes over.
+    let _ = stream.shutdown(std::net::Shutdown::Both);
     let mut s = core.shared.lock().expect("no panic holds the lock");
     if core.epochs[r].load(Ordering::SeqCst) == epoch {
         s.connected[r] = false;
+        // The clone kept for a successor to close goes too.
+        core.current[r]
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take();
     }
     core.log(&mut s, "disconnect", Some(r), "connection closed");
 }
 
+/// Connections a robot's port holds at once: the pilot in charge and
+/// newcomers in their handshake (each given at most 10 s). A connection
+/// beyond it is closed at once, so that a flood of idle connections costs
+/// no thread and leaves the port accepting.
+pub const MAX_CONNECTIONS: usize = 8;
+
 pub(super) fn listener(core: Arc<Core>, r: usize, l: TcpListener) {
     let _ = l.set_nonblocking(true);
+    let open = Arc::new(AtomicUsize::new(0));
     while !core.stop.load(Ordering::SeqCst) {
         match l.accept() {
             Ok((stream, _)) => {
+                if open.load(Ordering::SeqCst) >= MAX_CONNECTIONS {
+                    let _ = stream.shutdown(std::net::Shutdown::Both);
+                    let mut s = core.shared.lock().expect("no panic holds the lock");
+                    s.refused += 1;
+                    continue;
+                }
                 let _ = stream.set_nonblocking(false);
-                let c = Arc::clone(&core);
-                std::thread::spawn(move || connection(c, r, stream));
+                let (c, count) = (Arc::clone(&core), Arc::clone(&open));
+                count.fetch_add(1, Ordering::SeqCst);
+                let started = std::thread::Builder::new().spawn(move || {
+                    connection(c, r, stream);
+                    count.fetch_sub(1, Ordering::SeqCst);
+                });
+                if started.is_err() {
+                    // No thread to be had: this connection is dropped (its
+                    // stream went with the closure), the port stays open.
+                    open.fetch_sub(1, Ordering::SeqCst);
+                    core.shared.lock().expect("no panic holds the lock").refused += 1;
+                    std::thread::sleep(Duration::from_millis(50));
+                }
             }
             Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                 std::thread::sleep(Duration::from_millis(10))

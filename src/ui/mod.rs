@@ -26,19 +26,19 @@
 //! ```
 
 pub mod api;
+pub mod http;
 pub mod paths;
 
 use crate::engine::{Probe, Snapshot};
 use crate::metrics::Outcome;
 use crate::viewer::{Messages, Replay};
 use crate::{Scenario, Simulation};
+use http::{Head, Method, Reply};
 use serde::Serialize;
-use std::io::Read;
-use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
 
 /// Largest request body read (a 1024×1024 map inline is about 1 MiB).
 const MAX_BODY: u64 = 64 << 20;
@@ -134,7 +134,7 @@ pub const WAITING: usize = 32;
 
 /// The editor's server.
 pub struct Ui {
-    server: tiny_http::Server,
+    listener: TcpListener,
     token: String,
     cfg: UiConfig,
     runs: Arc<Mutex<Runs>>,
@@ -158,12 +158,12 @@ impl Ui {
     /// Listens on `cfg.addr` and reads the scenario to open.
     pub fn bind(cfg: UiConfig) -> Result<Ui, UiError> {
         let first = first_scenario(&cfg)?;
-        let server = tiny_http::Server::http(cfg.addr).map_err(|e| UiError::Bind {
+        let listener = TcpListener::bind(cfg.addr).map_err(|e| UiError::Bind {
             addr: cfg.addr,
             message: e.to_string(),
         })?;
         Ok(Ui {
-            server,
+            listener,
             token: new_token(),
             cfg,
             runs: Arc::new(Mutex::new(Runs::default())),
@@ -173,100 +173,57 @@ impl Ui {
 
     /// The address to open, with its token.
     pub fn url(&self) -> String {
-        let addr = self.server.server_addr().to_ip().unwrap_or(self.cfg.addr);
+        let addr = self.listener.local_addr().unwrap_or(self.cfg.addr);
         format!("http://{addr}/?token={}", self.token)
     }
 
-    /// Answers requests until `stop` is set (checked every 200 ms); a run in
+    /// Answers requests until `stop` is set (checked every 50 ms); a run in
     /// progress is stopped then. Requests are answered by [`WORKERS`]
-    /// threads, so that a client that stalls mid-request (headers sent, the
-    /// body never) holds one of them, not the server: the others answer,
-    /// and Ctrl-C ends it at once. Past [`WAITING`] requests waiting for a
-    /// worker, the next is answered 503 at once.
+    /// threads from a queue of [`WAITING`] connections (the next one is
+    /// answered 503 at once); no thread is started per connection. A
+    /// request without the token is refused before its body is read, and a
+    /// client that stalls holds one worker at most [`http::HEAD_DEADLINE`]
+    /// (or [`http::BODY_DEADLINE`] with the token), never the stop.
     pub fn serve(self, stop: &AtomicBool) -> Result<(), UiError> {
         let ui = Arc::new(self);
-        let (tx, rx) = std::sync::mpsc::sync_channel::<tiny_http::Request>(WAITING);
-        let rx = Arc::new(Mutex::new(rx));
-        for k in 0..WORKERS {
-            let (ui, rx) = (Arc::clone(&ui), Arc::clone(&rx));
-            std::thread::Builder::new()
-                .name(format!("essaim-ui-{k}"))
-                .spawn(move || {
-                    loop {
-                        // The lock is held only to take a request.
-                        let next = rx.lock().unwrap_or_else(|e| e.into_inner()).recv();
-                        match next {
-                            Ok(req) => ui.answer(req),
-                            Err(_) => return, // the server stopped
-                        }
-                    }
-                })
-                .map_err(|e| UiError::Io(format!("cannot start a worker thread: {e}")))?;
-        }
-        let result = loop {
-            if stop.load(Ordering::Relaxed) {
-                break Ok(());
-            }
-            match ui.server.recv_timeout(Duration::from_millis(200)) {
-                Ok(Some(req)) => {
-                    if let Err(std::sync::mpsc::TrySendError::Full(req)) = tx.try_send(req) {
-                        // Answered on its own thread: it may stall too.
-                        let _ = std::thread::Builder::new().spawn(move || {
-                            let _ = req.respond(text(
-                                503,
-                                "text/plain; charset=utf-8",
-                                "essaim ui: busy, try again\n".into(),
-                            ));
-                        });
-                    }
-                }
-                Ok(None) => {}
-                Err(e) => break Err(UiError::Io(format!("the server stopped: {e}"))),
-            }
-        };
-        // Workers end once they are done with their request; one stalled
-        // by its client ends with the process.
-        drop(tx);
+        let result = http::serve(&ui.listener, Arc::clone(&ui), WORKERS, WAITING, stop)
+            .map_err(|e| UiError::Io(format!("the server stopped: {e}")));
         if let Some(r) = &lock(&ui.runs).current {
             r.stop.store(true, Ordering::Relaxed);
         }
         result
     }
+}
 
-    fn answer(&self, mut req: tiny_http::Request) {
-        let url = req.url().to_string();
-        let (path, query) = url.split_once('?').unwrap_or((&url, ""));
-        let path = path.to_string();
-        let query = parse_query(query);
-        let token_ok = query.iter().any(|(k, v)| k == "token" && *v == self.token)
-            || req
-                .headers()
-                .iter()
-                .any(|h| h.field.equiv("X-Essaim-Token") && h.value.as_str() == self.token);
+impl http::Handler for Ui {
+    fn admit(&self, head: &Head) -> Option<Reply> {
+        if head.path == "/favicon.ico" {
+            // Browsers ask for it without the token: no icon, and no error.
+            return Some(Reply::new(204, "image/x-icon", Vec::new()));
+        }
+        let token_ok = head.query("token") == Some(self.token.as_str())
+            || head.header("x-essaim-token") == Some(self.token.as_str());
         if !token_ok {
-            let _ = req.respond(text(
+            return Some(Reply::text(
                 403,
-                "text/plain; charset=utf-8",
-                "essaim ui: open the address `essaim ui` printed when it started (it carries the access token).\n".into(),
+                "essaim ui: open the address `essaim ui` printed when it started (it carries the access token).\n",
             ));
-            return;
         }
-        let mut body = Vec::new();
-        if let Err(e) = req.as_reader().take(MAX_BODY + 1).read_to_end(&mut body) {
-            let _ = req.respond(error(&UiError::Io(format!("reading the request: {e}"))));
-            return;
+        if head.content_length > MAX_BODY {
+            return Some(error_with(
+                413,
+                &UiError::Request(format!("request larger than {} MiB", MAX_BODY >> 20)),
+            ));
         }
-        if body.len() as u64 > MAX_BODY {
-            let _ = req.respond(error(&UiError::Request(format!(
-                "request larger than {} MiB",
-                MAX_BODY >> 20
-            ))));
-            return;
-        }
-        let post = *req.method() == tiny_http::Method::Post;
-        let q = |k: &str| query.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
+        None
+    }
+
+    fn answer(&self, head: Head, body: Vec<u8>) -> Reply {
+        let post = head.method == Method::Post;
+        let path = head.path.as_str();
+        let q = |k: &str| head.query(k).map(str::to_string);
         let root = &self.cfg.root;
-        let reply = match (post, path.as_str()) {
+        let reply = match (post, path) {
             (false, "/") => Ok(text(200, "text/html; charset=utf-8", EDITOR.to_string())),
             (false, "/api/info") => json(&serde_json::json!({
                 "path": self.current().0,
@@ -338,9 +295,11 @@ impl Ui {
                 format!("no page {path}\n"),
             )),
         };
-        let _ = req.respond(reply.unwrap_or_else(|e| error(&e)));
+        reply.unwrap_or_else(|e| error(&e))
     }
+}
 
+impl Ui {
     /// (path, text) of the scenario a page opens: the file last saved or
     /// loaded, as it is on disk now.
     fn current(&self) -> (String, String) {
@@ -489,18 +448,8 @@ fn edit_of(body: &[u8]) -> Result<api::Edit, UiError> {
     serde_json::from_slice(body).map_err(|e| UiError::Request(format!("bad request: {e}")))
 }
 
-type Reply = tiny_http::Response<std::io::Cursor<Vec<u8>>>;
-
-fn text(status: u16, kind: &str, body: String) -> Reply {
-    tiny_http::Response::from_string(body)
-        .with_status_code(status)
-        .with_header(header("Content-Type", kind))
-        .with_header(header("Cache-Control", "no-store"))
-}
-
-fn header(k: &str, v: &str) -> tiny_http::Header {
-    // Both are ASCII constants of this file.
-    tiny_http::Header::from_bytes(k.as_bytes(), v.as_bytes()).expect("an ASCII header")
+fn text(status: u16, kind: &'static str, body: String) -> Reply {
+    Reply::new(status, kind, body)
 }
 
 fn json<T: Serialize>(v: &T) -> Result<Reply, UiError> {
@@ -509,62 +458,13 @@ fn json<T: Serialize>(v: &T) -> Result<Reply, UiError> {
 }
 
 fn error(e: &UiError) -> Reply {
+    error_with(e.status(), e)
+}
+
+fn error_with(status: u16, e: &UiError) -> Reply {
     let body =
         serde_json::json!({ "error": e.to_string(), "exists": matches!(e, UiError::Exists(_)) });
-    text(e.status(), "application/json", body.to_string())
-}
-
-/// `a=1&b=x%20y` as pairs, percent-decoded.
-fn parse_query(q: &str) -> Vec<(String, String)> {
-    q.split('&')
-        .filter(|p| !p.is_empty())
-        .map(|p| {
-            let (k, v) = p.split_once('=').unwrap_or((p, ""));
-            (decode(k), decode(v))
-        })
-        .collect()
-}
-
-fn decode(s: &str) -> String {
-    let hex = |c: u8| (c as char).to_digit(16).map(|d| d as u8);
-    let b = s.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        match b[i] {
-            b'+' => out.push(b' '),
-            b'%' if i + 2 < b.len() => match (hex(b[i + 1]), hex(b[i + 2])) {
-                (Some(h), Some(l)) => {
-                    out.push(h * 16 + l);
-                    i += 2;
-                }
-                _ => out.push(b'%'),
-            },
-            c => out.push(c),
-        }
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
+    text(status, "application/json", body.to_string())
 }
 
 const EDITOR: &str = include_str!("../../assets/web/editor.html");
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn queries_are_decoded() {
-        assert_eq!(
-            parse_query("path=maps%2Fa%20b.map&count=3&x"),
-            vec![
-                ("path".to_string(), "maps/a b.map".to_string()),
-                ("count".to_string(), "3".to_string()),
-                ("x".to_string(), String::new()),
-            ]
-        );
-        assert_eq!(decode("100%"), "100%");
-        assert_eq!(decode("%4"), "%4");
-        assert_eq!(decode("%zz"), "%zz");
-    }
-}

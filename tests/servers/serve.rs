@@ -499,16 +499,10 @@ fn three_study_like_pilots_explore_rooms_through_the_relay_while_one_never_reads
     // Pilots as the study's: no newline, and a cell they could not enter is
     // a wall for good; each chatters every millisecond, and pilot 2 never
     // reads, so its pipe fills within the run. Robots overlap, as in the
-    // study's simulator, so no pilot ever takes a robot for a wall.
-    let mut s = scenario("rooms.ron");
-    s.set_robots(essaim::scenario::RobotsSpec::Around {
-        count: 3,
-        start: (2, 2),
-    })
-    .unwrap();
-    s.traffic.robots_block = false;
-    s.comm.range = 1000.0;
-    s.recheck().unwrap();
+    // study's simulator, so no pilot ever takes a robot for a wall: the
+    // scenario shipped for the study's PIL.
+    let s = scenario("serve/study-pil.ron");
+    assert!(!s.traffic.robots_block && s.comm.range >= 100.0);
     let cfg = ServeConfig {
         pilot: Some(test_pilot_command(
             "--newline=0 --tries=1 --chatter-ms=1 --deaf=2",
@@ -622,4 +616,139 @@ fn a_slow_reader_gets_every_line_of_a_burst_in_order() {
     let c = report.radio[0];
     assert_eq!((c.sent, c.delivered, c.not_read), (600, 600, 0), "{c:?}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_flood_of_connections_is_refused_and_the_port_keeps_accepting() {
+    let s = scenario("corridor.ron");
+    let srv = server(&s, ServeConfig::default());
+    let flood: Vec<TcpStream> = (0..300)
+        .map(|_| TcpStream::connect(srv.addrs()[0]).unwrap())
+        .collect();
+    // Meanwhile another robot is served.
+    let mut other = Pilot::connect(srv.addrs()[1]);
+    other.handshake();
+    assert_eq!(other.order("turn:90"), "turned:90");
+    drop(flood);
+    // The port held a few in their handshake; once they are let go it
+    // accepts a pilot again, and the pilot drives its robot.
+    let deadline = Instant::now() + Duration::from_secs(15);
+    let mut pilot = loop {
+        let mut p = Pilot::connect(srv.addrs()[0]);
+        let mut buf = [0u8; 64];
+        match p.s.read(&mut buf) {
+            Ok(n) if n > 0 => {
+                p.s.write_all(b"^app~PIL").unwrap();
+                assert_eq!(p.read(), "ROB");
+                p.s.write_all(b"^begair~PIL").unwrap();
+                break p;
+            }
+            _ => {
+                assert!(
+                    Instant::now() < deadline,
+                    "robot 0's port never took a pilot again"
+                );
+                std::thread::sleep(Duration::from_millis(100));
+            }
+        }
+    };
+    assert_eq!(pilot.order("turn:90"), "turned:90");
+    let report = srv.finish();
+    assert!(
+        report.refused >= 300 - essaim::serve::MAX_CONNECTIONS as u64,
+        "{}",
+        report.refused
+    );
+}
+
+#[test]
+fn a_pilot_that_closes_its_side_gets_the_servers_close_at_once() {
+    let s = scenario("corridor.ron");
+    let srv = server(&s, ServeConfig::default());
+    let mut p = Pilot::connect(srv.addrs()[0]);
+    p.handshake();
+    assert_eq!(p.order("turn:90"), "turned:90");
+    p.s.shutdown(std::net::Shutdown::Write).unwrap();
+    p.s.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
+    let mut buf = [0u8; 16];
+    let t = Instant::now();
+    assert_eq!(p.s.read(&mut buf).unwrap(), 0, "the server closed its side");
+    assert!(t.elapsed() < Duration::from_secs(1));
+    drop(srv.finish());
+}
+
+#[test]
+fn what_is_no_order_is_not_answered_and_the_trace_is_bounded() {
+    let dir = std::env::temp_dir().join(format!("essaim-serve-trace-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trace = dir.join("trace.jsonl");
+    let s = scenario("corridor.ron");
+    let srv = server(
+        &s,
+        ServeConfig {
+            trace: Some(trace.clone()),
+            trace_limit: 6000,
+            ..ServeConfig::default()
+        },
+    );
+    let mut p = Pilot::connect(srv.addrs()[0]);
+    p.handshake();
+    // Headers for other apps and messages without an order: no answer.
+    for _ in 0..200 {
+        p.s.write_all(b"PILXYZLCH/a~b\nPILROBLCH/nothing~here\n")
+            .unwrap();
+    }
+    p.s.set_read_timeout(Some(Duration::from_millis(300)))
+        .unwrap();
+    let mut buf = [0u8; 64];
+    assert!(p.s.read(&mut buf).is_err(), "junk is not answered");
+    p.s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    for _ in 0..100 {
+        assert_eq!(p.order("turn:90"), "turned:90");
+    }
+    let report = srv.finish();
+    assert_eq!(report.junk, 400);
+    assert!(report.trace_full);
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let closing: usize = lines
+        .iter()
+        .filter(|l| {
+            ["\"radio-counts\"", "\"end\"", "\"trace-full\""]
+                .iter()
+                .any(|e| l.contains(e))
+        })
+        .map(|l| l.len() + 1)
+        .sum();
+    assert!(text.len() - closing <= 6000, "{} bytes", text.len());
+    assert_eq!(lines.iter().filter(|l| l.contains("trace-full")).count(), 1);
+    assert!(lines.last().unwrap().contains("server stopped"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_radio_line_is_counted_when_the_server_stops_mid_chatter() {
+    // Pilots that write radio lines as fast as they can; the server stops
+    // while lines are read, relayed, queued and written.
+    let s = scenario("corridor.ron");
+    for round in 0..4 {
+        let srv = server(
+            &s,
+            ServeConfig {
+                pilot: Some("yes essaim-chatter-0123456789".into()),
+                ..ServeConfig::default()
+            },
+        );
+        let mut pilots: Vec<Pilot> = srv.addrs().iter().map(|&a| Pilot::connect(a)).collect();
+        for (k, p) in pilots.iter_mut().enumerate().take(2) {
+            p.handshake();
+            assert!(p.order(&format!("init:{},1,0", 8 + k)).starts_with("init:"));
+        }
+        std::thread::sleep(Duration::from_millis(100 + 50 * round));
+        let report = srv.finish();
+        for (k, c) in report.radio.iter().enumerate() {
+            assert!(c.sent > 0);
+            assert_eq!(c.accounted(), 3 * c.sent, "round {round}, pilot {k}: {c:?}");
+        }
+    }
 }

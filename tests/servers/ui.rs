@@ -20,6 +20,7 @@ fn shipped() -> Vec<PathBuf> {
         "scenarios/figures",
         "scenarios/peers",
         "scenarios/scale",
+        "scenarios/serve",
     ] {
         for e in std::fs::read_dir(common::root().join(dir)).unwrap() {
             let p = e.unwrap().path();
@@ -387,17 +388,30 @@ fn a_run_stops_when_asked_and_only_then() {
     );
 }
 
+fn threads() -> usize {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines().find_map(|l| {
+                l.strip_prefix("Threads:")
+                    .map(|n| n.trim().parse().unwrap())
+            })
+        })
+        .unwrap_or(0)
+}
+
 #[test]
 fn clients_that_stall_mid_request_hold_neither_the_others_nor_the_stop() {
+    use essaim::ui::http::{BODY_DEADLINE, HEAD_DEADLINE};
     let (ui, addr, token) = rooms_ui();
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = stop.clone();
     let server = std::thread::spawn(move || ui.serve(&flag));
-    // Headers with a body announced, then silence, with and without the
-    // token: each holds a worker (the HTTP library reads a body to its end
-    // before it answers), fewer of them than there are workers.
+    // Headers with a body announced, then silence: with the token it holds
+    // a worker until the body's deadline; without, it is refused at once,
+    // its body never read.
     let mut stalled = Vec::new();
-    for k in 0..essaim::ui::WORKERS - 1 {
+    for k in 0..essaim::ui::WORKERS + 2 {
         let mut s = std::net::TcpStream::connect(&addr).unwrap();
         let auth = if k == 0 {
             format!("X-Essaim-Token: {token}\r\n")
@@ -417,7 +431,16 @@ fn clients_that_stall_mid_request_hold_neither_the_others_nor_the_stop() {
         let (st, _) = http(&addr, "GET", "/api/info", Some(&token), "");
         assert_eq!(st, 200);
     }
-    assert!(t.elapsed().as_secs() < 5, "answered while others stall");
+    assert!(t.elapsed() < HEAD_DEADLINE, "answered while others stall");
+    let mut refused = String::new();
+    stalled[1].read_to_string(&mut refused).unwrap();
+    assert!(refused.starts_with("HTTP/1.1 403"), "{refused}");
+    // A client that sends nothing is let go once the head's time is up.
+    let mut idle = std::net::TcpStream::connect(&addr).unwrap();
+    let mut got = String::new();
+    idle.read_to_string(&mut got).unwrap();
+    assert!(got.starts_with("HTTP/1.1 408"), "{got}");
+    assert!(BODY_DEADLINE > HEAD_DEADLINE);
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
     let t = std::time::Instant::now();
     server.join().unwrap().unwrap();
@@ -426,4 +449,121 @@ fn clients_that_stall_mid_request_hold_neither_the_others_nor_the_stop() {
         "the stop is not held by stalled clients"
     );
     drop(stalled);
+}
+
+#[test]
+fn a_flood_of_idle_connections_is_refused_and_the_server_keeps_serving() {
+    let (ui, addr, token) = rooms_ui();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop.clone();
+    let server = std::thread::spawn(move || ui.serve(&flag));
+    assert_eq!(http(&addr, "GET", "/api/status", Some(&token), "").0, 200);
+    let before = threads();
+    // Ten times what the server holds (workers and queue), kept open.
+    let flood: Vec<_> = (0..10 * (essaim::ui::WORKERS + essaim::ui::WAITING))
+        .map(|_| std::net::TcpStream::connect(&addr).unwrap())
+        .collect();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    // (Other tests start threads meanwhile; one per connection would be
+    // hundreds.)
+    assert!(
+        threads() < before + 50,
+        "no thread per connection: {before} then {}",
+        threads()
+    );
+    // The excess is answered 503 and closed at once.
+    let mut busy = 0;
+    for mut s in flood.iter().rev().take(20) {
+        let _ = s.set_read_timeout(Some(std::time::Duration::from_millis(200)));
+        let mut got = String::new();
+        if s.read_to_string(&mut got).is_ok() && got.starts_with("HTTP/1.1 503") {
+            busy += 1;
+        }
+    }
+    assert_eq!(busy, 20, "the newest connections are refused");
+    drop(flood);
+    // Once the flood leaves, the server answers again within a head's time.
+    let t = std::time::Instant::now();
+    loop {
+        let mut s = std::net::TcpStream::connect(&addr).unwrap();
+        write!(
+            s,
+            "GET /api/status HTTP/1.1\r\nX-Essaim-Token: {token}\r\n\r\n"
+        )
+        .unwrap();
+        let mut got = String::new();
+        let _ = s.read_to_string(&mut got);
+        if got.starts_with("HTTP/1.1 200") {
+            break;
+        }
+        assert!(
+            t.elapsed() < essaim::ui::http::HEAD_DEADLINE * 3,
+            "still refused: {got}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    server.join().unwrap().unwrap();
+}
+
+mod request_heads {
+    use essaim::ui::http::{Method, parse_head};
+    use proptest::prelude::*;
+
+    fn encode(s: &str) -> String {
+        s.bytes()
+            .map(|b| match b {
+                b'a'..=b'z' | b'A'..=b'Z' | b'0'..=b'9' | b'.' | b'/' => (b as char).to_string(),
+                _ => format!("%{b:02X}"),
+            })
+            .collect()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        /// Any bytes: an error, not yet whole, or a head that stays the
+        /// same head as more bytes arrive.
+        #[test]
+        fn any_bytes_end_in_an_answer_never_a_panic(
+            data in proptest::collection::vec(any::<u8>(), 0..600),
+            lead in prop_oneof![Just(&b""[..]), Just(&b"GET / HTTP/1.1\r\n"[..]), Just(&b"POST /api/run HTTP/1.1\r\nContent-Length: "[..])],
+        ) {
+            let mut bytes = lead.to_vec();
+            bytes.extend_from_slice(&data);
+            let whole = parse_head(&bytes);
+            for cut in 0..bytes.len() {
+                if let Ok(Some(h)) = parse_head(&bytes[..cut]) {
+                    prop_assert_eq!(&whole, &Ok(Some(h)));
+                    break;
+                }
+            }
+        }
+
+        /// A request written by a client reads back as written, whatever
+        /// its query holds, and not before its head is whole.
+        #[test]
+        fn a_written_request_reads_back(
+            post in any::<bool>(),
+            path in "/[a-z]{0,8}(/[a-z.]{1,8}){0,2}",
+            query in proptest::collection::vec(("[a-z_]{1,6}", "\\PC{0,12}"), 0..4),
+            token in "[0-9a-f]{32}",
+            len in 0u64..1 << 40,
+        ) {
+            let q: Vec<String> = query.iter().map(|(k, v)| format!("{k}={}", encode(v))).collect();
+            let target = if q.is_empty() { path.clone() } else { format!("{path}?{}", q.join("&")) };
+            let method = if post { "POST" } else { "GET" };
+            let text = format!("{method} {target} HTTP/1.1\r\nHost: 127.0.0.1:1\r\nx-Essaim-TOKEN: {token}\r\nContent-Length: {len}\r\n\r\nbody");
+            let (head, used) = parse_head(text.as_bytes()).unwrap().unwrap();
+            prop_assert_eq!(used, text.len() - 4);
+            prop_assert_eq!(head.method, if post { Method::Post } else { Method::Get });
+            prop_assert_eq!(&head.path, &path);
+            prop_assert_eq!(head.query.clone(), query);
+            prop_assert_eq!(head.header("x-essaim-token"), Some(token.as_str()));
+            prop_assert_eq!(head.content_length, len);
+            for cut in [0, used / 2, used - 1] {
+                prop_assert_eq!(parse_head(&text.as_bytes()[..cut]), Ok(None));
+            }
+        }
+    }
 }

@@ -50,6 +50,9 @@ pub struct Args {
     /// Write every order, ack and relayed radio line (with wall time and tick) to FILE as JSON lines.
     #[arg(long, value_name = "FILE")]
     trace: Option<PathBuf>,
+    /// Stop writing the trace past this many MiB (the closing counts are still written).
+    #[arg(long, value_name = "MIB", default_value_t = crate::serve::DEFAULT_TRACE_LIMIT >> 20)]
+    trace_limit: u64,
     /// Write a picture of the end state to FILE (PNG).
     #[arg(long, value_name = "FILE")]
     png: Option<PathBuf>,
@@ -78,6 +81,7 @@ pub fn exec(a: Args) -> Result<(), String> {
         framing,
         a.idle_exit,
         a.trace,
+        a.trace_limit,
         a.png,
     )
 }
@@ -94,6 +98,7 @@ fn serve(
     framing: crate::serve::Framing,
     idle_exit: Option<f64>,
     trace: Option<PathBuf>,
+    trace_limit_mib: u64,
     png: Option<PathBuf>,
 ) -> Result<(), String> {
     use std::sync::Arc;
@@ -117,6 +122,7 @@ fn serve(
         pilot,
         idle_exit: idle_exit.map(std::time::Duration::from_secs_f64),
         trace,
+        trace_limit: trace_limit_mib.saturating_mul(1 << 20),
         status: true,
         ..Default::default()
     };
@@ -133,9 +139,19 @@ fn serve(
     let report = server.finish();
     if report.junk > 0 {
         eprintln!(
-            "{} malformed or over-long inputs were ignored (see --trace)",
+            "{} inputs that were no orders (malformed, over-long or for no robot order) were ignored (see --trace)",
             report.junk
         );
+    }
+    if report.refused > 0 {
+        eprintln!(
+            "{} connections were closed at once: a robot's port holds {} at a time",
+            report.refused,
+            crate::serve::MAX_CONNECTIONS
+        );
+    }
+    if report.trace_full {
+        eprintln!("the trace stopped at --trace-limit {trace_limit_mib} MiB");
     }
     out!("{}", report::outcome_table(&report.outcome));
     if report.radio.iter().any(|c| c.sent > 0) {
