@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 /// An action on a run between two steps
 /// ([`Simulation::act`](crate::Simulation::act)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Action {
     /// The robot fails where it stands and does nothing until revived, as
     /// a scenario's `Crash` fault.

@@ -289,6 +289,10 @@ pub enum CompareError {
     /// The scenario's strategy is not registered.
     #[error(transparent)]
     Strategy(#[from] strategy::UnknownStrategy),
+    /// A protocol or a loss rate listed twice: its row would be printed
+    /// twice.
+    #[error("{0}")]
+    Repeated(String),
 }
 
 /// One (protocol, loss) setting of a radio comparison, over the seeds: the
@@ -327,6 +331,18 @@ pub fn compare_radio(
         .map(|n| ProtocolSpec::by_name(n))
         .collect::<Result<_, _>>()
         .map_err(CompareError::UnknownProtocol)?;
+    if let Some(k) = (1..specs.len()).find(|&k| specs[..k].contains(&specs[k])) {
+        return Err(CompareError::Repeated(format!(
+            "the protocols list `{}` twice; each protocol once, please",
+            protocols[k]
+        )));
+    }
+    if let Some(k) = (1..losses.len()).find(|&k| losses[..k].contains(&losses[k])) {
+        return Err(CompareError::Repeated(format!(
+            "the loss rates list {} twice; each rate once, please",
+            losses[k]
+        )));
+    }
     let mut rows = Vec::new();
     for (name, spec) in protocols.iter().zip(&specs) {
         for &loss in losses {

@@ -107,26 +107,25 @@ fn extension(p: &Path) -> String {
         .to_ascii_lowercase()
 }
 
-/// Two outputs on one file, or an output on an input, compared as absolute
-/// paths with `.` and `..` resolved as far as the files exist.
+/// Two outputs on one file, or an output on an input: compared by where
+/// they lead (links followed, even to a file not yet made, `.` and `..`
+/// resolved) and, for files that exist, by device and inode, so that a
+/// symbolic or a hard link is the file it names.
 pub fn check_paths(outputs: &[(&str, &Path)], inputs: &[&Path]) -> Result<(), String> {
-    let key = |p: &Path| -> PathBuf {
-        let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
-        match (abs.parent(), abs.file_name()) {
-            (Some(dir), Some(name)) => std::fs::canonicalize(dir)
-                .map(|d| d.join(name))
-                .unwrap_or(abs.clone()),
-            _ => abs,
-        }
-    };
+    let keys: Vec<FileKey> = outputs.iter().map(|(_, p)| FileKey::of(p)).collect();
     for (k, (flag, p)) in outputs.iter().enumerate() {
-        if let Some((other, _)) = outputs[..k].iter().find(|(_, q)| key(q) == key(p)) {
+        if let Some((other, _)) = outputs[..k]
+            .iter()
+            .zip(&keys)
+            .find(|(_, q)| q.same(&keys[k]))
+            .map(|(o, _)| o)
+        {
             return Err(format!(
                 "{other} and {flag} both name {}: each output needs a file of its own",
                 p.display()
             ));
         }
-        if inputs.iter().any(|i| key(i) == key(p)) {
+        if inputs.iter().any(|i| FileKey::of(i).same(&keys[k])) {
             return Err(format!(
                 "{flag} {} is an input of this command: refusing to overwrite it",
                 p.display()
@@ -134,6 +133,51 @@ pub fn check_paths(outputs: &[(&str, &Path)], inputs: &[&Path]) -> Result<(), St
         }
     }
     Ok(())
+}
+
+/// Where a path leads, and which file it is when it exists.
+struct FileKey {
+    path: PathBuf,
+    inode: Option<(u64, u64)>,
+}
+
+impl FileKey {
+    fn of(p: &Path) -> FileKey {
+        let mut abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        // A link's target, followed by hand so that a dangling link (an
+        // output not written yet) still names the file it would write.
+        for _ in 0..40 {
+            match std::fs::read_link(&abs) {
+                Ok(to) => abs = abs.parent().map_or(to.clone(), |d| d.join(&to)),
+                Err(_) => break,
+            }
+        }
+        let path = match (abs.parent(), abs.file_name()) {
+            (Some(dir), Some(name)) => std::fs::canonicalize(dir)
+                .map(|d| d.join(name))
+                .unwrap_or(abs.clone()),
+            _ => abs,
+        };
+        FileKey {
+            inode: inode(&path),
+            path,
+        }
+    }
+
+    fn same(&self, o: &FileKey) -> bool {
+        self.path == o.path || (self.inode.is_some() && self.inode == o.inode)
+    }
+}
+
+#[cfg(unix)]
+fn inode(p: &Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(p).ok().map(|m| (m.dev(), m.ino()))
+}
+
+#[cfg(not(unix))]
+fn inode(_: &Path) -> Option<(u64, u64)> {
+    None
 }
 
 pub fn write_file(path: &Path, text: &str) -> Result<(), String> {

@@ -69,7 +69,7 @@ impl Event {
 #[derive(
     Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
 )]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Schedule {
     /// In the order they were scheduled (first in, first out): robots act
     /// at once, and news sent this tick reaches the others after they

@@ -41,7 +41,7 @@ use serde::{Deserialize, Serialize};
 
 /// How a map turns observations into cell states.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Mapping {
     /// Each cell is the lattice join of its observations (default): one
     /// misread makes a `Conflict` for good.

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 /// When a robot runs its strategy again.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Redecide {
     /// Only on reaching the target (or failing to).
     OnArrival,

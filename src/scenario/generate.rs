@@ -123,6 +123,14 @@ pub enum GenerateError {
     /// Rooms of no cell.
     #[error("--room must be at least 1 cell, got {0}")]
     Room(u32),
+    /// The map drawn has no free cell: no robot could stand on it.
+    #[error(
+        "this {kind} map has no free cell (no robot could stand on it): lower --density or try another --seed"
+    )]
+    NoFreeCell {
+        /// The kind.
+        kind: &'static str,
+    },
 }
 
 fn name(k: Kind) -> &'static str {
@@ -175,7 +183,13 @@ pub fn generate(spec: &MapSpec) -> Result<Grid, GenerateError> {
             (0..dims.len()).map(|_| rng.random::<f64>() < d).collect()
         }
     };
-    Ok(Grid::from_cells(dims, &obstacles))
+    let grid = Grid::from_cells(dims, &obstacles);
+    if grid.free_count() == 0 {
+        return Err(GenerateError::NoFreeCell {
+            kind: name(spec.kind),
+        });
+    }
+    Ok(grid)
 }
 
 /// The map as a Moving AI `.map` file (`.` free, `@` obstacle).

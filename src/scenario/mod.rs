@@ -48,6 +48,7 @@ pub use maps::{ImportOptions, UnknownPixels, load_map_file, parse_ascii, parse_m
 
 /// Where a scenario's map comes from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum MapSpec {
     /// Rows of `#` (obstacle) and `.` (free), top row first.
     Inline(Vec<String>),
@@ -58,6 +59,7 @@ pub enum MapSpec {
 
 /// Where the robots start.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum RobotsSpec {
     /// One robot per listed cell, `(x, y)`, robot 0 first.
     At(Vec<(u32, u32)>),
@@ -73,7 +75,7 @@ pub enum RobotsSpec {
 
 /// The sensor model.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum SensorModel {
     /// Every cell within `radius` in line of sight.
     #[default]
@@ -333,7 +335,7 @@ impl Default for TrafficSpec {
 
 /// How robots share what they learn.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum CommModel {
     /// The radio of `comm` (range, latency, loss, ...).
     #[default]
@@ -475,6 +477,7 @@ pub struct ScenarioFile {
 
 /// A failure injected into a run.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Fault {
     /// Robot `robot` stops for good at tick `at`: it neither moves, senses,
     /// sends nor hears, and stays where it stands as an obstacle.

@@ -119,7 +119,7 @@ pub enum LineOfSight {
 
 /// Message loss on a link that is in range.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Loss {
     /// Every reception in range arrives.
     #[default]
@@ -156,6 +156,7 @@ pub enum Overflow {
 
 /// A time window in which some robots hear nothing.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Blackout {
     /// Robot `robot` hears nothing during ticks `from..=to`.
     Robot {

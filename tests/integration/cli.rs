@@ -365,9 +365,41 @@ fn generate_writes_a_map_that_runs_and_is_the_same_for_the_same_seed() {
     assert!(run.status.success(), "{}", stderr(&run));
     let v: serde_json::Value = serde_json::from_str(&stdout(&run)).unwrap();
     assert_eq!(v["completed"], true);
-    let bad = essaim(&["generate", "maze", "--width", "1"]);
-    assert_eq!(bad.status.code(), Some(1));
-    assert!(stderr(&bad).contains("too small"), "{}", stderr(&bad));
+    let before = std::fs::read(&file).unwrap();
+    let txt = dir.join("maze.txt");
+    for (args, expect) in [
+        (vec!["generate", "maze", "--width", "1"], "too small"),
+        (
+            vec!["generate", "maze", "--seed", "9", "--out", f],
+            "exists: give --force",
+        ),
+        (
+            vec!["generate", "maze", "--out", txt.to_str().unwrap()],
+            "expected a .map file",
+        ),
+        (
+            vec![
+                "generate",
+                "random",
+                "--width",
+                "3",
+                "--height",
+                "2",
+                "--density",
+                "0.999",
+            ],
+            "no free cell",
+        ),
+    ] {
+        let bad = essaim(&args);
+        assert_eq!(bad.status.code(), Some(1), "{args:?}");
+        assert!(stderr(&bad).contains(expect), "{args:?}: {}", stderr(&bad));
+    }
+    assert_eq!(std::fs::read(&file).unwrap(), before, "not replaced");
+    assert!(!txt.exists());
+    let forced = essaim(&["generate", "maze", "--seed", "9", "--out", f, "--force"]);
+    assert!(forced.status.success(), "{}", stderr(&forced));
+    assert_ne!(std::fs::read(&file).unwrap(), before);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -454,6 +486,16 @@ fn outputs_and_flags_that_would_lose_work_are_refused() {
     let f = dir.join("F").to_str().unwrap().to_string();
     let png = dir.join("a.png").to_str().unwrap().to_string();
     let txt = dir.join("p.txt").to_str().unwrap().to_string();
+    // Links to the input, and a link to an output not written yet.
+    let link = dir.join("link.ron");
+    std::os::unix::fs::symlink(&victim, &link).unwrap();
+    let hard = dir.join("hard.ron");
+    std::fs::hard_link(&victim, &hard).unwrap();
+    let out_lnk = dir.join("out.lnk");
+    std::os::unix::fs::symlink("out.csv", &out_lnk).unwrap();
+    let (link, hard) = (link.display().to_string(), hard.display().to_string());
+    let out_csv = dir.join("out.csv").display().to_string();
+    let out_lnk = out_lnk.display().to_string();
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (
             vec!["run", &v, "--csv", &f, "--trace", &f],
@@ -481,6 +523,23 @@ fn outputs_and_flags_that_would_lose_work_are_refused() {
                 "2",
             ],
             "lists `nearest` twice",
+        ),
+        (
+            vec!["compare", &v, "--protocols", "delta,full,delta"],
+            "list `delta` twice",
+        ),
+        (vec!["compare", &v, "--loss", "0.1,0.1"], "list 0.1 twice"),
+        (
+            vec!["run", &v, "--csv", &link],
+            "is an input of this command",
+        ),
+        (
+            vec!["run", &v, "--trace", &hard],
+            "is an input of this command",
+        ),
+        (
+            vec!["run", &v, "--csv", &out_csv, "--trace", &out_lnk],
+            "--trace and --csv both name",
         ),
         (
             vec!["serve", &v, "--host-base", "127.0.0.1", "--port", "65534"],

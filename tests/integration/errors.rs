@@ -233,6 +233,31 @@ fn error_messages() {
                 "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), sensor: (noise: (false_free: 1.5)))"
             )),
         ),
+        // Misspelt fields inside a variant's parentheses.
+        (
+            "a misspelt occupancy setting",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), mapping: occupancy(margni: 2))"
+            )),
+        ),
+        (
+            "a misspelt rays setting",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), sensor: (model: rays(count: 4, range: 2, rnage: 3)))"
+            )),
+        ),
+        (
+            "an unknown square setting",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: At([(1, 1)]), sensor: (model: square(half: 1, radius: 3)))"
+            )),
+        ),
+        (
+            "an unknown field of Around",
+            ron_error(&format!(
+                "Scenario(map: Inline({room:?}), robots: Around(count: 1, start: (1, 1), spread: 2))"
+            )),
+        ),
         // Moving AI headers a hostile file might carry.
         (
             "Moving AI map: a second height",

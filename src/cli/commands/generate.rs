@@ -26,12 +26,29 @@ pub struct Args {
     /// Room side in cells, walls excluded (rooms).
     #[arg(long, default_value_t = 32, value_name = "K")]
     room: u32,
-    /// Write the map to FILE instead of standard output.
+    /// Write the map to FILE (a .map) instead of standard output.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+    /// Replace FILE if it exists.
+    #[arg(long)]
+    force: bool,
 }
 
 pub fn exec(a: Args) -> Result<(), String> {
+    if let Some(p) = &a.out {
+        if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("map")) {
+            return Err(format!(
+                "--out {}: the map is written in the Moving AI format; expected a .map file",
+                p.display()
+            ));
+        }
+        if !a.force && std::fs::symlink_metadata(p).is_ok() {
+            return Err(format!(
+                "--out {} exists: give --force to replace it",
+                p.display()
+            ));
+        }
+    }
     let spec = MapSpec {
         kind: Kind::by_name(&a.kind).map_err(|e| e.to_string())?,
         width: a.width,
