@@ -22,6 +22,9 @@ impl Scenario {
         if self.grid.free_count() == 0 {
             return Err(self.invalid("the map has no free cell"));
         }
+        if let Some(m) = name_problem(&self.name) {
+            return Err(self.invalid(m));
+        }
         if let Some(o) = self.mapping.occupancy() {
             o.check().map_err(|m| self.invalid(m))?;
         }
@@ -486,4 +489,41 @@ fn check_faults(faults: &[Fault], n: usize) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// Characters a spreadsheet takes for the start of a formula when a CSV
+/// cell begins with one.
+const FORMULA_START: [char; 4] = ['=', '+', '-', '@'];
+
+/// Why `name` cannot name a scenario: it is printed on terminals, written
+/// into CSV files read by spreadsheets and into HTML pages, so a control
+/// character (a terminal escape) or a formula's first character is
+/// refused rather than passed on.
+pub(super) fn name_problem(name: &str) -> Option<String> {
+    if let Some(c) = name.chars().find(|c| c.is_control()) {
+        return Some(format!(
+            "name {name:?} holds the control character U+{:04X}; a name is printed on terminals, so it may hold none",
+            c as u32
+        ));
+    }
+    if name.starts_with(FORMULA_START) {
+        return Some(format!(
+            "name {name:?} starts with `{}`, which a spreadsheet reading results.csv takes for a formula; start it with a letter or a digit",
+            name.chars().next().unwrap_or('=')
+        ));
+    }
+    None
+}
+
+/// A name made from a file's name, with what [`name_problem`] refuses
+/// replaced by `_`.
+pub(super) fn name_from_file(stem: &str) -> String {
+    let mut n: String = stem
+        .chars()
+        .map(|c| if c.is_control() { '_' } else { c })
+        .collect();
+    if n.starts_with(FORMULA_START) {
+        n.insert(0, '_');
+    }
+    n
 }

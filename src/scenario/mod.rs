@@ -565,10 +565,12 @@ impl Scenario {
     ) -> Result<Scenario, ScenarioError> {
         let grid = file.load_grid(origin, base)?;
         let name = if file.name.is_empty() {
-            Path::new(origin)
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| origin.to_string())
+            check::name_from_file(
+                &Path::new(origin)
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| origin.to_string()),
+            )
         } else {
             file.name.clone()
         };
@@ -632,10 +634,12 @@ impl Scenario {
     ) -> Result<Scenario, ScenarioError> {
         let path = path.as_ref();
         let grid = maps::load_map_file_with(path, opts)?;
-        let name = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let name = check::name_from_file(
+            &path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        );
         Scenario::from_grid(grid, &name, &path.display().to_string(), count, start)
     }
 

@@ -251,9 +251,20 @@ impl http::Handler for Ui {
                 json(&saved)
             }),
             (true, "/api/import") => {
-                let count = q("count").and_then(|c| c.parse().ok()).unwrap_or(4);
+                let number = |key: &str, default: u32, what: &str| match q(key) {
+                    None => Ok(default),
+                    Some(v) => v.parse::<u32>().ok().filter(|&n| n >= 1).ok_or_else(|| {
+                        UiError::Request(format!("import: {key}={v}: expected {what}, 1 or more"))
+                    }),
+                };
+                let count = number("count", 4, "a whole number of robots");
+                let cell_size = number("cell_size", 1, "a whole number of pixels per cell side");
+                let (count, cell_size) = match (count, cell_size) {
+                    (Ok(c), Ok(k)) => (c as usize, k),
+                    (Err(e), _) | (_, Err(e)) => return error(&e),
+                };
                 let opts = crate::scenario::ImportOptions {
-                    cell_size: q("cell_size").and_then(|c| c.parse().ok()).unwrap_or(1),
+                    cell_size,
                     ..Default::default()
                 };
                 match (q("path"), q("name")) {

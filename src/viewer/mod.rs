@@ -359,10 +359,27 @@ pub fn to_html(
     messages: Option<&Messages>,
     run: &Finished,
 ) -> String {
-    // `</` cannot appear inside the JSON's script element.
-    let data = data_json(s, replay, messages, run).replace("</", "<\\/");
+    // No `<`, `>` or `&` inside the JSON's script element (`</script>`
+    // would end it, `<!--` would make the parser look for another), and
+    // the template filled in one pass, so that a name holding a marker
+    // is never filled in itself.
+    let data = script_safe(&data_json(s, replay, messages, run));
     let title = html_escape(&s.name);
-    PAGE.replace("{{TITLE}}", &title).replace("{{DATA}}", &data)
+    let (head, rest) = PAGE.split_once("{{TITLE}}").unwrap_or((PAGE, ""));
+    let (middle, tail) = rest.split_once("{{DATA}}").unwrap_or((rest, ""));
+    let mut page = String::with_capacity(PAGE.len() + title.len() + data.len());
+    for part in [head, &title, middle, &data, tail] {
+        page.push_str(part);
+    }
+    page
+}
+
+/// JSON text that holds no `<`, `>` or `&` (escaped as `\u003c`, ...:
+/// the same JSON value), so that it can stand inside a `<script>` element.
+fn script_safe(json: &str) -> String {
+    json.replace('<', "\\u003c")
+        .replace('>', "\\u003e")
+        .replace('&', "\\u0026")
 }
 
 fn html_escape(s: &str) -> String {
@@ -370,6 +387,7 @@ fn html_escape(s: &str) -> String {
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
+        .replace('\'', "&#39;")
 }
 
 const PAGE: &str = include_str!("../../assets/web/replay.html");

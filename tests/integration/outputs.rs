@@ -366,3 +366,52 @@ fn a_gif_streamed_as_the_run_goes_is_the_gif_of_the_frames_kept() {
     assert_eq!(a, b);
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// A name written to break out of the page's markup (a comment opened
+/// inside the data's script element, a closing tag, the template's own
+/// markers) is shown as text and the page's data still reads back.
+#[test]
+fn a_hostile_scenario_name_stays_text_in_the_replay_page() {
+    let mut s = rooms();
+    let name = "<!--<script>x</script>{{DATA}}{{TITLE}}&'\"";
+    s.name = name.to_string();
+    let mut replay = essaim::viewer::Replay::new(s.starts.len());
+    let run = Simulation::new(&s).unwrap().with_probe(&mut replay).run();
+    let page = essaim::viewer::to_html(&s, &replay, None, &run);
+    assert_eq!(page.matches("<script").count(), 2, "the page's own two");
+    assert!(!page.contains("<!--<script>"));
+    assert!(page.contains(
+        "<title>essaim replay: &lt;!--&lt;script&gt;x&lt;/script&gt;{{DATA}}{{TITLE}}&amp;&#39;&quot;</title>"
+    ));
+    let open = "<script id=\"data\" type=\"application/json\">";
+    let from = page.find(open).unwrap() + open.len();
+    let data = &page[from..from + page[from..].find("</script>").unwrap()];
+    assert!(!data.contains('<'));
+    let d: serde_json::Value = serde_json::from_str(data).unwrap();
+    assert_eq!(d["name"], name);
+}
+
+/// Names a terminal or a spreadsheet would execute are refused, with what
+/// was wrong; a map file's name is made safe instead.
+#[test]
+fn names_that_a_terminal_or_a_spreadsheet_would_run_are_refused() {
+    let room = "map: Inline([\"#####\", \"#...#\", \"#####\"]), robots: At([(1, 1)])";
+    for (name, expect) in [
+        ("red\u{1b}[31m", "control character U+001B"),
+        ("=HYPERLINK(\"x\")", "takes for a formula"),
+        ("@SUM(A1)", "takes for a formula"),
+    ] {
+        let text = format!("Scenario(name: {name:?}, {room})");
+        let e = Scenario::from_ron(&text, "n.ron", std::path::Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(expect), "{name:?}: {e}");
+    }
+    let dir = std::env::temp_dir().join(format!("essaim-names-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let map = dir.join("=cmd\u{1b}.map");
+    std::fs::write(&map, "type octile\nheight 1\nwidth 3\nmap\n...\n").unwrap();
+    let s = Scenario::from_map_file(&map, 1, None).unwrap();
+    assert_eq!(s.name, "_=cmd_");
+    std::fs::remove_dir_all(dir).ok();
+}

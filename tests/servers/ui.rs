@@ -567,3 +567,42 @@ mod request_heads {
         }
     }
 }
+
+#[test]
+fn import_settings_that_are_not_numbers_are_refused_not_replaced() {
+    let (ui, addr, token) = rooms_ui();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop.clone();
+    let server = std::thread::spawn(move || ui.serve(&flag));
+    let map = "type octile\nheight 3\nwidth 4\nmap\n....\n....\n....\n";
+    let (st, r) = http(
+        &addr,
+        "POST",
+        "/api/import?name=a.map&count=2",
+        Some(&token),
+        map,
+    );
+    assert_eq!(st, 200, "{r}");
+    let v: serde_json::Value = serde_json::from_str(&r).unwrap();
+    assert_eq!(v["starts"].as_array().unwrap().len(), 2);
+    for (q, expect) in [
+        ("count=abc", "count=abc: expected a whole number of robots"),
+        ("count=0", "count=0: expected a whole number of robots"),
+        (
+            "cell_size=-1",
+            "cell_size=-1: expected a whole number of pixels",
+        ),
+    ] {
+        let (st, r) = http(
+            &addr,
+            "POST",
+            &format!("/api/import?name=a.map&{q}"),
+            Some(&token),
+            map,
+        );
+        assert_eq!(st, 400, "{q}: {r}");
+        assert!(r.contains(expect), "{q}: {r}");
+    }
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    server.join().unwrap().unwrap();
+}
