@@ -443,27 +443,9 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
     // What this directory is part of, for `merge`. Resuming into the
     // directory of another sweep would mix their rows; carrying a shard's
     // directory on as the whole sweep (or another shard) is fine.
-    let manifest = Manifest::new(sweep.jobs.len(), opts.shard);
-    if opts.out.join(manifest::FILE).exists() {
-        let there = Manifest::read(&opts.out)?;
-        if there.jobs != manifest.jobs {
-            return Err(io_err(
-                &opts.out,
-                format!(
-                    "holds runs of a sweep of {} jobs, not of this one ({} jobs): use another --out",
-                    there.jobs, manifest.jobs
-                ),
-            ));
-        }
-    }
-    manifest.write(&opts.out)?;
+    let manifest = Manifest::of(sweep, opts.shard);
     let results = opts.out.join("results.csv");
     let existing = read_results(&results)?;
-    if !existing.is_empty() {
-        // Rewrite what survives, so that appending starts on a fresh line
-        // even after a cut-off write.
-        write_rows(&results, &existing)?;
-    }
     let paths: Vec<&str> = sweep.axes.iter().map(|a| a.path.as_str()).collect();
     if let Some(r) = existing.first() {
         let there: Vec<&str> = r.axes.iter().map(|(p, _)| p.as_str()).collect();
@@ -477,6 +459,21 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> Result<SweepReport, SweepError> 
                 ),
             ));
         }
+    }
+    if opts.out.join(manifest::FILE).exists() {
+        let there = Manifest::read(&opts.out)?;
+        if let Some(why) = there.differs_from(&manifest) {
+            return Err(io_err(
+                &opts.out,
+                format!("holds runs of another sweep ({why}): use another --out"),
+            ));
+        }
+    }
+    manifest.write(&opts.out)?;
+    if !existing.is_empty() {
+        // Rewrite what survives, so that appending starts on a fresh line
+        // even after a cut-off write.
+        write_rows(&results, &existing)?;
     }
     let done: std::collections::BTreeSet<_> = existing.iter().map(Row::key).collect();
     let key_of = |j: &Job| sweep.key_of(j);

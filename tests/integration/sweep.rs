@@ -611,3 +611,73 @@ fn bad_axes_are_refused_where_they_are_written() {
     assert!(e.to_string().contains("unknown"), "{e}");
     std::fs::remove_dir_all(base).ok();
 }
+
+/// Two sweeps of as many jobs, a scenario file changed between a run and
+/// its resumption: neither `merge` nor `run` mixes their rows, and each
+/// says what differs.
+#[test]
+fn runs_of_different_sweeps_or_changed_scenarios_are_never_mixed() {
+    let base = tmp("mixed");
+    std::fs::create_dir_all(&base).unwrap();
+    let scen = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let room = base.join("room.ron");
+    let write_room = |robots: &str| {
+        std::fs::write(
+            &room,
+            format!(
+                "Scenario(name: \"room\", map: Inline([\"#######\", \"#.....#\", \"#.....#\", \"#######\"]), robots: {robots})"
+            ),
+        )
+        .unwrap()
+    };
+    write_room("At([(1, 1)])");
+    let file = |name: &str, strategies: &str| {
+        let p = base.join(name);
+        std::fs::write(
+            &p,
+            format!(
+                "Sweep(scenarios: [{:?}, {:?}], strategies: [{strategies}], seeds: 2)",
+                scen.join("corridor.ron"),
+                room
+            ),
+        )
+        .unwrap();
+        Sweep::from_file(&p).unwrap()
+    };
+    let a = file("a.ron", "\"nearest\", \"greedy\"");
+    let b = file("b.ron", "\"nearest\", \"minpos\"");
+    assert_eq!(a.jobs.len(), b.jobs.len());
+    // Shard 1 of one, shard 2 of the other: refused.
+    let (s1, s2) = (base.join("a1"), base.join("b2"));
+    sweep::run(&a, &opts(s1.clone(), 1, Some(Shard { k: 1, n: 2 }))).unwrap();
+    sweep::run(&b, &opts(s2.clone(), 1, Some(Shard { k: 2, n: 2 }))).unwrap();
+    let e = sweep::merge(&[s1.clone(), s2.clone()], &base.join("m"), false)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("hold runs of different sweeps") && e.contains("other ones"),
+        "{e}"
+    );
+    // Resuming the other sweep into a directory: refused, nothing added.
+    let rows = std::fs::read_to_string(s1.join("results.csv")).unwrap();
+    let e = sweep::run(&b, &opts(s1.clone(), 1, None))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("holds runs of another sweep"), "{e}");
+    assert_eq!(
+        std::fs::read_to_string(s1.join("results.csv")).unwrap(),
+        rows
+    );
+    // The scenario file changed: its runs are not resumed as if the same.
+    write_room("At([(2, 2)])");
+    let a2 = file("a.ron", "\"nearest\", \"greedy\"");
+    let e = sweep::run(&a2, &opts(s1.clone(), 1, None))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("scenario `room` resolved differently"), "{e}");
+    // The same sweep, unchanged, resumes.
+    write_room("At([(1, 1)])");
+    let r = sweep::run(&a, &opts(s1.clone(), 1, None)).unwrap();
+    assert_eq!(r.skipped, a.jobs.len() / 2);
+    std::fs::remove_dir_all(base).ok();
+}
