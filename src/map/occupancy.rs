@@ -22,11 +22,13 @@
 //! count per origin robot, robots × cells bytes per robot (64 robots on a
 //! 512² map: 16 MiB each instead of 256 KiB).
 //!
-//! The view: no evidence is `Unknown`; misses ≥ hits + `margin` is `Free`;
-//! hits ≥ misses + `margin` is `Obstacle`; anything closer is `Conflict`
-//! (impassable, as under ternary mapping). With a perfect sensor every
-//! observation of a cell agrees, so the view is the ternary map's; with
-//! noise a misread is outvoted instead of poisoning the cell for good.
+//! The view: no evidence is `Unknown`; evidence one way only is `Free` or
+//! `Obstacle` as it says; once both ways were observed, misses ≥ hits +
+//! `margin` is `Free`, hits ≥ misses + `margin` is `Obstacle`, and anything
+//! closer is `Conflict` (impassable, as under ternary mapping). With a
+//! perfect sensor every observation of a cell agrees, so the view is the
+//! ternary map's whatever the margin; with noise a misread is outvoted
+//! instead of poisoning the cell for good.
 //!
 //! Cost per cell per robot: one byte beside the 2-bit view (10 bits in
 //! all, five times the ternary map: 320 KiB for a 512² map), and one byte
@@ -50,8 +52,8 @@ pub enum Mapping {
     /// Evidence counts per cell, thresholded: see the module doc and
     /// [`Occupancy`] for the two settings (`occupancy()` for the defaults).
     Occupancy {
-        /// How far one count must lead the other for the cell to be free
-        /// or a wall.
+        /// Once a cell was observed both ways, how far one count must lead
+        /// the other for it to be free or a wall.
         #[serde(default = "default_margin")]
         margin: u8,
         /// Where each count saturates.
@@ -81,8 +83,9 @@ impl Mapping {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Occupancy {
-    /// How many more observations one way than the other make a cell free
-    /// or an obstacle (default 1).
+    /// Once a cell was observed both ways, how many more observations one
+    /// way than the other make it free or an obstacle (default 1).
+    /// Evidence one way only needs no margin.
     pub margin: u8,
     /// Where the counts saturate, 1 to 15 (default 15).
     pub cap: u8,
@@ -115,15 +118,18 @@ impl Occupancy {
         Ok(())
     }
 
-    /// The view of a cell with evidence `e`.
+    /// The view of a cell with evidence `e`. Evidence one way only is
+    /// taken as it is (a perfect sensor maps as under ternary mapping,
+    /// whatever the margin); once both ways were observed, one count must
+    /// lead the other by `margin` for the cell to be free or a wall.
     #[inline]
     pub fn view(&self, e: u8) -> CellState {
         let (h, m) = (e >> 4, e & 15);
         if h == 0 && m == 0 {
             CellState::Unknown
-        } else if m >= h + self.margin {
+        } else if h == 0 || m >= h + self.margin {
             CellState::Free
-        } else if h >= m + self.margin {
+        } else if m == 0 || h >= m + self.margin {
             CellState::Obstacle
         } else {
             CellState::Conflict

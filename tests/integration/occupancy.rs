@@ -144,7 +144,8 @@ proptest! {
         walls in prop::collection::vec(any::<bool>(), DIMS.len()),
         seen in prop::collection::vec(0..DIMS.len(), 0..80),
     ) {
-        let mut occ = LocalMap::new(DIMS).with_occupancy(Occupancy { margin: 1, ..spec });
+        // Whatever the margin: evidence that always agrees needs none.
+        let mut occ = LocalMap::new(DIMS).with_occupancy(spec);
         let mut ter = LocalMap::new(DIMS);
         for &i in &seen {
             let s = if walls[i] { CellState::Obstacle } else { CellState::Free };
@@ -264,6 +265,22 @@ fn every_shipped_scenario_ends_honestly_with_occupancy_under_noise_and_drift() {
 /// The known answer of the README's table (seeds 1–5): at a misreading in
 /// twenty, `nearest` on `rooms` completes once with the ternary map, every
 /// time with the occupancy map, and leaves far fewer cells in conflict.
+#[test]
+fn with_a_perfect_sensor_every_margin_runs_as_the_first() {
+    let run = |margin: u8| {
+        let mut s = essaim::Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+        s.mapping = essaim::map::Mapping::Occupancy { margin, cap: 15 };
+        s.recheck().unwrap();
+        essaim::Simulation::new(&s).unwrap().run().outcome
+    };
+    let first = run(1);
+    assert!(first.completed);
+    for margin in [2, 3, 15] {
+        let o = run(margin);
+        assert_eq!(o.trace_hash, first.trace_hash, "margin {margin}");
+    }
+}
+
 #[test]
 fn occupancy_completes_rooms_at_five_percent_noise_where_ternary_does_not() {
     let runs = |mapping: essaim::map::Mapping| -> Vec<essaim::Outcome> {
