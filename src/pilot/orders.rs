@@ -7,6 +7,7 @@ use super::{
     Explorer, Note, Outbox, TIMER_ACK, TIMER_HEARTBEAT, TIMER_REQUERY, TIMER_WAIT, Tick, token,
 };
 use crate::body::{Ack, Order, StopReason};
+use crate::geom::Heading;
 use crate::map::CellState;
 
 /// The order the body is carrying out, as far as the pilot knows.
@@ -189,12 +190,26 @@ impl Explorer {
     /// where it believes bumps into cells its map reads as free, or, at the
     /// true map's edge, into no cell the world can name: without this it
     /// would try the same step again and again within the tick.
+    ///
+    /// A diagonal step may be stopped by a cell beside it; it is learnt
+    /// only when the map reads the cell ahead and both beside it as free,
+    /// so that the bump contradicts the map whichever stopped it (a body
+    /// turned off its believed heading, with 8-connected movement), and
+    /// the diagonal cell is the one the next plan must avoid.
     fn learn_bumped_cell(&mut self) {
         let Some(p) = self.pose else { return };
+        let dims = self.map.dims();
         if p.heading.is_diagonal() {
-            return; // a diagonal step may be stopped by a cell beside it
+            let free = |h: Heading| {
+                p.cell
+                    .step(h, dims)
+                    .is_some_and(|c| self.map.get(c) == CellState::Free)
+            };
+            if !(free(p.heading) && free(p.heading.rotated(1)) && free(p.heading.rotated(-1))) {
+                return;
+            }
         }
-        if let Some(ahead) = p.cell.step(p.heading, self.map.dims()) {
+        if let Some(ahead) = p.cell.step(p.heading, dims) {
             match &mut self.cspace {
                 // A wide body: its centre cannot go ahead (which cell of
                 // its front stopped it, the bumper reported; the cell

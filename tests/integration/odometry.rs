@@ -168,3 +168,26 @@ fn every_shipped_scenario_ends_with_an_honest_reason_under_drift_and_noise() {
         assert!(o.finished_ticks <= 100_000, "{name}");
     }
 }
+
+/// A body turned an eighth off its believed heading bumps into cells its
+/// map reads as free, on diagonal steps too: each bump is learnt, so no
+/// robot decides the same step again and again within one tick (it once
+/// decided up to 200 000 times in a tick, then the run ended `stalled`).
+#[test]
+fn heading_errors_with_eight_connected_movement_end_without_a_livelock() {
+    for seed in 1..=5 {
+        let mut s = essaim::Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+        s.movement = essaim::geom::Movement::Eight;
+        s.body.heading_error = 0.2;
+        s.seed = seed;
+        s.recheck().unwrap();
+        let o = essaim::Simulation::new(&s).unwrap().run().outcome;
+        assert_ne!(o.reason, essaim::metrics::EndReason::Stalled, "seed {seed}");
+        let decisions: u64 = o.per_robot.iter().map(|r| r.decisions).sum();
+        assert!(
+            decisions < 20 * (o.finished_ticks + 1) * s.starts.len() as u64 / 10,
+            "seed {seed}: {decisions} decisions in {} ticks",
+            o.finished_ticks
+        );
+    }
+}
