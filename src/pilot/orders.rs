@@ -242,6 +242,11 @@ impl Explorer {
         self.requery = true;
         self.stopping = false;
         self.legs.clear();
+        // Under `schedule: turns`, the turn whose order went unanswered is
+        // over: once the body answers, the robot plans in its next turn
+        // (left open, the answer would only look for the next step of
+        // legs given up on, and the robot would wait for ever).
+        self.phase.turn_open = false;
         self.send(Order::Init, out);
     }
 }

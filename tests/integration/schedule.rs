@@ -353,3 +353,24 @@ fn in_turns_each_robot_plans_and_steps_knowing_what_the_robots_before_it_just_sa
     );
     assert!(a < b + b / 5 && b < a + a / 5, "{a} vs {b} ticks");
 }
+
+/// Under `schedule: turns`, an acknowledgement lost in a robot's turn is
+/// asked for again and the robot plans in its next turn: the run ends
+/// complete, as under the simultaneous schedule (it once ended `stalled`
+/// for nearly every seed, the robot waiting for ever on its open turn).
+#[test]
+fn lost_acknowledgements_under_turns_end_complete() {
+    for seed in 1..=5 {
+        let mut s = essaim::Scenario::from_file(crate::common::scenario_path("rooms.ron")).unwrap();
+        s.schedule = essaim::engine::Schedule::Turns;
+        s.faults = vec![essaim::scenario::Fault::AckLoss(0.1)];
+        s.seed = seed;
+        s.recheck().unwrap();
+        let o = essaim::Simulation::new(&s).unwrap().run().outcome;
+        assert_eq!(
+            o.reason,
+            essaim::metrics::EndReason::Complete,
+            "seed {seed}"
+        );
+    }
+}
