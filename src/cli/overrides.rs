@@ -270,6 +270,11 @@ pub fn load(path: &Path, o: &Overrides) -> Result<Scenario, String> {
         }
         s.recheck().map_err(|e| e.to_string())?;
     }
+    // What `validate` says and `run` refuses alike: a run this machine
+    // cannot hold ends here, with its figure, instead of aborting.
+    s.footprint()
+        .fits(crate::scenario::available_memory())
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(s)
 }
 

@@ -16,13 +16,14 @@ pub struct Args {
 pub fn exec(a: Args) -> Result<(), String> {
     let s = load(&a.scenario, &a.overrides)?;
     outln!(
-        "{}: ok ({}x{} map, {} free cells, {} robots, strategy {})",
+        "{}: ok ({}x{} map, {} free cells, {} robots, strategy {}; a run needs {})",
         a.scenario.display(),
         s.grid.dims().width,
         s.grid.dims().height,
         s.grid.free_count(),
         s.starts.len(),
-        s.strategy
+        s.strategy,
+        s.footprint()
     );
     Ok(())
 }
