@@ -72,6 +72,15 @@ fn mib(bytes: u64) -> String {
 }
 
 impl Scenario {
+    /// Free cells no robot can reach from its start (a room walled off
+    /// from every robot): the run counts them in neither `reachable_cells`
+    /// nor its explored fraction, so a check says how many there are.
+    pub fn unreachable_free_cells(&self) -> usize {
+        let starts: Vec<crate::geom::Cell> = self.starts.iter().map(|p| p.cell).collect();
+        let (_, reachable) = self.grid.reachable_from(&starts);
+        self.grid.free_count().saturating_sub(reachable)
+    }
+
     /// The estimated peak memory of a run of this scenario (see the
     /// module's doc for where the figures come from).
     pub fn footprint(&self) -> Footprint {

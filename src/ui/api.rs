@@ -219,8 +219,9 @@ fn settings_of(f: &ScenarioFile) -> Settings {
 
 fn summary(s: &Scenario) -> String {
     let d = s.grid.dims();
+    let walled = s.unreachable_free_cells();
     format!(
-        "{}×{}, {} free cells, {} robot{}, {}, {} protocol, range {}",
+        "{}×{}, {} free cells, {} robot{}, {}, {} protocol, range {}{}",
         d.width,
         d.height,
         s.grid.free_count(),
@@ -228,7 +229,14 @@ fn summary(s: &Scenario) -> String {
         if s.starts.len() == 1 { "" } else { "s" },
         s.strategy,
         s.comm.protocol.name(),
-        s.comm.range
+        s.comm.range,
+        if walled > 0 {
+            format!(
+                "; ⚠ {walled} free cells no robot can reach (walled off): the run does not count them"
+            )
+        } else {
+            String::new()
+        }
     )
 }
 

@@ -141,7 +141,10 @@ fn footprints_are_chosen_in_the_scenario_and_checked() {
             "range must be 1 to 256",
         ),
         ("(model: square(half: 0))", "half the side must be 1 to 256"),
-        ("(model: square(side: 3))", "missing field named `half`"),
+        (
+            "(model: square(side: 3))",
+            "field named `side` in `square`, expected `half`",
+        ),
     ] {
         let e = scenario(bad).unwrap_err().to_string();
         assert!(e.contains(says), "{bad}: {e}");

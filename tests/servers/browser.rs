@@ -297,3 +297,150 @@ fn the_editor_saves_what_was_drawn_and_launches_it() {
     let _ = ui.wait();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `dom_of` with a browser profile of its own, kept between calls (the
+/// page's storage survives from one call to the next, as over a reload).
+fn dom_in_profile(
+    browser: &PathBuf,
+    profile: &std::path::Path,
+    url: &str,
+    budget_ms: u32,
+) -> String {
+    let out = Command::new(browser)
+        .args(["--headless", "--no-sandbox", "--disable-gpu"])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--virtual-time-budget={budget_ms}"))
+        .arg("--dump-dom")
+        .arg(url)
+        .output()
+        .expect("the browser runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// A POST to the ui server at `url` (as printed, with its token).
+fn post(url: &str, path: &str, body: &str) -> String {
+    use std::io::{Read, Write};
+    let (addr, token) = url
+        .trim_start_matches("http://")
+        .split_once("/?token=")
+        .unwrap();
+    let mut s = std::net::TcpStream::connect(addr).unwrap();
+    write!(
+        s,
+        "POST {path} HTTP/1.1\r\nHost: {addr}\r\nX-Essaim-Token: {token}\r\nContent-Length: {}\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    let mut out = String::new();
+    s.read_to_string(&mut out).unwrap();
+    out
+}
+
+#[test]
+fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
+    use std::io::{BufRead, BufReader};
+    let Some(browser) = chromium() else {
+        eprintln!("SKIPPED: no Chromium in /usr/bin: the editor was not opened in a browser");
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("essaim-editor-keep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(common::scenario_path("rooms.ron"), dir.join("rooms.ron")).unwrap();
+    std::fs::copy(
+        common::root().join("tests/data/movingai/Berlin_1_256.map"),
+        dir.join("Berlin_1_256.map"),
+    )
+    .unwrap();
+    let exe = env!("CARGO_BIN_EXE_essaim");
+    let mut ui = Command::new(exe)
+        .args(["ui", "rooms.ron", "--port", "0"])
+        .current_dir(&dir)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(ui.stderr.take().unwrap()).lines();
+    let url = lines
+        .find_map(|l| l.ok()?.strip_prefix("open ").map(str::to_string))
+        .unwrap();
+    let profile = dir.join("profile");
+    // A fast drag along row 3 (x 1 to 14 free), then a text that does not
+    // parse, a robot added meanwhile, the text mended; then the Replay tab
+    // before any run.
+    let steps = "drag:1,3,14,3;breaktext;robot:20,16;state:1,3;fixtext;state:1,3;tab:replay";
+    let dom = dom_in_profile(
+        &browser,
+        &profile,
+        &format!("{url}#selftest={steps}"),
+        10000,
+    );
+    let said = between(&dom, "<pre id=\"selftest\" data-done=\"1\">", "</pre>");
+    assert!(
+        said.contains("drag 1,3,14,3: 14 walls on the row"),
+        "{said}"
+    );
+    assert!(
+        said.contains("text broken: ✗") && said.contains("are kept"),
+        "{said}"
+    );
+    assert!(
+        said.contains("state robots 5 unsaved true unparsed true wall(1,3) 1"),
+        "{said}"
+    );
+    assert!(said.contains("text fixed: valid"), "{said}");
+    assert!(
+        said.contains("state robots 5 unsaved true unparsed false wall(1,3) 1"),
+        "{said}"
+    );
+    assert!(
+        said.contains("tab replay: edit hidden, noreplay shown @"),
+        "{said}"
+    );
+    // Reloaded: the unsaved scenario comes back from the browser's storage.
+    let again = dom_in_profile(&browser, &profile, &url, 4000);
+    assert!(
+        again.contains("restored the unsaved changes"),
+        "{}",
+        between(&again, "<div id=\"msg\"", "</div>")
+    );
+    let summary = between(&again, "<div id=\"summary\">", "</div>");
+    assert!(summary.contains("5 robots"), "{summary}");
+    assert!(
+        !again.contains("<span id=\"dirty\" hidden"),
+        "marked unsaved"
+    );
+    // A run launched elsewhere (another tab, then a reload): the page
+    // follows it and may stop it.
+    let long = serde_json::json!({
+        "path": "berlin.ron",
+        "ron": "Scenario(map: File(\"Berlin_1_256.map\"), robots: Around(count: 16, start: (5, 5)), strategy: \"hungarian\")",
+    })
+    .to_string();
+    let r = post(&url, "/api/run", &long);
+    assert!(r.starts_with("HTTP/1.1 200"), "{r}");
+    let following = dom_of(&browser, &url, Some(3000));
+    assert!(
+        between(&following, "<span id=\"status\">", "</span>").starts_with("run 1: tick"),
+        "{}",
+        between(&following, "<span id=\"status\">", "</span>")
+    );
+    assert!(
+        following.contains("<button id=\"stop\">Stop</button>"),
+        "Stop enabled"
+    );
+    assert!(
+        following.contains(
+            "<button id=\"launch\" title=\"run this scenario and open its replay\" disabled=\"\">"
+        ),
+        "Launch disabled"
+    );
+    post(&url, "/api/stop", "");
+    let _ = ui.kill();
+    let _ = ui.wait();
+    let _ = std::fs::remove_dir_all(&dir);
+}

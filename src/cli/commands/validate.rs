@@ -25,5 +25,16 @@ pub fn exec(a: Args) -> Result<(), String> {
         s.strategy,
         s.footprint()
     );
+    let walled = s.unreachable_free_cells();
+    if walled > 0 {
+        let (cells, them) = if walled == 1 {
+            ("cell", "it")
+        } else {
+            ("cells", "them")
+        };
+        outln!(
+            "warning: {walled} free {cells} no robot can reach (walled off from every start): a run counts {them} neither as reachable nor as explored"
+        );
+    }
     Ok(())
 }
