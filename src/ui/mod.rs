@@ -27,9 +27,9 @@
 
 pub mod api;
 pub mod http;
+mod live;
 pub mod paths;
 
-use crate::engine::{Probe, Snapshot};
 use crate::metrics::Outcome;
 use crate::viewer::{Messages, Replay};
 use crate::{Scenario, Simulation};
@@ -115,6 +115,8 @@ struct RunSlot {
     stop: Arc<AtomicBool>,
     tick: Arc<AtomicU64>,
     max_ticks: u64,
+    /// What the page draws while it goes.
+    live: Arc<Mutex<live::Live>>,
     /// `Some` once it ended.
     done: Option<Outcome>,
 }
@@ -288,6 +290,23 @@ impl http::Handler for Ui {
                 json(&serde_json::json!({}))
             }
             (false, "/api/status") => json(&self.status()),
+            (false, "/api/live") => {
+                let at = |k: &str| q(k).and_then(|v| v.parse().ok()).unwrap_or(0);
+                let runs = lock(&self.runs);
+                match &runs.current {
+                    Some(r) => {
+                        let l = r.live.lock().unwrap_or_else(|p| p.into_inner());
+                        let mut v = serde_json::to_value(l.view(at("from"), at("curve")))
+                            .map_err(|e| UiError::Io(e.to_string()));
+                        if let Ok(serde_json::Value::Object(m)) = &mut v {
+                            m.insert("id".into(), r.id.into());
+                            m.insert("done".into(), r.done.is_some().into());
+                        }
+                        v.and_then(|v| json(&v))
+                    }
+                    None => Err(UiError::Request("no run yet".into())),
+                }
+            }
             (false, p) if p.starts_with("/run/") => {
                 let id: Option<u64> = p[5..].trim_end_matches(".html").parse().ok();
                 let runs = lock(&self.runs);
@@ -362,11 +381,13 @@ impl Ui {
         let id = runs.next_id;
         let stop = Arc::new(AtomicBool::new(false));
         let tick = Arc::new(AtomicU64::new(0));
+        let live = Arc::new(Mutex::new(live::Live::default()));
         runs.current = Some(RunSlot {
             id,
             stop: stop.clone(),
             tick: tick.clone(),
             max_ticks: s.max_ticks,
+            live: live.clone(),
             done: None,
         });
         let shared = self.runs.clone();
@@ -378,7 +399,7 @@ impl Ui {
             let run = match Simulation::new(&s) {
                 Ok(sim) => sim
                     .with_probe(&mut replay)
-                    .with_probe(Progress(tick))
+                    .with_probe(live::LiveProbe::new(live, tick))
                     .with_trace(&mut messages)
                     .with_stop(&stop)
                     .run(),
@@ -400,18 +421,6 @@ impl Ui {
             }
         });
         Ok(id)
-    }
-}
-
-/// Publishes the run's tick for the status the page polls.
-struct Progress(Arc<AtomicU64>);
-
-impl Probe for Progress {
-    fn every(&self) -> u64 {
-        50
-    }
-    fn sample(&mut self, s: &Snapshot<'_>) {
-        self.0.store(s.tick, Ordering::Relaxed);
     }
 }
 

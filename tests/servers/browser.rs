@@ -433,6 +433,19 @@ fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
         following.contains("<button id=\"stop\">Stop</button>"),
         "Stop enabled"
     );
+    // ...and draws it live: the swarm's cells and every robot, as they go.
+    let live = between(&following, "<canvas id=\"live\"", ">");
+    let attr = |k: &str| -> u64 {
+        between(live, &format!("data-{k}=\""), "\"")
+            .parse()
+            .unwrap()
+    };
+    assert!(attr("tick") > 0 && attr("known") > 0, "{live}");
+    assert_eq!(attr("robots"), 16, "{live}");
+    assert!(
+        !following.contains("<div id=\"livewrap\" hidden"),
+        "the live view is shown"
+    );
     assert!(
         following.contains(
             "<button id=\"launch\" title=\"run this scenario and open its replay\" disabled=\"\">"
