@@ -100,6 +100,15 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
         essaim::viewer::to_html(&s, &replay, Some(&messages), &run),
     )
     .unwrap();
+    // A legend of every robot's colour, and a way to save the view.
+    let dom = dom_at(&browser, &page, "t=0");
+    let legend = between(&dom, "<div id=\"robotlegend\" class=\"small\">", "</div>");
+    assert_eq!(
+        legend.matches("title=\"robot ").count(),
+        s.starts.len(),
+        "{legend}"
+    );
+    assert!(dom.contains("id=\"savepng\""));
     for tick in [0, 57, 150, run.outcome.finished_ticks] {
         let dom = dom_at(&browser, &page, &format!("t={tick}"));
         assert_eq!(
