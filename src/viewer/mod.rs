@@ -382,6 +382,43 @@ fn script_safe(json: &str) -> String {
         .replace('&', "\\u0026")
 }
 
+/// Two replay pages ([`to_html`]) side by side on one timeline: a slider
+/// and Play for both, and a tick scrubbed or played in one is shown in the
+/// other. `labels` name the two (e.g. the strategies); the page is
+/// self-contained, as each replay is.
+pub fn side_by_side(title: &str, labels: [&str; 2], pages: [&str; 2]) -> String {
+    let fill = [
+        ("{{TITLE}}", html_escape(title)),
+        ("{{LABEL_A}}", html_escape(labels[0])),
+        ("{{LABEL_B}}", html_escape(labels[1])),
+        // In an attribute: every `&`, `<`, `>` and quote escaped, so the
+        // page's own markup cannot end it.
+        ("{{PAGE_A}}", html_escape(pages[0])),
+        ("{{PAGE_B}}", html_escape(pages[1])),
+    ];
+    // In one pass over the template, so that what is filled in is never
+    // read for markers.
+    let mut out = String::with_capacity(SIDE.len() + pages[0].len() + pages[1].len());
+    let mut rest = SIDE;
+    while let Some(at) = rest.find("{{") {
+        out.push_str(&rest[..at]);
+        match fill.iter().find(|(k, _)| rest[at..].starts_with(k)) {
+            Some((k, v)) => {
+                out.push_str(v);
+                rest = &rest[at + k.len()..];
+            }
+            None => {
+                out.push_str("{{");
+                rest = &rest[at + 2..];
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+const SIDE: &str = include_str!("../../assets/web/side.html");
+
 fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")

@@ -466,3 +466,51 @@ fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
     let _ = ui.wait();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `compare --html`: two runs on one timeline. A tick asked of the page is
+/// shown by both replays, each telling the page around which tick it drew.
+#[test]
+fn two_runs_side_by_side_share_one_timeline() {
+    let Some(browser) = chromium() else {
+        eprintln!("SKIPPED: no Chromium in /usr/bin: the side-by-side page was not opened");
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("essaim-side-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let page = dir.join("side.html");
+    let out = Command::new(env!("CARGO_BIN_EXE_essaim"))
+        .args([
+            "compare",
+            "scenarios/rooms.ron",
+            "--strategies",
+            "nearest,minpos",
+            "--seeds",
+            "1",
+            "--html",
+        ])
+        .arg(&page)
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for t in [0, 150] {
+        let dom = dom_of(
+            &browser,
+            &format!("file://{}#t={t}", page.display()),
+            Some(4000),
+        );
+        assert_eq!(
+            between(&dom, "<body data-ticks=\"", "\""),
+            format!("{t},{t}")
+        );
+        assert_eq!(
+            between(&dom, "<span id=\"tick\">", "</span>"),
+            t.to_string()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -40,6 +40,9 @@ pub struct Args {
     /// Write a coverage plot, one line per strategy (mean over the seeds), to FILE (.png or .svg).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Write the two strategies' runs of seed 1 side by side on one timeline to FILE (.html; needs exactly two --strategies).
+    #[arg(long, value_name = "FILE")]
+    html: Option<PathBuf>,
     /// Compare dissemination protocols instead (comma-separated: delta, full, buffer, radius, nack, ack, anti-entropy).
     #[arg(long, visible_alias = "protocol", value_delimiter = ',')]
     protocols: Option<Vec<String>>,
@@ -106,6 +109,26 @@ pub fn exec(a: Args) -> Result<(), String> {
         ..Overrides::default()
     };
     crate::cli::outputs::check_plot(a.plot.as_deref(), &[&a.scenario])?;
+    if let Some(h) = &a.html {
+        let named: Vec<(&str, &Path)> =
+            [("--plot", a.plot.as_deref()), ("--html", Some(h.as_path()))]
+                .into_iter()
+                .filter_map(|(f, p)| p.map(|p| (f, p)))
+                .collect();
+        crate::cli::outputs::check_paths(&named, &[&a.scenario])?;
+        if !h
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("html") || e.eq_ignore_ascii_case("htm"))
+        {
+            return Err(format!("--html {}: expected a .html file", h.display()));
+        }
+        if a.protocols.is_some() || a.loss.is_some() {
+            return Err("--html shows two strategies side by side; it does not go with --protocols or --loss".into());
+        }
+        if a.strategies.as_ref().is_none_or(|v| v.len() != 2) {
+            return Err("--html shows two runs side by side: give exactly two --strategies (e.g. --strategies nearest,minpos)".into());
+        }
+    }
     if a.protocols.is_some() || a.loss.is_some() {
         compare_radio(
             &a.scenario,
@@ -124,6 +147,7 @@ pub fn exec(a: Args) -> Result<(), String> {
             &o,
             a.format,
             a.plot.as_deref(),
+            a.html.as_deref(),
         )
     }
 }
@@ -250,6 +274,7 @@ fn compare(
     o: &Overrides,
     format: TableFormat,
     plot: Option<&Path>,
+    html: Option<&Path>,
 ) -> Result<(), String> {
     check_seeds(seeds)?;
     let s = load(scenario, o)?;
@@ -298,6 +323,28 @@ fn compare(
             s.starts.len()
         );
         picture::coverage_plot(&lines, &title, p).map_err(|e| e.to_string())?;
+    }
+    if let Some(p) = html {
+        let pages: Vec<String> = names
+            .iter()
+            .map(|n| {
+                let mut one = s.clone();
+                one.set_strategy(n).map_err(|e| e.to_string())?;
+                one.seed = 1;
+                let mut replay = crate::viewer::Replay::new(one.starts.len());
+                let mut messages = crate::viewer::Messages::new();
+                let run = crate::Simulation::new(&one)
+                    .map_err(|e| e.to_string())?
+                    .with_probe(&mut replay)
+                    .with_trace(&mut messages)
+                    .run();
+                Ok(crate::viewer::to_html(&one, &replay, Some(&messages), &run))
+            })
+            .collect::<Result<_, String>>()?;
+        let title = format!("{}: {} and {}, seed 1", s.name, names[0], names[1]);
+        let page =
+            crate::viewer::side_by_side(&title, [&names[0], &names[1]], [&pages[0], &pages[1]]);
+        crate::cli::outputs::write_file(p, &page)?;
     }
     Ok(())
 }
