@@ -191,9 +191,10 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
         between(&dom, "<span id=\"zoomlabel\" class=\"small\">", "</span>"),
         "30 px/cell"
     );
+    // (The map's space is 30 px a cell; the canvas only the frame's size.)
     assert!(
-        dom.contains(&format!("width=\"{}\"", s.grid.dims().width * 30)),
-        "canvas width"
+        dom.contains(&format!("width: {}px", s.grid.dims().width * 30)),
+        "the map's width"
     );
     // Playing moves the tick on at the chosen speed (60 ticks a second
     // by default; the browser's virtual clock runs the page's timers).
