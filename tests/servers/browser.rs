@@ -100,6 +100,33 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
         essaim::viewer::to_html(&s, &replay, Some(&messages), &run),
     )
     .unwrap();
+    // Hovering a cell: when the swarm first saw it, who knows it since when
+    // (every robot's own map is in this page).
+    let first = |r: usize, i: u32| {
+        replay
+            .map_changes(r)
+            .unwrap()
+            .iter()
+            .find(|c| c.1 == i)
+            .map(|c| c.0)
+    };
+    let (_, cell, _) = replay.map_changes(0).unwrap()[60];
+    let c = s.grid.dims().cell(cell as usize);
+    let dom = dom_at(&browser, &page, &format!("t=150&hover={},{}", c.x, c.y));
+    let said = between(&dom, "<div id=\"hovercell\" class=\"small\"", "</div>");
+    let swarm = (0..s.starts.len())
+        .filter_map(|r| first(r, cell))
+        .min()
+        .unwrap();
+    assert!(
+        said.contains(&format!("the swarm saw it at tick {swarm}")),
+        "{said}"
+    );
+    assert!(
+        said.contains(&format!("0 (since {})", first(0, cell).unwrap())),
+        "{said}"
+    );
+    assert!(dom.contains("id=\"record\""));
     // A legend of every robot's colour, and a way to save the view.
     let dom = dom_at(&browser, &page, "t=0");
     let legend = between(&dom, "<div id=\"robotlegend\" class=\"small\">", "</div>");
