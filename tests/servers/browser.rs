@@ -410,6 +410,13 @@ fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
     // parse, a robot added meanwhile, the text mended; then the Replay tab
     // before any run.
     let steps = "drag:1,3,14,3;breaktext;robot:20,16;state:1,3;fixtext;state:1,3;tab:replay";
+    // (An import into a fresh page, apart: it replaces the map.)
+    let fresh = dom_of(&browser, &format!("{url}#selftest=import"), Some(8000));
+    let imported = between(&fresh, "<pre id=\"selftest\" data-done=\"1\">", "</pre>");
+    assert!(
+        imported.contains("imported: name office, comment false, 5x3"),
+        "{imported}"
+    );
     let dom = dom_in_profile(
         &browser,
         &profile,
