@@ -23,8 +23,23 @@ fn chromium() -> Option<PathBuf> {
 /// The DOM of `url` once its script has run (with a virtual-time budget
 /// in milliseconds for pages that wait on timers or the network).
 fn dom_of(browser: &PathBuf, url: &str, budget_ms: Option<u32>) -> String {
+    dom(browser, url, budget_ms, None)
+}
+
+/// `dom_of`, in a browser profile of its own when `profile` is given (kept
+/// between calls: the page's storage survives from one call to the next,
+/// as over a reload).
+fn dom(
+    browser: &PathBuf,
+    url: &str,
+    budget_ms: Option<u32>,
+    profile: Option<&std::path::Path>,
+) -> String {
     let mut cmd = Command::new(browser);
     cmd.args(["--headless", "--no-sandbox", "--disable-gpu"]);
+    if let Some(p) = profile {
+        cmd.arg(format!("--user-data-dir={}", p.display()));
+    }
     if let Some(ms) = budget_ms {
         cmd.arg(format!("--virtual-time-budget={ms}"));
     }
@@ -335,47 +350,13 @@ fn the_editor_saves_what_was_drawn_and_launches_it() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `dom_of` with a browser profile of its own, kept between calls (the
-/// page's storage survives from one call to the next, as over a reload).
-fn dom_in_profile(
-    browser: &PathBuf,
-    profile: &std::path::Path,
-    url: &str,
-    budget_ms: u32,
-) -> String {
-    let out = Command::new(browser)
-        .args(["--headless", "--no-sandbox", "--disable-gpu"])
-        .arg(format!("--user-data-dir={}", profile.display()))
-        .arg(format!("--virtual-time-budget={budget_ms}"))
-        .arg("--dump-dom")
-        .arg(url)
-        .output()
-        .expect("the browser runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
 /// A POST to the ui server at `url` (as printed, with its token).
-fn post(url: &str, path: &str, body: &str) -> String {
-    use std::io::{Read, Write};
+fn post(url: &str, path: &str, body: &str) -> (u16, String) {
     let (addr, token) = url
         .trim_start_matches("http://")
         .split_once("/?token=")
         .unwrap();
-    let mut s = std::net::TcpStream::connect(addr).unwrap();
-    write!(
-        s,
-        "POST {path} HTTP/1.1\r\nHost: {addr}\r\nX-Essaim-Token: {token}\r\nContent-Length: {}\r\n\r\n{body}",
-        body.len()
-    )
-    .unwrap();
-    let mut out = String::new();
-    s.read_to_string(&mut out).unwrap();
-    out
+    crate::ui::http(addr, "POST", path, Some(token), body)
 }
 
 #[test]
@@ -417,13 +398,13 @@ fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
         imported.contains("imported: name office, comment false, 5x3"),
         "{imported}"
     );
-    let dom = dom_in_profile(
+    let page = dom(
         &browser,
-        &profile,
         &format!("{url}#selftest={steps}"),
-        10000,
+        Some(10000),
+        Some(&profile),
     );
-    let said = between(&dom, "<pre id=\"selftest\" data-done=\"1\">", "</pre>");
+    let said = between(&page, "<pre id=\"selftest\" data-done=\"1\">", "</pre>");
     assert!(
         said.contains("drag 1,3,14,3: 14 walls on the row"),
         "{said}"
@@ -446,7 +427,7 @@ fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
         "{said}"
     );
     // Reloaded: the unsaved scenario comes back from the browser's storage.
-    let again = dom_in_profile(&browser, &profile, &url, 4000);
+    let again = dom(&browser, &url, Some(4000), Some(&profile));
     assert!(
         again.contains("restored the unsaved changes"),
         "{}",
@@ -465,8 +446,8 @@ fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
         "ron": "Scenario(map: File(\"Berlin_1_256.map\"), robots: Around(count: 16, start: (5, 5)), strategy: \"hungarian\")",
     })
     .to_string();
-    let r = post(&url, "/api/run", &long);
-    assert!(r.starts_with("HTTP/1.1 200"), "{r}");
+    let (status, r) = post(&url, "/api/run", &long);
+    assert_eq!(status, 200, "{r}");
     let following = dom_of(&browser, &url, Some(3000));
     assert!(
         between(&following, "<span id=\"status\">", "</span>").starts_with("run 1: tick"),

@@ -265,7 +265,13 @@ fn rooms_ui() -> (Ui, String, String) {
 }
 
 /// A GET or POST to the server, as (status, body).
-fn http(addr: &str, method: &str, path: &str, token: Option<&str>, body: &str) -> (u16, String) {
+pub(crate) fn http(
+    addr: &str,
+    method: &str,
+    path: &str,
+    token: Option<&str>,
+    body: &str,
+) -> (u16, String) {
     let mut s = std::net::TcpStream::connect(addr).unwrap();
     let auth = token.map_or(String::new(), |t| format!("X-Essaim-Token: {t}\r\n"));
     write!(
