@@ -279,7 +279,6 @@ fn the_replay_shows_the_tick_asked_for_with_every_robot_where_the_run_had_it() {
 /// with the wall and the robot in it, and the replay must be served.
 #[test]
 fn the_editor_saves_what_was_drawn_and_launches_it() {
-    use std::io::{BufRead, BufReader};
     let Some(browser) = chromium() else {
         eprintln!(
             "SKIPPED: no Chromium in /usr/bin (apt-get install chromium): the editor was not opened in a browser"
@@ -291,18 +290,7 @@ fn the_editor_saves_what_was_drawn_and_launches_it() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::copy(common::scenario_path("rooms.ron"), dir.join("rooms.ron")).unwrap();
     let exe = env!("CARGO_BIN_EXE_essaim");
-    let mut ui = Command::new(exe)
-        .args(["ui", "rooms.ron", "--port", "0"])
-        .current_dir(&dir)
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut lines = BufReader::new(ui.stderr.take().unwrap()).lines();
-    let first = lines.next().unwrap().unwrap();
-    assert!(first.contains("this machine only"), "{first}");
-    let url = lines
-        .find_map(|l| l.ok()?.strip_prefix("open ").map(str::to_string))
-        .unwrap();
+    let (mut ui, url) = start_ui(&dir);
     // (10, 5) is free in rooms.ron, (20, 16) is free and holds no robot.
     let steps = "wall:10,5;robot:20,16;save;launch";
     let dom = dom_of(&browser, &format!("{url}#selftest={steps}"), Some(20000));
@@ -350,6 +338,24 @@ fn the_editor_saves_what_was_drawn_and_launches_it() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `essaim ui rooms.ron` started in `dir`, and the address it printed.
+fn start_ui(dir: &std::path::Path) -> (std::process::Child, String) {
+    use std::io::{BufRead, BufReader};
+    let mut ui = Command::new(env!("CARGO_BIN_EXE_essaim"))
+        .args(["ui", "rooms.ron", "--port", "0"])
+        .current_dir(dir)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(ui.stderr.take().unwrap()).lines();
+    let first = lines.next().unwrap().unwrap();
+    assert!(first.contains("this machine only"), "{first}");
+    let url = lines
+        .find_map(|l| l.ok()?.strip_prefix("open ").map(str::to_string))
+        .unwrap();
+    (ui, url)
+}
+
 /// A POST to the ui server at `url` (as printed, with its token).
 fn post(url: &str, path: &str, body: &str) -> (u16, String) {
     let (addr, token) = url
@@ -361,7 +367,6 @@ fn post(url: &str, path: &str, body: &str) -> (u16, String) {
 
 #[test]
 fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
-    use std::io::{BufRead, BufReader};
     let Some(browser) = chromium() else {
         eprintln!("SKIPPED: no Chromium in /usr/bin: the editor was not opened in a browser");
         return;
@@ -375,17 +380,7 @@ fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
         dir.join("Berlin_1_256.map"),
     )
     .unwrap();
-    let exe = env!("CARGO_BIN_EXE_essaim");
-    let mut ui = Command::new(exe)
-        .args(["ui", "rooms.ron", "--port", "0"])
-        .current_dir(&dir)
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut lines = BufReader::new(ui.stderr.take().unwrap()).lines();
-    let url = lines
-        .find_map(|l| l.ok()?.strip_prefix("open ").map(str::to_string))
-        .unwrap();
+    let (mut ui, url) = start_ui(&dir);
     let profile = dir.join("profile");
     // A fast drag along row 3 (x 1 to 14 free), then a text that does not
     // parse, a robot added meanwhile, the text mended; then the Replay tab
