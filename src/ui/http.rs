@@ -7,8 +7,8 @@
 //! The bounds are what a local web app needs to stay up when another local
 //! user floods its port: no thread is started per connection, a connection
 //! beyond the queue is answered 503 and closed at once, a client that
-//! sends nothing holds a worker at most [`HEAD_DEADLINE`], and a refused
-//! request's body is never read.
+//! sends nothing or half a head holds a worker at most [`HEAD_DEADLINE`],
+//! and a refused request's body is never read.
 
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
@@ -18,7 +18,11 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// Longest a client may take to send a request's head (line and headers).
-pub const HEAD_DEADLINE: Duration = Duration::from_secs(2);
+/// Generous, because a browser opens connections ahead of its requests and
+/// may be slow to use them on a loaded machine; a connection that sent
+/// nothing by then is closed without an answer (as a browser expects of an
+/// idle one), one that sent part of a head is answered 408.
+pub const HEAD_DEADLINE: Duration = Duration::from_secs(10);
 /// Longest a client may take to send a request's body once its head came.
 pub const BODY_DEADLINE: Duration = Duration::from_secs(30);
 /// Longest a reply may take to be written.
@@ -291,6 +295,9 @@ fn read_request<H: Handler>(handler: &H, s: &mut TcpStream) -> Result<Reply, Opt
             Err(e) => return Err(Some(e.reply())),
         }
         let n = read_by(s, &mut chunk, start + HEAD_DEADLINE).ok_or_else(|| {
+            if buf.is_empty() {
+                return None;
+            }
             Some(Reply::text(
                 408,
                 format!(

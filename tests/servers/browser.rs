@@ -83,7 +83,14 @@ fn screenshot(browser: &PathBuf, url: &str, size: &str, shot: &std::path::Path) 
 }
 
 fn between<'a>(s: &'a str, open: &str, close: &str) -> &'a str {
-    let from = s.find(open).unwrap_or_else(|| panic!("no {open}")) + open.len();
+    let from = s.find(open).unwrap_or_else(|| {
+        let body = s.find("<body").unwrap_or(0);
+        let err = s.find("ERR_").map_or("", |k| &s[k..(k + 40).min(s.len())]);
+        panic!(
+            "no {open} ({err}) in {}",
+            &s[body..(body + 300).min(s.len())]
+        )
+    }) + open.len();
     &s[from..from + s[from..].find(close).unwrap()]
 }
 
@@ -293,7 +300,8 @@ fn the_editor_saves_what_was_drawn_and_launches_it() {
     let (mut ui, url) = start_ui(&dir);
     // (10, 5) is free in rooms.ron, (20, 16) is free and holds no robot.
     let steps = "wall:10,5;robot:20,16;save;launch";
-    let dom = dom_of(&browser, &format!("{url}#selftest={steps}"), Some(20000));
+    let dom = dom_of(&browser, &format!("{url}#selftest={steps}"), Some(60000));
+
     let said = between(&dom, "<pre id=\"selftest\" data-done=\"1\">", "</pre>");
     assert!(said.contains("wall 10,5: valid"), "{said}");
     assert!(said.contains("saved rooms.ron"), "{said}");
@@ -353,6 +361,9 @@ fn start_ui(dir: &std::path::Path) -> (std::process::Child, String) {
     let url = lines
         .find_map(|l| l.ok()?.strip_prefix("open ").map(str::to_string))
         .unwrap();
+    // Its standard error read to the end: closed, the server's next line
+    // there would end it (a broken pipe).
+    std::thread::spawn(move || lines.for_each(drop));
     (ui, url)
 }
 
@@ -387,7 +398,7 @@ fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
     // before any run.
     let steps = "drag:1,3,14,3;breaktext;robot:20,16;state:1,3;fixtext;state:1,3;tab:replay";
     // (An import into a fresh page, apart: it replaces the map.)
-    let fresh = dom_of(&browser, &format!("{url}#selftest=import"), Some(8000));
+    let fresh = dom_of(&browser, &format!("{url}#selftest=import"), Some(30000));
     let imported = between(&fresh, "<pre id=\"selftest\" data-done=\"1\">", "</pre>");
     assert!(
         imported.contains("imported: name office, comment false, 5x3"),
@@ -396,7 +407,7 @@ fn the_editor_keeps_edits_through_a_bad_text_and_a_reload_and_follows_a_run() {
     let page = dom(
         &browser,
         &format!("{url}#selftest={steps}"),
-        Some(10000),
+        Some(30000),
         Some(&profile),
     );
     let said = between(&page, "<pre id=\"selftest\" data-done=\"1\">", "</pre>");

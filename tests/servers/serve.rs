@@ -629,6 +629,8 @@ fn a_flood_of_connections_is_refused_and_the_port_keeps_accepting() {
     let mut other = Pilot::connect(srv.addrs()[1]);
     other.handshake();
     assert_eq!(other.order("turn:90"), "turned:90");
+    // (Time for the listener to take every one of them.)
+    std::thread::sleep(Duration::from_millis(300));
     drop(flood);
     // The port held a few in their handshake; once they are let go it
     // accepts a pilot again, and the pilot drives its robot.

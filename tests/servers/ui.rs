@@ -441,11 +441,19 @@ fn clients_that_stall_mid_request_hold_neither_the_others_nor_the_stop() {
     let mut refused = String::new();
     stalled[1].read_to_string(&mut refused).unwrap();
     assert!(refused.starts_with("HTTP/1.1 403"), "{refused}");
-    // A client that sends nothing is let go once the head's time is up.
+    // A client that sends half a head is answered 408 once the head's time
+    // is up; one that sends nothing is let go without an answer.
+    let mut half = std::net::TcpStream::connect(&addr).unwrap();
     let mut idle = std::net::TcpStream::connect(&addr).unwrap();
+    write!(half, "GET /api/info HT").unwrap();
+    let t = std::time::Instant::now();
     let mut got = String::new();
-    idle.read_to_string(&mut got).unwrap();
+    half.read_to_string(&mut got).unwrap();
     assert!(got.starts_with("HTTP/1.1 408"), "{got}");
+    assert!(t.elapsed() < HEAD_DEADLINE + std::time::Duration::from_secs(2));
+    let mut none = String::new();
+    idle.read_to_string(&mut none).unwrap();
+    assert_eq!(none, "");
     assert!(BODY_DEADLINE > HEAD_DEADLINE);
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
     let t = std::time::Instant::now();
