@@ -2,13 +2,22 @@
 //! edits a scenario (walls and free cells, size, robots, strategy,
 //! protocol, loss, range, seed), loads and saves it as RON checked by the
 //! same code as `essaim validate`, imports Moving AI, ASCII, ROS and PNG
-//! maps, launches a run and shows its replay ([`crate::viewer`]) with
-//! every message.
+//! maps, launches a run, draws it live while it goes and then shows its
+//! replay ([`crate::viewer`]) with every message.
 //!
 //! ```text
-//!  browser ──HTTP 127.0.0.1──▶ Ui::serve ─┬─ api::apply / save / load / import (the scenario module's code)
-//!   (editor.html)                          └─ one run at a time on its own thread ─▶ viewer::to_html
+//!  browser ──HTTP 127.0.0.1──▶ http::serve ─▶ Ui (routes) ─┬─ api::apply / save / load / import (the scenario module's code)
+//!   (editor.html)             (4 workers,                   └─ one run at a time on its own thread ─┬─ live::LiveProbe ─▶ /api/live
+//!                              bounded queue)                                                        └─ viewer::to_html ─▶ /run/N
 //! ```
+//!
+//! | file | owns |
+//! |---|---|
+//! | `mod.rs` | the routes, the token, the run in progress and its pages |
+//! | `http.rs` | sockets, request heads, deadlines and bounds; no routes |
+//! | `api.rs` | what each route does with a scenario |
+//! | `paths.rs` | which files a request may read or write |
+//! | `live.rs` | what the page draws while a run goes |
 //!
 //! Owns the HTTP routes, the access token and the run in progress; it may
 //! not change how a scenario is read, checked or run (it calls the same
