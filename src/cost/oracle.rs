@@ -460,18 +460,20 @@ impl CostOracle {
     }
 
     /// MinPos for robot `me` of `team` among the cells satisfying `goal`,
-    /// up to position `behind` ([`Ranks::best`](super::Ranks::best)).
+    /// up to position `behind` ([`Ranks::best`](super::Ranks::best)); every
+    /// cell satisfying `goal` is in `candidates`.
     pub fn rank(
         &mut self,
         map: &LocalMap,
         team: &[Cell],
         me: usize,
         behind: usize,
+        candidates: &[Cell],
         goal: impl Fn(Cell) -> bool,
     ) -> Rank {
         let model = self.model;
         self.with_ranks(map, |r, avoid| {
-            r.best(map, model, team, me, avoid, behind, goal)
+            r.best(map, model, team, me, avoid, behind, candidates, goal)
         })
     }
 

@@ -32,7 +32,10 @@ impl Strategy for MinPos {
         // Behind another robot everywhere: positions by one wavefront
         // carrying, at each cell, the robots that reach it first.
         if Ranks::scratch_bytes(ctx.map.dims().len(), team.len()) <= RANK_BYTES {
-            match ctx.costs.rank(ctx.map, &team, me, team.len(), &goal) {
+            match ctx
+                .costs
+                .rank(ctx.map, &team, me, team.len(), ctx.frontiers, &goal)
+            {
                 Rank::Found { target, cost, .. } => return Some(Decision { target, cost }),
                 Rank::Unreachable => return None,
                 Rank::Beyond => {} // a team too large to count

@@ -136,7 +136,7 @@ proptest! {
             Some((t, cost, 0)) => prop_assert_eq!(first, Some((t, cost))),
             _ => prop_assert_eq!(first, None),
         }
-        let all = oracle.rank(&map, &team, c.me, team.len(), goal);
+        let all = oracle.rank(&map, &team, c.me, team.len(), &targets, goal);
         match want {
             Some((target, cost, position)) => {
                 prop_assert_eq!(all, Rank::Found { target, cost, position })
@@ -150,7 +150,7 @@ proptest! {
             .filter(|&(_, cost)| cost != UNREACHABLE);
         prop_assert_eq!(oracle.greedy(&map, &team, c.me, targets.len(), goal), Some(g));
         for behind in 0..3 {
-            let r = oracle.rank(&map, &team, c.me, behind, goal);
+            let r = oracle.rank(&map, &team, c.me, behind, &targets, goal);
             match want {
                 Some((target, cost, position)) if position <= behind => {
                     prop_assert_eq!(r, Rank::Found { target, cost, position })

@@ -80,6 +80,11 @@ pub struct Ranks {
     source_bits: Vec<u64>,
     /// Labels claimed at the level being worked off.
     claimed: Vec<(u32, u16)>,
+    /// MinPos's candidates still open: neither reached by the deciding
+    /// robot nor full of robots ahead of it. One bit per cell, and the
+    /// cells set.
+    open: Vec<u64>,
+    open_cells: Vec<u32>,
 }
 
 impl Ranks {
@@ -99,7 +104,8 @@ impl Ranks {
     /// cheaper than `me`, then `me`'s cheapest, then first in reading
     /// order; the same as the team-by-candidates cost matrix gives (every
     /// robot's costs avoiding `avoid`, except at its own cell), whenever
-    /// that answer's position is at most `behind`.
+    /// that answer's position is at most `behind`. Every cell satisfying
+    /// `goal` is in `candidates`.
     #[allow(clippy::too_many_arguments)]
     pub fn best(
         &mut self,
@@ -109,6 +115,7 @@ impl Ranks {
         me: usize,
         avoid: &[Cell],
         behind: usize,
+        candidates: &[Cell],
         goal: impl Fn(Cell) -> bool,
     ) -> Rank {
         let dims = map.dims();
@@ -124,19 +131,38 @@ impl Ranks {
         self.mine[s] = 0;
         self.touched.push(s as u32);
         self.my_buckets[0].push(s as u32);
+        self.open.resize(dims.len().div_ceil(64), 0);
+        for &c in candidates.iter().filter(|&&c| dims.contains(c) && goal(c)) {
+            let i = dims.index(c);
+            // An avoided cell is never reached, except the robot's own.
+            let avoided = i != s && avoided.binary_search(&(i as u32)).is_ok();
+            if !avoided && self.open[i / 64] >> (i % 64) & 1 == 0 {
+                self.open[i / 64] |= 1 << (i % 64);
+                self.open_cells.push(i as u32);
+            }
+        }
         let mut theirs = 0;
         for (k, &c) in team.iter().enumerate() {
             if k != me && dims.contains(c) {
-                self.their_buckets[0].push((dims.index(c) as u32, k as u16));
+                let i = dims.index(c);
+                if model.uniform4() {
+                    // Labels are marked seen when offered (`Theirs::step`).
+                    if self.mine[i] == UNREACHABLE && self.count[i] == 0 {
+                        self.touched.push(i as u32);
+                    }
+                    self.seen[i * self.words + k / 64] |= 1 << (k % 64);
+                }
+                self.their_buckets[0].push((i as u32, k as u16));
                 theirs += 1;
             }
         }
         let w = Wave {
             avoided: &avoided,
+            seen_at_push: model.uniform4(),
             behind,
             goal,
         };
-        if model.uniform4() {
+        let r = if model.uniform4() {
             let steps = Uniform4 {
                 w: model.step,
                 width: dims.width as usize,
@@ -145,7 +171,21 @@ impl Ranks {
             self.levels(map, &steps, w, theirs)
         } else {
             self.levels(map, &General(model), w, theirs)
+        };
+        for &i in &self.open_cells {
+            self.open[i as usize / 64] = 0;
         }
+        self.open_cells.clear();
+        r
+    }
+
+    /// Closes candidate `i` if still open; true if it was.
+    #[inline(always)]
+    fn close(&mut self, i: usize) -> bool {
+        let (w, bit) = (i / 64, 1u64 << (i % 64));
+        let was = self.open[w] & bit != 0;
+        self.open[w] &= !bit;
+        was
     }
 
     fn levels<G: Fn(Cell) -> bool>(
@@ -163,8 +203,13 @@ impl Ranks {
         let mut best: Option<(usize, Cost, Cell)> = None;
         let mut cap = wave.behind;
         let mut cut = false;
+        // The search ends once every candidate is settled: reached by the
+        // deciding robot, or holding more robots strictly ahead of it than
+        // the position to beat (labels there now are all cheaper than it
+        // will ever be).
+        let mut open = self.open_cells.len();
         let mut d: Cost = 0;
-        while my_pending > 0 {
+        while my_pending > 0 && open > 0 {
             let slot = d as usize % nb;
             // The deciding robot's cells of this level first: the labels
             // there now are the robots strictly cheaper.
@@ -174,6 +219,9 @@ impl Ranks {
                 let i = x as usize;
                 if self.mine[i] != d {
                     continue; // stale entry: reached cheaper later
+                }
+                if self.close(i) {
+                    open -= 1;
                 }
                 let ahead = self.count[i] as usize;
                 if ahead > cap {
@@ -211,23 +259,32 @@ impl Ranks {
                 let held = self.count[i] as usize;
                 // A cell needs one label more than the deciding robot may
                 // have ahead to say it is too far behind there.
-                if held > cap {
+                if held > cap || self.mine[i] <= d {
                     continue;
                 }
-                let (w, bit) = (i * words + k as usize / 64, 1u64 << (k % 64));
-                if self.seen[w] & bit != 0 {
-                    continue; // reached cheaper (or as cheap) before
+                if !wave.seen_at_push {
+                    let (w, bit) = (i * words + k as usize / 64, 1u64 << (k % 64));
+                    if self.seen[w] & bit != 0 {
+                        continue; // reached cheaper (or as cheap) before
+                    }
+                    self.seen[w] |= bit;
+                    if held == 0 && self.mine[i] == UNREACHABLE {
+                        self.touched.push(x);
+                    }
                 }
-                self.seen[w] |= bit;
                 self.count[i] = held as u16 + 1;
-                if held == 0 && self.mine[i] == UNREACHABLE {
-                    self.touched.push(x);
+                if held == cap && self.close(i) {
+                    open -= 1;
+                    cut = true;
                 }
                 let y = i / width;
                 let c = Cell::new((i - y * width) as u32, y as u32);
                 let mut relax = Theirs {
+                    mine: &self.mine,
                     count: &self.count,
-                    seen: &self.seen,
+                    seen: &mut self.seen,
+                    touched: &mut self.touched,
+                    seen_at_push: wave.seen_at_push,
                     words,
                     full: cap + 1,
                     buckets: &mut self.their_buckets,
@@ -246,7 +303,15 @@ impl Ranks {
                     break; // nothing beats position 0 at a higher cost
                 }
                 // Only a smaller position can beat it from here on.
-                cap = p - 1;
+                if p - 1 < cap {
+                    cap = p - 1;
+                    for k in 0..self.open_cells.len() {
+                        let i = self.open_cells[k] as usize;
+                        if self.count[i] as usize > cap && self.close(i) {
+                            open -= 1;
+                        }
+                    }
+                }
             }
             d += 1;
         }
@@ -319,6 +384,8 @@ impl Ranks {
 /// What one search looks for.
 struct Wave<'a, G> {
     avoided: &'a [u32],
+    /// See [`Theirs::seen_at_push`].
+    seen_at_push: bool,
     behind: usize,
     goal: G,
 }
@@ -357,8 +424,13 @@ impl Relaxer for Mine<'_> {
 
 /// Another robot's steps: a label offered to a cell not yet full.
 struct Theirs<'a> {
+    mine: &'a [Cost],
     count: &'a [u16],
-    seen: &'a [u64],
+    seen: &'a mut [u64],
+    touched: &'a mut Vec<u32>,
+    /// Steps all cost the same: a robot's first label offered to a cell is
+    /// its cheapest there, so it is marked seen when offered.
+    seen_at_push: bool,
     words: usize,
     /// Labels that make a cell full.
     full: usize,
@@ -374,13 +446,19 @@ impl Relaxer for Theirs<'_> {
     #[inline(always)]
     fn step(&mut self, j: usize, nd: Cost) {
         let r = self.robot as usize;
-        if self.count[j] as usize >= self.full
-            || self.seen[j * self.words + r / 64] >> (r % 64) & 1 == 1
-        {
+        let (w, bit) = (j * self.words + r / 64, 1u64 << (r % 64));
+        if self.count[j] as usize >= self.full || nd >= self.mine[j] || self.seen[w] & bit != 0 {
             return;
         }
         if !self.avoided.is_empty() && self.avoided.binary_search(&(j as u32)).is_ok() {
             return;
+        }
+        if self.seen_at_push {
+            let cell = &self.seen[j * self.words..(j + 1) * self.words];
+            if self.count[j] == 0 && self.mine[j] == UNREACHABLE && cell.iter().all(|&b| b == 0) {
+                self.touched.push(j as u32);
+            }
+            self.seen[w] |= bit;
         }
         let s = bucket_of(self.slot, self.d, nd, self.buckets.len());
         self.buckets[s].push((j as u32, self.robot));
