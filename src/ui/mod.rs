@@ -105,12 +105,16 @@ pub enum UiError {
     /// that is not a regular file (403).
     #[error("{0}")]
     Forbidden(String),
+    /// What was asked for is no longer kept (410).
+    #[error("{0}")]
+    Gone(String),
 }
 
 impl UiError {
     fn status(&self) -> u16 {
         match self {
             UiError::Request(_) => 400,
+            UiError::Gone(_) => 410,
             UiError::Exists(_) | UiError::Busy => 409,
             UiError::Forbidden(_) => 403,
             UiError::Bind { .. } | UiError::Io(_) => 500,
@@ -136,7 +140,22 @@ struct Runs {
     next_id: u64,
     /// (id, page), newest last.
     pages: Vec<(u64, Arc<String>)>,
+    /// The newest finished run's whole record, which its page asks for
+    /// (every robot's own map, the radio by ticks, who knows a cell).
+    record: Option<(u64, Arc<Record>)>,
 }
+
+/// What a served replay page asks for ([`viewer::to_html_served`]).
+///
+/// [`viewer::to_html_served`]: crate::viewer::to_html_served
+struct Record {
+    scenario: Scenario,
+    replay: Replay,
+    messages: Messages,
+}
+
+/// Ticks of radio one request may ask for.
+const RADIO_TICKS: u64 = 256;
 
 /// Threads that answer requests.
 pub const WORKERS: usize = 4;
@@ -316,6 +335,7 @@ impl http::Handler for Ui {
                     None => Err(UiError::Request("no run yet".into())),
                 }
             }
+            (false, p) if p.starts_with("/api/run/") => self.record_part(p, &q),
             (false, p) if p.starts_with("/run/") => {
                 let id: Option<u64> = p[5..].trim_end_matches(".html").parse().ok();
                 let runs = lock(&self.runs);
@@ -401,8 +421,8 @@ impl Ui {
         });
         let shared = self.runs.clone();
         std::thread::spawn(move || {
-            let mut replay = Replay::new(s.starts.len());
-            let mut messages = Messages::new();
+            let mut replay = Replay::every_map(s.starts.len());
+            let mut messages = Messages::served();
             // `s` was checked, so its strategy exists; were it not, the
             // slot is freed so that the page does not wait for ever.
             let run = match Simulation::new(&s) {
@@ -420,9 +440,18 @@ impl Ui {
                     return;
                 }
             };
-            let page = Arc::new(crate::viewer::to_html(&s, &replay, Some(&messages), &run));
+            let base = format!("/api/run/{id}");
+            let page = crate::viewer::to_html_served(&s, &replay, &messages, &run, &base);
+            let record = Record {
+                scenario: s,
+                replay,
+                messages,
+            };
             let mut runs = lock(&shared);
-            runs.pages.push((id, page));
+            runs.pages.push((id, Arc::new(page)));
+            // The one before goes: a 64-robot run on a 512² map keeps
+            // about 600 MB.
+            runs.record = Some((id, Arc::new(record)));
             let excess = runs.pages.len().saturating_sub(KEEP_PAGES);
             runs.pages.drain(..excess);
             if let Some(r) = runs.current.as_mut().filter(|r| r.id == id) {
@@ -430,6 +459,70 @@ impl Ui {
             }
         });
         Ok(id)
+    }
+}
+
+impl Ui {
+    /// `/api/run/N/own?robot=R`, `/api/run/N/rx?from=A&to=B` and
+    /// `/api/run/N/cell?x=X&y=Y&tick=T`: parts of run N's record.
+    fn record_part(
+        &self,
+        path: &str,
+        q: &impl Fn(&str) -> Option<String>,
+    ) -> Result<Reply, UiError> {
+        let rest = &path["/api/run/".len()..];
+        let (id, part) = rest.split_once('/').unwrap_or((rest, ""));
+        let id: Option<u64> = id.parse().ok();
+        let record = lock(&self.runs)
+            .record
+            .clone()
+            .filter(|(k, _)| Some(*k) == id)
+            .map(|(_, r)| r)
+            .ok_or_else(|| {
+                UiError::Gone(format!(
+                    "run {}: only the newest run's record is kept (its page still plays; run it again for the rest)",
+                    id.map_or("?".into(), |i| i.to_string())
+                ))
+            })?;
+        let number = |k: &str| -> Result<u64, UiError> {
+            q(k).and_then(|v| v.parse().ok())
+                .ok_or_else(|| UiError::Request(format!("{part}: give ?{k}= a whole number")))
+        };
+        let body = match part {
+            "own" => {
+                let r = number("robot")?;
+                crate::viewer::own_json(&record.replay, r as usize).ok_or_else(|| {
+                    UiError::Request(format!("own: no robot {r} in run {}", id.unwrap_or(0)))
+                })?
+            }
+            "rx" => {
+                let (from, to) = (number("from")?, number("to")?);
+                if to < from || to - from >= RADIO_TICKS {
+                    return Err(UiError::Request(format!(
+                        "rx: ask for 1 to {RADIO_TICKS} ticks (from {from} to {to})"
+                    )));
+                }
+                crate::viewer::rx_json(&record.scenario, &record.messages, from, to)
+            }
+            "cell" => {
+                let (x, y, tick) = (number("x")?, number("y")?, number("tick")?);
+                let dims = record.scenario.grid.dims();
+                if x >= u64::from(dims.width) || y >= u64::from(dims.height) {
+                    return Err(UiError::Request(format!(
+                        "cell: ({x}, {y}) is outside the {}×{} map",
+                        dims.width, dims.height
+                    )));
+                }
+                let i = (y * u64::from(dims.width) + x) as u32;
+                crate::viewer::cell_json(&record.replay, i, tick)
+            }
+            _ => {
+                return Err(UiError::Request(format!(
+                    "no part `{part}` of a run: own, rx or cell"
+                )));
+            }
+        };
+        Ok(text(200, "application/json", body))
     }
 }
 

@@ -53,31 +53,102 @@ struct Decision {
     cause: usize,
 }
 
+/// The most receptions a [`Messages::served`] record keeps (12 bytes
+/// each): the 27 million of a 64-robot run on a 512² map fit.
+pub const MAX_SERVED_RECEPTIONS: usize = 32 << 20;
+
 /// Records, from a run's trace, what the page shows of the radio and of
 /// the decisions.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Messages {
-    /// (tick, from, to, bytes).
-    receptions: Vec<(u64, u32, u32, u32)>,
-    /// Receptions not kept (beyond [`MAX_RECEPTIONS`]).
+    /// (from, to, bytes) of each reception, in tick order...
+    receptions: Vec<(u32, u32, u32)>,
+    /// ... and (tick, index of its first reception) of each tick with one.
+    rx_ticks: Vec<(u64, usize)>,
+    /// Receptions not kept (beyond `limit`).
     left_out: u64,
     /// (tick sent, from, to) of each reception the channel lost, as many
-    /// as [`MAX_RECEPTIONS`].
+    /// as `limit`.
     lost: Vec<(u64, u32, u32)>,
     lost_left_out: u64,
+    limit: usize,
     decisions: Vec<Decision>,
     causes: Vec<String>,
 }
 
+impl Default for Messages {
+    fn default() -> Self {
+        Messages::keeping(MAX_RECEPTIONS)
+    }
+}
+
 impl Messages {
-    /// An empty record.
+    /// An empty record for a page that embeds it: as many receptions as
+    /// [`MAX_RECEPTIONS`].
     pub fn new() -> Self {
         Messages::default()
+    }
+
+    /// An empty record for a server that hands the radio out by ticks
+    /// ([`rx_json`]): as many receptions as [`MAX_SERVED_RECEPTIONS`].
+    pub fn served() -> Self {
+        Messages::keeping(MAX_SERVED_RECEPTIONS)
+    }
+
+    fn keeping(limit: usize) -> Self {
+        Messages {
+            receptions: Vec::new(),
+            rx_ticks: Vec::new(),
+            left_out: 0,
+            lost: Vec::new(),
+            lost_left_out: 0,
+            limit,
+            decisions: Vec::new(),
+            causes: Vec::new(),
+        }
     }
 
     /// Receptions kept, and how many were left out.
     pub fn receptions(&self) -> (usize, u64) {
         (self.receptions.len(), self.left_out)
+    }
+
+    /// The receptions kept, (tick, from, to, bytes), in tick order.
+    fn each_reception(&self) -> impl Iterator<Item = (u64, u32, u32, u32)> + '_ {
+        self.rx_ticks
+            .iter()
+            .enumerate()
+            .flat_map(|(k, &(t, start))| {
+                let end = self
+                    .rx_ticks
+                    .get(k + 1)
+                    .map_or(self.receptions.len(), |n| n.1);
+                self.receptions[start..end]
+                    .iter()
+                    .map(move |&(f, r, b)| (t, f, r, b))
+            })
+    }
+
+    /// The receptions of ticks `from..=to`, as [`each_reception`](Self::each_reception).
+    fn receptions_within(
+        &self,
+        from: u64,
+        to: u64,
+    ) -> impl Iterator<Item = (u64, u32, u32, u32)> + '_ {
+        let a = self.rx_ticks.partition_point(|&(t, _)| t < from);
+        let b = self.rx_ticks.partition_point(|&(t, _)| t <= to);
+        self.rx_ticks[a..b]
+            .iter()
+            .enumerate()
+            .flat_map(move |(k, &(t, start))| {
+                let end = self
+                    .rx_ticks
+                    .get(a + k + 1)
+                    .map_or(self.receptions.len(), |n| n.1);
+                self.receptions[start..end]
+                    .iter()
+                    .map(move |&(f, r, b)| (t, f, r, b))
+            })
     }
 
     /// Lost receptions kept, and how many were left out.
@@ -89,7 +160,7 @@ impl Messages {
 impl TraceSink for Messages {
     fn lost(&mut self, tick: u64, from: u32, to: &[u32]) {
         for &r in to {
-            if self.lost.len() < MAX_RECEPTIONS {
+            if self.lost.len() < self.limit {
                 self.lost.push((tick, from, r));
             } else {
                 self.lost_left_out += 1;
@@ -106,8 +177,11 @@ impl TraceSink for Messages {
                 bytes,
                 ..
             } => {
-                if self.receptions.len() < MAX_RECEPTIONS {
-                    self.receptions.push((*tick, *from, *robot, *bytes));
+                if self.receptions.len() < self.limit {
+                    if self.rx_ticks.last().is_none_or(|&(t, _)| t != *tick) {
+                        self.rx_ticks.push((*tick, self.receptions.len()));
+                    }
+                    self.receptions.push((*from, *robot, *bytes));
                 } else {
                     self.left_out += 1;
                 }
@@ -164,6 +238,8 @@ struct OwnMap {
 #[derive(Debug, Default)]
 pub struct Replay {
     tracks: Vec<Vec<(u64, Cell, Heading)>>,
+    /// Every robot's map, whatever its size (not only [`MAX_MAP_CELLS`]).
+    every_map: bool,
     /// `None` until the first sample says how large a map is.
     maps: Option<Vec<OwnMap>>,
     scratch: Vec<(u32, CellState)>,
@@ -175,6 +251,15 @@ impl Replay {
         Replay {
             tracks: vec![Vec::new(); robots],
             ..Replay::default()
+        }
+    }
+
+    /// A recorder that keeps every robot's own map whatever the map's size,
+    /// for a server that hands them out one at a time ([`own_json`]).
+    pub fn every_map(robots: usize) -> Self {
+        Replay {
+            every_map: true,
+            ..Replay::new(robots)
         }
     }
 
@@ -206,7 +291,11 @@ impl Probe for Replay {
         }
         let cells = s.grid.dims().len().max(1);
         let maps = self.maps.get_or_insert_with(|| {
-            let n = s.maps.len().min(MAX_MAP_CELLS / cells);
+            let n = if self.every_map {
+                s.maps.len()
+            } else {
+                s.maps.len().min(MAX_MAP_CELLS / cells)
+            };
             (0..n).map(|_| OwnMap::default()).collect()
         });
         for (own, map) in maps.iter_mut().zip(&s.maps) {
@@ -233,7 +322,13 @@ impl Probe for Replay {
 
 /// The page's data as JSON: map rows, the tick each cell was first seen
 /// (-1: never) and whether it is reachable, the tracks, the outcome.
-fn data_json(s: &Scenario, replay: &Replay, messages: Option<&Messages>, run: &Finished) -> String {
+fn data_json(
+    s: &Scenario,
+    replay: &Replay,
+    messages: Option<&Messages>,
+    run: &Finished,
+    served: Option<&str>,
+) -> String {
     let dims = s.grid.dims();
     let mut j = String::with_capacity(dims.len() * 4 + 1024);
     j.push_str("{\"name\":");
@@ -270,17 +365,30 @@ fn data_json(s: &Scenario, replay: &Replay, messages: Option<&Messages>, run: &F
         let reachable = coverage.map_or(!s.grid.is_obstacle(dims.cell(i)), |c| c.is_reachable(i));
         j.push(if reachable { '1' } else { '0' });
     }
+    // Tracks flat, [tick, x, y, heading, ...], each entry but a track's
+    // first as steps from the one before (tick, x and y; mostly 1, 0 or
+    // ±1): half the size of absolute entries on a long run.
     j.push_str("\",\"tracks\":[");
     for (r, track) in replay.tracks.iter().enumerate() {
         if r > 0 {
             j.push(',');
         }
         j.push('[');
+        let mut last = (0, 0, 0);
         for (k, &(t, c, h)) in track.iter().enumerate() {
             if k > 0 {
                 j.push(',');
             }
-            let _ = write!(j, "{t},{},{},{}", c.x, c.y, h.compass());
+            let (x, y) = (i64::from(c.x), i64::from(c.y));
+            let _ = write!(
+                j,
+                "{},{},{},{}",
+                t - last.0,
+                x - last.1,
+                y - last.2,
+                h.compass()
+            );
+            last = (t, x, y);
         }
         j.push(']');
     }
@@ -290,44 +398,35 @@ fn data_json(s: &Scenario, replay: &Replay, messages: Option<&Messages>, run: &F
     // the cell as a step from the previous one of the same tick (a tick's
     // changes are in index order) or as itself on a new tick. A third
     // smaller than plain ticks and indices on 64room_005.
-    j.push_str(",\"own\":[");
-    for (r, own) in replay.maps.iter().flatten().enumerate() {
-        if r > 0 {
-            j.push(',');
-        }
-        j.push('[');
-        let (mut last_t, mut last_i) = (0, 0);
-        for (k, &(t, i, st)) in own.changes.iter().enumerate() {
-            if k > 0 {
+    if let Some(base) = served {
+        // Own maps and the radio are asked for when the page needs them.
+        let (kept, left_out) = messages.map_or((0, 0), |m| (m.receptions.len(), m.left_out));
+        let _ = write!(
+            j,
+            ",\"served\":{{\"base\":{},\"own\":{},\"rx\":{kept},\"rx_left_out\":{left_out}}}",
+            serde_json::to_string(base).unwrap_or_else(|_| "\"\"".into()),
+            replay.recorded_maps()
+        );
+    } else {
+        j.push_str(",\"own\":[");
+        for (r, own) in replay.maps.iter().flatten().enumerate() {
+            if r > 0 {
                 j.push(',');
             }
-            let di = if k > 0 && t == last_t { i - last_i } else { i };
-            let _ = write!(j, "{},{di},{}", t - last_t, st as u8);
-            (last_t, last_i) = (t, i);
+            own_changes(&mut j, own);
         }
         j.push(']');
     }
-    j.push(']');
     if let Some(m) = messages {
-        // Flat arrays: [tick, from, to, bytes, ...] and [tick, robot, x, y,
-        // cost, candidates, cause, ...] (-1: none).
-        j.push_str(",\"rx\":[");
-        for (k, &(t, f, r, b)) in m.receptions.iter().enumerate() {
-            if k > 0 {
-                j.push(',');
-            }
-            let _ = write!(j, "{t},{f},{r},{b}");
+        if served.is_none() {
+            j.push_str(",\"rx\":");
+            radio(&mut j, m, m.each_reception(), |_| true, s.comm.latency);
+            let _ = write!(j, ",\"rx_left_out\":{}", m.left_out);
         }
-        // Lost receptions at the tick they would have arrived (the
-        // radio's latency after the send; jitter aside): [tick, from, to, ...].
-        let _ = write!(j, "],\"rx_left_out\":{},\"lost\":[", m.left_out);
-        for (k, &(t, f, r)) in m.lost.iter().enumerate() {
-            if k > 0 {
-                j.push(',');
-            }
-            let _ = write!(j, "{},{f},{r}", t + s.comm.latency);
-        }
-        let _ = write!(j, "],\"lost_left_out\":{},\"decisions\":[", m.lost_left_out);
+        // Decisions flat: [tick, robot, x, y, cost, candidates, cause, ...]
+        // (-1: none), the tick as a step from the decision before.
+        let _ = write!(j, ",\"lost_left_out\":{},\"decisions\":[", m.lost_left_out);
+        let mut last = 0;
         for (k, d) in m.decisions.iter().enumerate() {
             if k > 0 {
                 j.push(',');
@@ -339,14 +438,111 @@ fn data_json(s: &Scenario, replay: &Replay, messages: Option<&Messages>, run: &F
             let _ = write!(
                 j,
                 "{},{},{x},{y},{cost},{},{}",
-                d.tick, d.robot, d.candidates, d.cause
+                d.tick - last,
+                d.robot,
+                d.candidates,
+                d.cause
             );
+            last = d.tick;
         }
         j.push_str("],\"causes\":");
         j.push_str(&serde_json::to_string(&m.causes).unwrap_or_else(|_| "[]".into()));
     }
     j.push_str(",\"outcome\":");
     j.push_str(&serde_json::to_string(&run.outcome).unwrap_or_else(|_| "{}".into()));
+    j.push('}');
+    j
+}
+
+/// One robot's own map changes, flat: [tick step, cell step, state, ...]:
+/// the tick as a step from the previous change (mostly 0 or 1), the cell
+/// as a step from the previous one of the same tick (a tick's changes are
+/// in index order) or as itself on a new tick. A third smaller than plain
+/// ticks and indices on 64room_005.
+fn own_changes(j: &mut String, own: &OwnMap) {
+    j.push('[');
+    let (mut last_t, mut last_i) = (0, 0);
+    for (k, &(t, i, st)) in own.changes.iter().enumerate() {
+        if k > 0 {
+            j.push(',');
+        }
+        let di = if k > 0 && t == last_t { i - last_i } else { i };
+        let _ = write!(j, "{},{di},{}", t - last_t, st as u8);
+        (last_t, last_i) = (t, i);
+    }
+    j.push(']');
+}
+
+/// Receptions as a flat array [tick, from, to, bytes, ...], then
+/// `,"lost":` and the lost receptions whose arrival tick passes `keep`,
+/// at the tick they would have arrived (the radio's latency after the
+/// send; jitter aside): [tick, from, to, ...].
+fn radio(
+    j: &mut String,
+    m: &Messages,
+    receptions: impl Iterator<Item = (u64, u32, u32, u32)>,
+    keep: impl Fn(u64) -> bool,
+    latency: u64,
+) {
+    j.push('[');
+    for (k, (t, f, r, b)) in receptions.enumerate() {
+        if k > 0 {
+            j.push(',');
+        }
+        let _ = write!(j, "{t},{f},{r},{b}");
+    }
+    j.push_str("],\"lost\":[");
+    let mut first = true;
+    for &(t, f, r) in m.lost.iter().filter(|l| keep(l.0 + latency)) {
+        if !first {
+            j.push(',');
+        }
+        first = false;
+        let _ = write!(j, "{},{f},{r}", t + latency);
+    }
+    j.push(']');
+}
+
+/// Robot `r`'s own map for a page served with [`to_html_served`], as the
+/// page embeds one (see `own_changes`); `None` if it was not recorded.
+pub fn own_json(replay: &Replay, r: usize) -> Option<String> {
+    let own = replay.maps.as_ref()?.get(r)?;
+    let mut j = String::with_capacity(own.changes.len() * 8 + 2);
+    own_changes(&mut j, own);
+    Some(j)
+}
+
+/// Who knows cell `i` at `tick` for a page served with [`to_html_served`]:
+/// `[[robot, tick it first knew the cell], ...]`, robots in order, from
+/// every own map `replay` recorded.
+pub fn cell_json(replay: &Replay, i: u32, tick: u64) -> String {
+    let mut known = Vec::new();
+    for (r, own) in replay.maps.iter().flatten().enumerate() {
+        let first = own
+            .changes
+            .iter()
+            .take_while(|c| c.0 <= tick)
+            .find(|c| c.1 == i && c.2 != CellState::Unknown);
+        if let Some(&(t, _, _)) = first {
+            known.push([r as u64, t]);
+        }
+    }
+    serde_json::to_string(&known).unwrap_or_else(|_| "[]".into())
+}
+
+/// The radio of ticks `from..=to` for a page served with
+/// [`to_html_served`]: `{"rx":[tick, from, to, bytes, ...],"lost":[tick,
+/// from, to, ...]}` (lost ones at the tick they would have arrived).
+pub fn rx_json(s: &Scenario, messages: &Messages, from: u64, to: u64) -> String {
+    let mut j = String::from("{\"rx\":");
+    let latency = s.comm.latency;
+    radio(
+        &mut j,
+        messages,
+        messages.receptions_within(from, to),
+        |t| (from..=to).contains(&t),
+        latency,
+    );
     j.push('}');
     j
 }
@@ -363,7 +559,26 @@ pub fn to_html(
     // would end it, `<!--` would make the parser look for another), and
     // the template filled in one pass, so that a name holding a marker
     // is never filled in itself.
-    let data = script_safe(&data_json(s, replay, messages, run));
+    page_of(s, &data_json(s, replay, messages, run, None))
+}
+
+/// The page of [`to_html`] for a server that keeps `replay` and
+/// `messages` and answers for them under `base` (`BASE/own?robot=R`:
+/// [`own_json`]; `BASE/rx?from=A&to=B`: [`rx_json`]): every robot's own
+/// map and the whole radio, without embedding them (a 64-robot run on a
+/// 512² map would need hundreds of megabytes).
+pub fn to_html_served(
+    s: &Scenario,
+    replay: &Replay,
+    messages: &Messages,
+    run: &Finished,
+    base: &str,
+) -> String {
+    page_of(s, &data_json(s, replay, Some(messages), run, Some(base)))
+}
+
+fn page_of(s: &Scenario, data: &str) -> String {
+    let data = script_safe(data);
     let title = html_escape(&s.name);
     let (head, rest) = PAGE.split_once("{{TITLE}}").unwrap_or((PAGE, ""));
     let (middle, tail) = rest.split_once("{{DATA}}").unwrap_or((rest, ""));

@@ -171,25 +171,31 @@ fn an_html_replay_is_self_contained_and_holds_the_run() {
     let tracks = d["tracks"].as_array().unwrap();
     assert_eq!(tracks.len(), s.starts.len());
     for (r, t) in tracks.iter().enumerate() {
-        let t: Vec<u64> = t
+        // Entries after the first are steps from the one before.
+        let mut t: Vec<i64> = t
             .as_array()
             .unwrap()
             .iter()
-            .map(|v| v.as_u64().unwrap())
+            .map(|v| v.as_i64().unwrap())
             .collect();
+        for k in (4..t.len()).step_by(4) {
+            for f in 0..3 {
+                t[k + f] += t[k + f - 4];
+            }
+        }
         assert_eq!(
             (t[0], t[1], t[2]),
             (
                 0,
-                u64::from(s.starts[r].cell.x),
-                u64::from(s.starts[r].cell.y)
+                i64::from(s.starts[r].cell.x),
+                i64::from(s.starts[r].cell.y)
             )
         );
         let n = t.len();
         let end = run.poses[r].cell;
         assert_eq!(
             (t[n - 3], t[n - 2]),
-            (u64::from(end.x), u64::from(end.y)),
+            (i64::from(end.x), i64::from(end.y)),
             "robot {r}"
         );
         // One entry per change of pose, in tick order.

@@ -328,6 +328,38 @@ fn the_editor_saves_what_was_drawn_and_launches_it() {
         )),
         "{said}"
     );
+    // The replay the ui serves asks for own maps and the radio: it shows
+    // what the same run's self-contained page shows.
+    let mut replay = essaim::viewer::Replay::new(saved.starts.len());
+    let mut messages = essaim::viewer::Messages::new();
+    let run = Simulation::new(&saved)
+        .unwrap()
+        .with_probe(&mut replay)
+        .with_trace(&mut messages)
+        .run();
+    let alone = dir.join("alone.html");
+    std::fs::write(
+        &alone,
+        essaim::viewer::to_html(&saved, &replay, Some(&messages), &run),
+    )
+    .unwrap();
+    for (tick, r) in [(40, 2), (150, 4)] {
+        let fragment = format!("t={tick}&view={r}");
+        let served = dom_of(
+            &browser,
+            &format!("{}#{fragment}", url.replace("/?", "/run/1?")),
+            Some(5000),
+        );
+        let embedded = dom_at(&browser, &alone, &fragment);
+        for (from, to) in [
+            ("data-own=\"", "\""),
+            ("<div class=\"small\" id=\"rxcount\">", "<"),
+        ] {
+            let want = between(&embedded, from, to);
+            assert!(want.len() > 20, "{want}");
+            assert_eq!(between(&served, from, to), want, "tick {tick}, robot {r}");
+        }
+    }
     // The page opened again shows the file as saved.
     let again = dom_of(&browser, &url, Some(5000));
     let summary = between(&again, "<div id=\"summary\">", "</div>");

@@ -620,3 +620,98 @@ fn import_settings_that_are_not_numbers_are_refused_not_replaced() {
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
     server.join().unwrap().unwrap();
 }
+
+/// Launches `edit` and waits for its end; returns the run's id.
+fn run_to_the_end(addr: &str, token: &str, edit: &str) -> u64 {
+    let (st, r) = http(addr, "POST", "/api/run", Some(token), edit);
+    assert_eq!(st, 200, "{r}");
+    loop {
+        let (_, s) = http(addr, "GET", "/api/status", Some(token), "");
+        let s: serde_json::Value = serde_json::from_str(&s).unwrap();
+        if s["state"] == "done" {
+            return s["id"].as_u64().unwrap();
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_served_replay_asks_for_own_maps_radio_and_cells_it_does_not_hold() {
+    let (ui, addr, token) = rooms_ui();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop.clone();
+    let server = std::thread::spawn(move || ui.serve(&flag).unwrap());
+    let (_, info) = http(&addr, "GET", "/api/info", Some(&token), "");
+    let info: serde_json::Value = serde_json::from_str(&info).unwrap();
+    let edit = serde_json::json!({ "path": "scenarios/rooms.ron", "ron": info["ron"] }).to_string();
+    let id = run_to_the_end(&addr, &token, &edit);
+    // The same run recorded here, whole.
+    let s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
+    let mut replay = essaim::viewer::Replay::every_map(s.starts.len());
+    let mut messages = essaim::viewer::Messages::served();
+    let run = essaim::Simulation::new(&s)
+        .unwrap()
+        .with_probe(&mut replay)
+        .with_trace(&mut messages)
+        .run();
+    let (_, page) = http(&addr, "GET", &format!("/run/{id}"), Some(&token), "");
+    let base = format!("/api/run/{id}");
+    assert!(page.contains(&format!("\"served\":{{\"base\":\"{base}\"")));
+    assert!(!page.contains("\"own\":[") && !page.contains("\"rx\":["));
+    let get = |what: &str| http(&addr, "GET", &format!("{base}/{what}"), Some(&token), "");
+    for r in 0..s.starts.len() {
+        let (st, own) = get(&format!("own?robot={r}"));
+        assert_eq!(st, 200);
+        assert_eq!(Some(own), essaim::viewer::own_json(&replay, r), "robot {r}");
+    }
+    // Every reception, window by window, as recorded here.
+    let mut receptions = 0;
+    for from in (0..=run.outcome.finished_ticks).step_by(256) {
+        let (st, rx) = get(&format!("rx?from={from}&to={}", from + 255));
+        assert_eq!(st, 200);
+        assert_eq!(rx, essaim::viewer::rx_json(&s, &messages, from, from + 255));
+        let rx: serde_json::Value = serde_json::from_str(&rx).unwrap();
+        let flat = rx["rx"].as_array().unwrap();
+        assert!(
+            flat.chunks(4)
+                .all(|e| (from..from + 256).contains(&e[0].as_u64().unwrap()))
+        );
+        receptions += flat.len() / 4;
+    }
+    assert_eq!(receptions as u64, run.outcome.messages_delivered);
+    // Who knows a cell: every robot knows its own start at tick 0.
+    let start = s.starts[2].cell;
+    let (st, who) = get(&format!("cell?x={}&y={}&tick=0", start.x, start.y));
+    assert_eq!(st, 200);
+    let who: Vec<[u64; 2]> = serde_json::from_str(&who).unwrap();
+    assert!(who.contains(&[2, 0]), "{who:?}");
+    let end = run.outcome.finished_ticks;
+    let (_, all) = get(&format!("cell?x={}&y={}&tick={end}", start.x, start.y));
+    let all: Vec<[u64; 2]> = serde_json::from_str(&all).unwrap();
+    assert_eq!(all.len(), s.starts.len(), "at the end every robot knows it");
+    // Asked wrongly: said what to ask.
+    for (what, status, says) in [
+        ("rx?from=9&to=3", 400, "ask for 1 to 256 ticks"),
+        ("rx?from=0&to=256", 400, "ask for 1 to 256 ticks"),
+        ("rx?from=x&to=3", 400, "?from= a whole number"),
+        ("own?robot=99", 400, "no robot 99"),
+        ("cell?x=999&y=0&tick=0", 400, "outside the"),
+        ("seen", 400, "own, rx or cell"),
+    ] {
+        let (st, r) = get(what);
+        assert_eq!((st, r.contains(says)), (status, true), "{what}: {r}");
+    }
+    // Only the newest run's record is kept.
+    let next = run_to_the_end(&addr, &token, &edit);
+    assert_eq!(get("own?robot=0").0, 410);
+    let (st, _) = http(
+        &addr,
+        "GET",
+        &format!("/api/run/{next}/own?robot=0"),
+        Some(&token),
+        "",
+    );
+    assert_eq!(st, 200);
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    server.join().unwrap();
+}
