@@ -317,17 +317,10 @@ fn the_server_answers_only_with_its_token_and_runs_one_scenario_at_a_time() {
         assert_eq!(st, 403, "{path}: {r}");
     }
     assert!(!std::path::Path::new("/tmp/essaim-ui-escape.ron").exists());
-    let (st, r) = http(&addr, "POST", "/api/run", Some(&token), &edit);
-    assert_eq!(st, 200, "{r}");
-    // Poll until the run is done; its page is then served.
-    let status = loop {
-        let (_, s) = http(&addr, "GET", "/api/status", Some(&token), "");
-        let s: serde_json::Value = serde_json::from_str(&s).unwrap();
-        if s["state"] == "done" {
-            break s;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    };
+    // Once the run is done its page is served.
+    assert_eq!(run_to_the_end(&addr, &token, &edit), 1);
+    let (_, status) = http(&addr, "GET", "/api/status", Some(&token), "");
+    let status: serde_json::Value = serde_json::from_str(&status).unwrap();
     let file = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();
     let want = essaim::Simulation::new(&file).unwrap().run().outcome;
     assert_eq!(status["outcome"]["trace_hash"], want.trace_hash.as_str());
