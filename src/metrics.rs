@@ -106,6 +106,10 @@ pub struct Outcome {
     pub explored_fraction: f64,
     /// Free cells reachable from the starts.
     pub reachable_cells: u64,
+    /// Free cells no robot can reach from where it starts (walled off):
+    /// counted neither as reachable nor as explored.
+    #[serde(default)]
+    pub unreachable_cells: u64,
     /// Cells travelled by the whole team.
     pub total_distance: u64,
     /// Robot-ticks without an order between 0 and `finished_ticks`.
@@ -189,6 +193,8 @@ pub struct RunMeasures {
     pub explored_fraction: f64,
     /// See [`Outcome::reachable_cells`].
     pub reachable_cells: u64,
+    /// See [`Outcome::unreachable_cells`].
+    pub unreachable_cells: u64,
     /// See [`Outcome::messages_sent`].
     pub messages_sent: u64,
     /// See [`Outcome::messages_relayed`].
@@ -236,6 +242,7 @@ impl Outcome {
             finished_ticks: m.finished_ticks,
             explored_fraction: m.explored_fraction,
             reachable_cells: m.reachable_cells,
+            unreachable_cells: m.unreachable_cells,
             total_distance: sum(|r| r.distance),
             idle_ticks: sum(|r| r.idle_ticks),
             decisions: sum(|r| r.decisions),

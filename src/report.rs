@@ -60,9 +60,14 @@ pub fn outcome_table(o: &Outcome) -> String {
         (
             "explored",
             format!(
-                "{:.1}% of {} reachable cells",
+                "{:.1}% of {} reachable cells{}",
                 100.0 * o.explored_fraction,
-                o.reachable_cells
+                o.reachable_cells,
+                match o.unreachable_cells {
+                    0 => String::new(),
+                    1 => " (1 free cell no robot can reach)".into(),
+                    n => format!(" ({n} free cells no robot can reach)"),
+                }
             ),
         ),
         ("makespan", makespan),

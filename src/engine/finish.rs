@@ -43,6 +43,8 @@ impl Engine<'_> {
             finished_ticks: finished,
             explored_fraction: self.coverage.explored_fraction(),
             reachable_cells: self.coverage.reachable_total(),
+            unreachable_cells: (self.world.grid().free_count() as u64)
+                .saturating_sub(self.coverage.reachable_total()),
             messages_sent: self.messages_sent,
             messages_relayed: self.messages_relayed,
             messages_delivered: self.messages_delivered,

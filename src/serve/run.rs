@@ -230,6 +230,8 @@ impl Server {
             finished_ticks: tick,
             explored_fraction: explored,
             reachable_cells: s.reachable_total,
+            unreachable_cells: (s.world.grid().free_count() as u64)
+                .saturating_sub(s.reachable_total),
             messages_sent: s.radio.iter().map(|c| c.sent).sum(),
             messages_relayed: 0,
             messages_delivered: s.radio.iter().map(|c| c.delivered).sum(),

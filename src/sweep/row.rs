@@ -46,6 +46,9 @@ pub struct Row {
     pub explored_fraction: f64,
     /// As the outcome's [`reachable_cells`](crate::Outcome::reachable_cells).
     pub reachable_cells: u64,
+    /// As the outcome's [`unreachable_cells`](crate::Outcome::unreachable_cells).
+    #[serde(default)]
+    pub unreachable_cells: u64,
     /// As the outcome's [`total_distance`](crate::Outcome::total_distance).
     pub total_distance: u64,
     /// As the outcome's [`idle_ticks`](crate::Outcome::idle_ticks).
@@ -123,6 +126,7 @@ impl Row {
             finished_ticks: o.finished_ticks,
             explored_fraction: o.explored_fraction,
             reachable_cells: o.reachable_cells,
+            unreachable_cells: o.unreachable_cells,
             total_distance: o.total_distance,
             idle_ticks: o.idle_ticks,
             decisions: o.decisions,
