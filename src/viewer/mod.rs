@@ -113,23 +113,8 @@ impl Messages {
         (self.receptions.len(), self.left_out)
     }
 
-    /// The receptions kept, (tick, from, to, bytes), in tick order.
-    fn each_reception(&self) -> impl Iterator<Item = (u64, u32, u32, u32)> + '_ {
-        self.rx_ticks
-            .iter()
-            .enumerate()
-            .flat_map(|(k, &(t, start))| {
-                let end = self
-                    .rx_ticks
-                    .get(k + 1)
-                    .map_or(self.receptions.len(), |n| n.1);
-                self.receptions[start..end]
-                    .iter()
-                    .map(move |&(f, r, b)| (t, f, r, b))
-            })
-    }
-
-    /// The receptions of ticks `from..=to`, as [`each_reception`](Self::each_reception).
+    /// The receptions kept of ticks `from..=to`, (tick, from, to, bytes),
+    /// in tick order.
     fn receptions_within(
         &self,
         from: u64,
@@ -420,7 +405,13 @@ fn data_json(
     if let Some(m) = messages {
         if served.is_none() {
             j.push_str(",\"rx\":");
-            radio(&mut j, m, m.each_reception(), |_| true, s.comm.latency);
+            radio(
+                &mut j,
+                m,
+                m.receptions_within(0, u64::MAX),
+                |_| true,
+                s.comm.latency,
+            );
             let _ = write!(j, ",\"rx_left_out\":{}", m.left_out);
         }
         // Decisions flat: [tick, robot, x, y, cost, candidates, cause, ...]
