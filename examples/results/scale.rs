@@ -121,7 +121,16 @@ const ROWS: &[Row] = &[
     Row {
         id: "g6",
         what: "1 024 robots, nearest, range 10, generated rooms 2048²",
-        args: &["@map", "--robots", "1024", "--start", "5,5"],
+        // A bare map's run stops at 100 000 ticks; this one needs more.
+        args: &[
+            "@map",
+            "--robots",
+            "1024",
+            "--start",
+            "5,5",
+            "--max-ticks",
+            "2000000",
+        ],
         map: Some(("rooms", 2048)),
     },
 ];
