@@ -264,6 +264,29 @@ fn rooms_ui() -> (Ui, String, String) {
     (ui, addr, token)
 }
 
+/// `rooms_ui()` serving on a thread of its own until `stop` is set.
+struct Serving {
+    addr: String,
+    token: String,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    server: std::thread::JoinHandle<Result<(), UiError>>,
+}
+
+impl Serving {
+    fn rooms() -> Serving {
+        let (ui, addr, token) = rooms_ui();
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = stop.clone();
+        let server = std::thread::spawn(move || ui.serve(&flag));
+        Serving {
+            addr,
+            token,
+            stop,
+            server,
+        }
+    }
+}
+
 /// A GET or POST to the server, as (status, body).
 pub(crate) fn http(
     addr: &str,
@@ -289,11 +312,13 @@ pub(crate) fn http(
 
 #[test]
 fn the_server_answers_only_with_its_token_and_runs_one_scenario_at_a_time() {
-    let (ui, addr, token) = rooms_ui();
+    let Serving {
+        addr,
+        token,
+        stop,
+        server,
+    } = Serving::rooms();
     assert!(addr.starts_with("127.0.0.1:"), "{addr}");
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let flag = stop.clone();
-    let server = std::thread::spawn(move || ui.serve(&flag).unwrap());
     let (st, body) = http(&addr, "GET", "/", None, "");
     assert_eq!(st, 403);
     assert!(body.contains("access token"));
@@ -353,7 +378,7 @@ fn the_server_answers_only_with_its_token_and_runs_one_scenario_at_a_time() {
     assert_eq!(st, 400);
     assert!(r.contains("bad request"), "{r}");
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
-    server.join().unwrap();
+    server.join().unwrap().unwrap();
 }
 
 #[test]
@@ -402,10 +427,12 @@ fn threads() -> usize {
 #[test]
 fn clients_that_stall_mid_request_hold_neither_the_others_nor_the_stop() {
     use essaim::ui::http::{BODY_DEADLINE, HEAD_DEADLINE};
-    let (ui, addr, token) = rooms_ui();
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let flag = stop.clone();
-    let server = std::thread::spawn(move || ui.serve(&flag));
+    let Serving {
+        addr,
+        token,
+        stop,
+        server,
+    } = Serving::rooms();
     // Headers with a body announced, then silence: with the token it holds
     // a worker until the body's deadline; without, it is refused at once,
     // its body never read.
@@ -460,10 +487,12 @@ fn clients_that_stall_mid_request_hold_neither_the_others_nor_the_stop() {
 
 #[test]
 fn a_flood_of_idle_connections_is_refused_and_the_server_keeps_serving() {
-    let (ui, addr, token) = rooms_ui();
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let flag = stop.clone();
-    let server = std::thread::spawn(move || ui.serve(&flag));
+    let Serving {
+        addr,
+        token,
+        stop,
+        server,
+    } = Serving::rooms();
     assert_eq!(http(&addr, "GET", "/api/status", Some(&token), "").0, 200);
     let before = threads();
     // Ten times what the server holds (workers and queue), kept open.
@@ -577,10 +606,12 @@ mod request_heads {
 
 #[test]
 fn import_settings_that_are_not_numbers_are_refused_not_replaced() {
-    let (ui, addr, token) = rooms_ui();
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let flag = stop.clone();
-    let server = std::thread::spawn(move || ui.serve(&flag));
+    let Serving {
+        addr,
+        token,
+        stop,
+        server,
+    } = Serving::rooms();
     let map = "type octile\nheight 3\nwidth 4\nmap\n....\n....\n....\n";
     let (st, r) = http(
         &addr,
@@ -630,10 +661,12 @@ fn run_to_the_end(addr: &str, token: &str, edit: &str) -> u64 {
 
 #[test]
 fn a_served_replay_asks_for_own_maps_radio_and_cells_it_does_not_hold() {
-    let (ui, addr, token) = rooms_ui();
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let flag = stop.clone();
-    let server = std::thread::spawn(move || ui.serve(&flag).unwrap());
+    let Serving {
+        addr,
+        token,
+        stop,
+        server,
+    } = Serving::rooms();
     let (_, info) = http(&addr, "GET", "/api/info", Some(&token), "");
     let info: serde_json::Value = serde_json::from_str(&info).unwrap();
     let edit = serde_json::json!({ "path": "scenarios/rooms.ron", "ron": info["ron"] }).to_string();
@@ -706,5 +739,5 @@ fn a_served_replay_asks_for_own_maps_radio_and_cells_it_does_not_hold() {
     );
     assert_eq!(st, 200);
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
-    server.join().unwrap();
+    server.join().unwrap().unwrap();
 }
