@@ -313,6 +313,15 @@ impl Ranks {
     /// would have been taken), so the waves started again give the pairs
     /// still to come, in the same order.
     ///
+    /// A label of robot `k` is dropped at a cell `me` reached more cheaply
+    /// (or as cheaply, `me` first in id order), its cost there recorded in
+    /// `mine` when `me`'s own label came out. Every pair `(k, f)` the label
+    /// led to then costs at least `(me, f)` and comes after it in the
+    /// matrix's order: when `me`'s pair came out, `f` was used or `me` took
+    /// it and the round ended, so greedy skips `(k, f)` in either case, and
+    /// `k` is served by the same pairs as before. A later, dearer label of
+    /// `k` there (its cheap ways all dropped) gives only such pairs too.
+    ///
     /// Plain waves with 64 robots on a 512² map spent most of their visits
     /// on the cells away from the candidates (`cargo run --release
     /// --example scale -- --map 64room --robots 64 --range 1000 --strategy
@@ -389,6 +398,7 @@ impl Ranks {
             b.clear();
         }
         let words = self.words;
+        let me_bit = 1u64 << (me % 64);
         let is_avoided =
             |j: usize| !avoided.is_empty() && avoided.binary_search(&(j as u32)).is_ok();
         // Where each robot's wave starts: (cell, robot, cost so far). A
@@ -506,14 +516,21 @@ impl Ranks {
                     break;
                 };
                 let i = x as usize;
-                labels += 1;
                 let h = self.to_goal[i];
+                let g = d - h;
+                if k as usize == me {
+                    self.mine[i] = g;
+                } else if self.seen[i * words + me / 64] & me_bit != 0
+                    && (self.mine[i] < g || (self.mine[i] == g && me < k as usize))
+                {
+                    continue; // `me` is ahead here: see the function's doc
+                }
+                labels += 1;
                 let y = i / width;
                 let xx = i - y * width;
                 if h == 0 {
                     pairs.push((k, y as u32, xx as u32, x));
                 }
-                let g = d - h;
                 let mut step = |j: usize, claimed: &mut Vec<(u32, u16)>| {
                     let (wj, bit) = (j * words + k as usize / 64, 1u64 << (k % 64));
                     if self.seen[wj] & bit != 0 {
