@@ -14,6 +14,7 @@
 //! | `oracle.rs` | [`CostOracle`], the cached interface strategies query |
 //! | `keep.rs` | the nearest frontier kept from one step's search to the next while nothing that changed can matter |
 //! | `pool.rs` | [`FieldPool`], the field buffers the oracles of one run share |
+//! | `shared.rs` | search answers the oracles of one run share, each kept with a copy of the knowledge it holds for |
 //! | `rank/` | [`Ranks`]: MinPos positions by one wavefront carrying robot labels (`mod.rs`), greedy by the same labels with each robot's wave guided toward the candidates (`greedy.rs`) |
 //! | `octile.rs` | exact 8-connected costs `a + b√2`, the Moving AI reference |
 //!
@@ -31,6 +32,7 @@ pub mod octile;
 mod oracle;
 mod pool;
 mod rank;
+mod shared;
 
 pub use astar::AStar;
 pub use field::DistanceField;

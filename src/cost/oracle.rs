@@ -40,6 +40,10 @@ pub struct CostOracle {
     kept: super::keep::KeptNearest,
     /// Wavefronts computed so far (for the trace and benchmarks).
     pub wavefronts: u64,
+    /// The map version and avoided-cells generation of the last question
+    /// asked of the pool's shared answers, with the map's fingerprint and
+    /// the id of its knowledge there.
+    knowledge: Option<((usize, u64), u64, u64)>,
 }
 
 /// Full fields (and, separately, cut fields) one oracle holds at most: the
@@ -66,6 +70,7 @@ impl CostOracle {
             astar: None,
             kept: Default::default(),
             wavefronts: 0,
+            knowledge: None,
         }
     }
 
@@ -360,6 +365,11 @@ impl CostOracle {
         k: usize,
     ) -> Vec<(usize, Cost)> {
         self.sync(map);
+        let id = self.knowledge_id(map, targets);
+        let shared = self.pool.with_shared(|s| s.cheapest(id, targets, from, k));
+        if let Some(answer) = shared {
+            return answer;
+        }
         let model = self.model;
         let mut scratch = None;
         let (field, lim) = match self.find(from, |k| k == Kind::Full) {
@@ -389,7 +399,7 @@ impl CostOracle {
             k if k > 0 && costs.len() >= k => *costs.select_nth_unstable(k - 1).1,
             _ => lim,
         };
-        let listed = targets
+        let listed: Vec<(usize, Cost)> = targets
             .iter()
             .enumerate()
             .map(|(j, &t)| (j, field.cost(t)))
@@ -398,7 +408,35 @@ impl CostOracle {
         if let Some(f) = scratch {
             self.pool.give(None, f);
         }
+        self.pool
+            .with_shared(|s| s.keep_cheapest(id, targets, from, k, &listed));
         listed
+    }
+
+    /// The id of this map's knowledge (with the avoided cells and
+    /// `targets`) among the pool's shared answers: fingerprinted once per
+    /// map version, then checked against the kept copies in full.
+    fn knowledge_id(&mut self, map: &LocalMap, targets: &[Cell]) -> u64 {
+        let at = (map.version(), self.avoid_gen);
+        let fingerprint = match self.knowledge {
+            Some((v, f, id)) if v == at => {
+                if self.pool.with_shared(|s| s.holds(id, targets)) {
+                    return id;
+                }
+                f
+            }
+            _ => super::shared::fingerprint(map),
+        };
+        let q = super::shared::Question {
+            map,
+            fingerprint,
+            model: self.model,
+            avoid: &self.avoid,
+            targets,
+        };
+        let id = self.pool.with_shared(|s| s.knowledge(&q));
+        self.knowledge = Some((at, fingerprint, id));
+        id
     }
 
     /// The robots-by-targets costs up to `limit`: an entry above the limit

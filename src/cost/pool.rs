@@ -17,6 +17,7 @@
 use super::Cost;
 use super::DistanceField;
 use super::Ranks;
+use super::shared::Shared;
 use crate::geom::Dims;
 use std::sync::{Arc, Mutex};
 
@@ -59,6 +60,9 @@ struct Slots {
     ranks: Option<Ranks>,
     /// Spares kept beyond this many are dropped (memory back to the system).
     keep: usize,
+    /// Search answers shared by the oracles, with the knowledge they hold
+    /// for.
+    shared: Shared,
 }
 
 /// A pool of distance-field buffers, shared (cloned) by the oracles of the
@@ -93,6 +97,7 @@ impl FieldPool {
             next_owner: 0,
             ranks: None,
             keep: DEFAULT_KEEP,
+            shared: Shared::default(),
         })))
     }
 
@@ -134,8 +139,6 @@ impl FieldPool {
         }
     }
 
-    /// Gives a buffer back, tagged with what it holds (`None`: nothing
-    /// worth finding again).
     /// The buffer given back last, whatever it holds: the one most likely
     /// still in the processor's caches.
     pub(super) fn take_recent(&self, dims: Dims) -> DistanceField {
@@ -146,6 +149,8 @@ impl FieldPool {
         }
     }
 
+    /// Gives a buffer back, tagged with what it holds (`None`: nothing
+    /// worth finding again).
     pub(super) fn give(&self, tag: Option<Tag>, field: DistanceField) {
         let mut s = self.slots();
         s.free.push((tag, field));
@@ -162,6 +167,11 @@ impl FieldPool {
     /// Gives the position-search scratch back.
     pub(super) fn give_ranks(&self, r: Ranks) {
         self.slots().ranks = Some(r);
+    }
+
+    /// The answers shared by this pool's oracles, locked for `f`.
+    pub(super) fn with_shared<R>(&self, f: impl FnOnce(&mut Shared) -> R) -> R {
+        f(&mut self.slots().shared)
     }
 
     /// Spare buffers held now (for tests and measurements).

@@ -165,6 +165,12 @@ impl LocalMap {
         }
     }
 
+    /// The packed cells (2 bits each, 32 to a word): everything a planner
+    /// reads of the map, for comparing two maps' knowledge quickly.
+    pub(crate) fn knowledge_words(&self) -> &[u64] {
+        &self.words
+    }
+
     /// The map's width and height.
     pub fn dims(&self) -> Dims {
         self.dims

@@ -1,11 +1,12 @@
 //! Distance fields give exactly the costs of one A* per (robot, frontier)
 //! pair, on random maps; the bounded nearest search and the cost-limited
-//! matrices (and greedy and MinPos over them) agree with full fields; line
-//! of sight is symmetric.
+//! matrices (and greedy and MinPos over them) agree with full fields;
+//! oracles sharing a pool answer as each would alone; line of sight is
+//! symmetric.
 
 use essaim::cost::{
-    AStar, CostModel, CostOracle, DistanceField, PathTies, UNREACHABLE, field_cost_matrix,
-    naive_cost_matrix,
+    AStar, CostModel, CostOracle, DistanceField, FieldPool, PathTies, UNREACHABLE,
+    field_cost_matrix, naive_cost_matrix,
 };
 use essaim::geom::{Cell, Dims, Movement, line_of_sight};
 use essaim::map::{CellState, LocalMap};
@@ -288,6 +289,57 @@ proptest! {
                     prop_assert_eq!(oracle.path(&m, r, t), fresh.path(&m, r, t));
                 }
             }
+        }
+    }
+
+    #[test]
+    fn oracles_sharing_a_pool_answer_as_each_would_alone(
+        m in prop_oneof![known_map(16, 12), sparse_frontiers(64, 48)],
+        model in model(),
+        picks in prop::collection::vec(any::<prop::sample::Index>(), 1..5),
+        learn in any::<prop::sample::Index>(),
+        as_wall in any::<bool>(),
+        avoid_pick in any::<prop::sample::Index>(),
+    ) {
+        // Another robot's map: the same knowledge and one cell more.
+        let free = free_cells(&m);
+        prop_assume!(!free.is_empty());
+        let dims = m.dims();
+        let unknown: Vec<Cell> = (0..dims.height)
+            .flat_map(|y| (0..dims.width).map(move |x| Cell::new(x, y)))
+            .filter(|&c| m.get(c) == CellState::Unknown)
+            .collect();
+        let mut m2 = m.clone();
+        if !unknown.is_empty() {
+            let s = if as_wall { CellState::Obstacle } else { CellState::Free };
+            m2.observe(unknown[learn.index(unknown.len())], s);
+        }
+        let robots: Vec<Cell> = picks.iter().map(|p| free[p.index(free.len())]).collect();
+        let avoid = vec![free[avoid_pick.index(free.len())]];
+        let alone = |map: &LocalMap, avoid: &[Cell], r: Cell, targets: &[Cell], k: usize| {
+            let mut o = CostOracle::new(model);
+            o.set_avoid(avoid.to_vec());
+            o.cheapest(map, r, targets, k)
+        };
+        let pool = FieldPool::new();
+        let mut a = CostOracle::with_pool(model, pool.clone());
+        let mut b = CostOracle::with_pool(model, pool.clone());
+        let t1 = m.frontier_cells();
+        let t2 = m2.frontier_cells();
+        let k = robots.len();
+        for &r in &robots {
+            prop_assert_eq!(a.cheapest(&m, r, &t1, k), alone(&m, &[], r, &t1, k));
+            // The same question of an equal map: answered from the pool.
+            prop_assert_eq!(b.cheapest(&m.clone(), r, &t1, k), alone(&m, &[], r, &t1, k));
+            prop_assert_eq!(b.cheapest(&m2, r, &t2, k), alone(&m2, &[], r, &t2, k));
+            prop_assert_eq!(b.cheapest(&m2, r, &t1, k + 1), alone(&m2, &[], r, &t1, k + 1));
+            prop_assert_eq!(a.cheapest(&m, r, &t1[1..], k), alone(&m, &[], r, &t1[1..], k));
+        }
+        a.set_avoid(avoid.clone());
+        for &r in &robots {
+            prop_assert_eq!(a.cheapest(&m, r, &t1, k), alone(&m, &avoid, r, &t1, k));
+            prop_assert_eq!(b.cheapest(&m, r, &t1, k), alone(&m, &[], r, &t1, k));
+            prop_assert_eq!(a.cheapest(&m2, r, &t2, k), alone(&m2, &avoid, r, &t2, k));
         }
     }
 
