@@ -452,9 +452,27 @@ impl CostOracle {
         limit: Cost,
     ) -> (DMatrix<Cost>, bool) {
         self.sync(map);
+        let id = self.knowledge_id(map, targets);
         let mut m = DMatrix::from_element(robots.len(), targets.len(), UNREACHABLE);
         let mut complete = true;
+        let any = |k: Kind| matches!(k, Kind::Full | Kind::Within { .. });
         for (i, &r) in robots.iter().enumerate() {
+            // A field of its own is carried on; without one, another
+            // robot's row cut at this limit on equal knowledge is what a
+            // new cut search would give.
+            if self.find(r, any).is_none() {
+                let shared = self.pool.with_shared(|s| {
+                    s.row(id, targets, r, limit, |row| {
+                        complete &= row.done;
+                        for (j, &c) in row.costs.iter().enumerate() {
+                            m[(i, j)] = c;
+                        }
+                    })
+                });
+                if shared {
+                    continue;
+                }
+            }
             let k = self.field_within(map, r, limit);
             let (lim, done) = self.searched(k);
             let h = &self.held[k];
@@ -463,6 +481,13 @@ impl CostOracle {
                 let c = h.field.cost(t);
                 m[(i, j)] = if done || c <= lim { c } else { UNREACHABLE };
             }
+            let row = super::shared::Row {
+                from: r,
+                limit: lim,
+                done,
+                costs: m.row(i).iter().copied().collect(),
+            };
+            self.pool.with_shared(|s| s.keep_row(id, targets, row));
         }
         if !complete {
             // The same cut for every robot, so that the pairs present are

@@ -27,6 +27,10 @@ const KEPT: usize = 8;
 /// lasts while robots move collects one per robot and cell.
 const ANSWERS: usize = 1024;
 
+/// Cut-matrix rows kept per knowledge state (a row holds a cost per
+/// target).
+const ROWS: usize = 512;
+
 /// One state of knowledge and the answers computed on it.
 #[derive(Debug)]
 struct Knowledge {
@@ -39,6 +43,21 @@ struct Knowledge {
     targets: Vec<Cell>,
     /// `cheapest` answers by (source, count), in the order computed.
     cheapest: Vec<(Cell, usize, Vec<(usize, Cost)>)>,
+    /// Rows of cut matrices: (source, how far searched, done, the costs to
+    /// the targets, exact up to that far and [`UNREACHABLE`] beyond).
+    ///
+    /// [`UNREACHABLE`]: super::UNREACHABLE
+    rows: Vec<Row>,
+}
+
+/// A cost row from one source, as a field searched to `limit` gives it.
+#[derive(Debug)]
+pub(super) struct Row {
+    pub(super) from: Cell,
+    /// Every cost up to it is final, and all of them when `done`.
+    pub(super) limit: Cost,
+    pub(super) done: bool,
+    pub(super) costs: Vec<Cost>,
 }
 
 /// The answers kept for a run's oracles (inside their shared pool).
@@ -86,6 +105,7 @@ impl Shared {
             avoid: q.avoid.to_vec(),
             targets: q.targets.to_vec(),
             cheapest: Vec::new(),
+            rows: Vec::new(),
         });
         self.next_id
     }
@@ -134,6 +154,41 @@ impl Shared {
                 kn.cheapest.remove(0);
             }
             kn.cheapest.push((from, k, answer.to_vec()));
+        }
+    }
+}
+
+impl Shared {
+    /// A kept row from `from` on knowledge `id` searched to `limit`: what
+    /// a new search cut at `limit` gives (a deeper one could say the
+    /// search is done where the cut one does not).
+    pub(super) fn row(
+        &mut self,
+        id: u64,
+        targets: &[Cell],
+        from: Cell,
+        limit: Cost,
+        out: impl FnOnce(&Row),
+    ) -> bool {
+        let Some(kn) = self.get(id, targets) else {
+            return false;
+        };
+        match kn.rows.iter().find(|r| r.from == from && r.limit == limit) {
+            Some(r) => {
+                out(r);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Keeps a row computed on knowledge `id`.
+    pub(super) fn keep_row(&mut self, id: u64, targets: &[Cell], row: Row) {
+        if let Some(kn) = self.get(id, targets) {
+            if kn.rows.len() == ROWS {
+                kn.rows.remove(0);
+            }
+            kn.rows.push(row);
         }
     }
 }

@@ -341,6 +341,17 @@ proptest! {
             prop_assert_eq!(b.cheapest(&m, r, &t1, k), alone(&m, &[], r, &t1, k));
             prop_assert_eq!(a.cheapest(&m2, r, &t2, k), alone(&m2, &avoid, r, &t2, k));
         }
+        // Cut matrices, the limit doubling as a decision deepens them.
+        let mut solo = CostOracle::new(model);
+        let mut solo2 = CostOracle::new(model);
+        let mut c = CostOracle::with_pool(model, pool.clone());
+        for limit in [2, 4, 8, 64] {
+            let want = solo.matrix_within(&m, &robots, &t1, limit);
+            prop_assert_eq!(b.matrix_within(&m, &robots, &t1, limit), want.clone());
+            prop_assert_eq!(c.matrix_within(&m.clone(), &robots, &t1, limit), want);
+            let want2 = solo2.matrix_within(&m2, &robots, &t2, limit);
+            prop_assert_eq!(c.matrix_within(&m2, &robots, &t2, limit), want2);
+        }
     }
 
     #[test]
