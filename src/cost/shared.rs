@@ -42,7 +42,7 @@ struct Knowledge {
     avoid: Vec<Cell>,
     targets: Vec<Cell>,
     /// `cheapest` answers by (source, count), in the order computed.
-    cheapest: Vec<(Cell, usize, Vec<(usize, Cost)>)>,
+    cheapest: Vec<(Cell, usize, Listed)>,
     /// Rows of cut matrices: (source, how far searched, done, the costs to
     /// the targets, exact up to that far and [`UNREACHABLE`] beyond).
     ///
@@ -59,6 +59,9 @@ pub(super) struct Row {
     pub(super) done: bool,
     pub(super) costs: Vec<Cost>,
 }
+
+/// A `cheapest` answer: (index in the targets, cost).
+type Listed = Vec<(usize, Cost)>;
 
 /// The answers kept for a run's oracles (inside their shared pool).
 #[derive(Debug, Default)]
