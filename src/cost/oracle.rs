@@ -288,15 +288,34 @@ impl CostOracle {
     /// them through the caches; one buffer stays in them.
     pub fn matrix(&mut self, map: &LocalMap, robots: &[Cell], targets: &[Cell]) -> DMatrix<Cost> {
         self.sync(map);
+        let id = self.knowledge_id(map, targets);
         let mut m = DMatrix::from_element(robots.len(), targets.len(), UNREACHABLE);
         let mut scratch: Option<DistanceField> = None;
         for (i, &r) in robots.iter().enumerate() {
             let f = match self.find(r, |k| k == Kind::Full) {
                 Some(k) => &self.held[k].field,
                 None => {
+                    // A whole row is a row searched to no limit.
+                    let shared = self.pool.with_shared(|s| {
+                        s.row(id, targets, r, UNREACHABLE, |row| {
+                            for (j, &c) in row.costs.iter().enumerate() {
+                                m[(i, j)] = c;
+                            }
+                        })
+                    });
+                    if shared {
+                        continue;
+                    }
                     let f = scratch.get_or_insert_with(|| self.pool.take_recent(map.dims()));
                     f.compute(map, self.model, r, &self.avoid);
                     self.wavefronts += 1;
+                    let row = super::shared::Row {
+                        from: r,
+                        limit: UNREACHABLE,
+                        done: true,
+                        costs: targets.iter().map(|&t| f.cost(t)).collect(),
+                    };
+                    self.pool.with_shared(|s| s.keep_row(id, targets, row));
                     f
                 }
             };

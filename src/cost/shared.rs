@@ -54,7 +54,8 @@ struct Knowledge {
 #[derive(Debug)]
 pub(super) struct Row {
     pub(super) from: Cell,
-    /// Every cost up to it is final, and all of them when `done`.
+    /// Every cost up to it is final, and all of them when `done`
+    /// ([`UNREACHABLE`](super::UNREACHABLE) for a search with no limit).
     pub(super) limit: Cost,
     pub(super) done: bool,
     pub(super) costs: Vec<Cost>,

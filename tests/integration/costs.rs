@@ -352,6 +352,12 @@ proptest! {
             let want2 = solo2.matrix_within(&m2, &robots, &t2, limit);
             prop_assert_eq!(c.matrix_within(&m2, &robots, &t2, limit), want2);
         }
+        // Whole matrices.
+        let whole = CostOracle::new(model).matrix(&m, &robots, &t1);
+        prop_assert_eq!(b.matrix(&m, &robots, &t1), whole.clone());
+        let mut d = CostOracle::with_pool(model, pool.clone());
+        prop_assert_eq!(d.matrix(&m.clone(), &robots, &t1), whole);
+        prop_assert_eq!(d.matrix(&m2, &robots, &t2), CostOracle::new(model).matrix(&m2, &robots, &t2));
     }
 
     #[test]
