@@ -296,27 +296,20 @@ impl CostOracle {
                 Some(k) => &self.held[k].field,
                 None => {
                     // A whole row is a row searched to no limit.
-                    let shared = self.pool.with_shared(|s| {
-                        s.row(id, targets, r, UNREACHABLE, |row| {
-                            for (j, &c) in row.costs.iter().enumerate() {
-                                m[(i, j)] = c;
-                            }
-                        })
-                    });
-                    if shared {
+                    if self
+                        .shared_row(id, targets, r, UNREACHABLE, &mut m, i)
+                        .is_some()
+                    {
                         continue;
                     }
                     let f = scratch.get_or_insert_with(|| self.pool.take_recent(map.dims()));
                     f.compute(map, self.model, r, &self.avoid);
                     self.wavefronts += 1;
-                    let row = super::shared::Row {
-                        from: r,
-                        limit: UNREACHABLE,
-                        done: true,
-                        costs: targets.iter().map(|&t| f.cost(t)).collect(),
-                    };
-                    self.pool.with_shared(|s| s.keep_row(id, targets, row));
-                    f
+                    for (j, &t) in targets.iter().enumerate() {
+                        m[(i, j)] = f.cost(t);
+                    }
+                    self.keep_row(id, targets, r, (UNREACHABLE, true), &m, i);
+                    continue;
                 }
             };
             for (j, &t) in targets.iter().enumerate() {
@@ -432,6 +425,50 @@ impl CostOracle {
         listed
     }
 
+    /// Fills row `i` of `m` from a row kept on knowledge `id` from `r`
+    /// searched to `limit`: whether that search was done, or `None` (and
+    /// `m` untouched) if no such row is kept.
+    fn shared_row(
+        &self,
+        id: u64,
+        targets: &[Cell],
+        r: Cell,
+        limit: Cost,
+        m: &mut DMatrix<Cost>,
+        i: usize,
+    ) -> Option<bool> {
+        let mut done = None;
+        self.pool.with_shared(|s| {
+            s.row(id, targets, r, limit, |row| {
+                done = Some(row.done);
+                for (j, &c) in row.costs.iter().enumerate() {
+                    m[(i, j)] = c;
+                }
+            })
+        });
+        done
+    }
+
+    /// Keeps row `i` of `m`, from `r` searched to `(limit, done)`, on
+    /// knowledge `id` for the other oracles of the pool.
+    fn keep_row(
+        &self,
+        id: u64,
+        targets: &[Cell],
+        r: Cell,
+        (limit, done): (Cost, bool),
+        m: &DMatrix<Cost>,
+        i: usize,
+    ) {
+        let row = super::shared::Row {
+            from: r,
+            limit,
+            done,
+            costs: m.row(i).iter().copied().collect(),
+        };
+        self.pool.with_shared(|s| s.keep_row(id, targets, row));
+    }
+
     /// The id of this map's knowledge (with the avoided cells and
     /// `targets`) among the pool's shared answers: fingerprinted once per
     /// map version, then checked against the kept copies in full.
@@ -479,18 +516,11 @@ impl CostOracle {
             // A field of its own is carried on; without one, another
             // robot's row cut at this limit on equal knowledge is what a
             // new cut search would give.
-            if self.find(r, any).is_none() {
-                let shared = self.pool.with_shared(|s| {
-                    s.row(id, targets, r, limit, |row| {
-                        complete &= row.done;
-                        for (j, &c) in row.costs.iter().enumerate() {
-                            m[(i, j)] = c;
-                        }
-                    })
-                });
-                if shared {
-                    continue;
-                }
+            if self.find(r, any).is_none()
+                && let Some(done) = self.shared_row(id, targets, r, limit, &mut m, i)
+            {
+                complete &= done;
+                continue;
             }
             let k = self.field_within(map, r, limit);
             let (lim, done) = self.searched(k);
@@ -500,13 +530,7 @@ impl CostOracle {
                 let c = h.field.cost(t);
                 m[(i, j)] = if done || c <= lim { c } else { UNREACHABLE };
             }
-            let row = super::shared::Row {
-                from: r,
-                limit: lim,
-                done,
-                costs: m.row(i).iter().copied().collect(),
-            };
-            self.pool.with_shared(|s| s.keep_row(id, targets, row));
+            self.keep_row(id, targets, r, (lim, done), &m, i);
         }
         if !complete {
             // The same cut for every robot, so that the pairs present are
