@@ -21,6 +21,11 @@ enum Op {
     Path(usize, u32, u32),
     Avoid(usize, Vec<u32>),
     Release(usize),
+    /// Robot `r`'s map becomes a copy of the other's (equal knowledge,
+    /// where answers are shared).
+    Copy(usize),
+    Cheapest(usize, u32, usize),
+    Matrix(usize, Vec<u32>),
 }
 
 /// Sources from a few cells, free in every start map, so that queries come
@@ -40,7 +45,10 @@ fn op() -> impl Strategy<Value = Op> {
             .prop_map(|(r, s, l)| Op::Within(r, s, l)),
         3 => (r.clone(), source.clone(), cell.clone()).prop_map(|(r, a, b)| Op::Path(r, a, b)),
         1 => (r.clone(), prop::collection::vec(cell.clone(), 0..2)).prop_map(|(r, c)| Op::Avoid(r, c)),
-        3 => r.prop_map(Op::Release),
+        3 => r.clone().prop_map(Op::Release),
+        2 => r.clone().prop_map(Op::Copy),
+        3 => (r.clone(), source.clone(), 1usize..4).prop_map(|(r, c, k)| Op::Cheapest(r, c, k)),
+        1 => (r, prop::collection::vec(source, 1..4)).prop_map(|(r, s)| Op::Matrix(r, s)),
     ]
 }
 
@@ -133,6 +141,29 @@ proptest! {
                     let b = alone[r].path(m, from, to);
                     prop_assert_eq!(a, b);
                 }
+                Op::Copy(r) => maps[r] = maps[1 - r].clone(),
+                Op::Cheapest(r, c, k) => {
+                    if !passable(&maps[r], c) { continue; }
+                    let m = &maps[r];
+                    let from = dims.cell(c as usize);
+                    let targets = m.frontier_cells();
+                    let a = shared[r].cheapest(m, from, &targets, k);
+                    let b = alone[r].cheapest(m, from, &targets, k);
+                    prop_assert_eq!(a, b);
+                }
+                Op::Matrix(r, sources) => {
+                    let m = &maps[r];
+                    let robots: Vec<Cell> = sources
+                        .into_iter()
+                        .filter(|&c| passable(m, c))
+                        .map(|c| dims.cell(c as usize))
+                        .collect();
+                    let targets = m.frontier_cells();
+                    prop_assert_eq!(
+                        shared[r].matrix(m, &robots, &targets),
+                        alone[r].matrix(m, &robots, &targets)
+                    );
+                }
                 Op::Avoid(r, cells) => {
                     let cells: Vec<Cell> = cells.into_iter().map(|c| dims.cell(c as usize)).collect();
                     shared[r].set_avoid(cells.clone());
@@ -169,4 +200,37 @@ fn released_buffers_are_found_again_and_lent_to_others() {
     assert_eq!(pool.spares(), 0);
     assert_eq!(a.field(&m, Cell::new(0, 0)).cost(Cell::new(5, 0)), 5);
     assert_eq!(a.wavefronts, 2);
+}
+
+#[test]
+fn a_search_another_robot_made_on_an_equal_map_is_not_made_again() {
+    let dims = Dims::new(12, 3);
+    let mut m = LocalMap::new(dims);
+    for y in 0..3 {
+        for x in 0..8 {
+            m.observe(Cell::new(x, y), CellState::Free);
+        }
+    }
+    let targets = m.frontier_cells();
+    let team = [Cell::new(0, 0), Cell::new(3, 1)];
+    let pool = FieldPool::new();
+    let mut a = CostOracle::with_pool(CostModel::default(), pool.clone());
+    let mut b = CostOracle::with_pool(CostModel::default(), pool.clone());
+    let listed = a.cheapest(&m, team[0], &targets, 2);
+    let cut = a.matrix_within(&m, &team, &targets, 4);
+    assert_eq!(a.wavefronts, 3);
+    // Robot b holds an equal map of its own: no search.
+    let same = m.clone();
+    assert_eq!(b.cheapest(&same, team[0], &targets, 2), listed);
+    assert_eq!(b.matrix_within(&same, &team, &targets, 4), cut);
+    assert_eq!(b.wavefronts, 0);
+    // One cell more, or other cells to avoid: searched again.
+    let mut more = m.clone();
+    more.observe(Cell::new(8, 0), CellState::Free);
+    let t2 = more.frontier_cells();
+    b.cheapest(&more, team[0], &t2, 2);
+    assert_eq!(b.wavefronts, 1);
+    b.set_avoid(vec![Cell::new(1, 1)]);
+    b.cheapest(&m, team[0], &targets, 2);
+    assert_eq!(b.wavefronts, 2);
 }
