@@ -21,9 +21,10 @@ enum Op {
     Path(usize, u32, u32),
     Avoid(usize, Vec<u32>),
     Release(usize),
-    /// Robot `r`'s map becomes a copy of the other's (equal knowledge,
-    /// where answers are shared).
-    Copy(usize),
+    /// Robot `r` and the other join each other's maps: equal knowledge,
+    /// where answers are shared (each map only ever learns, as a robot's
+    /// does: an oracle's caches follow one map's versions).
+    Share(usize),
     Cheapest(usize, u32, usize),
     Matrix(usize, Vec<u32>),
 }
@@ -46,7 +47,7 @@ fn op() -> impl Strategy<Value = Op> {
         3 => (r.clone(), source.clone(), cell.clone()).prop_map(|(r, a, b)| Op::Path(r, a, b)),
         1 => (r.clone(), prop::collection::vec(cell.clone(), 0..2)).prop_map(|(r, c)| Op::Avoid(r, c)),
         3 => r.clone().prop_map(Op::Release),
-        2 => r.clone().prop_map(Op::Copy),
+        2 => r.clone().prop_map(Op::Share),
         3 => (r.clone(), source.clone(), 1usize..4).prop_map(|(r, c, k)| Op::Cheapest(r, c, k)),
         1 => (r, prop::collection::vec(source, 1..4)).prop_map(|(r, s)| Op::Matrix(r, s)),
     ]
@@ -71,7 +72,7 @@ fn start_map(seed: &[u8]) -> LocalMap {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(96))]
+    #![proptest_config(ProptestConfig::with_cases(384))]
 
     #[test]
     fn a_shared_pool_never_changes_an_answer(
@@ -141,7 +142,13 @@ proptest! {
                     let b = alone[r].path(m, from, to);
                     prop_assert_eq!(a, b);
                 }
-                Op::Copy(r) => maps[r] = maps[1 - r].clone(),
+                Op::Share(r) => {
+                    let other = maps[1 - r].clone();
+                    maps[r].merge(&other);
+                    let joined = maps[r].clone();
+                    maps[1 - r].merge(&joined);
+                    prop_assert!(maps[0] == maps[1]);
+                }
                 Op::Cheapest(r, c, k) => {
                     if !passable(&maps[r], c) { continue; }
                     let m = &maps[r];
