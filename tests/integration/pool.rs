@@ -92,6 +92,13 @@ proptest! {
             (0..2).map(|_| CostOracle::with_pool(model, pool.clone())).collect();
         let mut alone: Vec<CostOracle> = (0..2).map(|_| CostOracle::new(model)).collect();
         let passable = |m: &LocalMap, i: u32| m.get(dims.cell(i as usize)) == CellState::Free;
+        let on_free = |m: &LocalMap, sources: Vec<u32>| -> Vec<Cell> {
+            sources
+                .into_iter()
+                .filter(|&c| passable(m, c))
+                .map(|c| dims.cell(c as usize))
+                .collect()
+        };
         for op in ops {
             match op {
                 Op::Learn(r, c, free) => {
@@ -116,11 +123,7 @@ proptest! {
                 }
                 Op::Within(r, sources, limit) => {
                     let m = &maps[r];
-                    let robots: Vec<Cell> = sources
-                        .into_iter()
-                        .filter(|&c| passable(m, c))
-                        .map(|c| dims.cell(c as usize))
-                        .collect();
+                    let robots = on_free(m, sources);
                     let targets = m.frontier_cells();
                     let (a, a_all) = shared[r].matrix_within(m, &robots, &targets, limit);
                     let (b, b_all) = alone[r].matrix_within(m, &robots, &targets, limit);
@@ -160,11 +163,7 @@ proptest! {
                 }
                 Op::Matrix(r, sources) => {
                     let m = &maps[r];
-                    let robots: Vec<Cell> = sources
-                        .into_iter()
-                        .filter(|&c| passable(m, c))
-                        .map(|c| dims.cell(c as usize))
-                        .collect();
+                    let robots = on_free(m, sources);
                     let targets = m.frontier_cells();
                     prop_assert_eq!(
                         shared[r].matrix(m, &robots, &targets),
