@@ -186,6 +186,8 @@ pub(crate) struct Engine<'a> {
     /// Per robot, the (origin, sequence number) of every message it has
     /// heard or sent, when the relay is on.
     relay_seen: Vec<Heard>,
+    /// The tick's deltas numbered, for the receivers' joins.
+    delta_groups: crate::map::DeltaGroups,
     messages_delivered: u64,
     bytes_sent: u64,
     messages_dropped: u64,
@@ -300,6 +302,7 @@ impl<'a> Engine<'a> {
             schedule: Schedule::Simultaneous,
             central: false,
             relay_seen: Vec::new(),
+            delta_groups: Default::default(),
             messages_delivered: 0,
             bytes_sent: 0,
             messages_dropped: 0,

@@ -6,7 +6,7 @@
 
 use super::{Engine, Event, Schedule};
 use crate::ids::RobotId;
-use crate::net::Message;
+use crate::net::{Message, Payload};
 use crate::pilot::Input;
 use crate::trace::TraceEvent;
 use crate::world::{Reception, Transmission};
@@ -43,7 +43,10 @@ impl Batches {
 }
 
 impl Engine<'_> {
-    pub(super) fn broadcast(&mut self, r: usize, msg: Message) {
+    pub(super) fn broadcast(&mut self, r: usize, mut msg: Message) {
+        if let Payload::Delta(d) = &mut msg.payload {
+            self.delta_groups.tag(self.now, self.world.grid().dims(), d);
+        }
         if self.relay_hops > 0 {
             self.relay_seen[r].insert(msg.from, msg.seq);
         }

@@ -32,6 +32,13 @@ pub struct Delta {
     pub(super) evidence: Option<Vec<u8>>,
     #[serde(skip)]
     summary: std::sync::OnceLock<Summary>,
+    /// The map it was taken from ([`MapUid`](super::join::MapUid); 0: made
+    /// by hand) and its place among the tick's broadcasts: the simulator's
+    /// bookkeeping for the join's fast path, never on the wire.
+    #[serde(skip)]
+    pub(super) origin: u64,
+    #[serde(skip)]
+    pub(super) tag: Option<Box<super::join::GroupTag>>,
 }
 
 /// The cells of a delta that fall in one word of a packed map: the word,
@@ -59,7 +66,7 @@ impl Delta {
         Delta {
             cells,
             evidence: None,
-            summary: Default::default(),
+            ..Delta::default()
         }
     }
 
@@ -73,7 +80,7 @@ impl Delta {
         Delta {
             cells,
             evidence: Some(evidence),
-            summary: Default::default(),
+            ..Delta::default()
         }
     }
 
@@ -93,7 +100,21 @@ impl Delta {
     pub fn push(&mut self, index: u32, state: CellState) {
         self.summary.take();
         self.evidence = None;
+        // Its own map may not hold the cell, and its group knows it unchanged.
+        self.origin = 0;
+        self.tag = None;
         self.cells.push((index, state));
+    }
+
+    /// Adds cell `index` at the end in its state on `map` (as
+    /// [`push`](Self::push) does). A delta taken from `map` stays marked as
+    /// such, so that `map`'s joins still know they hold it.
+    pub fn push_from(&mut self, map: &super::LocalMap, index: u32) {
+        let origin = self.origin;
+        self.push(index, map.get_index(index as usize));
+        if origin == map.uid.get() {
+            self.origin = origin;
+        }
     }
 
     /// The (flat cell index, state) pairs, in the order they were learnt.

@@ -66,9 +66,11 @@ impl CellState {
 const CELLS_PER_WORD: usize = 32;
 
 mod delta;
+mod join;
 mod occupancy;
 
 pub use delta::Delta;
+pub(crate) use join::DeltaGroups;
 pub use occupancy::{Mapping, Occupancy};
 
 /// Frontier changes kept for [`LocalMap::update_frontier_list`] before it
@@ -129,6 +131,10 @@ pub struct LocalMap {
     known_count: usize,
     /// Evidence counts under occupancy mapping (`None`: ternary).
     evidence: Option<Box<occupancy::Evidence>>,
+    /// The simulator's record of the tick's deltas this map holds (see
+    /// `join`); no robot reads it.
+    uid: join::MapUid,
+    chain: join::Chain,
 }
 
 impl PartialEq for LocalMap {
@@ -162,7 +168,16 @@ impl LocalMap {
             frontier_count: 0,
             known_count: 0,
             evidence: None,
+            uid: join::MapUid::fresh(),
+            chain: join::Chain::default(),
         }
+    }
+
+    /// The simulator's name for this map (fresh for each copy) and whether
+    /// its cells only ever learn (ternary mapping: what it knew, it knows
+    /// on), for caches that stay valid while a map learns.
+    pub(crate) fn identity(&self) -> (u64, bool) {
+        (self.uid.get(), self.evidence.is_none())
     }
 
     /// The packed cells (2 bits each, 32 to a word): everything a planner
@@ -377,7 +392,14 @@ impl LocalMap {
                 keep[k - 1]
             });
         }
-        self.delta_of(cells)
+        self.own_delta(cells)
+    }
+
+    /// A delta of cells in their state here, marked as taken from this map.
+    fn own_delta(&self, cells: Vec<(u32, CellState)>) -> Delta {
+        let mut d = self.delta_of(cells);
+        d.origin = self.uid.get();
+        d
     }
 
     /// The cell (flat index) of the robot's latest own observation.
@@ -439,92 +461,7 @@ impl LocalMap {
                 cells.push((i as u32, s));
             }
         }
-        self.delta_of(cells)
-    }
-
-    /// Applies a delta by the lattice join. Returns the number of cells that
-    /// changed. Indices outside the map are ignored (a malformed message must
-    /// not crash a robot).
-    pub fn apply(&mut self, d: &Delta) -> usize {
-        if self.evidence.is_some() {
-            // Occupancy: the componentwise maximum, cell by cell (no word
-            // summary: evidence can teach where the view does not).
-            let n = self.dims.len();
-            let mut learnt = 0;
-            for (k, &(i, s)) in d.cells.iter().enumerate() {
-                if i as usize >= n {
-                    continue;
-                }
-                let e = match &d.evidence {
-                    Some(e) => e[k],
-                    None => self.evidence_from_state(s),
-                };
-                learnt += self.join_evidence(i as usize, e) as usize;
-            }
-            return learnt;
-        }
-        let summary = d.summary();
-        // The words whose cells may teach something: a word whose states
-        // are all in this map's word already teaches nothing (the join only
-        // adds bits). Usually none is left.
-        let mut todo: Vec<u32> = Vec::new();
-        for w in summary.words.iter() {
-            let i = w.word as usize;
-            if i >= self.words.len() || w.bits & !self.words[i] != 0 {
-                let at = w.first as usize;
-                todo.extend_from_slice(&summary.order[at..at + w.count as usize]);
-            }
-        }
-        if todo.is_empty() {
-            return 0;
-        }
-        // Join those cells in the delta's order, as if cell by cell: a join
-        // changes only its own cell's word, so the cells skipped would have
-        // changed nothing, and the change log comes out in the same order.
-        todo.sort_unstable();
-        let n = self.dims.len();
-        let mut learnt = 0;
-        for k in todo {
-            let (i, s) = d.cells[k as usize];
-            if (i as usize) < n && self.join_index(i as usize, s, true) {
-                learnt += 1;
-            }
-        }
-        learnt
-    }
-
-    /// Joins a whole map into this one (state-based CRDT merge).
-    ///
-    /// # Panics
-    /// If the two maps have different sizes: every robot of a run shares the
-    /// grid's dimensions, so that is a programming error.
-    pub fn merge(&mut self, other: &LocalMap) {
-        assert_eq!(self.dims, other.dims, "merging maps of different sizes");
-        if self.evidence.is_some() {
-            for i in 0..self.dims.len() {
-                let e = match &other.evidence {
-                    Some(ev) => ev.counts[i],
-                    None => self.evidence_from_state(other.get_index(i)),
-                };
-                if e != 0 {
-                    self.join_evidence(i, e);
-                }
-            }
-            return;
-        }
-        for w in 0..self.words.len() {
-            let add = other.words[w] & !self.words[w];
-            if add == 0 {
-                continue;
-            }
-            for k in 0..CELLS_PER_WORD {
-                let bits = (add >> (2 * k)) & 0b11;
-                if bits != 0 {
-                    let i = w * CELLS_PER_WORD + k;
-                    self.join_index(i, CellState::from_bits(bits), true);
-                }
-            }
-        }
+        self.own_delta(cells)
     }
 
     /// Is cell `i` (at `x`, `y`) a frontier now: free, with an unknown

@@ -168,9 +168,8 @@ impl Protocol for DeltaBroadcast {
                         continue;
                     }
                     let c = Cell::new(x as u32, y as u32);
-                    let st = map.get(c);
-                    if st.is_known() {
-                        d.push(dims.index(c) as u32, st);
+                    if map.get(c).is_known() {
+                        d.push_from(map, dims.index(c) as u32);
                     }
                 }
             }
