@@ -26,6 +26,7 @@
 
 mod astar;
 mod field;
+mod guide;
 mod keep;
 mod naive;
 pub mod octile;

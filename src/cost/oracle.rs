@@ -3,11 +3,13 @@
 //! nearest searches, paths. Owns the caches; it may not read the true world
 //! or another robot's map.
 
+use super::guide::FrontierGuide;
 use super::pool::{Held, Kind, Tag};
 use super::{AStar, Cost, CostModel, DistanceField, FieldPool, Rank, UNREACHABLE};
 use crate::geom::Cell;
 use crate::map::LocalMap;
 use nalgebra::DMatrix;
+use std::sync::{Arc, Weak};
 
 /// Cost queries a strategy makes during one decision, over the deciding
 /// robot's own map.
@@ -44,7 +46,24 @@ pub struct CostOracle {
     /// asked of the pool's shared answers, with the map's fingerprint and
     /// the id of its knowledge there.
     knowledge: Option<((usize, u64), u64, u64)>,
+    /// Frontier guides checked against this oracle's maps: (guide, map,
+    /// the first word the map lacked, whether it holds the guide's map).
+    guide_checks: Vec<(u64, u64, usize, bool)>,
+    /// The pool's guides as last seen, with the pool's count of changes
+    /// (not kept alive here: the pool forgets them).
+    guides: (u64, Vec<Weak<FrontierGuide>>),
 }
+
+/// A nearest search runs plain this many steps out before it looks for a
+/// frontier guide.
+const PLAIN_STEPS: Cost = 16;
+/// A nearest search is guided only from a cell whose guide reads at least
+/// this many steps: closer to a frontier, the plain search is as cheap.
+const GUIDE_FROM_STEPS: Cost = 24;
+/// A nearest search that visits this many cells makes a new guide of its
+/// map (one wavefront over the known area) unless its guide was made on as
+/// much knowledge.
+const GUIDE_AFTER_CELLS: usize = 16_384;
 
 /// Full fields (and, separately, cut fields) one oracle holds at most: the
 /// oldest goes back to the pool beyond this.
@@ -71,6 +90,8 @@ impl CostOracle {
             kept: Default::default(),
             wavefronts: 0,
             knowledge: None,
+            guide_checks: Vec::new(),
+            guides: (0, Vec::new()),
         }
     }
 
@@ -197,13 +218,33 @@ impl CostOracle {
         }
         let (model, avoid) = (self.model, std::mem::take(&mut self.avoid));
         let searched = self.wavefronts;
+        let guided = !keep && self.can_guide(map);
         let r = self.nearest_by(
             map,
             from,
             |c| map.is_frontier(c),
-            |f| f.compute_nearest_frontier(map, model, from, &avoid),
+            |f| {
+                if guided {
+                    // Most searches end this close, where a guide cannot save
+                    // much: only a search that goes on looks for one.
+                    f.nearest_frontier_within(
+                        map,
+                        model.step,
+                        from,
+                        &avoid,
+                        PLAIN_STEPS * model.step,
+                    )
+                } else {
+                    f.compute_nearest_frontier(map, model, from, &avoid)
+                }
+            },
         );
         self.avoid = avoid;
+        let r = if guided && self.wavefronts > searched {
+            self.nearest_far(map, from, r)
+        } else {
+            r
+        };
         if keep {
             match self.held.last() {
                 Some(h) if self.wavefronts > searched && matches!(h.kind, Kind::Nearest { .. }) => {
@@ -213,6 +254,98 @@ impl CostOracle {
             }
         }
         r
+    }
+
+    /// Can nearest searches on `map` be guided (see `cost/guide.rs`)?
+    fn can_guide(&self, map: &LocalMap) -> bool {
+        self.model.uniform4() && self.model.step > 0 && map.identity().1
+    }
+
+    /// A nearest search on from its cut at [`PLAIN_STEPS`] (`r`: the cut
+    /// search's answer, its field the last held): guided by a guide that
+    /// `map` holds, else carried on. Then, if it visited many cells, a
+    /// guide of `map` for the searches to come, unless its own guide was
+    /// made on as much.
+    fn nearest_far(
+        &mut self,
+        map: &LocalMap,
+        from: Cell,
+        r: Option<(Cell, Cost)>,
+    ) -> Option<(Cell, Cost)> {
+        let paused = matches!(self.held.last(),
+            Some(h) if matches!(h.kind, Kind::Nearest { .. }) && h.field.is_paused());
+        if !paused {
+            return r;
+        }
+        let guide = self.guide_for(map, from);
+        let (step, avoid) = (self.model.step, std::mem::take(&mut self.avoid));
+        let h = self.held.last_mut().expect("a nearest search is held");
+        let r = match &guide {
+            Some(g) => h
+                .field
+                .compute_nearest_frontier_guided(map, step, from, &avoid, g),
+            None => h.field.resume_nearest_frontier(map, step, &avoid),
+        };
+        h.kind = Kind::Nearest {
+            level: r.map_or(UNREACHABLE - 1, |(_, d)| d),
+        };
+        let visited = h.field.touched().len();
+        self.avoid = avoid;
+        if visited >= GUIDE_AFTER_CELLS && !guide.is_some_and(|g| g.is_as_recent_as(map)) {
+            self.pool.add_guide(|| FrontierGuide::new(map, step));
+        }
+        r
+    }
+
+    /// A frontier guide of the pool that guides `map`, the most recently
+    /// useful first, if `from` lies far enough from its frontiers for the
+    /// guide to pay.
+    fn guide_for(&mut self, map: &LocalMap, from: Cell) -> Option<Arc<FrontierGuide>> {
+        let (uid, _) = map.identity();
+        let step = self.model.step;
+        if !map.dims().contains(from) {
+            return None;
+        }
+        let at = map.dims().index(from);
+        if let Some((n, seen)) = self.pool.guides(self.guides.0) {
+            self.guides = (n, seen.iter().map(Arc::downgrade).collect());
+        }
+        for g in &self.guides.1 {
+            let Some(g) = g.upgrade() else { continue };
+            // (Read before the check: for a guide of other knowledge the
+            // figure means nothing, but only decides whether to look.)
+            if g.at(at) < GUIDE_FROM_STEPS * step {
+                continue;
+            }
+            let k = match self
+                .guide_checks
+                .iter()
+                .position(|c| c.0 == g.id() && c.1 == uid)
+            {
+                Some(k) => k,
+                None => {
+                    if self.guide_checks.len() >= 8 {
+                        self.guide_checks.remove(0);
+                    }
+                    self.guide_checks.push((g.id(), uid, 0, false));
+                    self.guide_checks.len() - 1
+                }
+            };
+            let c = &mut self.guide_checks[k];
+            if !c.3 && c.2 != usize::MAX {
+                // A map that only learns goes on holding what it held:
+                // compare from the first word it lacked.
+                match g.guides_from(map, step, c.2) {
+                    Ok(()) => c.3 = true,
+                    Err(w) => c.2 = w,
+                }
+            }
+            if c.3 {
+                self.pool.used_guide(g.id());
+                return Some(g);
+            }
+        }
+        None
     }
 
     /// Keeps each nearest-frontier search for the steps that follow, and

@@ -17,8 +17,10 @@
 use super::Cost;
 use super::DistanceField;
 use super::Ranks;
+use super::guide::FrontierGuide;
 use super::shared::Shared;
 use crate::geom::Dims;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// What a pooled field holds (its source is in the field itself).
@@ -63,7 +65,20 @@ struct Slots {
     /// Search answers shared by the oracles, with the knowledge they hold
     /// for.
     shared: Shared,
+    /// Frontier guides for nearest searches, the least recently useful
+    /// first, and the searches they guided since the last was made.
+    guides: Vec<Arc<FrontierGuide>>,
+    uses_since_build: u64,
 }
+
+/// Searches the guides must have guided since the last one was made for
+/// another to be made: a guide costs a wavefront over the known area, and
+/// pays only where several searches share it (robots that hear each
+/// other; a robot alone makes a guide of knowledge no other holds).
+const GUIDE_USES_PER_BUILD: u64 = 8;
+
+/// Frontier guides a pool keeps (a guide is a cost a cell: 1 MiB on 512²).
+const MAX_GUIDES: usize = 4;
 
 /// A pool of distance-field buffers, shared (cloned) by the oracles of the
 /// robots of one run. Cloning shares the pool; [`FieldPool::new`] makes a
@@ -77,7 +92,7 @@ struct Slots {
 /// # let _ = (a, b);
 /// ```
 #[derive(Clone, Debug)]
-pub struct FieldPool(Arc<Mutex<Slots>>);
+pub struct FieldPool(Arc<Mutex<Slots>>, Arc<AtomicU64>);
 
 impl Default for FieldPool {
     fn default() -> Self {
@@ -92,13 +107,18 @@ const DEFAULT_KEEP: usize = 320;
 impl FieldPool {
     /// An empty pool; buffers are made on first loan.
     pub fn new() -> Self {
-        FieldPool(Arc::new(Mutex::new(Slots {
-            free: Vec::new(),
-            next_owner: 0,
-            ranks: None,
-            keep: DEFAULT_KEEP,
-            shared: Shared::default(),
-        })))
+        FieldPool(
+            Arc::new(Mutex::new(Slots {
+                free: Vec::new(),
+                next_owner: 0,
+                ranks: None,
+                keep: DEFAULT_KEEP,
+                shared: Shared::default(),
+                guides: Vec::new(),
+                uses_since_build: 0,
+            })),
+            Arc::default(),
+        )
     }
 
     fn slots(&self) -> std::sync::MutexGuard<'_, Slots> {
@@ -172,6 +192,45 @@ impl FieldPool {
     /// The answers shared by this pool's oracles, locked for `f`.
     pub(super) fn with_shared<R>(&self, f: impl FnOnce(&mut Shared) -> R) -> R {
         f(&mut self.slots().shared)
+    }
+
+    /// Marks a guide as the most recently useful.
+    pub(super) fn used_guide(&self, id: u64) {
+        let mut s = self.slots();
+        s.uses_since_build += 1;
+        if let Some(k) = s.guides.iter().position(|g| g.id() == id) {
+            let g = s.guides.remove(k);
+            s.guides.push(g);
+        }
+    }
+
+    /// The frontier guides kept, the most recently useful first, if they
+    /// changed since `seen` (a number [`guides`](Self::guides) returns).
+    pub(super) fn guides(&self, seen: u64) -> Option<(u64, Vec<Arc<FrontierGuide>>)> {
+        let now = self.1.load(Ordering::Acquire);
+        (now != seen).then(|| {
+            let s = self.slots();
+            (
+                self.1.load(Ordering::Acquire),
+                s.guides.iter().rev().cloned().collect(),
+            )
+        })
+    }
+
+    /// Keeps a guide made by `make` (forgetting the least recently useful
+    /// beyond [`MAX_GUIDES`]) unless the guides kept have not yet guided
+    /// enough searches to be worth another.
+    pub(super) fn add_guide(&self, make: impl FnOnce() -> FrontierGuide) {
+        let mut s = self.slots();
+        if !s.guides.is_empty() && s.uses_since_build < GUIDE_USES_PER_BUILD {
+            return;
+        }
+        s.uses_since_build = 0;
+        s.guides.push(Arc::new(make()));
+        if s.guides.len() > MAX_GUIDES {
+            s.guides.remove(0);
+        }
+        self.1.fetch_add(1, Ordering::Release);
     }
 
     /// Spare buffers held now (for tests and measurements).

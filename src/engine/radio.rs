@@ -43,10 +43,7 @@ impl Batches {
 }
 
 impl Engine<'_> {
-    pub(super) fn broadcast(&mut self, r: usize, mut msg: Message) {
-        if let Payload::Delta(d) = &mut msg.payload {
-            self.delta_groups.tag(self.now, self.world.grid().dims(), d);
-        }
+    pub(super) fn broadcast(&mut self, r: usize, msg: Message) {
         if self.relay_hops > 0 {
             self.relay_seen[r].insert(msg.from, msg.seq);
         }
@@ -55,7 +52,7 @@ impl Engine<'_> {
 
     /// Puts `msg` on the air from robot `r`'s true cell: its own broadcast,
     /// or a relayed copy of someone else's (`msg.from != r`).
-    pub(super) fn transmit(&mut self, r: usize, msg: Arc<Message>, hops_left: u8) {
+    pub(super) fn transmit(&mut self, r: usize, mut msg: Arc<Message>, hops_left: u8) {
         let now = self.now;
         let bytes = msg.wire_size();
         self.scratch_others.clear();
@@ -117,6 +114,15 @@ impl Engine<'_> {
                 receivers: self.scratch_rx.len() as u32,
                 lost: lost as u32,
             });
+        }
+        // Numbered among the tick's deltas for its receivers' joins (a
+        // delta nobody hears needs no number, nor the summary it takes).
+        if msg.from as usize == r
+            && !self.scratch_rx.is_empty()
+            && let Some(m) = Arc::get_mut(&mut msg)
+            && let Payload::Delta(d) = &mut m.payload
+        {
+            self.delta_groups.tag(now, self.world.grid().dims(), d);
         }
         let rx = std::mem::take(&mut self.scratch_rx);
         if self.schedule == Schedule::Simultaneous && rx.len() > 1 {

@@ -581,3 +581,89 @@ fn a_robot_on_a_cell_its_map_reads_blocked_still_gets_its_path() {
         Some(vec![Cell::new(1, 0), Cell::new(2, 0), Cell::new(3, 0)])
     );
 }
+
+/// Robots far from the frontiers of a large known area ask their oracles
+/// (one pool) for the nearest frontier and the path to it while their
+/// maps learn, one robot a step behind the other: the oracles make
+/// frontier guides and search with them, and every answer and path is the
+/// plain breadth-first search's.
+#[test]
+fn nearest_searches_guided_by_older_knowledge_answer_as_plain_ones() {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    // Past the oracles' threshold for making a guide (16 384 cells).
+    let dims = Dims::new(260, 150);
+    let wall = |c: Cell| (c.x % 20 == 10 && c.y % 30 != 5) || (c.y % 24 == 12 && c.x % 25 != 3);
+    let mut lead = LocalMap::new(dims);
+    for y in 0..dims.height {
+        for x in 0..dims.width - 40 {
+            let c = Cell::new(x, y);
+            lead.observe(
+                c,
+                if wall(c) {
+                    CellState::Obstacle
+                } else {
+                    CellState::Free
+                },
+            );
+        }
+    }
+    let mut lag = lead.clone();
+    let pool = FieldPool::new();
+    let model = CostModel::default();
+    let mut oracles = [
+        CostOracle::with_pool(model, pool.clone()),
+        CostOracle::with_pool(model, pool.clone()),
+    ];
+    let mut guided_far = 0;
+    let mut explored = dims.width - 40;
+    for round in 0..60 {
+        // The lead explores the next columns and a few cells beyond; the
+        // lag hears of them a round later.
+        let before = lead.clone();
+        let seen = |c: Cell, m: &mut LocalMap| {
+            m.observe(
+                c,
+                if wall(c) {
+                    CellState::Obstacle
+                } else {
+                    CellState::Free
+                },
+            );
+        };
+        for _ in 0..rng.random_range(0..3) {
+            if explored < dims.width {
+                (0..dims.height).for_each(|y| seen(Cell::new(explored, y), &mut lead));
+                explored += 1;
+            }
+        }
+        for _ in 0..rng.random_range(0..50) {
+            let x = rng.random_range(explored.min(dims.width - 1)..dims.width);
+            seen(Cell::new(x, rng.random_range(0..dims.height)), &mut lead);
+        }
+        for (k, map) in [&lead, &lag].into_iter().enumerate() {
+            let free: Vec<Cell> = (0..dims.len())
+                .map(|i| dims.cell(i))
+                .filter(|&c| map.is_passable_index(dims.index(c)) && c.x < 40)
+                .collect();
+            let from = free[rng.random_range(0..free.len())];
+            let avoid: Vec<Cell> = if round % 3 == 0 {
+                vec![Cell::new(from.x + 1, from.y)]
+            } else {
+                Vec::new()
+            };
+            oracles[k].set_avoid(avoid.clone());
+            let got = oracles[k].nearest_frontier(map, from);
+            let mut plain = DistanceField::new(dims);
+            let want = plain.compute_nearest_frontier(map, model, from, &avoid);
+            assert_eq!(got, want, "round {round}, robot {k}");
+            if let Some((t, d)) = want {
+                guided_far += usize::from(d > 40);
+                assert_eq!(oracles[k].path(map, from, t), plain.path_to(map, model, t));
+            }
+            oracles[k].release();
+        }
+        lag.merge(&before);
+    }
+    assert!(guided_far > 40, "{guided_far} far searches");
+}

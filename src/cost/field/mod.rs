@@ -7,6 +7,7 @@ use super::{AVOIDED, Cost, CostModel, PathTies, UNREACHABLE};
 use crate::geom::{Cell, Dims, FastDiv};
 use crate::map::LocalMap;
 
+mod guided;
 mod toward;
 
 /// One robot's cost to every cell of its map, by a wavefront from its cell
