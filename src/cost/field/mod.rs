@@ -7,6 +7,7 @@ use super::{AVOIDED, Cost, CostModel, PathTies, UNREACHABLE};
 use crate::geom::{Cell, Dims, FastDiv};
 use crate::map::LocalMap;
 
+mod counted;
 mod guided;
 mod toward;
 

@@ -5,11 +5,13 @@
 
 use super::guide::FrontierGuide;
 use super::pool::{Held, Kind, Tag};
+
+mod guides;
 use super::{AStar, Cost, CostModel, DistanceField, FieldPool, Rank, UNREACHABLE};
 use crate::geom::Cell;
 use crate::map::LocalMap;
 use nalgebra::DMatrix;
-use std::sync::{Arc, Weak};
+use std::sync::Weak;
 
 /// Cost queries a strategy makes during one decision, over the deciding
 /// robot's own map.
@@ -49,21 +51,13 @@ pub struct CostOracle {
     /// Frontier guides checked against this oracle's maps: (guide, map,
     /// the first word the map lacked, whether it holds the guide's map).
     guide_checks: Vec<(u64, u64, usize, bool)>,
+    /// The last target list asked for its cheapest, with a bit a cell
+    /// for the cells listed, and whether all lie on the map.
+    targets: (Vec<Cell>, Vec<u64>, bool),
     /// The pool's guides as last seen, with the pool's count of changes
     /// (not kept alive here: the pool forgets them).
     guides: (u64, Vec<Weak<FrontierGuide>>),
 }
-
-/// A nearest search runs plain this many steps out before it looks for a
-/// frontier guide.
-const PLAIN_STEPS: Cost = 16;
-/// A nearest search is guided only from a cell whose guide reads at least
-/// this many steps: closer to a frontier, the plain search is as cheap.
-const GUIDE_FROM_STEPS: Cost = 24;
-/// A nearest search that visits this many cells makes a new guide of its
-/// map (one wavefront over the known area) unless its guide was made on as
-/// much knowledge.
-const GUIDE_AFTER_CELLS: usize = 16_384;
 
 /// Full fields (and, separately, cut fields) one oracle holds at most: the
 /// oldest goes back to the pool beyond this.
@@ -92,6 +86,7 @@ impl CostOracle {
             knowledge: None,
             guide_checks: Vec::new(),
             guides: (0, Vec::new()),
+            targets: (Vec::new(), Vec::new(), true),
         }
     }
 
@@ -232,7 +227,7 @@ impl CostOracle {
                         model.step,
                         from,
                         &avoid,
-                        PLAIN_STEPS * model.step,
+                        guides::PLAIN_STEPS * model.step,
                     )
                 } else {
                     f.compute_nearest_frontier(map, model, from, &avoid)
@@ -254,98 +249,6 @@ impl CostOracle {
             }
         }
         r
-    }
-
-    /// Can nearest searches on `map` be guided (see `cost/guide.rs`)?
-    fn can_guide(&self, map: &LocalMap) -> bool {
-        self.model.uniform4() && self.model.step > 0 && map.identity().1
-    }
-
-    /// A nearest search on from its cut at [`PLAIN_STEPS`] (`r`: the cut
-    /// search's answer, its field the last held): guided by a guide that
-    /// `map` holds, else carried on. Then, if it visited many cells, a
-    /// guide of `map` for the searches to come, unless its own guide was
-    /// made on as much.
-    fn nearest_far(
-        &mut self,
-        map: &LocalMap,
-        from: Cell,
-        r: Option<(Cell, Cost)>,
-    ) -> Option<(Cell, Cost)> {
-        let paused = matches!(self.held.last(),
-            Some(h) if matches!(h.kind, Kind::Nearest { .. }) && h.field.is_paused());
-        if !paused {
-            return r;
-        }
-        let guide = self.guide_for(map, from);
-        let (step, avoid) = (self.model.step, std::mem::take(&mut self.avoid));
-        let h = self.held.last_mut().expect("a nearest search is held");
-        let r = match &guide {
-            Some(g) => h
-                .field
-                .compute_nearest_frontier_guided(map, step, from, &avoid, g),
-            None => h.field.resume_nearest_frontier(map, step, &avoid),
-        };
-        h.kind = Kind::Nearest {
-            level: r.map_or(UNREACHABLE - 1, |(_, d)| d),
-        };
-        let visited = h.field.touched().len();
-        self.avoid = avoid;
-        if visited >= GUIDE_AFTER_CELLS && !guide.is_some_and(|g| g.is_as_recent_as(map)) {
-            self.pool.add_guide(|| FrontierGuide::new(map, step));
-        }
-        r
-    }
-
-    /// A frontier guide of the pool that guides `map`, the most recently
-    /// useful first, if `from` lies far enough from its frontiers for the
-    /// guide to pay.
-    fn guide_for(&mut self, map: &LocalMap, from: Cell) -> Option<Arc<FrontierGuide>> {
-        let (uid, _) = map.identity();
-        let step = self.model.step;
-        if !map.dims().contains(from) {
-            return None;
-        }
-        let at = map.dims().index(from);
-        if let Some((n, seen)) = self.pool.guides(self.guides.0) {
-            self.guides = (n, seen.iter().map(Arc::downgrade).collect());
-        }
-        for g in &self.guides.1 {
-            let Some(g) = g.upgrade() else { continue };
-            // (Read before the check: for a guide of other knowledge the
-            // figure means nothing, but only decides whether to look.)
-            if g.at(at) < GUIDE_FROM_STEPS * step {
-                continue;
-            }
-            let k = match self
-                .guide_checks
-                .iter()
-                .position(|c| c.0 == g.id() && c.1 == uid)
-            {
-                Some(k) => k,
-                None => {
-                    if self.guide_checks.len() >= 8 {
-                        self.guide_checks.remove(0);
-                    }
-                    self.guide_checks.push((g.id(), uid, 0, false));
-                    self.guide_checks.len() - 1
-                }
-            };
-            let c = &mut self.guide_checks[k];
-            if !c.3 && c.2 != usize::MAX {
-                // A map that only learns goes on holding what it held:
-                // compare from the first word it lacked.
-                match g.guides_from(map, step, c.2) {
-                    Ok(()) => c.3 = true,
-                    Err(w) => c.2 = w,
-                }
-            }
-            if c.3 {
-                self.pool.used_guide(g.id());
-                return Some(g);
-            }
-        }
-        None
     }
 
     /// Keeps each nearest-frontier search for the steps that follow, and
@@ -517,8 +420,19 @@ impl CostOracle {
         }
         let model = self.model;
         let mut scratch = None;
+        let counted = k > 0 && model.uniform4() && self.mark_targets(map, targets);
         let (field, lim) = match self.find(from, |k| k == Kind::Full) {
             Some(h) => (&self.held[h].field, UNREACHABLE - 1),
+            None if counted => {
+                // Stopped at the level by which `k` targets are reached:
+                // every target up to it has its cost, as a cut deepened
+                // past it would give, without the deepening's overshoot.
+                let f = scratch.insert(self.pool.take_recent(map.dims()));
+                let (bits, avoid) = (&self.targets.1, &self.avoid);
+                let level = f.compute_to_kth(map, model.step, from, avoid, bits, k);
+                self.wavefronts += 1;
+                (&*f, level.unwrap_or(UNREACHABLE - 1))
+            }
             None => {
                 let f = scratch.insert(self.pool.take_recent(map.dims()));
                 let mut limit = 16 * model.max_step();
@@ -556,6 +470,32 @@ impl CostOracle {
         self.pool
             .with_shared(|s| s.keep_cheapest(id, targets, from, k, &listed));
         listed
+    }
+
+    /// Marks `targets` in [`targets`](Self::targets)' bits (kept while the
+    /// list stays the same): false if a cell lies off the map. (A cell
+    /// listed twice counts once, so the count stops no sooner than the
+    /// list's `k`-th entry: no answer changes.)
+    fn mark_targets(&mut self, map: &LocalMap, targets: &[Cell]) -> bool {
+        let dims = map.dims();
+        let (list, bits, ok) = &mut self.targets;
+        if list.as_slice() == targets && bits.len() == dims.len().div_ceil(64) {
+            return *ok;
+        }
+        for c in list.drain(..) {
+            if dims.contains(c) {
+                let i = dims.index(c);
+                bits[i / 64] &= !(1 << (i % 64));
+            }
+        }
+        bits.resize(dims.len().div_ceil(64), 0);
+        list.extend_from_slice(targets);
+        *ok = targets.iter().all(|&c| dims.contains(c));
+        for &c in targets.iter().filter(|&&c| dims.contains(c)) {
+            let i = dims.index(c);
+            bits[i / 64] |= 1 << (i % 64);
+        }
+        *ok
     }
 
     /// Fills row `i` of `m` from a row kept on knowledge `id` from `r`
