@@ -8,12 +8,13 @@
 //! | file | owns |
 //! |---|---|
 //! | `mod.rs` | [`Cost`], the step prices of a [`CostModel`], [`condense`] (paths into legs) |
-//! | `field/` | [`DistanceField`]: whole, cut and resumed, and nearest-level wavefronts |
+//! | `field/` | [`DistanceField`]: whole, cut and resumed, and nearest-level wavefronts; the nearest search guided by a frontier guide (`guided.rs`); the search to a robot's k-th target (`counted.rs`) |
 //! | `astar.rs` | [`AStar`] for one path |
 //! | `naive.rs` | the per-pair reference [`naive_cost_matrix`] and [`field_cost_matrix`] |
-//! | `oracle.rs` | [`CostOracle`], the cached interface strategies query |
+//! | `oracle/` | [`CostOracle`], the cached interface strategies query; its far nearest searches and the guides made for them (`guides.rs`) |
+//! | `guide.rs` | frontier guides: each cell's cost to the nearest frontier of a map, a lower bound for any map that has learnt more |
 //! | `keep.rs` | the nearest frontier kept from one step's search to the next while nothing that changed can matter |
-//! | `pool.rs` | [`FieldPool`], the field buffers the oracles of one run share |
+//! | `pool.rs` | [`FieldPool`], the field buffers and frontier guides the oracles of one run share |
 //! | `shared.rs` | search answers the oracles of one run share, each kept with a copy of the knowledge it holds for |
 //! | `rank/` | [`Ranks`]: MinPos positions by one wavefront carrying robot labels (`mod.rs`), greedy by the same labels with each robot's wave guided toward the candidates (`greedy.rs`) |
 //! | `octile.rs` | exact 8-connected costs `a + b√2`, the Moving AI reference |
