@@ -167,7 +167,7 @@ mod tests {
         let lead = corridor(dims, 80);
         let mut lag = corridor(dims, 60);
         let pool = FieldPool::new();
-        pool.add_guide(|| FrontierGuide::new(&lead, model.step));
+        pool.add_guide(0, || FrontierGuide::new(&lead, model.step));
         let mut oracle = CostOracle::with_pool(model, pool);
         let from = Cell::new(0, 1);
         assert_eq!(

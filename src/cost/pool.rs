@@ -67,14 +67,16 @@ struct Slots {
     shared: Shared,
     /// Frontier guides for nearest searches, the least recently useful
     /// first, and the searches they guided since the last was made.
-    guides: Vec<Arc<FrontierGuide>>,
+    /// Each with the oracle that made it.
+    guides: Vec<(Arc<FrontierGuide>, u64)>,
     uses_since_build: u64,
 }
 
-/// Searches the guides must have guided since the last one was made for
-/// another to be made: a guide costs a wavefront over the known area, and
-/// pays only where several searches share it (robots that hear each
-/// other; a robot alone makes a guide of knowledge no other holds).
+/// Searches of other robots than their makers' the guides must have
+/// guided since the last one was made for another to be made: a guide
+/// costs a wavefront over the known area, and pays where robots share it
+/// (robots that hear each other). A robot alone makes guides of knowledge
+/// no other holds, which go stale around it as it explores.
 const GUIDE_USES_PER_BUILD: u64 = 8;
 
 /// Frontier guides a pool keeps (a guide is a cost a cell: 1 MiB on 512²).
@@ -194,12 +196,13 @@ impl FieldPool {
         f(&mut self.slots().shared)
     }
 
-    /// Marks a guide as the most recently useful.
-    pub(super) fn used_guide(&self, id: u64) {
+    /// Marks a guide as the most recently useful, `user` (an oracle's
+    /// owner id) having searched with it.
+    pub(super) fn used_guide(&self, id: u64, user: u64) {
         let mut s = self.slots();
-        s.uses_since_build += 1;
-        if let Some(k) = s.guides.iter().position(|g| g.id() == id) {
+        if let Some(k) = s.guides.iter().position(|g| g.0.id() == id) {
             let g = s.guides.remove(k);
+            s.uses_since_build += u64::from(g.1 != user);
             s.guides.push(g);
         }
     }
@@ -210,23 +213,22 @@ impl FieldPool {
         let now = self.1.load(Ordering::Acquire);
         (now != seen).then(|| {
             let s = self.slots();
-            (
-                self.1.load(Ordering::Acquire),
-                s.guides.iter().rev().cloned().collect(),
-            )
+            let guides = s.guides.iter().rev().map(|g| Arc::clone(&g.0)).collect();
+            (self.1.load(Ordering::Acquire), guides)
         })
     }
 
-    /// Keeps a guide made by `make` (forgetting the least recently useful
-    /// beyond [`MAX_GUIDES`]) unless the guides kept have not yet guided
-    /// enough searches to be worth another.
-    pub(super) fn add_guide(&self, make: impl FnOnce() -> FrontierGuide) {
+    /// Keeps a guide made by `make` for oracle `maker` (forgetting the
+    /// least recently useful beyond [`MAX_GUIDES`]) unless the guides kept
+    /// have not yet guided enough other robots' searches to be worth
+    /// another.
+    pub(super) fn add_guide(&self, maker: u64, make: impl FnOnce() -> FrontierGuide) {
         let mut s = self.slots();
         if !s.guides.is_empty() && s.uses_since_build < GUIDE_USES_PER_BUILD {
             return;
         }
         s.uses_since_build = 0;
-        s.guides.push(Arc::new(make()));
+        s.guides.push((Arc::new(make()), maker));
         if s.guides.len() > MAX_GUIDES {
             s.guides.remove(0);
         }

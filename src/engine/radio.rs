@@ -115,10 +115,12 @@ impl Engine<'_> {
                 lost: lost as u32,
             });
         }
-        // Numbered among the tick's deltas for its receivers' joins (a
-        // delta nobody hears needs no number, nor the summary it takes).
+        // Numbered among the tick's deltas for its receivers' joins, when
+        // it reaches most of the team: a map skips words only after
+        // hearing every delta numbered before (a delta few hear would
+        // cost its summary and its number for little).
         if msg.from as usize == r
-            && !self.scratch_rx.is_empty()
+            && 2 * self.scratch_rx.len() >= self.scratch_others.len().max(1)
             && let Some(m) = Arc::get_mut(&mut msg)
             && let Payload::Delta(d) = &mut m.payload
         {

@@ -57,7 +57,8 @@ impl CostOracle {
         let visited = h.field.touched().len();
         self.avoid = avoid;
         if visited >= GUIDE_AFTER_CELLS && !guide.is_some_and(|g| g.is_as_recent_as(map)) {
-            self.pool.add_guide(|| FrontierGuide::new(map, step));
+            self.pool
+                .add_guide(self.owner, || FrontierGuide::new(map, step));
         }
         r
     }
@@ -66,15 +67,38 @@ impl CostOracle {
     /// useful first, if `from` lies far enough from its frontiers for the
     /// guide to pay.
     fn guide_for(&mut self, map: &LocalMap, from: Cell) -> Option<Arc<FrontierGuide>> {
-        let (uid, _) = map.identity();
-        let step = self.model.step;
         if !map.dims().contains(from) {
             return None;
         }
         let at = map.dims().index(from);
         if let Some((n, seen)) = self.pool.guides(self.guides.0) {
             self.guides = (n, seen.iter().map(Arc::downgrade).collect());
+            self.guide_skip = (0, 0);
         }
+        // After lookups that found nothing, skip as many searches as
+        // lookups failed in a row (up to 64): a robot whose teammates'
+        // knowledge it does not share pays a lookup now and then only.
+        let (left, run) = self.guide_skip;
+        if left > 0 {
+            self.guide_skip.0 -= 1;
+            return None;
+        }
+        let found = self.lookup_guide(map, at);
+        self.guide_skip = match found {
+            Some(_) => (0, 0),
+            None => {
+                let run = (2 * run + 1).min(64);
+                (run, run)
+            }
+        };
+        found
+    }
+
+    /// The first of the guides seen that guides `map` and reads enough at
+    /// cell `at`.
+    fn lookup_guide(&mut self, map: &LocalMap, at: usize) -> Option<Arc<FrontierGuide>> {
+        let (uid, _) = map.identity();
+        let step = self.model.step;
         for g in &self.guides.1 {
             let Some(g) = g.upgrade() else { continue };
             // (Read before the check: for a guide of other knowledge the
@@ -106,7 +130,7 @@ impl CostOracle {
                 }
             }
             if c.3 {
-                self.pool.used_guide(g.id());
+                self.pool.used_guide(g.id(), self.owner);
                 return Some(g);
             }
         }

@@ -57,6 +57,9 @@ pub struct CostOracle {
     /// The pool's guides as last seen, with the pool's count of changes
     /// (not kept alive here: the pool forgets them).
     guides: (u64, Vec<Weak<FrontierGuide>>),
+    /// Far searches left to run without looking for a guide, and the
+    /// length of the last such wait (see `guides.rs`).
+    guide_skip: (u32, u32),
 }
 
 /// Full fields (and, separately, cut fields) one oracle holds at most: the
@@ -86,6 +89,7 @@ impl CostOracle {
             knowledge: None,
             guide_checks: Vec::new(),
             guides: (0, Vec::new()),
+            guide_skip: (0, 0),
             targets: (Vec::new(), Vec::new(), true),
         }
     }
