@@ -26,11 +26,11 @@ impl CostOracle {
         self.model.uniform4() && self.model.step > 0 && map.identity().1
     }
 
-    /// A nearest search on from its cut at [`PLAIN_STEPS`] (`r`: the cut
-    /// search's answer, its field the last held): guided by a guide that
-    /// `map` holds, else carried on. Then, if it visited many cells, a
-    /// guide of `map` for the searches to come, unless its own guide was
-    /// made on as much.
+    /// Carries a nearest search on past its cut at [`PLAIN_STEPS`] (`r`:
+    /// the cut search's answer, its field the last held): guided by a
+    /// guide that `map` holds, else plain. Then, if it visited many cells,
+    /// makes a guide of `map` for the searches to come, unless its own
+    /// guide was made on as much.
     pub(super) fn nearest_far(
         &mut self,
         map: &LocalMap,

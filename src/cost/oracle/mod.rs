@@ -1,17 +1,17 @@
 //! The cost oracle strategies query during a decision: fields cached by
 //! source for one map version, cut fields deepened on demand, bounded
-//! nearest searches, paths. Owns the caches; it may not read the true world
-//! or another robot's map.
+//! nearest searches (far ones guided: `guides.rs`), paths. Owns the
+//! caches; it may not read the true world or another robot's map.
 
 use super::guide::FrontierGuide;
 use super::pool::{Held, Kind, Tag};
-
-mod guides;
 use super::{AStar, Cost, CostModel, DistanceField, FieldPool, Rank, UNREACHABLE};
 use crate::geom::Cell;
 use crate::map::LocalMap;
 use nalgebra::DMatrix;
 use std::sync::Weak;
+
+mod guides;
 
 /// Cost queries a strategy makes during one decision, over the deciding
 /// robot's own map.
