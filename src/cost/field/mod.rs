@@ -105,13 +105,7 @@ impl DistanceField {
         if !model.uniform4() {
             return self.compute_nearest(map, model, source, avoid, |c| map.is_frontier(c));
         }
-        self.start(map, source, (model.max_step() as usize + 1).max(2), 0);
-        self.mark_avoided(avoid);
-        let r = self.bfs4(map, model.step, UNREACHABLE - 1, |i, _, _| {
-            map.is_frontier_index(i)
-        });
-        self.clear_avoided(avoid);
-        r
+        self.nearest_frontier_within(map, model.step, source, avoid, UNREACHABLE - 1)
     }
 
     fn search(
