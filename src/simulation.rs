@@ -52,6 +52,8 @@ pub struct Simulation<'a> {
     /// Robots driven from outside, one move at a time, instead of by a
     /// strategy ([`with_commands`](Self::with_commands)).
     commands: Option<crate::pilot::Commands>,
+    /// Receptions may be handed over robot by robot (the default).
+    by_receiver: bool,
 }
 
 /// A run being stepped: the engine, the last tick run through, and how it
@@ -81,6 +83,7 @@ impl<'a> Simulation<'a> {
             sensor: None,
             stop: None,
             progress: None,
+            by_receiver: true,
             stepped: None,
             commands: None,
         })
@@ -230,6 +233,27 @@ impl<'a> Simulation<'a> {
         report: impl FnMut(&engine::Progress) + 'a,
     ) -> Self {
         self.progress = Some((every, Box::new(report)));
+        self
+    }
+
+    /// Hands every reception to its robot in the order the radio queued
+    /// them, message by message. By default the engine hands a tick's run
+    /// of receptions over robot by robot where its controllers allow it
+    /// ([`Controller::answers_alone`](crate::pilot::Controller::answers_alone)),
+    /// and applies their answers in queue order: the same run, with less
+    /// walking between robots' state on large swarms. This switch exists
+    /// to check that claim (the run's trace hash is the same either way).
+    ///
+    /// ```
+    /// # use essaim::{Scenario, Simulation};
+    /// let scenario = Scenario::from_file("scenarios/rooms.ron").unwrap();
+    /// let grouped = Simulation::new(&scenario)?.run().outcome;
+    /// let queued = Simulation::new(&scenario)?.with_receptions_in_queue_order().run().outcome;
+    /// assert_eq!(grouped.trace_hash, queued.trace_hash);
+    /// # Ok::<(), essaim::strategy::UnknownStrategy>(())
+    /// ```
+    pub fn with_receptions_in_queue_order(mut self) -> Self {
+        self.by_receiver = false;
         self
     }
 
@@ -501,6 +525,7 @@ impl<'a> Simulation<'a> {
             .with_relay(s.comm.relay_hops)
             .with_schedule(s.schedule)
             .with_central(s.comm.model == scenario::CommModel::Central)
+            .with_by_receiver(self.by_receiver)
             .with_revive(revive);
         for f in &s.faults {
             match *f {

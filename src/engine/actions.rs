@@ -136,6 +136,7 @@ impl Engine<'_> {
                 let old = self.pilots.remove(r);
                 self.carried[r] = self.carried[r].plus(old.counters());
                 self.pilots.insert(r, make(r, old.into_map()));
+                self.by_receiver.1 = self.by_receiver_allowed();
                 self.crashed[r] = false;
                 self.last_activity[r] = now;
                 self.schedule(0, Event::Start(r));

@@ -23,6 +23,7 @@
 //! or a metric shifts no other robot's draws.
 
 mod actions;
+mod by_receiver;
 mod event;
 mod finish;
 mod probe;
@@ -199,6 +200,12 @@ pub(crate) struct Engine<'a> {
     outbox: Outbox,
     /// One broadcast's receivers queued as one event (radio.rs).
     batches: radio::Batches,
+    /// Runs of receptions taken receiver by receiver (by_receiver.rs),
+    /// when the run allows it.
+    runs: by_receiver::Runs,
+    /// Asked for ([`with_by_receiver`](Self::with_by_receiver)), and
+    /// allowed by the run and its pilots now.
+    by_receiver: (bool, bool),
     scratch_rx: Vec<Reception>,
     scratch_others: Vec<(RobotId, crate::geom::Cell)>,
     /// Under [`Schedule::Turns`]: the robot whose turn it is, while its
@@ -311,6 +318,8 @@ impl<'a> Engine<'a> {
             divergence_ticks: 0,
             outbox: Outbox::default(),
             batches: radio::Batches::default(),
+            runs: Default::default(),
+            by_receiver: (true, false),
             scratch_rx: Vec::new(),
             scratch_others: Vec::new(),
             turn_credit: None,
@@ -381,6 +390,13 @@ impl<'a> Engine<'a> {
         self
     }
 
+    /// Whether a tick's runs of receptions may be handed over robot by
+    /// robot where the pilots allow it (by_receiver.rs; default on).
+    pub(crate) fn with_by_receiver(mut self, on: bool) -> Self {
+        self.by_receiver.0 = on;
+        self
+    }
+
     /// The centralised baseline (study 3): every broadcast reaches every
     /// other robot, whatever the distance, lossless, before any other
     /// event of the tick, so that each robot decides on the union of what
@@ -443,6 +459,7 @@ impl<'a> Engine<'a> {
             self.schedule(0, Event::Start(r));
         }
         self.batches.cap = MAX_EVENTS_PER_TICK_PER_ROBOT * self.pilots.len().max(1) as u64;
+        self.by_receiver.1 = self.by_receiver_allowed();
     }
 
     /// Runs every event up to tick `until` (to the end when `None`):
@@ -597,6 +614,15 @@ impl<'a> Engine<'a> {
     }
 
     fn dispatch(&mut self, event: Event) {
+        if self.by_receiver.1 && matches!(event, Event::Deliveries(..) | Event::Timer(..)) {
+            self.world.set_tick(self.now);
+            return self.deliver_run(event);
+        }
+        self.dispatch_one(event);
+    }
+
+    /// Runs one event.
+    fn dispatch_one(&mut self, event: Event) {
         let now = self.now;
         self.world.set_tick(now);
         if let Event::Deliveries(batch, msg, hops_left) = event {

@@ -201,6 +201,22 @@ impl<E> EventQueue<E> {
         Some((tick, event))
     }
 
+    /// Takes the next event if it is of tick `tick`, the tick last popped,
+    /// and `take` accepts it (no urgent event may be waiting).
+    pub(super) fn pop_next_of(&mut self, tick: Tick, take: impl Fn(&E) -> bool) -> Option<E> {
+        if !self.urgent.is_empty() || self.base != tick {
+            return None;
+        }
+        let bucket = &mut self.ring[tick as usize % RING];
+        if !bucket.front().is_some_and(take) {
+            return None;
+        }
+        let event = bucket.pop_front();
+        self.in_ring -= 1;
+        self.len -= 1;
+        event
+    }
+
     pub(super) fn len(&self) -> usize {
         self.len
     }

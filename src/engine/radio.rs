@@ -20,8 +20,8 @@ use std::sync::Arc;
 /// this tick, which a batch adds to one delivery at a time.
 #[derive(Debug, Default)]
 pub(super) struct Batches {
-    lists: Vec<Vec<u32>>,
-    free: Vec<u32>,
+    pub(super) lists: Vec<Vec<u32>>,
+    pub(super) free: Vec<u32>,
     pub(super) events_this_tick: u64,
     pub(super) cap: u64,
     /// A batch went past `cap` at one of its deliveries (the run stalls
@@ -206,14 +206,7 @@ impl Engine<'_> {
                 self.transmit(r, Arc::clone(msg), hops_left - 1);
             }
         }
-        self.messages_delivered += 1;
-        self.trace(TraceEvent::Receive {
-            tick: self.now,
-            robot: r as RobotId,
-            from: msg.from,
-            seq: msg.seq,
-            bytes: msg.wire_size() as u32,
-        });
+        self.note_reception(r, msg);
         self.deliver_to_pilot(r, Input::Message(msg));
     }
 }

@@ -159,6 +159,15 @@ pub struct Outbox {
 }
 
 impl Outbox {
+    /// Whether it holds nothing for the engine.
+    pub fn is_empty(&self) -> bool {
+        self.orders.is_empty()
+            && self.broadcasts.is_empty()
+            && self.timers.is_empty()
+            && self.notes.is_empty()
+            && self.phases == PhaseRequests::default()
+    }
+
     /// Empties it, keeping its buffers.
     pub fn clear(&mut self) {
         self.orders.clear();
@@ -222,5 +231,14 @@ pub trait Controller: Send {
     /// memory of 256 robots on a 1024² map).
     fn into_map(self: Box<Self>) -> LocalMap {
         self.map().clone()
+    }
+    /// Whether its answers depend on nothing but the inputs it is handed
+    /// (no state shared with another controller that could change them,
+    /// no process outside the run): the engine may then hand it a run of
+    /// receptions before handing the other robots theirs, applying every
+    /// answer in the order the receptions were queued, which is the same
+    /// run (`engine/by_receiver.rs`). False unless a controller says so.
+    fn answers_alone(&self) -> bool {
+        false
     }
 }

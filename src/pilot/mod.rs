@@ -309,6 +309,15 @@ impl Controller for Explorer {
     fn counters(&self) -> PilotCounters {
         self.counters
     }
+
+    /// Its map, strategy, protocol and oracle are its own; the field pool
+    /// it shares with the run's other explorers changes only the time an
+    /// answer takes. (A strategy or protocol that shared state with
+    /// another robot's would break the model, not the determinism: the
+    /// order the engine hands receptions over is fixed either way.)
+    fn answers_alone(&self) -> bool {
+        true
+    }
 }
 
 impl std::fmt::Debug for Explorer {

@@ -34,9 +34,18 @@ fn tick_of(e: &TraceEvent) -> u64 {
 /// Runs `rooms` with `script` (tick, action), the actions taken once the
 /// run has stepped to their tick; the outcome and the trace.
 fn scripted(script: &[(u64, Action)]) -> (Outcome, Vec<TraceEvent>) {
+    scripted_as(script, false)
+}
+
+/// [`scripted`], with receptions handed over in queue order if `queued`.
+fn scripted_as(script: &[(u64, Action)], queued: bool) -> (Outcome, Vec<TraceEvent>) {
     let s = rooms();
     let mut trace = Vec::new();
-    let mut sim = Simulation::new(&s).unwrap().with_trace(&mut trace);
+    let mut sim = Simulation::new(&s).unwrap();
+    if queued {
+        sim = sim.with_receptions_in_queue_order();
+    }
+    let mut sim = sim.with_trace(&mut trace);
     for &(t, a) in script {
         sim.run_until(t);
         sim.act(a).unwrap_or_else(|e| panic!("{a:?} at {t}: {e}"));
@@ -182,4 +191,26 @@ fn actions_that_do_not_fit_are_refused_and_change_nothing() {
             .to_string()
             .contains("over")
     );
+}
+
+/// Crashes, revivals, doors and blackouts change which robots hear and
+/// answer in a tick: receptions handed over robot by robot still make the
+/// run that handing them over message by message makes, event for event.
+#[test]
+fn receptions_handed_over_robot_by_robot_make_the_queued_run() {
+    let script = [
+        (15, Action::BlackoutStart(2)),
+        (20, Action::Crash(0)),
+        (40, Action::Close(DOOR)),
+        (45, Action::BlackoutEnd(2)),
+        (60, Action::Revive(0)),
+        (61, Action::BlackoutStart(3)),
+        (90, Action::Open(DOOR)),
+        (95, Action::BlackoutEnd(3)),
+    ];
+    let (grouped, grouped_trace) = scripted_as(&script, false);
+    let (queued, queued_trace) = scripted_as(&script, true);
+    assert_eq!(grouped, queued);
+    assert_eq!(grouped_trace, queued_trace);
+    assert!(grouped.completed);
 }

@@ -31,6 +31,65 @@ fn two_runs_give_the_same_trace_event_for_event() {
     }
 }
 
+/// The engine hands a tick's receptions over robot by robot; in queue
+/// order, message by message, the run is the same, event for event: on
+/// every shipped scenario, and on swarms that hear each other at once,
+/// with losses, no latency and a crash.
+#[test]
+fn receptions_handed_over_robot_by_robot_make_the_queued_run() {
+    let queued = |s: &Scenario| {
+        let mut t = Vec::new();
+        let run = Simulation::new(s)
+            .unwrap()
+            .with_receptions_in_queue_order()
+            .with_trace(&mut t)
+            .run();
+        (t, run.outcome.trace_hash)
+    };
+    let mut scenarios: Vec<(String, Scenario)> = common::SHIPPED
+        .iter()
+        .map(|name| {
+            let s = Scenario::from_file(common::scenario_path(name)).unwrap();
+            (name.to_string(), s)
+        })
+        .collect();
+    let rows: Vec<String> = (0..24)
+        .map(|y| {
+            (0..32)
+                .map(|x| if x % 8 == 4 && y % 6 != 2 { '#' } else { '.' })
+                .collect()
+        })
+        .collect();
+    let swarms = [
+        (0, 0.0, "nearest", ""),
+        (1, 0.2, "minpos", ""),
+        (2, 0.4, "greedy", ""),
+        (1, 0.2, "nearest", ", relay_hops: 2"),
+        (1, 0.0, "nearest", ", model: central"),
+    ];
+    for (latency, loss, strategy, more) in swarms {
+        let text = format!(
+            "Scenario(map: Inline({rows:?}), robots: Around(count: 20, start: (1, 1)), \
+             strategy: {strategy:?}, \
+             comm: (range: 1000.0, latency: {latency}, loss: constant({loss}){more}), \
+             faults: [Crash(robot: 3, at: 25)], seed: 7)"
+        );
+        let s = Scenario::from_ron(&text, "swarm.ron", std::path::Path::new(".")).unwrap();
+        scenarios.push((format!("swarm, latency {latency}, loss {loss}{more}"), s));
+    }
+    for (name, s) in &scenarios {
+        let (a, ha) = trace_of(s);
+        let (b, hb) = queued(s);
+        if let Some(k) = a.iter().zip(&b).position(|(x, y)| x != y) {
+            panic!(
+                "{name}: orders diverge at event {k}: {:?} vs {:?}",
+                a[k], b[k]
+            );
+        }
+        assert_eq!((a.len(), ha), (b.len(), hb), "{name}");
+    }
+}
+
 #[test]
 fn the_hash_covers_the_trace() {
     let s = Scenario::from_file(common::scenario_path("rooms.ron")).unwrap();

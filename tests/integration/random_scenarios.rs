@@ -1,7 +1,8 @@
 //! Random scenarios, as a fuzzer would write them but valid: random maps,
 //! strategies, protocols, loss, ranges, sensors, movement, re-decision
 //! policies, schedules, planner options, odometry drift and crashes. Each one must load or be refused with a message
-//! (never a panic), end with a reason, give the same trace hash twice, and
+//! (never a panic), end with a reason, give the same trace hash twice (and
+//! a third time with receptions handed over in queue order), and
 //! say `complete` only when the union knows every reachable cell.
 //!
 //! CI runs 200 cases; a 1,000-case run is
@@ -133,6 +134,10 @@ proptest! {
         let a = Simulation::new(&s).unwrap().run().outcome;
         let b = Simulation::new(&s).unwrap().run().outcome;
         prop_assert_eq!(&a.trace_hash, &b.trace_hash, "{}", text);
+        // Receptions handed over in queue order, message by message: the
+        // same run as robot by robot.
+        let queued = Simulation::new(&s).unwrap().with_receptions_in_queue_order().run().outcome;
+        prop_assert_eq!(&a.trace_hash, &queued.trace_hash, "{}", text);
         prop_assert_eq!(a.completed, a.reason == EndReason::Complete, "{}", text);
         if a.completed {
             prop_assert_eq!(a.explored_fraction, 1.0, "{}", text);
