@@ -142,38 +142,112 @@ impl Delta {
     /// --bench costs -- known_delta`).
     pub(super) fn summary(&self) -> &Summary {
         self.summary.get_or_init(|| {
-            // (word, position) in one integer: a plain sort of u64s.
-            let mut keys: Vec<u64> = self
-                .cells
-                .iter()
-                .enumerate()
-                .map(|(k, &(i, _))| (i as u64 / CELLS_PER_WORD as u64) << 32 | k as u64)
-                .collect();
-            keys.sort_unstable();
+            Summary::by_counting(&self.cells).unwrap_or_else(|| Summary::by_sorting(&self.cells))
+        })
+    }
+}
+
+impl Summary {
+    /// The summary by a sort of (word, position) keys: any delta.
+    pub(super) fn by_sorting(cells: &[(u32, CellState)]) -> Summary {
+        // (word, position) in one integer: a plain sort of u64s.
+        let mut keys: Vec<u64> = cells
+            .iter()
+            .enumerate()
+            .map(|(k, &(i, _))| (i as u64 / CELLS_PER_WORD as u64) << 32 | k as u64)
+            .collect();
+        keys.sort_unstable();
+        let mut words: Vec<Word> = Vec::new();
+        let mut order: Vec<u32> = Vec::with_capacity(keys.len());
+        for (p, &key) in keys.iter().enumerate() {
+            let (word, k) = ((key >> 32) as u32, key as u32);
+            order.push(k);
+            let (i, s) = cells[k as usize];
+            let bits = (s as u64) << (2 * (i as usize % CELLS_PER_WORD));
+            match words.last_mut() {
+                Some(w) if w.word == word => {
+                    w.bits |= bits;
+                    w.count += 1;
+                }
+                _ => words.push(Word {
+                    word,
+                    bits,
+                    first: p as u32,
+                    count: 1,
+                }),
+            }
+        }
+        Summary {
+            words: words.into_boxed_slice(),
+            order: order.into_boxed_slice(),
+        }
+    }
+
+    /// The same summary by counting the cells of each word on a dense
+    /// scratch array (a stable counting sort: positions come out
+    /// increasing within a word): about a third of the sort's time on the
+    /// deltas of a 64-robot swarm (~150 cells over a 512² map), where the
+    /// sort was a twelfth of the run (`perf record` on
+    /// `scenarios/scale/64room-r1000.ron`). `None` where the words span
+    /// too much for the cells (the scratch would cost more than the sort).
+    pub(super) fn by_counting(cells: &[(u32, CellState)]) -> Option<Summary> {
+        let n = cells.len();
+        if n < 32 {
+            return None;
+        }
+        let span = cells.iter().map(|&(i, _)| i).max()? as usize / CELLS_PER_WORD + 1;
+        // The scan of the words' bitset is span / 64 loads.
+        if span > 64 * 8 * n {
+            return None;
+        }
+        thread_local! {
+            /// Per word: cells counted, then the word's place in the summary
+            /// (all 0 between calls); and a bit per word met.
+            static SCRATCH: std::cell::RefCell<(Vec<u32>, Vec<u64>)> = Default::default();
+        }
+        SCRATCH.with_borrow_mut(|(slot, met)| {
+            if slot.len() < span {
+                slot.resize(span, 0);
+            }
+            if met.len() < span.div_ceil(64) {
+                met.resize(span.div_ceil(64), 0);
+            }
+            for &(i, _) in cells {
+                let w = i as usize / CELLS_PER_WORD;
+                slot[w] += 1;
+                met[w / 64] |= 1 << (w % 64);
+            }
             let mut words: Vec<Word> = Vec::new();
-            let mut order: Vec<u32> = Vec::with_capacity(keys.len());
-            for (p, &key) in keys.iter().enumerate() {
-                let (word, k) = ((key >> 32) as u32, key as u32);
-                order.push(k);
-                let (i, s) = self.cells[k as usize];
-                let bits = (s as u64) << (2 * (i as usize % CELLS_PER_WORD));
-                match words.last_mut() {
-                    Some(w) if w.word == word => {
-                        w.bits |= bits;
-                        w.count += 1;
-                    }
-                    _ => words.push(Word {
-                        word,
-                        bits,
-                        first: p as u32,
-                        count: 1,
-                    }),
+            let mut first = 0u32;
+            for (m, bits) in met[..span.div_ceil(64)].iter_mut().enumerate() {
+                while *bits != 0 {
+                    let w = m * 64 + bits.trailing_zeros() as usize;
+                    *bits &= *bits - 1;
+                    let count = slot[w];
+                    slot[w] = words.len() as u32;
+                    words.push(Word {
+                        word: w as u32,
+                        bits: 0,
+                        first,
+                        count: 0,
+                    });
+                    first += count;
                 }
             }
-            Summary {
+            let mut order = vec![0u32; n];
+            for (k, &(i, s)) in cells.iter().enumerate() {
+                let word = &mut words[slot[i as usize / CELLS_PER_WORD] as usize];
+                order[(word.first + word.count) as usize] = k as u32;
+                word.count += 1;
+                word.bits |= (s as u64) << (2 * (i as usize % CELLS_PER_WORD));
+            }
+            for w in &words {
+                slot[w.word as usize] = 0;
+            }
+            Some(Summary {
                 words: words.into_boxed_slice(),
                 order: order.into_boxed_slice(),
-            }
+            })
         })
     }
 }
@@ -210,5 +284,60 @@ impl std::fmt::Debug for Delta {
             d.field("evidence", e);
         }
         d.finish()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    fn same(a: &Summary, b: &Summary) -> bool {
+        let key = |w: &Word| (w.word, w.bits, w.first, w.count);
+        a.order == b.order
+            && a.words.len() == b.words.len()
+            && a.words
+                .iter()
+                .zip(b.words.iter())
+                .all(|(x, y)| key(x) == key(y))
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+        /// Counting the cells of each word gives the summary the sort of
+        /// (word, position) keys gives: words in order, positions in order
+        /// within each, the same bits. Cells repeat, share words, come in
+        /// any order, over small maps and large.
+        #[test]
+        fn a_summary_by_counting_is_the_summary_by_sorting(seed: u64) {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let span: u32 = [64, 1 << 12, 1 << 18, 1 << 22][rng.random_range(0..4)];
+            let n = rng.random_range(0..600);
+            let clustered = rng.random_bool(0.5);
+            let centre = rng.random_range(0..span);
+            let cells: Vec<(u32, CellState)> = (0..n)
+                .map(|_| {
+                    let i = if clustered {
+                        (centre + rng.random_range(0..300)).min(span - 1)
+                    } else {
+                        rng.random_range(0..span)
+                    };
+                    let s = [CellState::Free, CellState::Obstacle, CellState::Conflict][rng.random_range(0..3)];
+                    (i, s)
+                })
+                .collect();
+            let sorted = Summary::by_sorting(&cells);
+            if let Some(counted) = Summary::by_counting(&cells) {
+                proptest::prop_assert!(same(&counted, &sorted));
+            } else {
+                // Left to the sort only when small or spread thin.
+                let words = cells.iter().map(|c| c.0).max().unwrap_or(0) as usize / 32 + 1;
+                proptest::prop_assert!(n < 32 || words > 512 * n);
+            }
+            // Twice on one thread: the scratch is left clean.
+            if let Some(again) = Summary::by_counting(&cells) {
+                proptest::prop_assert!(same(&again, &sorted));
+            }
+        }
     }
 }
