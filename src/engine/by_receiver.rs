@@ -7,10 +7,10 @@
 //! Why: with 256 robots in range of each other a tick is 256 broadcasts
 //! heard by 255 robots each, and taking them message by message walks
 //! through every robot's map, frontier bits and beliefs 256 times a tick,
-//! from cache lines the other robots evicted: taken robot by robot, the
-//! first 2 000 ticks of 256 robots on a generated 1024² map run 12–14%
-//! faster (`cargo run --release --example results -- scale --rows g5
-//! --max-ticks 2000`); 64 robots on 512² fit the cache and gain nothing.
+//! from cache lines the other robots evicted: taken robot by robot, 256
+//! robots on a generated 1024² map run in 234.6 s instead of 325.6 s
+//! (`cargo run --release --example results -- scale --rows g5`); 64
+//! robots on 512² fit the cache and gain nothing.
 //!
 //! Why it is the same run. A run here is the events at the head of the
 //! tick's queue that are receptions ([`Event::Deliveries`]), timers

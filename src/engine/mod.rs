@@ -20,7 +20,9 @@
 //! every random draw comes from a
 //! `ChaCha8Rng` stream derived from the scenario seed (one per robot, one
 //! for the channel: [`robot_stream`], [`channel_stream`]), so adding a robot
-//! or a metric shifts no other robot's draws.
+//! or a metric shifts no other robot's draws. A tick's run of receptions
+//! may be handed to the pilots robot by robot (`by_receiver.rs`), their
+//! answers applied in queue order: the same run.
 
 mod actions;
 mod by_receiver;

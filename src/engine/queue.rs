@@ -185,6 +185,14 @@ impl<E> EventQueue<E> {
             bucket.remove(k)
         }
         .expect("advance stops at a bucket with events");
+        self.taken_from(tick);
+        Some((tick, event))
+    }
+
+    /// An event was taken from tick `tick`'s bucket: counts it, and gives
+    /// the bucket back once empty.
+    fn taken_from(&mut self, tick: Tick) {
+        let bucket = &mut self.ring[tick as usize % RING];
         if bucket.is_empty() {
             let mut b = std::mem::take(bucket);
             if self.spare.len() < MAX_SPARE_BUCKETS {
@@ -198,7 +206,6 @@ impl<E> EventQueue<E> {
         }
         self.in_ring -= 1;
         self.len -= 1;
-        Some((tick, event))
     }
 
     /// Takes the next event if it is of tick `tick`, the tick last popped,
@@ -212,8 +219,7 @@ impl<E> EventQueue<E> {
             return None;
         }
         let event = bucket.pop_front();
-        self.in_ring -= 1;
-        self.len -= 1;
+        self.taken_from(tick);
         event
     }
 
@@ -245,6 +251,16 @@ mod tests {
                 q.push(t, seq);
                 heap.push(std::cmp::Reverse((t, seq)));
                 seq += 1;
+            } else if rng.random_bool(0.3) {
+                // The next event of the tick last popped, if it is even.
+                let next = heap.peek().map(|r| r.0);
+                let want = next.filter(|&(t, e)| t == now && e % 2 == 0);
+                assert_eq!(q.pop_next_of(now, |&e| e % 2 == 0), want.map(|w| w.1));
+                if want.is_some() {
+                    heap.pop();
+                }
+                // Never an event of a later tick.
+                assert_eq!(q.pop_next_of(now + 1, |_| true), None);
             } else {
                 let a = q.pop();
                 assert_eq!(a, heap.pop().map(|std::cmp::Reverse(x)| x));
