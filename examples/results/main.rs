@@ -151,5 +151,7 @@ fn machine() -> String {
                 .map(|m| m.trim().to_string())
         })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string());
-    format!("{cores} cores ({model})")
+    // Fewer cores than the machine has when the run is pinned (taskset).
+    let plural = if cores == 1 { "core" } else { "cores" };
+    format!("{cores} {plural} available ({model})")
 }
