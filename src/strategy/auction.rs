@@ -52,6 +52,9 @@ pub struct Auction {
     /// Targets announced by anyone, with the tick heard.
     announced: Vec<(Cell, u64)>,
     awards: Vec<Award>,
+    /// The tick the lists were last rid of what expired: nothing more
+    /// expires within a tick, and every strategy message heard asks.
+    expired_at: Option<u64>,
 }
 
 impl Default for Auction {
@@ -63,6 +66,7 @@ impl Default for Auction {
             running: Vec::new(),
             announced: Vec::new(),
             awards: Vec::new(),
+            expired_at: None,
         }
     }
 }
@@ -78,6 +82,13 @@ fn index_cell(ctx: &DecisionContext<'_>, i: u32) -> Option<Cell> {
 
 impl Auction {
     fn expire(&mut self, now: u64) {
+        // What is added at `now` expires later: a second pass in one tick
+        // would remove nothing (64 robots hear thousands of bids a tick,
+        // and a pass over every list for each was two thirds of a run).
+        if self.expired_at == Some(now) {
+            return;
+        }
+        self.expired_at = Some(now);
         let ttl = self.award_ttl;
         self.awards.retain(|a| now < a.at + ttl);
         self.announced.retain(|&(_, t)| now < t + ttl);

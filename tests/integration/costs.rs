@@ -447,6 +447,55 @@ proptest! {
         }
     }
 
+    /// An oracle's single costs (a search toward the target the first time
+    /// a cell asks on a map, the whole field after) are the full field's,
+    /// under every cost model, with avoided cells beside the source (a
+    /// robot in the way), while the map learns.
+    #[test]
+    fn single_costs_are_the_full_fields(m in known_map(13, 10), model in model(), picks in prop::collection::vec(any::<prop::sample::Index>(), 2..12), blocked in prop::collection::vec(any::<bool>(), 24), learn in prop::collection::vec((any::<prop::sample::Index>(), any::<bool>()), 0..6)) {
+        let mut m = m;
+        let dims = m.dims();
+        let mut oracle = CostOracle::new(model);
+        let cell = |p: &prop::sample::Index| dims.cell(p.index(dims.len()));
+        for (round, pair) in picks.chunks(2).enumerate() {
+            let from = cell(&pair[0]);
+            let avoid: Vec<Cell> = dims
+                .neighbours4(from)
+                .map(|(_, n)| n)
+                .zip(&blocked[4 * (round % 6)..])
+                .filter(|&(_, &b)| b)
+                .map(|(n, _)| n)
+                .collect();
+            oracle.set_avoid(avoid.clone());
+            // The first question from a cell is the one searched toward its
+            // target: beyond an avoided neighbour, or the neighbour itself.
+            let beyond = avoid.iter().map(|&a| {
+                let c = |v: u32, f: u32| (2 * v).saturating_sub(f);
+                Cell::new(c(a.x, from.x).min(dims.width - 1), c(a.y, from.y).min(dims.height - 1))
+            });
+            let targets = pair.iter().map(cell).chain([cell(&picks[picks.len() - 1])]);
+            let first_asked: Vec<Cell> = beyond.chain(avoid.iter().copied()).collect();
+            for (k, to) in first_asked.iter().copied().chain(targets).enumerate() {
+                if k > 0 && k < first_asked.len() {
+                    // A fresh oracle for each, so that each is asked first.
+                    oracle.release();
+                    oracle = CostOracle::new(model);
+                    oracle.set_avoid(avoid.clone());
+                }
+                let mut full = DistanceField::new(dims);
+                full.compute(&m, model, from, &avoid);
+                for _ in 0..3 {
+                    prop_assert_eq!(oracle.cost(&m, from, to), full.cost(to));
+                }
+            }
+            if let Some(&(i, obstacle)) = learn.get(round) {
+                let s = if obstacle { CellState::Obstacle } else { CellState::Free };
+                m.observe(cell(&i), s);
+            }
+            oracle.release();
+        }
+    }
+
     #[test]
     fn line_of_sight_is_symmetric(walls in prop::collection::vec(any::<bool>(), 100), ax in 0u32..10, ay in 0u32..10, bx in 0u32..10, by in 0u32..10) {
         let blocked = |c: Cell| walls[(c.y * 10 + c.x) as usize];

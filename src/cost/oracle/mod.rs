@@ -42,6 +42,9 @@ pub struct CostOracle {
     astar: Option<AStar>,
     /// The last nearest-frontier search, for the steps after it.
     kept: super::keep::KeptNearest,
+    /// The (map version, avoided cells, source) of the last cost asked
+    /// without a field ([`cost`](Self::cost)).
+    lone_cost: Option<(Option<usize>, u64, Cell)>,
     /// Wavefronts computed so far (for the trace and benchmarks).
     pub wavefronts: u64,
     /// The map version and avoided-cells generation of the last question
@@ -85,6 +88,7 @@ impl CostOracle {
             held: Vec::new(),
             astar: None,
             kept: Default::default(),
+            lone_cost: None,
             wavefronts: 0,
             knowledge: None,
             guide_checks: Vec::new(),
@@ -316,8 +320,26 @@ impl CostOracle {
         &self.held.last().expect("just pushed").field
     }
 
-    /// Cost from `from` to `to`, [`UNREACHABLE`] if none.
+    /// Cost from `from` to `to`, [`UNREACHABLE`] if none. The first such
+    /// question from a cell on a map (an auction's bid, asked once per
+    /// announcement heard, on a map that learns between) is answered by a
+    /// search toward `to`, which stops once no cheaper way is left
+    /// instead of covering the whole known area; a second from the same
+    /// cell on the same map gets the whole field, kept for the next.
     pub fn cost(&mut self, map: &LocalMap, from: Cell, to: Cell) -> Cost {
+        self.sync(map);
+        if let Some(k) = self.find(from, |k| k == Kind::Full) {
+            return self.held[k].field.cost(to);
+        }
+        let asked = (self.version, self.avoid_gen, from);
+        if self.lone_cost != Some(asked) {
+            self.lone_cost = Some(asked);
+            let mut f = self.pool.take(map.dims());
+            let cost = f.compute_toward(map, self.model, from, &self.avoid, to);
+            self.wavefronts += 1;
+            self.pool.give(None, f);
+            return cost.unwrap_or(UNREACHABLE);
+        }
         self.field(map, from).cost(to)
     }
 
