@@ -94,10 +94,13 @@ impl Auction {
         self.announced.retain(|&(_, t)| now < t + ttl);
     }
 
-    fn is_announced(&self, c: Cell, segment: &[Cell]) -> bool {
-        self.announced
-            .iter()
-            .any(|&(a, _)| a == c || segment.contains(&a))
+    /// The cells announced, sorted: one lookup a segment cell, where a scan
+    /// of every announcement for each was most of a 64-robot decision.
+    fn announced_cells(&self) -> Vec<Cell> {
+        let mut cells: Vec<Cell> = self.announced.iter().map(|&(a, _)| a).collect();
+        cells.sort_unstable();
+        cells.dedup();
+        cells
     }
 
     /// Closes the auctions whose deadline has passed.
@@ -132,6 +135,8 @@ impl Auction {
     /// Announces the segments nobody has auctioned.
     fn announce_new(&mut self, ctx: &mut DecisionContext<'_>) {
         let segments = ctx.map.frontier_segments();
+        let mut announced = self.announced_cells();
+        let is_announced = |a: &[Cell], c: &Cell| a.binary_search(c).is_ok();
         for seg in segments {
             let field = ctx.costs.field(ctx.map, ctx.position);
             let Some(&target) = seg
@@ -142,12 +147,17 @@ impl Auction {
             else {
                 continue;
             };
-            if self.is_announced(target, &seg.cells) {
+            if is_announced(&announced, &target)
+                || seg.cells.iter().any(|c| is_announced(&announced, c))
+            {
                 continue;
             }
             let id = self.next_id;
             self.next_id += 1;
             self.announced.push((target, ctx.tick));
+            if let Err(k) = announced.binary_search(&target) {
+                announced.insert(k, target);
+            }
             self.running.push(Running {
                 id,
                 target,
@@ -192,12 +202,24 @@ impl Strategy for Auction {
             return won;
         }
         // Otherwise the nearest frontier not awarded to someone else (near a
-        // target awarded to another robot counts as awarded).
-        let taken = |c: Cell| {
-            self.awards
-                .iter()
-                .any(|a| a.winner != ctx.me && a.target.manhattan(c) <= 1)
-        };
+        // target awarded to another robot counts as awarded): the cells
+        // within a step of others' targets, sorted, one lookup a frontier.
+        let mut near_awards: Vec<Cell> = Vec::new();
+        for a in self.awards.iter().filter(|a| a.winner != ctx.me) {
+            let t = a.target;
+            near_awards.push(t);
+            near_awards.push(Cell::new(t.x + 1, t.y));
+            near_awards.push(Cell::new(t.x, t.y + 1));
+            if t.x > 0 {
+                near_awards.push(Cell::new(t.x - 1, t.y));
+            }
+            if t.y > 0 {
+                near_awards.push(Cell::new(t.x, t.y - 1));
+            }
+        }
+        near_awards.sort_unstable();
+        near_awards.dedup();
+        let taken = |c: Cell| near_awards.binary_search(&c).is_ok();
         let free = ctx
             .frontiers
             .iter()
