@@ -39,7 +39,7 @@ use std::sync::Arc;
 #[derive(Debug, Default)]
 pub(super) struct Runs {
     events: Vec<Event>,
-    /// Per robot, where its receptions start in `heard` (counting first).
+    /// Per robot, where its inputs start in `heard` (counted first).
     first: Vec<u32>,
     /// (event in `events`, place among its receivers; 0 for a timer) of
     /// every input handed over, grouped by robot, in queue order within
