@@ -38,7 +38,6 @@ use crate::geom::Pose;
 use crate::ids::{RobotId, Tick};
 use crate::map::LocalMap;
 use crate::metrics::{Coverage, EndReason, Outcome};
-use crate::net::protocol::seqset::SeqSet;
 use crate::pilot::{Controller, Input, Outbox, Phase, PhaseRequest};
 use crate::trace::{StableHasher, TraceEvent, TraceSink, hash_event};
 use crate::world::World;
@@ -188,7 +187,7 @@ pub(crate) struct Engine<'a> {
     central: bool,
     /// Per robot, the (origin, sequence number) of every message it has
     /// heard or sent, when the relay is on.
-    relay_seen: Vec<Heard>,
+    relay_seen: Vec<radio::Heard>,
     /// The tick's deltas numbered, for the receivers' joins.
     delta_groups: crate::map::DeltaGroups,
     messages_delivered: u64,
@@ -233,24 +232,6 @@ pub(crate) struct Engine<'a> {
 
 /// Makes robot `r`'s controller around the map it is given.
 pub(crate) type MakePilot<'a> = Box<dyn FnMut(usize, LocalMap) -> Box<dyn Controller> + 'a>;
-
-/// Which messages a robot has heard, per origin (sequence numbers grow by
-/// one per broadcast, so a bitset stays dense).
-#[derive(Default)]
-struct Heard {
-    by_origin: Vec<SeqSet>,
-}
-
-impl Heard {
-    /// Records (origin, seq); false if it was already there.
-    fn insert(&mut self, origin: RobotId, seq: u32) -> bool {
-        let o = origin as usize;
-        if self.by_origin.len() <= o {
-            self.by_origin.resize_with(o + 1, SeqSet::default);
-        }
-        self.by_origin[o].insert(seq)
-    }
-}
 
 /// A single tick may hold at most this many events per robot: beyond, the
 /// controllers are looping without time passing and the run is stalled.
@@ -382,7 +363,9 @@ impl<'a> Engine<'a> {
     /// off). Copies are recognised by (origin, sequence number).
     pub(crate) fn with_relay(mut self, hops: u8) -> Self {
         self.relay_hops = hops;
-        self.relay_seen = (0..self.pilots.len()).map(|_| Heard::default()).collect();
+        self.relay_seen = (0..self.pilots.len())
+            .map(|_| radio::Heard::default())
+            .collect();
         self
     }
 

@@ -6,6 +6,7 @@
 
 use super::{Engine, Event, Schedule};
 use crate::ids::RobotId;
+use crate::net::protocol::seqset::SeqSet;
 use crate::net::{Message, Payload};
 use crate::pilot::Input;
 use crate::trace::TraceEvent;
@@ -39,6 +40,24 @@ impl Batches {
         list.clear();
         list.extend(robots);
         id
+    }
+}
+
+/// Which messages a robot has heard, per origin (sequence numbers grow by
+/// one per broadcast, so a bitset stays dense): the relay's memory.
+#[derive(Default)]
+pub(super) struct Heard {
+    by_origin: Vec<SeqSet>,
+}
+
+impl Heard {
+    /// Records (origin, seq); false if it was already there.
+    pub(super) fn insert(&mut self, origin: RobotId, seq: u32) -> bool {
+        let o = origin as usize;
+        if self.by_origin.len() <= o {
+            self.by_origin.resize_with(o + 1, SeqSet::default);
+        }
+        self.by_origin[o].insert(seq)
     }
 }
 
